@@ -1,0 +1,29 @@
+// Image files. Writers are atomic: the data goes to a temporary file beside the target, which
+// is renamed over it only once complete, so a failed write never leaves a broken file nor
+// destroys an existing one. Every function throws Error naming the file and the problem.
+#pragma once
+
+#include <string>
+
+#include "core/image.h"
+
+namespace lucerna {
+
+// 8-bit RGBA PNG, sRGB-encoded by default (Encoding::Linear writes the linear values).
+void writePng(const std::string& path, const Image& image, Encoding encoding = Encoding::Srgb);
+// Linear float RGB: Portable Float Map (.pfm) or OpenEXR (.exr, half float, RGBA).
+void writePfm(const std::string& path, const Image& image);
+void writeExr(const std::string& path, const Image& image);
+// Chooses by extension (.png, .pfm, .exr); throws for any other.
+void writeImage(const std::string& path, const Image& image, Encoding encoding = Encoding::Srgb);
+
+// Reads PNG, JPEG, TGA, BMP, HDR (stb_image), PFM or EXR into linear float RGBA. With
+// `srgb` true, 8-bit colour channels are decoded from sRGB (colour maps); alpha never is.
+Image readImage(const std::string& path, bool srgb = true);
+// Decodes an image held in memory (e.g. a GLB buffer view); `name` is used in messages.
+Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb);
+
+// Writes `bytes` to `path` atomically (temporary file in the same folder, fsync, rename).
+void writeFileAtomic(const std::string& path, const std::string& bytes);
+
+}  // namespace lucerna

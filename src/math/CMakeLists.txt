@@ -1,0 +1,3 @@
+add_library(lucerna_math STATIC transform.cpp)
+target_include_directories(lucerna_math PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(lucerna_math PUBLIC lucerna_options)

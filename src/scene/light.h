@@ -1,0 +1,88 @@
+// What a light is (DESIGN §4): a closed set of shapes in a std::variant, and the colour,
+// intensity and attenuation every light shares. Directions point the way light travels.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <variant>
+
+#include "math/vec.h"
+
+namespace lucerna {
+
+// Parallel rays of constant intensity (the sun). Attenuation does not apply.
+struct DirectionalLight {
+    Vec3f direction{0, -1, 0};
+};
+
+// Emits equally in all directions from a point.
+struct PointLight {
+    Vec3f position{0, 0, 0};
+};
+
+// A point light restricted to a cone about `direction`.
+struct SpotLight {
+    enum class Cone {
+        OpenGL,  // hard cutoff at cutoffDeg, intensity max(d·l, 0)^exponent inside
+        Smooth   // glTF: 1 inside innerDeg, smoothstep-like falloff to 0 at outerDeg
+    };
+    Vec3f position{0, 0, 0};
+    Vec3f direction{0, 0, -1};
+    Cone cone = Cone::Smooth;
+    float cutoffDeg = 30.0f;  // OpenGL half-angle
+    float exponent = 0.0f;    // OpenGL spot exponent
+    float innerDeg = 0.0f;    // glTF innerConeAngle, in degrees
+    float outerDeg = 45.0f;   // glTF outerConeAngle, in degrees
+};
+
+// A one-sided emitting rectangle or disk, facing along `normal`. The rasterizer evaluates its
+// direct light at `samples` points on the area.
+struct AreaLight {
+    enum class Shape { Rectangle, Disk };
+    Shape shape = Shape::Rectangle;
+    Vec3f position{0, 0, 0};   // centre
+    Vec3f normal{0, -1, 0};    // emitting side
+    Vec3f uAxis{1, 0, 0};      // rectangle: half-extent vector along its first side
+    float halfWidth = 0.5f;    // rectangle: half size along uAxis
+    float halfHeight = 0.5f;   // rectangle: half size along normal × uAxis
+    float radius = 0.5f;       // disk radius
+    int samples = 16;
+    bool twoSided = false;
+};
+
+using LightShape = std::variant<DirectionalLight, PointLight, SpotLight, AreaLight>;
+
+// Distance attenuation att(d), optionally times the range window
+// clamp(1 − (d/range)⁴, 0, 1)² (glTF KHR_lights_punctual) when `range` is finite, so that a
+// light contributes exactly zero beyond its range.
+struct Attenuation {
+    enum class Model {
+        None,           // 1
+        InverseSquare,  // 1 / d²
+        Polynomial      // 1 / (kc + kl·d + kq·d²), OpenGL
+    };
+    Model model = Model::None;
+    float constant = 1.0f;   // kc
+    float linear = 0.0f;     // kl
+    float quadratic = 0.0f;  // kq
+    float range = std::numeric_limits<float>::infinity();  // world units; inf: no window
+
+    bool finiteRange() const { return range < std::numeric_limits<float>::infinity(); }
+};
+
+struct Light {
+    std::string name;
+    LightShape shape = PointLight{};
+    // Per-term colours, linear RGB (OpenGL's GL_AMBIENT/DIFFUSE/SPECULAR). A light of one
+    // colour s sets diffuse = specular = s and ambient = 0.
+    Color3f ambient{0.0f};
+    Color3f diffuse{1.0f};
+    Color3f specular{1.0f};
+    float intensity = 1.0f;  // scales all three
+    Attenuation attenuation;
+    bool castsShadows = true;
+
+    void setColor(Color3f c) { diffuse = specular = c; }
+};
+
+}  // namespace lucerna

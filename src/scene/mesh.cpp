@@ -1,0 +1,57 @@
+#include "scene/mesh.h"
+
+#include "core/error.h"
+
+namespace lucerna {
+
+Bounds3f Mesh::bounds() const {
+    Bounds3f b;
+    for (const Vec3f& p : positions) b.expand(p);
+    return b;
+}
+
+void Mesh::validate(const std::string& context) const {
+    if (indices.size() % 3 != 0)
+        fail("{}: mesh '{}' has {} indices, expected a multiple of 3", context, name,
+             indices.size());
+    for (size_t i = 0; i < indices.size(); ++i)
+        if (indices[i] >= positions.size())
+            fail("{}: mesh '{}' index {} (triangle {}) is {}, expected less than the vertex "
+                 "count {}",
+                 context, name, i, i / 3, indices[i], positions.size());
+    for (size_t i = 0; i < positions.size(); ++i)
+        if (!isFinite(positions[i]))
+            fail("{}: mesh '{}' vertex {} has a NaN or infinite coordinate", context, name, i);
+    auto checkLength = [&](size_t n, const char* what) {
+        if (n != 0 && n != positions.size())
+            fail("{}: mesh '{}' has {} {}, expected 0 or one per vertex ({})", context, name, n,
+                 what, positions.size());
+    };
+    checkLength(normals.size(), "normals");
+    checkLength(uvs.size(), "texture coordinates");
+    checkLength(tangents.size(), "tangents");
+    for (size_t i = 0; i < normals.size(); ++i)
+        if (!isFinite(normals[i]))
+            fail("{}: mesh '{}' normal {} is NaN or infinite", context, name, i);
+    for (size_t i = 0; i < uvs.size(); ++i)
+        if (!std::isfinite(uvs[i].x) || !std::isfinite(uvs[i].y))
+            fail("{}: mesh '{}' texture coordinate {} is NaN or infinite", context, name, i);
+}
+
+void Mesh::computeNormals() {
+    normals.assign(positions.size(), Vec3f{});
+    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+        uint32_t a = indices[t], b = indices[t + 1], c = indices[t + 2];
+        // The cross product's length is twice the area: this is the area weighting.
+        Vec3f n = cross(positions[b] - positions[a], positions[c] - positions[a]);
+        normals[a] += n;
+        normals[b] += n;
+        normals[c] += n;
+    }
+    for (Vec3f& n : normals) {
+        n = normalize(n);
+        if (dot(n, n) == 0) n = {0, 0, 1};
+    }
+}
+
+}  // namespace lucerna

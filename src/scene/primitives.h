@@ -1,0 +1,24 @@
+// Procedural meshes in object space, centred on the origin unless stated. All are closed
+// (watertight, every edge shared by exactly two triangles with shared vertex indices along
+// seams' positions welded where the topology is closed) except the plane; all have unit
+// normals and UVs, and counter-clockwise front faces pointing outward.
+#pragma once
+
+#include "scene/mesh.h"
+
+namespace lucerna {
+
+// Square in the xz-plane, side `size`, facing +y, subdivided into divisions² quads.
+Mesh makePlane(float size = 1.0f, int divisions = 1);
+// Axis-aligned box of the given full extents, flat normals (24 vertices, 12 triangles).
+Mesh makeBox(Vec3f extents = {1, 1, 1});
+// UV sphere: `segments` around y, `rings` from pole to pole.
+Mesh makeSphere(float radius = 0.5f, int segments = 32, int rings = 16);
+// Capped cylinder along y, from −height/2 to +height/2.
+Mesh makeCylinder(float radius = 0.5f, float height = 1.0f, int segments = 32);
+// Capped cone along y, base at −height/2, apex at +height/2.
+Mesh makeCone(float radius = 0.5f, float height = 1.0f, int segments = 32);
+// Torus about y: ring radius `major`, tube radius `minor`.
+Mesh makeTorus(float major = 0.5f, float minor = 0.2f, int segments = 32, int sides = 16);
+
+}  // namespace lucerna

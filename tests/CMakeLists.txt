@@ -1,0 +1,34 @@
+# Each test file is one executable registered with CTest through gtest_discover_tests.
+include(GoogleTest)
+
+add_library(lucerna_test_support STATIC support/golden.cpp)
+target_include_directories(lucerna_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lucerna_test_support PUBLIC lucerna_io GTest::gtest)
+target_compile_definitions(lucerna_test_support PUBLIC
+  LUCERNA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  LUCERNA_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  LUCERNA_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/output")
+
+# lucerna_test(NAME SOURCES a.cpp ... [LIBS extra libraries])
+function(lucerna_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} lucerna_io lucerna_test_support
+                        GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+lucerna_test(math_test SOURCES math_test.cpp)
+lucerna_test(scene_test SOURCES scene_test.cpp)
+lucerna_test(image_io_test SOURCES image_io_test.cpp)
+lucerna_test(io_toml_test SOURCES io_toml_test.cpp)
+lucerna_test(io_gltf_test SOURCES io_gltf_test.cpp)
+lucerna_test(io_obj_test SOURCES io_obj_test.cpp)
+lucerna_test(raster_test SOURCES raster_test.cpp LIBS lucerna_raster)
+lucerna_test(render_test SOURCES render_test.cpp LIBS lucerna_render)
+lucerna_test(golden_test SOURCES golden_test.cpp LIBS lucerna_render)
+
+# The CLI as users run it: exit codes and messages.
+add_test(NAME cli_test COMMAND ${CMAKE_COMMAND}
+  -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli
+  -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
