@@ -1,0 +1,63 @@
+# The CLI as a user meets it: exit codes, messages, outputs. Run by CTest with
+# -DLUCERNA=<binary> -DOUT=<scratch folder> -DDATA=<tests/data>.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+
+# run(<expected exit code> <regex the combined output must match> args...)
+function(run expected pattern)
+  execute_process(COMMAND ${LUCERNA} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err TIMEOUT 120)
+  if(NOT rc STREQUAL "${expected}")
+    message(FATAL_ERROR "lucerna ${ARGN}: exit ${rc}, expected ${expected}\n${out}\n${err}")
+  endif()
+  if(NOT "${out}${err}" MATCHES "${pattern}")
+    message(FATAL_ERROR "lucerna ${ARGN}: output does not match '${pattern}':\n${out}\n${err}")
+  endif()
+  set(last_out "${out}" PARENT_SCOPE)
+endfunction()
+
+run(0 "simd: " info)
+run(0 "wrote" render -o ${OUT}/demo.png --size 96x54)
+if(NOT EXISTS ${OUT}/demo.png)
+  message(FATAL_ERROR "render did not write demo.png")
+endif()
+
+# --stats json prints one JSON object with the documented keys.
+run(0 "\"frame_ms\"" render builtin:cube -o ${OUT}/cube.png --size 64x48 --stats json --threads 2)
+foreach(key frame_ms passes triangles_in triangles_rasterized pixels threads)
+  string(JSON value ERROR_VARIABLE json_error GET "${last_out}" ${key})
+  if(json_error)
+    message(FATAL_ERROR "--stats json lacks '${key}': ${last_out}")
+  endif()
+endforeach()
+string(JSON pixels GET "${last_out}" pixels)
+if(NOT pixels EQUAL 3072)
+  message(FATAL_ERROR "--stats json pixels is ${pixels}, expected 3072")
+endif()
+
+foreach(view depth normal primitive-id overdraw)
+  run(0 "wrote" render builtin:cube -o ${OUT}/cube-${view}.png --size 64x48 --view ${view})
+endforeach()
+
+# Usage errors exit 2 with a message naming the problem, before any work.
+run(2 "each side must be" render -o ${OUT}/x.png --size 100000x100000)
+run(2 "WIDTHxHEIGHT" render -o ${OUT}/x.png --size 12by7)
+run(2 "each side must be" render -o ${OUT}/x.png --size 0x10)
+run(2 "unknown view 'bogus'" render -o ${OUT}/x.png --view bogus)
+run(2 "bogus" render --bogus)
+run(2 "srgb or linear" render -o ${OUT}/x.png --encoding gamma)
+
+# Runtime errors exit 1 and name the file; a failed render never touches an existing output.
+run(0 "wrote" render builtin:cube -o ${OUT}/good.png --size 32x32)
+file(SHA256 ${OUT}/good.png before)
+run(1 "no-such-scene.toml" render ${OUT}/no-such-scene.toml -o ${OUT}/good.png)
+run(1 "builtin" render builtin:nope -o ${OUT}/good.png)
+run(1 "\\.xyz" render builtin:cube -o ${OUT}/good.xyz --size 8x8)
+file(SHA256 ${OUT}/good.png after)
+if(NOT before STREQUAL after)
+  message(FATAL_ERROR "a failed render changed an existing output file")
+endif()
+file(GLOB leftovers ${OUT}/*.tmp*)
+if(leftovers)
+  message(FATAL_ERROR "temporary files left behind: ${leftovers}")
+endif()

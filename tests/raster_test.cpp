@@ -1,2 +1,407 @@
-// (being written)
+// Properties of the raster core: fill rule, closed meshes, clipping, guard band, perspective-
+// correct interpolation, depth and stencil, determinism across thread counts.
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/rng.h"
+#include "raster/rasterizer.h"
+#include "scene/primitives.h"
+
+using namespace lucerna;
+using namespace lucerna::raster;
+using simd::FloatL;
+
+namespace {
+
+// Adds 1 to red per fragment: with depth test off, red is the per-pixel coverage count.
+struct CountProgram {
+    static constexpr bool kShades = true;
+    void shade(const Fragments&, ColorL& out) const {
+        out = {FloatL(1.0f), FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
+    }
+};
+
+// Writes a constant colour per draw id.
+struct DrawColorProgram {
+    static constexpr bool kShades = true;
+    void shade(const Fragments& f, ColorL& out) const {
+        out = {FloatL(float(f.triangle->drawId)), FloatL(float(f.triangle->primitiveId)),
+               FloatL(0.0f), FloatL(1.0f)};
+    }
+};
+
+// Interpolates a per-vertex attribute (u, v) with the perspective-correct barycentrics.
+struct UvProgram {
+    static constexpr bool kShades = true;
+    const std::vector<Vec2f>* uv;
+    const std::vector<uint32_t>* indices;
+    void shade(const Fragments& f, ColorL& out) const {
+        const uint32_t* i = indices->data() + 3 * f.triangle->primitiveId;
+        Vec2f a = (*uv)[i[0]], b = (*uv)[i[1]], c = (*uv)[i[2]];
+        out = {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y,
+               FloatL(0.0f), FloatL(1.0f)};
+    }
+};
+
+PassState countState() {
+    PassState s;
+    s.depthFunc = CompareFunc::Always;
+    s.depthWrite = false;
+    s.blend = BlendMode::Additive;
+    return s;
+}
+
+// Clip-space vertices for screen positions (pixels, y down) at w = 1.
+struct ScreenMesh {
+    ClipVertices clip;
+    std::vector<uint32_t> indices;
+    void add(float px, float py, int width, int height, float z = 0.0f) {
+        clip.x.push_back(2.0f * px / float(width) - 1.0f);
+        clip.y.push_back(1.0f - 2.0f * py / float(height));
+        clip.z.push_back(z);
+        clip.w.push_back(1.0f);
+    }
+    DrawCall draw(CullMode cull = CullMode::None, uint32_t id = 0) const {
+        return {&clip, indices, cull, id};
+    }
+};
+
+Framebuffer countCoverage(const ThreadPool& pool, std::span<const DrawCall> draws, int w, int h) {
+    Framebuffer fb(w, h);
+    fb.clearColor({0, 0, 0, 0});
+    fb.clearDepth(1);
+    fb.clearStencil(0);
+    Rasterizer r;
+    r.draw(pool, draws, countState(), CountProgram{}, fb);
+    return fb;
+}
+
+}  // namespace
+
+TEST(FillRule, JitteredGridCoversEveryPixelExactlyOnce) {
+    // A grid of randomly jittered vertices at sub-pixel positions, reaching beyond the screen:
+    // every pixel centre must be covered by exactly one triangle (no cracks, no double hits).
+    const int w = 203, h = 141, n = 23;
+    Rng rng(7);
+    ScreenMesh m;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            // Jitter below a quarter of the spacing (≥ 6.5 px), so no triangle folds over.
+            float jx = (i == 0 || i == n) ? 0 : rng.uniform(-1.5f, 1.5f);
+            float jy = (j == 0 || j == n) ? 0 : rng.uniform(-1.5f, 1.5f);
+            m.add(-5 + (w + 10) * float(i) / n + jx, -5 + (h + 10) * float(j) / n + jy, w, h);
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            // Alternate the diagonal so both edge directions occur.
+            if ((i + j) % 2) m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+            else m.indices.insert(m.indices.end(), {a, c, d, a, d, b});
+        }
+    ThreadPool pool(2);
+    DrawCall d = m.draw();
+    Framebuffer fb = countCoverage(pool, {&d, 1}, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) ASSERT_EQ(fb.pixel(x, y).x, 1.0f) << "pixel " << x << "," << y;
+}
+
+TEST(FillRule, SharedEdgeThroughPixelCentresIsOwnedOnce) {
+    // Edges exactly through pixel centres (horizontal, vertical, diagonal) are the fill rule's
+    // hard cases: a quad split along its diagonal, edges on integer + 0.5 coordinates.
+    const int w = 64, h = 64;
+    ScreenMesh m;
+    m.add(10.5f, 10.5f, w, h);
+    m.add(40.5f, 10.5f, w, h);
+    m.add(10.5f, 40.5f, w, h);
+    m.add(40.5f, 40.5f, w, h);
+    m.indices = {0, 2, 1, 1, 2, 3};
+    ThreadPool pool(1);
+    DrawCall d = m.draw();
+    Framebuffer fb = countCoverage(pool, {&d, 1}, w, h);
+    int covered = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float c = fb.pixel(x, y).x;
+            ASSERT_LE(c, 1.0f) << x << "," << y;
+            covered += int(c);
+        }
+    // Top-left rule: the left and top edges are in, the right and bottom edges out: 30 × 30.
+    EXPECT_EQ(covered, 30 * 30);
+    EXPECT_EQ(fb.pixel(10, 10).x, 1.0f);
+    EXPECT_EQ(fb.pixel(40, 10).x, 0.0f);
+    EXPECT_EQ(fb.pixel(10, 40).x, 0.0f);
+}
+
+TEST(ClosedMesh, FrontAndBackLayersAlternateWithoutCracksOrDoubleHits) {
+    // Along any view ray a closed mesh is entered (front face) and left (back face) in turn,
+    // so at every pixel the front-face count equals the back-face count; for a convex mesh
+    // both are at most one. A crack breaks the equality; a double hit breaks either.
+    const int w = 160, h = 120;
+    ThreadPool pool(2);
+    for (const Mesh& mesh : {makeSphere(0.8f, 37, 19), makeBox({1.2f, 0.9f, 1.1f}),
+                             makeTorus(0.6f, 0.25f, 29, 13), makeCylinder(0.5f, 1.2f, 31)}) {
+        Mat4f clipFromObject = perspective(50, float(w) / h, 0.1f, 10) *
+                               lookAt({1.3f, 1.1f, 2.2f}, {0, 0, 0}, {0, 1, 0}) *
+                               rotate(17, {0.3f, 1, 0.2f});
+        ClipVertices cv;
+        transformToClip(pool, clipFromObject, mesh.positions, cv);
+        DrawCall all{&cv, mesh.indices, CullMode::None, 0};
+        DrawCall back{&cv, mesh.indices, CullMode::Back, 0};
+        DrawCall front{&cv, mesh.indices, CullMode::Front, 0};
+        Framebuffer fa = countCoverage(pool, {&all, 1}, w, h);
+        Framebuffer fbk = countCoverage(pool, {&back, 1}, w, h);
+        Framebuffer ffr = countCoverage(pool, {&front, 1}, w, h);
+        int covered = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                float front1 = fbk.pixel(x, y).x, back1 = ffr.pixel(x, y).x;
+                ASSERT_EQ(front1, back1) << mesh.name << " " << x << "," << y;
+                if (mesh.name != "torus") ASSERT_LE(front1, 1.0f) << mesh.name << " " << x << "," << y;
+                ASSERT_EQ(fa.pixel(x, y).x, front1 + back1);
+                covered += front1 > 0;
+            }
+        EXPECT_GT(covered, w * h / 10) << mesh.name;
+    }
+}
+
+TEST(Clipping, TriangleCrossingTheNearPlaneMatchesRayCasting) {
+    // A large floor triangle that passes under and behind the camera: the raster must show
+    // exactly the pixels whose view ray hits the triangle beyond the near plane.
+    const int w = 128, h = 96;
+    const float zNear = 0.5f, zFar = 100.0f;
+    const Vec3f eye{0, 1, 0};
+    Mat4f viewFromWorld = lookAt(eye, {0, 0.6f, -5}, {0, 1, 0});
+    Mat4f clipFromWorld = perspective(70, float(w) / h, zNear, zFar) * viewFromWorld;
+    std::vector<Vec3f> tri = {{-3, 0, 4}, {5, 0, -20}, {-8, 0, -30}};
+    std::vector<uint32_t> indices = {0, 1, 2};
+    ThreadPool pool(1);
+    ClipVertices cv;
+    transformToClip(pool, clipFromWorld, tri, cv);
+    DrawCall d{&cv, indices, CullMode::None, 0};
+    Framebuffer fb = countCoverage(pool, {&d, 1}, w, h);
+
+    bool ok = false;
+    Mat4f worldFromClip = inverse(clipFromWorld, &ok);
+    ASSERT_TRUE(ok);
+    int mismatches = 0, covered = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float nx = 2 * (x + 0.5f) / w - 1, ny = 1 - 2 * (y + 0.5f) / h;
+            Vec4f p = worldFromClip * Vec4f(nx, ny, 1, 1);
+            Vec3f dir = normalize(p.xyz() / p.w - eye);
+            bool hit = false;
+            if (dir.y < 0) {
+                float t = -eye.y / dir.y;
+                Vec3f q = eye + dir * t;
+                float viewZ = -viewFromWorld.point(q).z;
+                auto side = [&](Vec3f a, Vec3f b) { return (b.x - a.x) * (q.z - a.z) - (b.z - a.z) * (q.x - a.x); };
+                float s0 = side(tri[0], tri[1]), s1 = side(tri[1], tri[2]), s2 = side(tri[2], tri[0]);
+                bool inside = (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
+                hit = inside && viewZ >= zNear && viewZ <= zFar;
+            }
+            bool raster = fb.pixel(x, y).x > 0;
+            ASSERT_LE(fb.pixel(x, y).x, 1.0f);
+            covered += raster;
+            mismatches += raster != hit;
+        }
+    EXPECT_GT(covered, w * h / 8);
+    // Only pixels whose centre lies within float error of an edge may differ.
+    EXPECT_LE(mismatches, 3);
+}
+
+TEST(Clipping, TriangleBehindTheCameraRendersNothing) {
+    const int w = 64, h = 64;
+    Mat4f clipFromWorld = perspective(60, 1, 0.1f, 100) * lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0});
+    std::vector<Vec3f> tri = {{-1, -1, 2}, {1, -1, 2}, {0, 1, 2}};
+    std::vector<uint32_t> indices = {0, 1, 2};
+    ThreadPool pool(1);
+    ClipVertices cv;
+    transformToClip(pool, clipFromWorld, tri, cv);
+    DrawCall d{&cv, indices, CullMode::None, 0};
+    Framebuffer fb(w, h);
+    fb.clearColor({0, 0, 0, 0});
+    fb.clearDepth(1);
+    Rasterizer r;
+    RasterStats s = r.draw(pool, {&d, 1}, countState(), CountProgram{}, fb);
+    EXPECT_EQ(s.trianglesSetUp, 0u);
+    EXPECT_EQ(s.fragments, 0u);
+}
+
+TEST(Clipping, HugeCoordinatesDoNotOverflowTheFixedPointSetup) {
+    // Vertices far outside the guard band (up to 1e30 in clip space): the triangle covering
+    // the screen must still cover every pixel exactly once, and one that is off-screen none.
+    const int w = 100, h = 70;
+    ThreadPool pool(1);
+    for (float big : {1e5f, 1e9f, 1e30f}) {
+        ClipVertices cv;
+        cv.x = {-big, big, -big, big};
+        cv.y = {-big, -big, big, big};
+        cv.z = {0, 0, 0, 0};
+        cv.w = {1, 1, 1, 1};
+        std::vector<uint32_t> indices = {0, 1, 2, 2, 1, 3};
+        DrawCall d{&cv, indices, CullMode::None, 0};
+        Framebuffer fb = countCoverage(pool, {&d, 1}, w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                ASSERT_EQ(fb.pixel(x, y).x, 1.0f) << big << " at " << x << "," << y;
+    }
+}
+
+TEST(Interpolation, PerspectiveCorrectUvOnAGrazingPlane) {
+    // A unit-UV quad seen at a grazing angle: the interpolated UV at each pixel must match the
+    // ray–plane intersection's UV in closed form.
+    const int w = 160, h = 120;
+    const Vec3f eye{0, 0.35f, 1.5f};
+    Mat4f viewFromWorld = lookAt(eye, {0, 0, -4}, {0, 1, 0});
+    Mat4f clipFromWorld = perspective(60, float(w) / h, 0.1f, 50) * viewFromWorld;
+    // Floor quad x ∈ [-2, 2], z ∈ [-12, 0] at y = 0; u along x, v along −z.
+    std::vector<Vec3f> pos = {{-2, 0, 0}, {2, 0, 0}, {-2, 0, -12}, {2, 0, -12}};
+    std::vector<Vec2f> uv = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
+    std::vector<uint32_t> indices = {0, 1, 2, 2, 1, 3};
+    ThreadPool pool(2);
+    ClipVertices cv;
+    transformToClip(pool, clipFromWorld, pos, cv);
+    DrawCall d{&cv, indices, CullMode::None, 0};
+    Framebuffer fb(w, h);
+    fb.clearColor({-1, -1, 0, 0});
+    fb.clearDepth(1);
+    Rasterizer r;
+    r.draw(pool, {&d, 1}, PassState{}, UvProgram{&uv, &indices}, fb);
+    bool ok;
+    Mat4f worldFromClip = inverse(clipFromWorld, &ok);
+    int checked = 0;
+    double worst = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            Vec4f c = fb.pixel(x, y);
+            if (c.x < 0) continue;
+            float nx = 2 * (x + 0.5f) / w - 1, ny = 1 - 2 * (y + 0.5f) / h;
+            Vec4f p = worldFromClip * Vec4f(nx, ny, 1, 1);
+            Vec3f dir = p.xyz() / p.w - eye;
+            float t = -eye.y / dir.y;
+            Vec3f q = eye + dir * t;
+            float u = (q.x + 2) / 4, v = -q.z / 12;
+            worst = std::max({worst, double(std::fabs(c.x - u)), double(std::fabs(c.y - v))});
+            ++checked;
+        }
+    EXPECT_GT(checked, w * h / 8);
+    // An affine (not perspective-correct) interpolation errs by ~0.1 here.
+    EXPECT_LT(worst, 2e-3);
+}
+
+TEST(Depth, NearestTriangleWinsInEitherOrder) {
+    const int w = 40, h = 40;
+    ScreenMesh near, far;
+    for (ScreenMesh* m : {&near, &far}) {
+        float z = m == &near ? -0.5f : 0.5f;
+        m->add(2, 2, w, h, z);
+        m->add(38, 2, w, h, z);
+        m->add(2, 38, w, h, z);
+        m->indices = {0, 2, 1};
+    }
+    ThreadPool pool(1);
+    for (int order = 0; order < 2; ++order) {
+        DrawCall draws[2] = {near.draw(CullMode::None, 1), far.draw(CullMode::None, 2)};
+        if (order) std::swap(draws[0], draws[1]);
+        Framebuffer fb(w, h);
+        fb.clearColor({0, 0, 0, 0});
+        fb.clearDepth(1);
+        Rasterizer r;
+        r.draw(pool, draws, PassState{}, DrawColorProgram{}, fb);
+        EXPECT_EQ(fb.pixel(10, 10).x, 1.0f) << "order " << order;
+        EXPECT_NEAR(fb.depthAt(10, 10), 0.25f, 1e-6f);  // window depth of z_ndc = −0.5
+    }
+}
+
+TEST(Stencil, IncrementCountsOverlapsAndDepthFailOpsApply) {
+    const int w = 32, h = 32;
+    ScreenMesh m;
+    m.add(0, 0, w, h);
+    m.add(40, 0, w, h);
+    m.add(0, 40, w, h);
+    m.indices = {0, 2, 1, 0, 2, 1, 0, 2, 1};
+    ThreadPool pool(1);
+    Framebuffer fb(w, h);
+    fb.clearColor({0, 0, 0, 0});
+    fb.clearDepth(1);
+    fb.clearStencil(250);
+    PassState st;
+    st.depthFunc = CompareFunc::Always;
+    st.depthWrite = false;
+    st.colorWrite = false;
+    st.stencil.enabled = true;
+    st.stencil.front.pass = st.stencil.back.pass = StencilOp::IncrementWrap;
+    Rasterizer r;
+    DrawCall d = m.draw();
+    r.draw(pool, {&d, 1}, st, DepthOnlyProgram{}, fb);
+    EXPECT_EQ(fb.stencilAt(5, 5), 253);
+    // Depth fails everywhere (Never): the depth-fail op runs instead of the pass op.
+    st.depthFunc = CompareFunc::Never;
+    st.stencil.front.depthFail = st.stencil.back.depthFail = StencilOp::DecrementClamp;
+    r.draw(pool, {&d, 1}, st, DepthOnlyProgram{}, fb);
+    EXPECT_EQ(fb.stencilAt(5, 5), 250);
+    // The stencil test: only pixels equal to 250 pass; Replace writes ref.
+    st.depthFunc = CompareFunc::Always;
+    st.stencil.func = CompareFunc::Equal;
+    st.stencil.ref = 250;
+    st.stencil.front.pass = st.stencil.back.pass = StencilOp::Zero;
+    r.draw(pool, {&d, 1}, st, DepthOnlyProgram{}, fb);
+    EXPECT_EQ(fb.stencilAt(5, 5), 0);
+    EXPECT_EQ(fb.stencilAt(31, 31), 250);  // outside the triangle
+}
+
+TEST(Determinism, SameImageForAnyThreadCount) {
+    const int w = 333, h = 217;
+    Rng rng(42);
+    ScreenMesh m;
+    for (int i = 0; i < 30000; ++i) {
+        float cx = rng.uniform(-20, w + 20), cy = rng.uniform(-20, h + 20), z = rng.uniform(-1, 1);
+        for (int k = 0; k < 3; ++k)
+            m.add(cx + rng.uniform(-15, 15), cy + rng.uniform(-15, 15), w, h, z + rng.uniform(-0.1f, 0.1f));
+        m.indices.insert(m.indices.end(), {uint32_t(3 * i), uint32_t(3 * i + 1), uint32_t(3 * i + 2)});
+    }
+    std::vector<std::vector<float>> results;
+    for (int threads : {1, 2, 7}) {
+        ThreadPool pool(threads);
+        Framebuffer fb(w, h);
+        fb.clearColor({0, 0, 0, 0});
+        fb.clearDepth(1);
+        Rasterizer r;
+        DrawCall d = m.draw(CullMode::None, 3);
+        r.draw(pool, {&d, 1}, PassState{}, DrawColorProgram{}, fb);
+        std::vector<float> values;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                values.push_back(fb.pixel(x, y).y);
+                values.push_back(fb.depthAt(x, y));
+            }
+        results.push_back(std::move(values));
+    }
+    EXPECT_TRUE(results[0] == results[1]);
+    EXPECT_TRUE(results[0] == results[2]);
+}
+
+TEST(Viewport, OddSizesNeverWriteOutsideAndPartialTilesResolve) {
+    // Sizes that are not multiples of the block or tile: a full-screen quad covers exactly
+    // width × height fragments (padding pixels are never counted).
+    ThreadPool pool(2);
+    for (auto [w, h] : {std::pair{1, 1}, {3, 5}, {65, 63}, {130, 7}}) {
+        ScreenMesh m;
+        m.add(-10, -10, w, h);
+        m.add(float(w) + 10, -10, w, h);
+        m.add(-10, float(h) + 10, w, h);
+        m.add(float(w) + 10, float(h) + 10, w, h);
+        m.indices = {0, 2, 1, 1, 2, 3};
+        Framebuffer fb(w, h);
+        fb.clearColor({0, 0, 0, 0});
+        fb.clearDepth(1);
+        Rasterizer r;
+        DrawCall d = m.draw();
+        RasterStats s = r.draw(pool, {&d, 1}, countState(), CountProgram{}, fb);
+        EXPECT_EQ(s.fragments, size_t(w) * h) << w << "x" << h;
+        Image img = fb.resolveColor();
+        ASSERT_EQ(img.width(), w);
+        for (const Vec4f& p : img.pixels()) ASSERT_EQ(p.x, 1.0f);
+    }
+}

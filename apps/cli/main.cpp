@@ -1,1 +1,171 @@
-int main() { return 0; }
+// The `lucerna` command line (conventions of pbrt and Mitsuba): render, bench, info.
+// Exit codes: 0 success, 1 runtime error (bad scene file, failed write), 2 usage error.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "bench.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "io/image_io.h"
+#include "io/scene_loader.h"
+#include "render/renderer.h"
+#include "simd/simd.h"
+
+using namespace lucerna;
+
+namespace {
+
+constexpr int kUsageError = 2;
+constexpr int kRuntimeError = 1;
+
+// "1280x720" → (1280, 720); throws CLI::ValidationError for anything else.
+std::pair<int, int> parseSize(const std::string& text) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+        throw CLI::ValidationError("--size", "expected WIDTHxHEIGHT, e.g. 1280x720, got '" + text + "'");
+    if (w <= 0 || h <= 0 || w > RenderSettings::kMaxDimension || h > RenderSettings::kMaxDimension)
+        throw CLI::ValidationError("--size", fmt::format("each side must be in 1..{}, got {}x{}",
+                                                         RenderSettings::kMaxDimension, w, h));
+    return {w, h};
+}
+
+Encoding parseEncoding(const std::string& name) {
+    if (name == "srgb") return Encoding::Srgb;
+    if (name == "linear") return Encoding::Linear;
+    throw CLI::ValidationError("--encoding", "expected srgb or linear, got '" + name + "'");
+}
+
+nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& settings,
+                                 const std::string& scene) {
+    nlohmann::ordered_json j;
+    j["scene"] = scene;
+    j["width"] = settings.width;
+    j["height"] = settings.height;
+    j["view"] = toString(settings.view);
+    j["frame_ms"] = s.frameMs;
+    nlohmann::ordered_json passes = nlohmann::ordered_json::object();
+    for (const auto& [name, ms] : s.passes) passes[name] = ms;
+    j["passes"] = passes;
+    j["triangles_in"] = s.trianglesIn;
+    j["triangles_rasterized"] = s.trianglesRasterized;
+    j["pixels"] = s.pixels;
+    j["fragments"] = s.fragments;
+    j["threads"] = s.threads;
+    return j;
+}
+
+struct RenderOptions {
+    std::string scene = "builtin:demo";
+    std::string output = "render.png";
+    std::string size, view, encoding, stats;
+    int threads = 0;
+    int camera = -1;
+};
+
+int runRender(const RenderOptions& o, CLI::App& app) {
+    RenderSettings settings;
+    // Options are validated before any work, so a usage error never loads a scene.
+    std::optional<std::pair<int, int>> size;
+    std::optional<DebugView> view;
+    std::optional<Encoding> encoding;
+    try {
+        if (!o.size.empty()) size = parseSize(o.size);
+        if (!o.view.empty()) view = parseDebugView(o.view);
+        if (!o.encoding.empty()) encoding = parseEncoding(o.encoding);
+        if (!o.stats.empty() && o.stats != "json")
+            throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
+        if (o.threads < 0) throw CLI::ValidationError("--threads", "must be >= 0");
+    } catch (const CLI::Error& e) {
+        return app.exit(e);
+    } catch (const Error& e) {
+        fmt::print(stderr, "lucerna render: {}\n", e.what());
+        return kUsageError;
+    }
+
+    LoadedScene loaded = loadScene(o.scene);
+    for (const std::string& w : loaded.warnings) fmt::print(stderr, "warning: {}\n", w);
+    loaded.render.applyTo(settings);
+    if (size) std::tie(settings.width, settings.height) = *size;
+    if (view) settings.view = *view;
+    if (encoding) settings.encoding = *encoding;
+    settings.threads = o.threads;
+    if (o.camera >= 0) settings.camera = o.camera;
+    settings.validate();
+
+    Renderer renderer(settings.threads);
+    Frame frame = renderer.render(loaded.scene, settings);
+    writeImage(o.output, frame.image, frame.encoding);
+    if (o.stats == "json")
+        fmt::print("{}\n", statsJson(frame.stats, settings, loaded.scene.name).dump());
+    else
+        fmt::print(stderr, "wrote {} ({}x{}, {:.2f} ms)\n", o.output, settings.width,
+                   settings.height, frame.stats.frameMs);
+    return 0;
+}
+
+int runInfo() {
+    fmt::print("lucerna {}\n", LUCERNA_VERSION);
+    fmt::print("simd: {} ({} lanes per kernel, {} native float lanes)\n", simd::targetName(),
+               simd::kLanes, simd::nativeLanes());
+    fmt::print("threads: {} hardware\n", ThreadPool::hardwareThreads());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Lucerna: real-time lighting and shading, rendered in software"};
+    app.set_version_flag("--version", LUCERNA_VERSION);
+    app.require_subcommand(0, 1);
+
+    RenderOptions ro;
+    CLI::App* render = app.add_subcommand("render", "render a scene to an image (default: builtin:demo)");
+    render->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
+    render->add_option("-o,--output", ro.output, "output image (.png, .pfm, .exr)");
+    render->add_option("--size", ro.size, "WIDTHxHEIGHT (default 1280x720 or the scene's)");
+    render->add_option("--threads", ro.threads, "worker threads (0: all)");
+    render->add_option("--view", ro.view, "shaded, depth, normal, primitive-id, overdraw");
+    render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
+    render->add_option("--camera", ro.camera, "index of the scene camera to use");
+    render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
+
+    BenchOptions bo;
+    CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster");
+    bench->add_option("mode", bo.mode, "raster")->required();
+    bench->add_option("--size", bo.size, "WIDTHxHEIGHT (default 1280x720)");
+    bench->add_option("--threads", bo.threads, "thread counts to run, e.g. 1,2 (default: 1 and all)")
+        ->delimiter(',');
+    bench->add_option("--frames", bo.frames, "frames per measurement (median reported)");
+    bench->add_option("--scene", bo.scenes, "scenes (default builtin:triangles-1m, builtin:atrium)")
+        ->delimiter(',');
+    bench->add_option("--json", bo.json, "also write the results as JSON to this file");
+
+    app.add_subcommand("info", "version, SIMD target and thread count");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : kUsageError;
+    }
+    try {
+        if (app.got_subcommand("info")) return runInfo();
+        if (app.got_subcommand("bench")) {
+            auto size = bo.size.empty() ? std::pair{1280, 720} : parseSize(bo.size);
+            return runBench(bo, size.first, size.second);
+        }
+        return runRender(ro, *render);  // no subcommand: render the demo
+    } catch (const CLI::Error& e) {
+        fmt::print(stderr, "lucerna: {}\n", e.what());
+        return kUsageError;
+    } catch (const Error& e) {
+        fmt::print(stderr, "lucerna: error: {}\n", e.what());
+        return kRuntimeError;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "lucerna: error: {}\n", e.what());
+        return kRuntimeError;
+    }
+}

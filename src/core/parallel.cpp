@@ -1,17 +1,26 @@
 #include "core/parallel.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <memory>
 
 namespace lucerna {
 
 struct ThreadPool::Impl {
+    // oneTBB caps workers at the hardware concurrency unless told otherwise; a pool asked for
+    // more threads (determinism tests run 7 on 2 cores) raises the cap while it lives.
+    std::unique_ptr<tbb::global_control> allowMore;
     tbb::task_arena arena;
-    explicit Impl(int n) : arena(n) {}
+    explicit Impl(int n) : arena(n) {
+        if (n > tbb::info::default_concurrency())
+            allowMore = std::make_unique<tbb::global_control>(
+                tbb::global_control::max_allowed_parallelism, size_t(n));
+    }
 };
 
 ThreadPool::ThreadPool(int threads) {

@@ -1,1 +1,261 @@
-// (being written)
+#include "render/renderer.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/timer.h"
+#include "raster/rasterizer.h"
+
+namespace lucerna {
+
+using raster::ColorL;
+using raster::Fragments;
+using simd::FloatL;
+
+namespace {
+
+// World-space per-vertex data of one object, the vertex stage's output.
+struct ObjectVertices {
+    raster::ClipVertices clip;
+    std::vector<Vec3f> normals;  // world space, unit length
+};
+
+struct Vec3L {
+    FloatL x, y, z;
+};
+
+inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {
+    return {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y,
+            f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
+}
+
+inline Vec3L normalizeL(const Vec3L& v) {
+    FloatL len2 = v.x * v.x + v.y * v.y + v.z * v.z;
+    FloatL inv = simd::select(len2 > 0.0f, 1.0f / simd::sqrt(len2), FloatL(0.0f));
+    return {v.x * inv, v.y * inv, v.z * inv};
+}
+
+// What every fragment program of the renderer reads: the scene and the vertex stage output.
+struct SceneView {
+    const Scene* scene;
+    const std::vector<ObjectVertices>* vertices;
+
+    // The interpolated, renormalised world normal, flipped to face the viewer on back faces.
+    Vec3L normal(const Fragments& f) const {
+        const Object& o = scene->objects[f.triangle->drawId];
+        const uint32_t* idx = scene->meshes[size_t(o.mesh)].indices.data() +
+                              3 * size_t(f.triangle->primitiveId);
+        const std::vector<Vec3f>& n = (*vertices)[f.triangle->drawId].normals;
+        Vec3L v = normalizeL(interpolate(f, n[idx[0]], n[idx[1]], n[idx[2]]));
+        if (!f.frontFacing) v = {-v.x, -v.y, -v.z};
+        return v;
+    }
+};
+
+// Until the illumination model lands: Lambert under a white headlight shining along the view
+// direction, plus the scene's ambient light and the material's emission.
+struct HeadlightProgram {
+    static constexpr bool kShades = true;
+    SceneView view;
+    Vec3f toLight;  // unit vector towards the headlight (opposite the view direction)
+    void shade(const Fragments& f, ColorL& out) const {
+        const Material& m =
+            view.scene->materials[size_t(view.scene->objects[f.triangle->drawId].material)];
+        Vec3L n = view.normal(f);
+        FloatL lambert = simd::max(n.x * toLight.x + n.y * toLight.y + n.z * toLight.z, FloatL(0.0f));
+        Color3f amb = view.scene->ambient * m.ambient;
+        out.r = m.emission.x + amb.x + m.diffuse.x * lambert;
+        out.g = m.emission.y + amb.y + m.diffuse.y * lambert;
+        out.b = m.emission.z + amb.z + m.diffuse.z * lambert;
+        out.a = FloatL(1.0f);
+    }
+};
+
+struct NormalProgram {
+    static constexpr bool kShades = true;
+    SceneView view;
+    void shade(const Fragments& f, ColorL& out) const {
+        Vec3L n = view.normal(f);
+        out = {n.x * 0.5f + 0.5f, n.y * 0.5f + 0.5f, n.z * 0.5f + 0.5f, FloatL(1.0f)};
+    }
+};
+
+// A distinct, stable colour per (object, triangle): a hash of the two ids.
+inline Vec3f idColor(uint32_t drawId, uint32_t primitiveId) {
+    uint32_t h = drawId * 0x9E3779B1u ^ (primitiveId + 0x7F4A7C15u) * 0x85EBCA77u;
+    h ^= h >> 15;
+    h *= 0x2C1B3C6Du;
+    h ^= h >> 12;
+    auto channel = [&](int shift) { return 0.2f + 0.8f * float((h >> shift) & 0xff) / 255.0f; };
+    return {channel(0), channel(8), channel(16)};
+}
+
+struct PrimitiveIdProgram {
+    static constexpr bool kShades = true;
+    void shade(const Fragments& f, ColorL& out) const {
+        Vec3f c = idColor(f.triangle->drawId, f.triangle->primitiveId);
+        out = {FloatL(c.x), FloatL(c.y), FloatL(c.z), FloatL(1.0f)};
+    }
+};
+
+// Adds one to the red channel per covered fragment (depth test off): the overdraw count.
+struct CountProgram {
+    static constexpr bool kShades = true;
+    void shade(const Fragments&, ColorL& out) const {
+        out = {FloatL(1.0f), FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
+    }
+};
+
+}  // namespace
+
+// Overdraw palette: index = fragments per pixel (0 = none); 8 or more is white.
+Vec3f overdrawColor(int count) {
+    static constexpr Vec3f kPalette[] = {{0, 0, 0},     {0.1f, 0.2f, 0.9f}, {0.1f, 0.8f, 0.3f},
+                                         {0.9f, 0.9f, 0.1f}, {1.0f, 0.5f, 0.0f}, {0.9f, 0.1f, 0.1f},
+                                         {0.8f, 0.1f, 0.8f}, {0.6f, 0.6f, 0.6f}};
+    if (count < 0) count = 0;
+    return count < 8 ? kPalette[count] : Vec3f{1, 1, 1};
+}
+
+struct Renderer::Impl {
+    ThreadPool pool;
+    raster::Rasterizer rasterizer;
+    raster::Framebuffer framebuffer;
+    std::vector<ObjectVertices> vertices;
+    std::vector<raster::DrawCall> draws;
+    explicit Impl(int threads) : pool(threads) {}
+};
+
+Renderer::Renderer(int threads) : impl_(std::make_unique<Impl>(threads)) {}
+Renderer::~Renderer() = default;
+
+int Renderer::threadCount() const { return impl_->pool.threadCount(); }
+
+Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
+    settings.validate();
+    Impl& r = *impl_;
+    Timer frameTimer;
+    Frame frame;
+    FrameStats& stats = frame.stats;
+    stats.threads = r.pool.threadCount();
+    stats.pixels = size_t(settings.width) * size_t(settings.height);
+
+    int cameraIndex = settings.camera >= 0 ? settings.camera : scene.activeCamera;
+    if (cameraIndex < 0 || size_t(cameraIndex) >= scene.cameras.size())
+        fail("camera {} does not exist: the scene has {} camera(s)", cameraIndex,
+             scene.cameras.size());
+    const Camera& camera = scene.cameras[size_t(cameraIndex)];
+    const float aspect = float(settings.width) / float(settings.height);
+    const Mat4f clipFromWorld = camera.clipFromWorld(aspect);
+
+    // Vertex stage: clip-space positions and world-space normals of every object.
+    Timer vertexTimer;
+    r.vertices.resize(scene.objects.size());
+    r.draws.clear();
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        const Mesh& mesh = scene.meshes[size_t(o.mesh)];
+        ObjectVertices& ov = r.vertices[i];
+        raster::transformToClip(r.pool, clipFromWorld * o.worldFromObject, mesh.positions,
+                                ov.clip);
+        if (settings.view == DebugView::Shaded || settings.view == DebugView::Normal) {
+            const Mat4f nm = normalMatrix(o.worldFromObject);
+            ov.normals.resize(mesh.positions.size());
+            for (size_t v = 0; v < mesh.positions.size(); ++v)
+                ov.normals[v] = normalize(nm.vector(v < mesh.normals.size() ? mesh.normals[v]
+                                                                             : Vec3f{0, 0, 1}));
+        }
+        const Material& m = scene.materials[size_t(o.material)];
+        raster::DrawCall draw;
+        draw.vertices = &ov.clip;
+        draw.indices = mesh.indices;
+        draw.cull = m.doubleSided ? raster::CullMode::None : raster::CullMode::Back;
+        draw.drawId = uint32_t(i);
+        r.draws.push_back(draw);
+    }
+    stats.passes.emplace_back("vertex", vertexTimer.elapsedMs());
+
+    r.framebuffer.resize(settings.width, settings.height);
+    raster::Framebuffer& fb = r.framebuffer;
+    fb.clearDepth(1.0f);
+    fb.clearStencil(0);
+    const Color3f bg = settings.view == DebugView::Shaded ? scene.background : Color3f{0};
+    fb.clearColor({bg.x, bg.y, bg.z, 1.0f});
+
+    raster::PassState state;
+    raster::RasterStats rs;
+    SceneView view{&scene, &r.vertices};
+    switch (settings.view) {
+        case DebugView::Shaded: {
+            Vec3f toLight = normalize(camera.eye - camera.target);
+            rs = r.rasterizer.draw(r.pool, r.draws, state, HeadlightProgram{view, toLight}, fb);
+            break;
+        }
+        case DebugView::Normal:
+            rs = r.rasterizer.draw(r.pool, r.draws, state, NormalProgram{view}, fb);
+            break;
+        case DebugView::PrimitiveId:
+            rs = r.rasterizer.draw(r.pool, r.draws, state, PrimitiveIdProgram{}, fb);
+            break;
+        case DebugView::Depth:
+            rs = r.rasterizer.draw(r.pool, r.draws, state, raster::DepthOnlyProgram{}, fb);
+            break;
+        case DebugView::Overdraw:
+            state.depthFunc = raster::CompareFunc::Always;
+            state.depthWrite = false;
+            state.blend = raster::BlendMode::Additive;
+            rs = r.rasterizer.draw(r.pool, r.draws, state, CountProgram{}, fb);
+            break;
+    }
+    stats.passes.emplace_back("geometry", rs.setupMs);
+    stats.passes.emplace_back("raster", rs.rasterMs);
+    stats.trianglesIn = rs.trianglesIn;
+    stats.trianglesRasterized = rs.trianglesSetUp;
+    stats.fragments = rs.fragments;
+
+    // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
+    Timer resolveTimer;
+    frame.image = fb.resolveColor();
+    frame.encoding = settings.view == DebugView::Shaded ? settings.encoding : Encoding::Linear;
+    Image& img = frame.image;
+    if (settings.view == DebugView::Depth) {
+        // Linear eye depth, normalised over the covered pixels: nearest white, farthest dark.
+        auto eyeDepth = [&](float d) {
+            if (camera.projection == Camera::Projection::Orthographic)
+                return camera.zNear + d * (camera.zFar - camera.zNear);
+            float ndc = 2.0f * d - 1.0f;
+            return 2.0f * camera.zNear * camera.zFar /
+                   (camera.zFar + camera.zNear - ndc * (camera.zFar - camera.zNear));
+        };
+        float lo = INFINITY, hi = -INFINITY;
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x) {
+                float d = fb.depthAt(x, y);
+                if (d < 1.0f) {
+                    lo = std::min(lo, eyeDepth(d));
+                    hi = std::max(hi, eyeDepth(d));
+                }
+            }
+        float span = hi > lo ? hi - lo : 1.0f;
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x) {
+                float d = fb.depthAt(x, y);
+                float v = d < 1.0f ? 1.0f - 0.85f * (eyeDepth(d) - lo) / span : 0.0f;
+                img.at(x, y) = {v, v, v, 1.0f};
+            }
+    } else if (settings.view == DebugView::Overdraw) {
+        for (Vec4f& p : img.pixels()) {
+            Vec3f c = overdrawColor(int(std::lround(p.x)));
+            p = {c.x, c.y, c.z, 1.0f};
+        }
+    }
+    for (Vec4f& p : img.pixels())
+        for (int c = 0; c < 4; ++c)
+            if (!std::isfinite(p[c])) p[c] = 0.0f;
+    stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
+    stats.frameMs = frameTimer.elapsedMs();
+    return frame;
+}
+
+}  // namespace lucerna

@@ -60,7 +60,14 @@ inline void storeInt(const IntL& v, int32_t* p) { v.copy_to(p, stdx::vector_alig
 
 using stdx::max;
 using stdx::min;
-using stdx::sqrt;
+
+// GCC 12's AVX-512 sqrt intrinsic reads _mm512_undefined_ps() and trips -Wuninitialized
+// (a false positive in the compiler's own header); silence it here, once.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+inline FloatL sqrt(const FloatL& x) { return stdx::sqrt(x); }
+#pragma GCC diagnostic pop
 
 // Name of the instruction set this binary was built for (`lucerna info`).
 constexpr const char* targetName() {

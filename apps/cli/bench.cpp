@@ -1,0 +1,102 @@
+// `lucerna bench raster`: throughput of the whole geometry + raster path (vertex transform,
+// clip, setup, binning, tile rasterization with depth test and write) on built-in scenes, as
+// the median over repeated frames, for each thread count.
+#include "bench.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "io/image_io.h"
+#include "io/scene_loader.h"
+#include "render/renderer.h"
+
+using namespace lucerna;
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double passMs(const FrameStats& s, const std::string& name) {
+    for (const auto& [n, ms] : s.passes)
+        if (n == name) return ms;
+    return 0;
+}
+
+int benchRaster(const BenchOptions& o, int width, int height) {
+    std::vector<std::string> scenes = o.scenes;
+    if (scenes.empty()) scenes = {"builtin:triangles-1m", "builtin:atrium"};
+    std::vector<int> threads = o.threads;
+    if (threads.empty()) {
+        threads = {1};
+        if (ThreadPool::hardwareThreads() > 1) threads.push_back(ThreadPool::hardwareThreads());
+    }
+    if (o.frames < 1) fail("--frames must be >= 1, got {}", o.frames);
+
+    nlohmann::ordered_json results = nlohmann::ordered_json::array();
+    fmt::print("{:<22} {:>7} {:>10} {:>9} {:>8} {:>8} {:>8} {:>10} {:>10}\n", "scene", "threads",
+               "triangles", "frame ms", "vertex", "setup", "raster", "Mtri/s", "Mfrag/s");
+    for (const std::string& name : scenes) {
+        LoadedScene loaded = loadScene(name);
+        RenderSettings settings;
+        settings.width = width;
+        settings.height = height;
+        settings.view = DebugView::Depth;
+        for (int t : threads) {
+            Renderer renderer(t);
+            std::vector<double> total, vertex, setup, raster;
+            FrameStats last;
+            for (int f = 0; f < o.frames + 2; ++f) {
+                Frame frame = renderer.render(loaded.scene, settings);
+                if (f < 2) continue;  // warm-up: first-touch allocation, caches
+                last = frame.stats;
+                double v = passMs(last, "vertex"), s = passMs(last, "geometry"),
+                       r = passMs(last, "raster");
+                vertex.push_back(v);
+                setup.push_back(s);
+                raster.push_back(r);
+                total.push_back(v + s + r);
+            }
+            double ms = median(total);
+            double mtri = double(last.trianglesIn) / (ms * 1e3);
+            double mfrag = double(last.fragments) / (ms * 1e3);
+            fmt::print("{:<22} {:>7} {:>10} {:>9.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>10.1f} {:>10.1f}\n",
+                       name, renderer.threadCount(), last.trianglesIn, ms, median(vertex),
+                       median(setup), median(raster), mtri, mfrag);
+            nlohmann::ordered_json j;
+            j["scene"] = name;
+            j["threads"] = renderer.threadCount();
+            j["width"] = width;
+            j["height"] = height;
+            j["frames"] = o.frames;
+            j["triangles_in"] = last.trianglesIn;
+            j["triangles_rasterized"] = last.trianglesRasterized;
+            j["fragments"] = last.fragments;
+            j["median_ms"] = ms;
+            j["vertex_ms"] = median(vertex);
+            j["setup_ms"] = median(setup);
+            j["raster_ms"] = median(raster);
+            j["triangles_per_second"] = mtri * 1e6;
+            j["fragments_per_second"] = mfrag * 1e6;
+            results.push_back(j);
+        }
+    }
+    if (!o.json.empty()) {
+        writeFileAtomic(o.json, results.dump(2) + "\n");
+    }
+    return 0;
+}
+
+}  // namespace
+
+int runBench(const BenchOptions& o, int width, int height) {
+    if (o.mode == "raster") return benchRaster(o, width, height);
+    fail("unknown bench mode '{}', expected: raster", o.mode);
+}

@@ -1,0 +1,69 @@
+// The render target of the raster core: colour (linear float RGBA), depth (window depth in
+// [0, 1], OpenGL range; smaller is nearer) and an 8-bit stencil, stored tile by tile in the
+// block layout of block.h. Tiles at the right and bottom edges are padded to full size; the
+// padding is never resolved. Memory: 21 bytes per pixel (16 colour + 4 depth + 1 stencil),
+// about 20 MB at 1280×720.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/aligned.h"
+#include "core/image.h"
+#include "raster/block.h"
+
+namespace lucerna::raster {
+
+class Framebuffer {
+public:
+    Framebuffer() = default;
+    // Throws Error for a non-positive or absurd size (RenderSettings::kMaxDimension).
+    Framebuffer(int width, int height);
+    void resize(int width, int height);
+
+    int width() const { return width_; }
+    int height() const { return height_; }
+    int tilesX() const { return tilesX_; }
+    int tilesY() const { return tilesY_; }
+    int tileCount() const { return tilesX_ * tilesY_; }
+
+    // Per-tile planes: pointers to kPixelsPerTile values in block layout.
+    float* color(int tile, int channel) {
+        return color_.data() + (size_t(tile) * 4 + size_t(channel)) * kPixelsPerTile;
+    }
+    const float* color(int tile, int channel) const {
+        return color_.data() + (size_t(tile) * 4 + size_t(channel)) * kPixelsPerTile;
+    }
+    float* depth(int tile) { return depth_.data() + size_t(tile) * kPixelsPerTile; }
+    const float* depth(int tile) const { return depth_.data() + size_t(tile) * kPixelsPerTile; }
+    uint8_t* stencil(int tile) { return stencil_.data() + size_t(tile) * kPixelsPerTile; }
+    const uint8_t* stencil(int tile) const {
+        return stencil_.data() + size_t(tile) * kPixelsPerTile;
+    }
+
+    void clearColor(Vec4f c);
+    void clearDepth(float d = 1.0f);
+    void clearStencil(uint8_t s = 0);
+
+    // Random access for tests and resolve; (x, y) in pixels, row 0 at the top.
+    Vec4f pixel(int x, int y) const;
+    float depthAt(int x, int y) const;
+    uint8_t stencilAt(int x, int y) const;
+
+    // Colour as a linear RGBA image.
+    Image resolveColor() const;
+
+    size_t memoryBytes() const;
+
+private:
+    size_t offset(int x, int y) const {
+        int tile = (y / kTileSize) * tilesX_ + x / kTileSize;
+        return size_t(tile) * kPixelsPerTile + size_t(tileOffset(x % kTileSize, y % kTileSize));
+    }
+    int width_ = 0, height_ = 0, tilesX_ = 0, tilesY_ = 0;
+    AlignedVector<float> color_;  // tile-major, then channel-major
+    AlignedVector<float> depth_;
+    AlignedVector<uint8_t> stencil_;
+};
+
+}  // namespace lucerna::raster

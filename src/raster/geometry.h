@@ -1,0 +1,100 @@
+// Geometry stage of the sort-middle rasterizer (DESIGN §3, llvmpipe's lp_setup): clip in
+// homogeneous space, cull, set up fixed-point edge equations and interpolation planes, and bin
+// every triangle into the 64×64 screen tiles its bounding box touches.
+//
+// The triangle sequence (draw by draw, triangle by triangle) is cut into batches of
+// kBatchSize triangles. Batches run in parallel; each keeps its setups and its bins in
+// submission order, and the raster stage visits a tile's batches in order, so every pixel sees
+// its triangles in submission order whatever the thread count.
+//
+// Fixed point: vertices snap to 1/256 pixel (8 sub-pixel bits). Edge functions are exact
+// integers; coverage uses the top-left fill rule (D3D/OpenGL) at pixel centres (x+0.5, y+0.5).
+// The guard band (kGuardBand pixels beyond each side) keeps every coordinate difference below
+// 2^23 sub-pixel units, so a tile's edge values fit in 32 bits; triangles reaching beyond it
+// are clipped, as are those crossing the near or far plane.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/parallel.h"
+#include "raster/block.h"
+#include "raster/vertex_transform.h"
+
+namespace lucerna::raster {
+
+enum class CullMode { None, Back, Front };
+
+struct DrawCall {
+    const ClipVertices* vertices = nullptr;  // clip-space positions of the mesh's vertices
+    std::span<const uint32_t> indices;       // three per triangle, counter-clockwise = front
+    CullMode cull = CullMode::Back;
+    uint32_t drawId = 0;  // handed back to the fragment program (e.g. the object index)
+};
+
+inline constexpr int kSubpixelBits = 8;
+inline constexpr int kSubpixelScale = 1 << kSubpixelBits;
+inline constexpr int kGuardBand = 8000;  // pixels beyond each viewport side before clipping
+inline constexpr int kBatchSize = 4096;  // triangles per geometry batch
+inline constexpr uint32_t kNotClipped = 0xffffffffu;
+
+// One triangle ready for the raster stage (112 bytes).
+struct TriangleSetup {
+    // Coverage: E_e(i, j) = edgeA[e]·i + edgeB[e]·j + edgeC[e] ≥ 0 at pixel (i, j) for the
+    // three edges, with the fill rule's bias folded into edgeC. Edge e is opposite vertex e.
+    int32_t edgeA[3], edgeB[3];
+    int64_t edgeC[3];
+    // Inclusive pixel bounding box, clamped to the viewport.
+    int16_t minX, minY, maxX, maxY;
+    // Interpolation in float, relative to vertex 0 at (x0, y0) pixels: screen-space
+    // barycentrics λ1 = l1dx·dx + l1dy·dy, λ2 likewise; window depth z = z0 + zdx·dx + zdy·dy.
+    float x0, y0;
+    float l1dx, l1dy, l2dx, l2dy;
+    float z0, zdx, zdy;
+    float invW[3];           // 1/w of the (possibly clipped) vertices
+    uint32_t drawId;         // DrawCall::drawId
+    uint32_t primitiveId;    // triangle index within the draw call
+    uint32_t clipIndex;      // kNotClipped, or an index into Batch::clipBarycentrics
+    uint32_t frontFacing;    // 1 when counter-clockwise on screen (the front side is seen)
+};
+
+// For a triangle made by clipping: the barycentric coordinates of each of its three vertices
+// over the original triangle, so attributes are always interpolated from the mesh's vertices.
+struct ClipBarycentrics {
+    Vec3f vertex[3];
+};
+
+struct Batch {
+    std::vector<TriangleSetup> setups;
+    std::vector<ClipBarycentrics> clipBarycentrics;
+    // Bins: for tile t, setups[binTriangles[binStart[t] .. binStart[t + 1])] in order.
+    std::vector<uint32_t> binStart;
+    std::vector<uint32_t> binTriangles;
+    size_t trianglesIn = 0;
+    size_t trianglesSetUp = 0;
+
+    // Scratch for binning (tile of each (tile, triangle) pair), kept to reuse its capacity.
+    std::vector<uint32_t> pairTile, pairTriangle;
+};
+
+struct GeometryStats {
+    size_t trianglesIn = 0;
+    size_t trianglesSetUp = 0;  // after culling, clipping and zero-coverage rejection
+};
+
+// The binned triangles of one pass. Reused from pass to pass to keep its allocations.
+class BinnedGeometry {
+public:
+    int width = 0, height = 0, tilesX = 0, tilesY = 0;
+    std::vector<Batch> batches;
+    size_t batchCount = 0;  // batches in use (the vector may hold more, for reuse)
+
+    GeometryStats stats() const;
+};
+
+// Clips, culls, sets up and bins `draws` for a width × height viewport.
+void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
+                 BinnedGeometry& out);
+
+}  // namespace lucerna::raster

@@ -1,0 +1,371 @@
+// Raster stage of the sort-middle rasterizer (DESIGN §3, llvmpipe's lp_rast): every 64×64
+// tile is rasterized by one thread, visiting its binned triangles in submission order. Per
+// triangle the tile is walked hierarchically — 16×16 sub-tiles are rejected, accepted whole or
+// split by their corner edge values — down to 4×4 blocks, where coverage (exact integer edge
+// functions), depth, stencil and shading run on 16 SIMD lanes (four 2×2 quads).
+//
+// A pass is parameterised by a fragment program P, a plain struct:
+//   static constexpr bool kShades;              // false: depth/stencil only, colour untouched
+//   void shade(const Fragments&, ColorL&) const; // colour of the active lanes
+// Depth and stencil are tested before shading (early z), so P is called only for blocks with
+// at least one visible fragment.
+#pragma once
+
+#include <algorithm>
+#include <span>
+
+#include "core/parallel.h"
+#include "core/timer.h"
+#include "raster/framebuffer.h"
+#include "raster/geometry.h"
+#include "raster/pass_state.h"
+
+namespace lucerna::raster {
+
+using simd::FloatL;
+using simd::IntL;
+using simd::MaskL;
+
+struct ColorL {
+    FloatL r, g, b, a;
+};
+
+// The fragments of one triangle in one 4×4 block, as a fragment program sees them.
+struct Fragments {
+    const TriangleSetup* triangle = nullptr;
+    int x = 0, y = 0;   // pixel coordinates of the block's top-left pixel
+    MaskL coverage;     // lanes inside the triangle and the viewport
+    MaskL active;       // covered lanes that passed depth and stencil: those written
+    FloatL depth;       // window depth in [0, 1]
+    // Perspective-correct barycentrics over the draw's original triangle (clipping undone),
+    // valid in every lane, also the helper lanes of partly covered quads (for derivatives).
+    FloatL b0, b1, b2;
+    bool frontFacing = true;
+    // Pixel centre coordinates of the lanes.
+    FloatL pixelX() const;
+    FloatL pixelY() const;
+};
+
+template <class P>
+concept FragmentProgram = requires(const P& p, const Fragments& f, ColorL& c) {
+    { P::kShades } -> std::convertible_to<bool>;
+    p.shade(f, c);
+};
+
+// A program that writes nothing but depth and stencil.
+struct DepthOnlyProgram {
+    static constexpr bool kShades = false;
+    void shade(const Fragments&, ColorL&) const {}
+};
+
+struct RasterStats {
+    size_t trianglesIn = 0;
+    size_t trianglesSetUp = 0;
+    size_t fragments = 0;  // fragments that passed depth and stencil
+    double setupMs = 0;    // geometry stage: clip, setup, bin
+    double rasterMs = 0;   // raster stage: coverage, depth, shading
+};
+
+namespace detail {
+
+inline const FloatL& laneXf() {
+    static const FloatL v([](auto i) { return float(laneX(int(i))); });
+    return v;
+}
+inline const FloatL& laneYf() {
+    static const FloatL v([](auto i) { return float(laneY(int(i))); });
+    return v;
+}
+
+inline simd::IntMaskL compare(CompareFunc f, const IntL& a, const IntL& b) {
+    switch (f) {
+        case CompareFunc::Never: return a != a;
+        case CompareFunc::Less: return a < b;
+        case CompareFunc::LessEqual: return a <= b;
+        case CompareFunc::Equal: return a == b;
+        case CompareFunc::Greater: return a > b;
+        case CompareFunc::GreaterEqual: return a >= b;
+        case CompareFunc::NotEqual: return a != b;
+        case CompareFunc::Always: return a == a;
+    }
+    return a == a;
+}
+
+inline MaskL compare(CompareFunc f, const FloatL& a, const FloatL& b) {
+    switch (f) {
+        case CompareFunc::Never: return a != a && a == a;
+        case CompareFunc::Less: return a < b;
+        case CompareFunc::LessEqual: return a <= b;
+        case CompareFunc::Equal: return a == b;
+        case CompareFunc::Greater: return a > b;
+        case CompareFunc::GreaterEqual: return a >= b;
+        case CompareFunc::NotEqual: return a != b;
+        case CompareFunc::Always: return a == a || a != a;
+    }
+    return a == a || a != a;
+}
+
+inline IntL applyStencilOp(StencilOp op, const IntL& s, int ref) {
+    switch (op) {
+        case StencilOp::Keep: return s;
+        case StencilOp::Zero: return IntL(0);
+        case StencilOp::Replace: return IntL(ref);
+        case StencilOp::IncrementWrap: return (s + 1) & 0xff;
+        case StencilOp::DecrementWrap: return (s - 1) & 0xff;
+        case StencilOp::IncrementClamp: return simd::min(s + 1, IntL(255));
+        case StencilOp::DecrementClamp: return simd::max(s - 1, IntL(0));
+        case StencilOp::Invert: return (~s) & 0xff;
+    }
+    return s;
+}
+
+// Depth/stencil test and write for one block; returns the lanes that pass both.
+inline MaskL depthStencil(const PassState& st, bool frontFacing, const MaskL& coverage,
+                          const FloatL& z, float* depthBlock, uint8_t* stencilBlock) {
+    FloatL d = simd::load(depthBlock);
+    MaskL depthPass = coverage && compare(st.depthFunc, z, d);
+    MaskL pass = depthPass;
+    if (st.stencil.enabled) {
+        const StencilState& ss = st.stencil;
+        IntL s([&](auto i) { return int32_t(stencilBlock[i]); });
+        IntL ref(int(ss.ref & ss.readMask));
+        MaskL stencilPass = coverage && simd::toMask(compare(ss.func, ref, s & int(ss.readMask)));
+        const StencilFaceOps& ops = frontFacing ? ss.front : ss.back;
+        IntL next = s;
+        simd::stdx::where(simd::toIntMask(coverage && !stencilPass), next) =
+            applyStencilOp(ops.stencilFail, s, ss.ref);
+        simd::stdx::where(simd::toIntMask(stencilPass && !depthPass), next) =
+            applyStencilOp(ops.depthFail, s, ss.ref);
+        simd::stdx::where(simd::toIntMask(stencilPass && depthPass), next) =
+            applyStencilOp(ops.pass, s, ss.ref);
+        next = (s & ~int(ss.writeMask)) | (next & int(ss.writeMask));
+        for (int i = 0; i < simd::kLanes; ++i) stencilBlock[i] = uint8_t(next[i]);
+        pass = pass && stencilPass;
+    }
+    if (st.depthWrite) {
+        simd::stdx::where(pass, d) = z;
+        simd::store(d, depthBlock);
+    }
+    return pass;
+}
+
+inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
+                          float* g, float* b, float* a) {
+    float* planes[4] = {r, g, b, a};
+    const FloatL* values[4] = {&src.r, &src.g, &src.b, &src.a};
+    for (int c = 0; c < 4; ++c) {
+        FloatL dst = simd::load(planes[c]);
+        FloatL out = *values[c];
+        switch (blend) {
+            case BlendMode::None: break;
+            case BlendMode::Alpha: out = *values[c] * src.a + dst * (1.0f - src.a); break;
+            case BlendMode::Additive: out = dst + *values[c]; break;
+        }
+        simd::stdx::where(active, dst) = out;
+        simd::store(dst, planes[c]);
+    }
+}
+
+// Per triangle, per tile: the values that are constant over the walk.
+struct TriangleInTile {
+    const TriangleSetup* t;
+    const ClipBarycentrics* clip;  // nullptr when not clipped
+    int32_t edgeAtOrigin[3];       // E at the tile's top-left pixel, clamped to ±2^30
+    IntL laneStep[3];              // A·laneX + B·laneY
+    FloatL zLane, l1Lane, l2Lane;  // plane steps across the block's lanes
+};
+
+template <class P>
+inline void shadeBlock(const TriangleInTile& tt, const PassState& st, const P& program, int px,
+                       int py, const MaskL& coverage, const FloatL& z, const MaskL& active,
+                       Framebuffer& fb, int tile, int offset) {
+    const TriangleSetup& t = *tt.t;
+    Fragments f;
+    f.triangle = &t;
+    f.x = px;
+    f.y = py;
+    f.coverage = coverage;
+    f.active = active;
+    f.depth = z;
+    f.frontFacing = t.frontFacing != 0;
+    // Perspective-correct barycentrics: interpolate λ_k/w_k linearly on screen, renormalise.
+    float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
+    FloatL l1 = (t.l1dx * fx + t.l1dy * fy) + tt.l1Lane;
+    FloatL l2 = (t.l2dx * fx + t.l2dy * fy) + tt.l2Lane;
+    FloatL q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
+    FloatL inv = 1.0f / (q0 + q1 + q2);
+    FloatL b1 = q1 * inv, b2 = q2 * inv;
+    FloatL b0 = 1.0f - b1 - b2;
+    if (tt.clip) {
+        const Vec3f* m = tt.clip->vertex;
+        f.b0 = b0 * m[0].x + b1 * m[1].x + b2 * m[2].x;
+        f.b1 = b0 * m[0].y + b1 * m[1].y + b2 * m[2].y;
+        f.b2 = b0 * m[0].z + b1 * m[1].z + b2 * m[2].z;
+    } else {
+        f.b0 = b0;
+        f.b1 = b1;
+        f.b2 = b2;
+    }
+    ColorL c;
+    program.shade(f, c);
+    if (st.colorWrite)
+        blendAndWrite(st.blend, active, c, fb.color(tile, 0) + offset, fb.color(tile, 1) + offset,
+                      fb.color(tile, 2) + offset, fb.color(tile, 3) + offset);
+}
+
+// Walks the 4×4 blocks [bx0, bx1] × [by0, by1] (tile block coordinates) of one triangle.
+// `full`: the edges are known to be non-negative over the whole range.
+template <class P>
+inline size_t walkBlocks(const TriangleInTile& tt, const PassState& st, const P& program,
+                         Framebuffer& fb, int tile, int ox, int oy, int bx0, int by0, int bx1,
+                         int by1, bool full) {
+    const TriangleSetup& t = *tt.t;
+    size_t fragments = 0;
+    const int width = fb.width(), height = fb.height();
+    float* depthTile = fb.depth(tile);
+    uint8_t* stencilTile = fb.stencil(tile);
+    for (int by = by0; by <= by1; ++by) {
+        const int py = oy + by * kBlockSize;
+        int32_t rowEdge[3];
+        for (int e = 0; e < 3; ++e)
+            rowEdge[e] = tt.edgeAtOrigin[e] + t.edgeB[e] * (by * kBlockSize) +
+                         t.edgeA[e] * (bx0 * kBlockSize);
+        for (int bx = bx0; bx <= bx1; ++bx) {
+            const int px = ox + bx * kBlockSize;
+            MaskL coverage;
+            if (full) {
+                coverage = MaskL(true);
+            } else {
+                IntL e0 = IntL(rowEdge[0]) + tt.laneStep[0];
+                IntL e1 = IntL(rowEdge[1]) + tt.laneStep[1];
+                IntL e2 = IntL(rowEdge[2]) + tt.laneStep[2];
+                coverage = simd::toMask((e0 | e1 | e2) >= 0);
+            }
+            for (int e = 0; e < 3; ++e) rowEdge[e] += t.edgeA[e] * kBlockSize;
+            if (px + kBlockSize > width || py + kBlockSize > height)
+                coverage = coverage &&
+                           simd::toMask(laneXs() + px < width && laneYs() + py < height);
+            if (simd::none(coverage)) continue;
+
+            const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
+            float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
+            FloatL z = (t.z0 + t.zdx * fx + t.zdy * fy) + tt.zLane;
+            MaskL active = depthStencil(st, t.frontFacing != 0, coverage, z, depthTile + offset,
+                                        stencilTile + offset);
+            if (simd::none(active)) continue;
+            fragments += size_t(simd::popcount(active));
+            if constexpr (P::kShades)
+                shadeBlock(tt, st, program, px, py, coverage, z, active, fb, tile, offset);
+        }
+    }
+    return fragments;
+}
+
+template <class P>
+size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* clip,
+                               const PassState& st, const P& program, Framebuffer& fb, int tile,
+                               int ox, int oy) {
+    TriangleInTile tt;
+    tt.t = &t;
+    tt.clip = clip;
+    constexpr int64_t kClamp = int64_t(1) << 30;
+    for (int e = 0; e < 3; ++e) {
+        int64_t v = int64_t(t.edgeA[e]) * ox + int64_t(t.edgeB[e]) * oy + t.edgeC[e];
+        tt.edgeAtOrigin[e] = int32_t(std::clamp(v, -kClamp, kClamp));
+        tt.laneStep[e] = IntL(t.edgeA[e]) * laneXs() + IntL(t.edgeB[e]) * laneYs();
+    }
+    tt.zLane = t.zdx * laneXf() + t.zdy * laneYf();
+    if constexpr (P::kShades) {
+        tt.l1Lane = t.l1dx * laneXf() + t.l1dy * laneYf();
+        tt.l2Lane = t.l2dx * laneXf() + t.l2dy * laneYf();
+    }
+    // The triangle's bounding box inside this tile, in blocks.
+    const int x0 = std::max<int>(t.minX, ox) - ox, x1 = std::min<int>(t.maxX, ox + kTileSize - 1) - ox;
+    const int y0 = std::max<int>(t.minY, oy) - oy, y1 = std::min<int>(t.maxY, oy + kTileSize - 1) - oy;
+    const int bx0 = x0 / kBlockSize, bx1 = x1 / kBlockSize;
+    const int by0 = y0 / kBlockSize, by1 = y1 / kBlockSize;
+    constexpr int kSub = 4;  // blocks per 16×16 sub-tile side
+    if (bx1 - bx0 < kSub && by1 - by0 < kSub)
+        return walkBlocks(tt, st, program, fb, tile, ox, oy, bx0, by0, bx1, by1, false);
+
+    // Larger triangles: classify 16×16 sub-tiles by the edge values at their corners.
+    size_t fragments = 0;
+    constexpr int kSubPixels = kSub * kBlockSize;
+    for (int sy = by0 / kSub; sy <= by1 / kSub; ++sy)
+        for (int sx = bx0 / kSub; sx <= bx1 / kSub; ++sx) {
+            bool reject = false, full = true;
+            for (int e = 0; e < 3 && !reject; ++e) {
+                int32_t a = t.edgeA[e], b = t.edgeB[e];
+                int32_t corner = tt.edgeAtOrigin[e] + a * sx * kSubPixels + b * sy * kSubPixels;
+                int32_t hi = corner + std::max(a, 0) * (kSubPixels - 1) +
+                             std::max(b, 0) * (kSubPixels - 1);
+                int32_t lo = corner + std::min(a, 0) * (kSubPixels - 1) +
+                             std::min(b, 0) * (kSubPixels - 1);
+                if (hi < 0) reject = true;
+                if (lo < 0) full = false;
+            }
+            if (reject) continue;
+            int cx0 = std::max(bx0, sx * kSub), cx1 = std::min(bx1, sx * kSub + kSub - 1);
+            int cy0 = std::max(by0, sy * kSub), cy1 = std::min(by1, sy * kSub + kSub - 1);
+            fragments += walkBlocks(tt, st, program, fb, tile, ox, oy, cx0, cy0, cx1, cy1, full);
+        }
+    return fragments;
+}
+
+template <class P>
+size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
+                     Framebuffer& fb) {
+    const int ox = (tile % geo.tilesX) * kTileSize, oy = (tile / geo.tilesX) * kTileSize;
+    size_t fragments = 0;
+    for (size_t b = 0; b < geo.batchCount; ++b) {
+        const Batch& batch = geo.batches[b];
+        for (uint32_t i = batch.binStart[tile]; i < batch.binStart[tile + 1]; ++i) {
+            const TriangleSetup& t = batch.setups[batch.binTriangles[i]];
+            const ClipBarycentrics* clip =
+                t.clipIndex == kNotClipped ? nullptr : &batch.clipBarycentrics[t.clipIndex];
+            fragments += rasterizeTriangleInTile(t, clip, st, program, fb, tile, ox, oy);
+        }
+    }
+    return fragments;
+}
+
+}  // namespace detail
+
+inline FloatL Fragments::pixelX() const { return float(x) + 0.5f + detail::laneXf(); }
+inline FloatL Fragments::pixelY() const { return float(y) + 0.5f + detail::laneYf(); }
+
+// Runs the geometry stage and then the raster stage of one pass into `fb`. Keeps its binning
+// buffers between calls.
+class Rasterizer {
+public:
+    template <FragmentProgram P>
+    RasterStats draw(const ThreadPool& pool, std::span<const DrawCall> draws,
+                     const PassState& state, const P& program, Framebuffer& fb) {
+        RasterStats stats;
+        Timer setupTimer;
+        setupAndBin(pool, draws, fb.width(), fb.height(), binned_);
+        stats.setupMs = setupTimer.elapsedMs();
+        GeometryStats g = binned_.stats();
+        stats.trianglesIn = g.trianglesIn;
+        stats.trianglesSetUp = g.trianglesSetUp;
+
+        Timer rasterTimer;
+        tileFragments_.assign(size_t(fb.tileCount()), 0);
+        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            for (int64_t tile = begin; tile < end; ++tile)
+                tileFragments_[size_t(tile)] =
+                    detail::rasterizeTile(binned_, int(tile), state, program, fb);
+        });
+        for (size_t f : tileFragments_) stats.fragments += f;
+        stats.rasterMs = rasterTimer.elapsedMs();
+        return stats;
+    }
+
+    const BinnedGeometry& binned() const { return binned_; }
+
+private:
+    BinnedGeometry binned_;
+    std::vector<size_t> tileFragments_;
+};
+
+}  // namespace lucerna::raster

@@ -1,0 +1,58 @@
+// The library's front door: a Scene and RenderSettings in, an Image and FrameStats out.
+// A Renderer owns the thread pool and the buffers it reuses from frame to frame; it holds no
+// scene state, so any scene can be rendered with any settings in any order.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/image.h"
+#include "scene/render_settings.h"
+#include "scene/scene.h"
+
+namespace lucerna {
+
+struct FrameStats {
+    double frameMs = 0;
+    std::vector<std::pair<std::string, double>> passes;  // name → milliseconds, in order
+    size_t trianglesIn = 0;          // triangles submitted (all objects)
+    size_t trianglesRasterized = 0;  // after culling, clipping and zero-coverage rejection
+    size_t pixels = 0;               // width × height
+    size_t fragments = 0;            // fragments that passed the depth test and were shaded
+    int threads = 1;
+};
+
+struct Frame {
+    Image image;
+    // How the image should be written: the settings' encoding for the shaded view; Linear for
+    // debug views, whose values are already display values (a normal is n·0.5 + 0.5 as is).
+    Encoding encoding = Encoding::Srgb;
+    FrameStats stats;
+};
+
+// The colour of the overdraw view for a fragment count (0: black, 1: blue, 2: green, 3:
+// yellow, 4: orange, 5: red, 6: magenta, 7: grey, 8 or more: white).
+Vec3f overdrawColor(int count);
+
+class Renderer {
+public:
+    // threads <= 0: all hardware threads.
+    explicit Renderer(int threads = 0);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    int threadCount() const;
+
+    // Validates settings (and the scene's camera choice), then renders. Throws Error for bad
+    // settings; never returns an image with NaN or infinity.
+    Frame render(const Scene& scene, const RenderSettings& settings);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lucerna
