@@ -1,1 +1,486 @@
-// (being written)
+// Image files: PNG (stb_image_write), PFM (by hand), OpenEXR (OpenEXR 3.1), and reading of
+// PNG, JPEG, TGA, BMP, HDR (stb_image), PFM and EXR into linear float RGBA.
+//
+// Contracts
+// - Every writer encodes the whole file in memory and hands it to writeFileAtomic (temporary
+//   file beside the target, fsync, rename), so a failed write leaves neither a partial file nor
+//   a damaged old one. EXR goes through an in-memory Imf::OStream for the same reason.
+// - Float writers (PFM, EXR) refuse images with NaN or infinity: the renderer guarantees finite
+//   images, so a non-finite value is a bug to surface, not to store. PNG clamps (encode8).
+// - Readers never trust a header: sizes are checked against kMaxSide / kMaxPixels before any
+//   pixel buffer is allocated (stb: stbi_info first), truncated data is an error, and every
+//   error names the file. Float formats with NaN or infinity are refused on read as well.
+// - The format is chosen by the file's magic bytes, never by its extension.
+// - Row 0 is the top row everywhere; PFM stores rows bottom first and is flipped here.
+//
+// PFM is written by hand because no packaged library reads or writes it and it is a 3-line
+// header plus raw floats ("PF\n<w> <h>\n<scale>\n", scale < 0 means little-endian).
+#include "io/image_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <OpenEXR/Iex.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfRgbaFile.h>
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <system_error>
+
+#include "core/error.h"
+
+namespace lucerna {
+
+namespace {
+
+// Largest image we read or write: 16384 per side and 2^28 pixels (4 GiB as float RGBA).
+// Anything bigger in a header is treated as hostile and refused before allocating.
+constexpr int kMaxSide = 16384;
+constexpr int64_t kMaxPixels = int64_t(1) << 28;
+// Largest finite half float; EXR values beyond it are clamped instead of becoming infinity.
+constexpr float kHalfMax = 65504.0f;
+
+std::string errnoMessage(int error) {
+    return std::generic_category().message(error);
+}
+
+void checkSize(const std::string& name, int64_t width, int64_t height) {
+    if (width <= 0 || height <= 0)
+        fail("{}: invalid image size {}x{} (zero or negative)", name, width, height);
+    if (width > kMaxSide || height > kMaxSide || width * height > kMaxPixels)
+        fail("{}: image size {}x{} exceeds the limit ({} per side, {} pixels)", name, width, height,
+             kMaxSide, kMaxPixels);
+}
+
+void checkWritable(const std::string& path, const Image& image, bool needFinite) {
+    if (image.empty())
+        fail("{}: cannot write an empty image ({}x{})", path, image.width(), image.height());
+    checkSize(path, image.width(), image.height());
+    if (needFinite && !image.allFinite())
+        fail(
+            "{}: image contains NaN or infinite values; refusing to write them to a float "
+            "format (a renderer bug to fix, not to store)",
+            path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writers
+
+void appendToString(void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), size_t(size));
+}
+
+void putFloatLE(std::string& out, float v) {
+    uint32_t bits = std::bit_cast<uint32_t>(v);
+    if constexpr (std::endian::native == std::endian::big) bits = __builtin_bswap32(bits);
+    char bytes[4];
+    std::memcpy(bytes, &bits, 4);
+    out.append(bytes, 4);
+}
+
+// OpenEXR output into memory, so the file can then be written atomically.
+class MemoryOStream final : public Imf::OStream {
+public:
+    explicit MemoryOStream(const std::string& name) : Imf::OStream(name.c_str()) {}
+    void write(const char c[], int n) override {
+        if (pos_ + size_t(n) > bytes_.size()) bytes_.resize(pos_ + size_t(n));
+        std::memcpy(bytes_.data() + pos_, c, size_t(n));
+        pos_ += size_t(n);
+    }
+    uint64_t tellp() override { return pos_; }
+    void seekp(uint64_t pos) override { pos_ = size_t(pos); }
+    std::string& bytes() { return bytes_; }
+
+private:
+    std::string bytes_;
+    size_t pos_ = 0;
+};
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Readers
+
+std::string readFileBytes(const std::string& path) {
+    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) fail("{}: cannot open image: {}", path, errnoMessage(errno));
+    std::string bytes;
+    struct stat info {};
+    int error = 0;
+    const char* what = nullptr;
+    if (::fstat(fd, &info) != 0) {
+        error = errno;
+        what = "cannot stat";
+    } else if (!S_ISREG(info.st_mode)) {
+        ::close(fd);
+        fail("{}: not a regular file", path);
+    } else {
+        bytes.resize(size_t(info.st_size));
+        size_t done = 0;
+        while (done < bytes.size()) {
+            ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) {
+                error = errno;
+                what = "cannot read";
+                break;
+            }
+            if (n == 0) break;  // file shrank while reading: treat what we have as the file
+            done += size_t(n);
+        }
+        bytes.resize(done);
+    }
+    ::close(fd);
+    if (what) fail("{}: {}: {}", path, what, errnoMessage(error));
+    return bytes;
+}
+
+bool isPfm(const unsigned char* data, size_t size) {
+    return size >= 3 && data[0] == 'P' && (data[1] == 'F' || data[1] == 'f') &&
+           std::isspace(data[2]);
+}
+
+bool isExr(const unsigned char* data, size_t size) {
+    return size >= 4 && data[0] == 0x76 && data[1] == 0x2f && data[2] == 0x31 && data[3] == 0x01;
+}
+
+Image decodePfm(const unsigned char* data, size_t size, const std::string& name) {
+    // Header: magic, width, height, scale, separated by whitespace; one whitespace byte ends it.
+    size_t pos = 2;
+    auto token = [&](const char* what) {
+        while (pos < size && std::isspace(data[pos])) ++pos;
+        size_t begin = pos;
+        while (pos < size && !std::isspace(data[pos]) && pos - begin < 32) ++pos;
+        if (pos == begin || pos >= size || !std::isspace(data[pos]))
+            fail("{}: malformed PFM header (bad or missing {})", name, what);
+        return std::string_view(reinterpret_cast<const char*>(data) + begin, pos - begin);
+    };
+    auto parseInt = [&](std::string_view text, const char* what) {
+        int64_t value = 0;
+        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (ec != std::errc() || end != text.data() + text.size())
+            fail("{}: malformed PFM header ({} '{}' is not an integer)", name, what, text);
+        return value;
+    };
+    const bool colour = data[1] == 'F';
+    const int64_t width = parseInt(token("width"), "width");
+    const int64_t height = parseInt(token("height"), "height");
+    const std::string_view scaleText = token("scale");
+    float scale = 0;
+    auto [end, ec] = std::from_chars(scaleText.data(), scaleText.data() + scaleText.size(), scale);
+    if (ec != std::errc() || end != scaleText.data() + scaleText.size() || scale == 0 ||
+        !std::isfinite(scale))
+        fail("{}: malformed PFM header (scale '{}' must be a non-zero number)", name, scaleText);
+    ++pos;  // the single whitespace byte after the scale
+    checkSize(name, width, height);
+
+    const int channels = colour ? 3 : 1;
+    const size_t needed = size_t(width) * size_t(height) * size_t(channels) * 4;
+    if (size - pos < needed)
+        fail("{}: truncated PFM: {}x{} needs {} bytes of pixel data, the file has {}", name, width,
+             height, needed, size - pos);
+
+    const bool bigEndian = scale > 0;
+    const float factor = std::abs(scale);  // pbrt's convention: |scale| multiplies the data
+    Image image{int(width), int(height)};
+    const unsigned char* p = data + pos;
+    for (int64_t fileRow = 0; fileRow < height; ++fileRow) {
+        const int y = int(height - 1 - fileRow);  // bottom row first in the file
+        for (int x = 0; x < int(width); ++x) {
+            float rgb[3];
+            for (int c = 0; c < channels; ++c, p += 4) {
+                uint32_t bits;
+                std::memcpy(&bits, p, 4);
+                if ((std::endian::native == std::endian::big) != bigEndian)
+                    bits = __builtin_bswap32(bits);
+                rgb[c] = std::bit_cast<float>(bits) * factor;
+                if (!std::isfinite(rgb[c]))
+                    fail("{}: PFM contains a NaN or infinite value at pixel ({}, {})", name, x, y);
+            }
+            if (!colour) rgb[1] = rgb[2] = rgb[0];
+            image.at(x, y) = {rgb[0], rgb[1], rgb[2], 1.0f};
+        }
+    }
+    return image;
+}
+
+// OpenEXR input from memory; read past the end throws, as Imf::StdIFStream does.
+class MemoryIStream final : public Imf::IStream {
+public:
+    MemoryIStream(const std::string& name, const unsigned char* data, size_t size)
+        : Imf::IStream(name.c_str()), data_(reinterpret_cast<const char*>(data)), size_(size) {}
+    bool read(char c[], int n) override {
+        if (n < 0 || pos_ > size_ || size_t(n) > size_ - pos_)
+            throw Iex::InputExc("unexpected end of file");
+        std::memcpy(c, data_ + pos_, size_t(n));
+        pos_ += size_t(n);
+        return pos_ < size_;
+    }
+    uint64_t tellg() override { return pos_; }
+    void seekg(uint64_t pos) override { pos_ = size_t(std::min<uint64_t>(pos, size_ + 1)); }
+
+private:
+    const char* data_;
+    size_t size_;
+    size_t pos_ = 0;
+};
+
+Image decodeExr(const unsigned char* data, size_t size, const std::string& name) {
+    try {
+        MemoryIStream stream(name, data, size);
+        Imf::RgbaInputFile file(stream);
+        const Imath::Box2i window = file.dataWindow();
+        const int64_t width = int64_t(window.max.x) - window.min.x + 1;
+        const int64_t height = int64_t(window.max.y) - window.min.y + 1;
+        checkSize(name, width, height);
+
+        std::vector<Imf::Rgba> pixels(size_t(width) * size_t(height));
+        // OpenEXR addresses the buffer with absolute data-window coordinates, so it gets the
+        // address of pixel (0, 0); computed on integers, where wrapping around is defined.
+        const uintptr_t offset = (uintptr_t(int64_t(window.min.x)) +
+                                  uintptr_t(int64_t(window.min.y)) * uintptr_t(width)) *
+                                 sizeof(Imf::Rgba);
+        auto* origin =
+            reinterpret_cast<Imf::Rgba*>(reinterpret_cast<uintptr_t>(pixels.data()) - offset);
+        file.setFrameBuffer(origin, 1, size_t(width));
+        file.readPixels(window.min.y, window.max.y);
+
+        Image image{int(width), int(height)};
+        for (size_t i = 0; i < pixels.size(); ++i) {
+            const Imf::Rgba& p = pixels[i];
+            Vec4f v{float(p.r), float(p.g), float(p.b), float(p.a)};
+            if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z) ||
+                !std::isfinite(v.w))
+                fail("{}: EXR contains a NaN or infinite value at pixel ({}, {})", name,
+                     i % size_t(width), i / size_t(width));
+            image.pixels()[i] = v;
+        }
+        return image;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        fail("{}: cannot read EXR: {}", name, e.what());
+    }
+}
+
+// For messages only: stb does not say which decoder it picked.
+const char* formatName(const unsigned char* data, size_t size) {
+    auto starts = [&](std::string_view magic) {
+        return size >= magic.size() && std::memcmp(data, magic.data(), magic.size()) == 0;
+    };
+    if (starts("\x89PNG\r\n\x1a\n")) return "PNG";
+    if (starts("\xff\xd8")) return "JPEG";
+    if (starts("BM")) return "BMP";
+    if (starts("#?")) return "HDR";
+    return "image";
+}
+
+Image decodeStb(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
+    if (size > size_t(std::numeric_limits<int>::max()))
+        fail("{}: file too large to decode ({} bytes)", name, size);
+    const int length = int(size);
+    int width = 0, height = 0, channels = 0;
+    if (!stbi_info_from_memory(data, length, &width, &height, &channels))
+        fail(
+            "{}: not a recognised image (PNG, JPEG, TGA, BMP, HDR, PFM or EXR) or corrupt "
+            "{} header (stb_image: {})",
+            name, formatName(data, size), stbi_failure_reason());
+    checkSize(name, width, height);
+
+    Image image(width, height);
+    auto& out = image.pixels();
+    int w = 0, h = 0, n = 0;
+    // stbi_info and the decoder parse the same header; check anyway before copying w*h pixels.
+    auto checkDecoded = [&](void* pixels) {
+        if (!pixels)
+            fail("{}: corrupt or truncated {} (stb_image: {})", name, formatName(data, size),
+                 stbi_failure_reason());
+        if (w != width || h != height) {
+            stbi_image_free(pixels);
+            fail("{}: decoder reported {}x{} after a header of {}x{}", name, w, h, width, height);
+        }
+    };
+    // stb pads to 4 channels: grey is replicated into RGB, missing alpha is opaque.
+    if (stbi_is_hdr_from_memory(data, length)) {
+        // Radiance HDR: linear already; no sRGB decoding whatever `srgb` says.
+        float* pixels = stbi_loadf_from_memory(data, length, &w, &h, &n, 4);
+        checkDecoded(pixels);
+        bool finite = true;
+        for (size_t i = 0; i < out.size(); ++i) {
+            out[i] = {pixels[4 * i], pixels[4 * i + 1], pixels[4 * i + 2], pixels[4 * i + 3]};
+            finite = finite && std::isfinite(out[i].x) && std::isfinite(out[i].y) &&
+                     std::isfinite(out[i].z);
+        }
+        stbi_image_free(pixels);
+        if (!finite) fail("{}: HDR contains NaN or infinite values", name);
+    } else if (stbi_is_16_bit_from_memory(data, length)) {
+        stbi_us* pixels = stbi_load_16_from_memory(data, length, &w, &h, &n, 4);
+        checkDecoded(pixels);
+        auto colour = [srgb](stbi_us v) {
+            const float f = float(v) / 65535.0f;
+            return srgb ? srgbToLinear(f) : f;
+        };
+        for (size_t i = 0; i < out.size(); ++i) {
+            const stbi_us* p = pixels + 4 * i;
+            out[i] = {colour(p[0]), colour(p[1]), colour(p[2]), float(p[3]) / 65535.0f};
+        }
+        stbi_image_free(pixels);
+    } else {
+        stbi_uc* pixels = stbi_load_from_memory(data, length, &w, &h, &n, 4);
+        checkDecoded(pixels);
+        std::array<float, 256> colour, linear;
+        for (int b = 0; b < 256; ++b) {
+            linear[b] = float(b) / 255.0f;
+            colour[b] = srgb ? srgbToLinear(linear[b]) : linear[b];
+        }
+        for (size_t i = 0; i < out.size(); ++i) {
+            const stbi_uc* p = pixels + 4 * i;
+            out[i] = {colour[p[0]], colour[p[1]], colour[p[2]], linear[p[3]]};
+        }
+        stbi_image_free(pixels);
+    }
+    return image;
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------------------
+
+void writeFileAtomic(const std::string& path, const std::string& bytes) {
+    if (path.empty()) fail("cannot write a file with an empty path");
+    // pid + counter makes the name unique between processes and threads; O_EXCL guards the
+    // rest (a stale file left by a crashed process with a recycled pid).
+    static std::atomic<unsigned> counter{0};
+    std::string temp;
+    int fd = -1;
+    for (int attempt = 0; fd < 0; ++attempt) {
+        temp = fmt::format("{}.tmp.{}.{}", path, ::getpid(), counter++);
+        fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd < 0 && (errno != EEXIST || attempt == 16))
+            fail("{}: cannot write: {} (creating temporary file)", path, errnoMessage(errno));
+    }
+
+    // The first step that fails, and its errno; later steps are skipped.
+    const char* step = nullptr;
+    int error = 0;
+    auto failed = [&](const char* what, int code) {
+        if (step) return;
+        step = what;
+        error = code;
+    };
+    size_t done = 0;
+    while (done < bytes.size()) {
+        ssize_t n =
+            ::write(fd, bytes.data() + done, std::min(bytes.size() - done, size_t(1) << 30));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            failed("writing", n < 0 ? errno : EIO);
+            break;
+        }
+        done += size_t(n);
+    }
+    if (!step && ::fsync(fd) != 0) failed("flushing", errno);
+    if (::close(fd) != 0) failed("closing", errno);
+    if (!step && std::rename(temp.c_str(), path.c_str()) != 0) failed("renaming", errno);
+    if (step) {
+        ::unlink(temp.c_str());
+        fail("{}: cannot write: {} ({} temporary file)", path, errnoMessage(error), step);
+    }
+
+    // Make the rename itself durable; best effort, the file is complete either way.
+    std::string folder = std::filesystem::path(path).parent_path().string();
+    int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir >= 0) {
+        ::fsync(dir);
+        ::close(dir);
+    }
+}
+
+void writePng(const std::string& path, const Image& image, Encoding encoding) {
+    checkWritable(path, image, false);
+    const std::vector<uint8_t> rgba = encode8(image, encoding);
+    std::string png;
+    png.reserve(rgba.size() / 2 + 1024);
+    if (!stbi_write_png_to_func(appendToString, &png, image.width(), image.height(), 4, rgba.data(),
+                                image.width() * 4))
+        fail("{}: PNG encoding failed", path);
+    writeFileAtomic(path, png);
+}
+
+void writePfm(const std::string& path, const Image& image) {
+    checkWritable(path, image, true);
+    std::string pfm = fmt::format("PF\n{} {}\n-1.0\n", image.width(), image.height());
+    pfm.reserve(pfm.size() + image.pixels().size() * 12);
+    for (int y = image.height() - 1; y >= 0; --y)  // bottom row first
+        for (int x = 0; x < image.width(); ++x) {
+            const Vec4f& p = image.at(x, y);
+            putFloatLE(pfm, p.x);
+            putFloatLE(pfm, p.y);
+            putFloatLE(pfm, p.z);
+        }
+    writeFileAtomic(path, pfm);
+}
+
+void writeExr(const std::string& path, const Image& image) {
+    checkWritable(path, image, true);
+    std::vector<Imf::Rgba> pixels(image.pixels().size());
+    auto toHalf = [](float v) { return half(std::clamp(v, -kHalfMax, kHalfMax)); };
+    for (size_t i = 0; i < pixels.size(); ++i) {
+        const Vec4f& p = image.pixels()[i];
+        pixels[i] = Imf::Rgba(toHalf(p.x), toHalf(p.y), toHalf(p.z), toHalf(p.w));
+    }
+    MemoryOStream stream(path);
+    try {
+        Imf::Header header(image.width(), image.height());
+        header.compression() = Imf::ZIP_COMPRESSION;
+        Imf::RgbaOutputFile file(stream, header, Imf::WRITE_RGBA);
+        file.setFrameBuffer(pixels.data(), 1, size_t(image.width()));
+        file.writePixels(image.height());
+    } catch (const std::exception& e) {
+        fail("{}: EXR encoding failed: {}", path, e.what());
+    }
+    writeFileAtomic(path, stream.bytes());
+}
+
+void writeImage(const std::string& path, const Image& image, Encoding encoding) {
+    const std::string ext = lowerExtension(path);
+    if (ext == ".png") return writePng(path, image, encoding);
+    if (ext == ".pfm") return writePfm(path, image);
+    if (ext == ".exr") return writeExr(path, image);
+    fail("{}: unknown image extension '{}' (expected .png, .pfm or .exr)", path, ext);
+}
+
+Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
+    if (!data || size == 0) fail("{}: empty image data", name);
+    if (isPfm(data, size)) return decodePfm(data, size, name);
+    if (isExr(data, size)) return decodeExr(data, size, name);
+    return decodeStb(data, size, name, srgb);
+}
+
+Image readImage(const std::string& path, bool srgb) {
+    const std::string bytes = readFileBytes(path);
+    if (bytes.empty()) fail("{}: empty file", path);
+    return decodeImage(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), path,
+                       srgb);
+}
+
+}  // namespace lucerna
