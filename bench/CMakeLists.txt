@@ -1,2 +1,2 @@
 add_executable(lucerna_microbench raster_bench.cpp)
-target_link_libraries(lucerna_microbench PRIVATE lucerna_render benchmark::benchmark)
+target_link_libraries(lucerna_microbench PRIVATE lucerna_raster benchmark::benchmark)

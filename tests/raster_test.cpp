@@ -157,7 +157,9 @@ TEST(ClosedMesh, FrontAndBackLayersAlternateWithoutCracksOrDoubleHits) {
             for (int x = 0; x < w; ++x) {
                 float front1 = fbk.pixel(x, y).x, back1 = ffr.pixel(x, y).x;
                 ASSERT_EQ(front1, back1) << mesh.name << " " << x << "," << y;
-                if (mesh.name != "torus") ASSERT_LE(front1, 1.0f) << mesh.name << " " << x << "," << y;
+                if (mesh.name != "torus") {
+                    ASSERT_LE(front1, 1.0f) << mesh.name << " " << x << "," << y;
+                }
                 ASSERT_EQ(fa.pixel(x, y).x, front1 + back1);
                 covered += front1 > 0;
             }

@@ -80,7 +80,8 @@ int runRender(const RenderOptions& o, CLI::App& app) {
             throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
         if (o.threads < 0) throw CLI::ValidationError("--threads", "must be >= 0");
     } catch (const CLI::Error& e) {
-        return app.exit(e);
+        app.exit(e);  // prints the message in CLI11's format
+        return kUsageError;
     } catch (const Error& e) {
         fmt::print(stderr, "lucerna render: {}\n", e.what());
         return kUsageError;

@@ -231,8 +231,19 @@ GeometryStats BinnedGeometry::stats() const {
     return s;
 }
 
+size_t totalTriangles(std::span<const DrawCall> draws) {
+    size_t n = 0;
+    for (const DrawCall& d : draws) n += d.indices.size() / 3;
+    return n;
+}
+
 void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
                  BinnedGeometry& out) {
+    setupAndBin(pool, draws, width, height, 0, totalTriangles(draws), out);
+}
+
+void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
+                 size_t firstTriangle, size_t endTriangle, BinnedGeometry& out) {
     out.width = width;
     out.height = height;
     out.tilesX = (width + kTileSize - 1) / kTileSize;
@@ -243,8 +254,8 @@ void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int wi
     std::vector<size_t> drawStart(draws.size() + 1, 0);
     for (size_t d = 0; d < draws.size(); ++d)
         drawStart[d + 1] = drawStart[d] + draws[d].indices.size() / 3;
-    const size_t total = drawStart.back();
-    out.batchCount = (total + kBatchSize - 1) / kBatchSize;
+    const size_t total = std::min(drawStart.back(), endTriangle);
+    out.batchCount = total > firstTriangle ? (total - firstTriangle + kBatchSize - 1) / kBatchSize : 0;
     if (out.batches.size() < out.batchCount) out.batches.resize(out.batchCount);
 
     pool.parallelFor(int64_t(out.batchCount), 1, [&](int64_t begin, int64_t end) {
@@ -257,7 +268,8 @@ void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int wi
             batch.trianglesIn = batch.trianglesSetUp = 0;
             BatchBuilder builder(batch, width, height, out.tilesX);
 
-            size_t first = size_t(b) * kBatchSize, last = std::min(total, first + kBatchSize);
+            size_t first = firstTriangle + size_t(b) * kBatchSize;
+            size_t last = std::min(total, first + kBatchSize);
             size_t d = size_t(std::upper_bound(drawStart.begin(), drawStart.end(), first) -
                               drawStart.begin()) - 1;
             for (size_t g = first; g < last; ++d) {

@@ -96,5 +96,10 @@ public:
 // Clips, culls, sets up and bins `draws` for a width × height viewport.
 void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
                  BinnedGeometry& out);
+// The same for the triangles [firstTriangle, endTriangle) of the draws' sequence;
+// firstTriangle must be a multiple of kBatchSize, so batches never depend on how a pass is cut.
+void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
+                 size_t firstTriangle, size_t endTriangle, BinnedGeometry& out);
+size_t totalTriangles(std::span<const DrawCall> draws);
 
 }  // namespace lucerna::raster

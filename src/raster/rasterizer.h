@@ -77,7 +77,7 @@ inline const FloatL& laneYf() {
     return v;
 }
 
-inline simd::IntMaskL compare(CompareFunc f, const IntL& a, const IntL& b) {
+[[gnu::always_inline]] inline simd::IntMaskL compare(CompareFunc f, const IntL& a, const IntL& b) {
     switch (f) {
         case CompareFunc::Never: return a != a;
         case CompareFunc::Less: return a < b;
@@ -91,7 +91,7 @@ inline simd::IntMaskL compare(CompareFunc f, const IntL& a, const IntL& b) {
     return a == a;
 }
 
-inline MaskL compare(CompareFunc f, const FloatL& a, const FloatL& b) {
+[[gnu::always_inline]] inline MaskL compare(CompareFunc f, const FloatL& a, const FloatL& b) {
     switch (f) {
         case CompareFunc::Never: return a != a && a == a;
         case CompareFunc::Less: return a < b;
@@ -120,7 +120,7 @@ inline IntL applyStencilOp(StencilOp op, const IntL& s, int ref) {
 }
 
 // Depth/stencil test and write for one block; returns the lanes that pass both.
-inline MaskL depthStencil(const PassState& st, bool frontFacing, const MaskL& coverage,
+[[gnu::always_inline]] inline MaskL depthStencil(const PassState& st, bool frontFacing, const MaskL& coverage,
                           const FloatL& z, float* depthBlock, uint8_t* stencilBlock) {
     FloatL d = simd::load(depthBlock);
     MaskL depthPass = coverage && compare(st.depthFunc, z, d);
@@ -319,7 +319,17 @@ size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, c
     size_t fragments = 0;
     for (size_t b = 0; b < geo.batchCount; ++b) {
         const Batch& batch = geo.batches[b];
-        for (uint32_t i = batch.binStart[tile]; i < batch.binStart[tile + 1]; ++i) {
+        const uint32_t begin = batch.binStart[tile], end = batch.binStart[tile + 1];
+        for (uint32_t i = begin; i < end; ++i) {
+            // A bin's setups are scattered over the batch (up to 480 KB): fetch a few ahead so
+            // the walk is not bound by memory latency.
+            constexpr uint32_t kAhead = 6;
+            if (i + kAhead < end) {
+                const char* next =
+                    reinterpret_cast<const char*>(&batch.setups[batch.binTriangles[i + kAhead]]);
+                __builtin_prefetch(next);
+                __builtin_prefetch(next + 64);
+            }
             const TriangleSetup& t = batch.setups[batch.binTriangles[i]];
             const ClipBarycentrics* clip =
                 t.clipIndex == kNotClipped ? nullptr : &batch.clipBarycentrics[t.clipIndex];
@@ -338,26 +348,36 @@ inline FloatL Fragments::pixelY() const { return float(y) + 0.5f + detail::laneY
 // buffers between calls.
 class Rasterizer {
 public:
+    static constexpr size_t kWaveTriangles = 16 * kBatchSize;
+
     template <FragmentProgram P>
     RasterStats draw(const ThreadPool& pool, std::span<const DrawCall> draws,
                      const PassState& state, const P& program, Framebuffer& fb) {
         RasterStats stats;
-        Timer setupTimer;
-        setupAndBin(pool, draws, fb.width(), fb.height(), binned_);
-        stats.setupMs = setupTimer.elapsedMs();
-        GeometryStats g = binned_.stats();
-        stats.trianglesIn = g.trianglesIn;
-        stats.trianglesSetUp = g.trianglesSetUp;
-
-        Timer rasterTimer;
         tileFragments_.assign(size_t(fb.tileCount()), 0);
-        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-            for (int64_t tile = begin; tile < end; ++tile)
-                tileFragments_[size_t(tile)] =
-                    detail::rasterizeTile(binned_, int(tile), state, program, fb);
-        });
+        // The pass runs in waves of kWaveTriangles: set up and bin a wave, rasterize it, go on.
+        // A wave's setups (~7 MB) stay in cache between the two stages, and memory does not
+        // grow with the scene. Waves run in order, so submission order is kept.
+        const size_t total = totalTriangles(draws);
+        for (size_t first = 0; first < total || first == 0; first += kWaveTriangles) {
+            Timer setupTimer;
+            setupAndBin(pool, draws, fb.width(), fb.height(), first,
+                        std::min(total, first + kWaveTriangles), binned_);
+            stats.setupMs += setupTimer.elapsedMs();
+            GeometryStats g = binned_.stats();
+            stats.trianglesIn += g.trianglesIn;
+            stats.trianglesSetUp += g.trianglesSetUp;
+
+            Timer rasterTimer;
+            pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+                for (int64_t tile = begin; tile < end; ++tile)
+                    tileFragments_[size_t(tile)] +=
+                        detail::rasterizeTile(binned_, int(tile), state, program, fb);
+            });
+            stats.rasterMs += rasterTimer.elapsedMs();
+            if (total == 0) break;
+        }
         for (size_t f : tileFragments_) stats.fragments += f;
-        stats.rasterMs = rasterTimer.elapsedMs();
         return stats;
     }
 
