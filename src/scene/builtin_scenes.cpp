@@ -1,1 +1,459 @@
-// (being written)
+// Built-in scenes (builtin_scenes.h), so a fresh machine renders without any asset and the
+// benchmarks have fixed, documented workloads. Conventions: right-handed, y up, units are
+// metres; every camera's near and far planes are sized to its scene and frame it at 16:9
+// (1280×720); materials use the Phong parameters with ambient = diffuse; only open geometry
+// that is seen from both sides (the banners) is double-sided. Fog is left at Mode::None.
+//
+//   demo          9,260 triangles: floor, sphere, box, torus (emissive), cone, cylinder; a
+//                 directional light, two coloured point lights, a smooth spot light
+//   atrium        205,704 triangles: a 60 × 24 × 16 m Sponza-like hall, two storeys of columns
+//                 and arcades, a gallery, balustrades, banners, spheres; 8 point lights. The
+//                 many-light benchmark (DESIGN §7) adds lights inside atriumLightBounds()
+//   triangles-1m  1,000,000 triangles in one mesh: 16 wavy sheets that each fill the view,
+//                 so each pixel is covered 16 times by triangles of about 15 pixels
+//   cube          a unit box, a camera, one directional light (tests)
+//   spheres       three spheres on a plane, two lights (tests)
+#include "scene/builtin_scenes.h"
+
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "scene/primitives.h"
+#include "scene/scene_builder.h"
+
+namespace lucerna {
+
+namespace {
+
+Camera makeCamera(Vec3f eye, Vec3f target, float fovYDeg, float zNear, float zFar) {
+    Camera c;
+    c.name = "main";
+    c.eye = eye;
+    c.target = target;
+    c.up = {0, 1, 0};
+    c.fovYDeg = fovYDeg;
+    c.zNear = zNear;
+    c.zFar = zFar;
+    return c;
+}
+
+Light makeDirectionalLight(std::string name, Vec3f direction, Color3f color, float intensity) {
+    Light l;
+    l.name = std::move(name);
+    l.shape = DirectionalLight{normalize(direction)};
+    l.setColor(color);
+    l.intensity = intensity;
+    return l;
+}
+
+// An inverse-square point light, windowed to exactly zero at `range`.
+Light makePointLight(std::string name, Vec3f position, Color3f color, float intensity,
+                     float range) {
+    Light l;
+    l.name = std::move(name);
+    l.shape = PointLight{position};
+    l.setColor(color);
+    l.intensity = intensity;
+    l.attenuation.model = Attenuation::Model::InverseSquare;
+    l.attenuation.range = range;
+    return l;
+}
+
+// ---------------------------------------------------------------------------------------------
+// demo: a small showcase at 1280×720, every primitive with its own material.
+Scene makeDemo() {
+    Scene s;
+    s.name = "demo";
+    s.ambient = Color3f{0.08f};
+    s.background = {0.05f, 0.06f, 0.09f};
+
+    const int floorMat =
+        s.addMaterial(makePhongMaterial("floor", {0.5f, 0.5f, 0.48f}, Color3f{0.05f}, 8.0f));
+    const int redMat = s.addMaterial(
+        makePhongMaterial("red plastic", {0.75f, 0.08f, 0.06f}, Color3f{0.6f}, 96.0f));
+    const int blueMat =
+        s.addMaterial(makePhongMaterial("blue matte", {0.12f, 0.25f, 0.7f}, Color3f{0.05f}, 4.0f));
+    const int goldMat = s.addMaterial(makePhongMaterial(
+        "glowing gold", {0.55f, 0.4f, 0.12f}, {0.9f, 0.75f, 0.4f}, 48.0f, {0.35f, 0.2f, 0.05f}));
+    const int greenMat =
+        s.addMaterial(makePhongMaterial("green satin", {0.15f, 0.55f, 0.2f}, Color3f{0.3f}, 24.0f));
+    const int ivoryMat =
+        s.addMaterial(makePhongMaterial("ivory", {0.85f, 0.8f, 0.7f}, Color3f{0.8f}, 256.0f));
+
+    s.addObject(s.addMesh(makePlane(16.0f, 20)), floorMat, Mat4f::identity(), "floor");
+    s.addObject(s.addMesh(makeSphere(0.75f, 64, 32)), redMat, translate({0, 0.75f, 0}), "sphere");
+    s.addObject(s.addMesh(makeBox({1, 1, 1})), blueMat,
+                translate({-2.1f, 0.5f, 2.15f}) * rotate(30.0f, {0, 1, 0}), "box");
+    // Standing up: the torus's axis turned from y to z, its lowest point on the floor.
+    s.addObject(
+        s.addMesh(makeTorus(0.6f, 0.2f, 64, 32)), goldMat,
+        translate({2.75f, 0.8f, -1.25f}) * rotate(10.0f, {0, 1, 0}) * rotate(90.0f, {1, 0, 0}),
+        "torus");
+    s.addObject(s.addMesh(makeCone(0.5f, 1.2f, 64)), greenMat, translate({-2.6f, 0.6f, -0.15f}),
+                "cone");
+    s.addObject(s.addMesh(makeCylinder(0.4f, 1.6f, 64)), ivoryMat, translate({0.1f, 0.8f, -2.6f}),
+                "cylinder");
+
+    s.lights.push_back(
+        makeDirectionalLight("sun", {-0.4f, -1.0f, -0.3f}, {1.0f, 0.96f, 0.9f}, 0.45f));
+    s.lights.push_back(makePointLight("warm", {3.3f, 1.5f, 0.4f}, {1.0f, 0.55f, 0.2f}, 2.5f, 6.0f));
+    s.lights.push_back(makePointLight("cool", {-3.0f, 2.0f, 0.9f}, {0.3f, 0.5f, 1.0f}, 3.0f, 7.0f));
+    Light spot;
+    spot.name = "spot";
+    spot.shape = SpotLight{.position = {0.5f, 5.0f, 3.0f},
+                           .direction = normalize(Vec3f{-0.5f, -5.0f, -3.0f}),
+                           .cone = SpotLight::Cone::Smooth,
+                           .innerDeg = 12.0f,
+                           .outerDeg = 22.0f};
+    spot.setColor({1.0f, 0.97f, 0.92f});
+    spot.intensity = 20.0f;
+    spot.attenuation.model = Attenuation::Model::InverseSquare;
+    spot.attenuation.range = 15.0f;
+    s.lights.push_back(spot);
+
+    s.cameras.push_back(makeCamera({4.8f, 3.1f, 5.6f}, {-0.1f, 0.5f, -0.2f}, 45.0f, 0.1f, 40.0f));
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// atrium: the many-light benchmark hall. Plan (metres): the hall spans x ∈ [−30, 30],
+// z ∈ [−12, 12], y ∈ [0, 16], open to the sky. Along z = ±8, 14 columns 4 m apart
+// (x = −26..26) carry an arcade on each storey: the ground storey's arches spring at 6.5 m
+// and carry the gallery floor (8.5..9 m) over the aisles; the gallery's columns carry a second
+// arcade (springing at 13.4 m) and the gallery roof (15.4..15.8 m). The floor and walls are
+// finely gridded (0.25 m and 0.5 m) so that per-vertex lighting from small lights still works.
+// Triangles: floor 46,080, walls 21,504, columns 65,856 (56 of 1,176), arcades 11,984,
+// balustrades 11,256, slabs 48, banners 768, spheres 48,208 (22, seeded): 205,704.
+constexpr float kHallHalfLength = 30.0f, kHallHalfWidth = 12.0f, kHallHeight = 16.0f;
+constexpr float kColumnLine = 8.0f;  // |z| of the column rows
+constexpr float kBaySpan = 4.0f;
+constexpr int kBays = 13;  // 14 columns per row
+constexpr float kGalleryFloor = 9.0f, kGalleryRoof = 15.4f;
+
+struct ColumnSpec {
+    float plinth, plinthHeight;  // square base: side, height
+    float shaftRadius, shaftHeight;
+    float capital, capitalHeight;  // square capital: side, height
+};
+
+// A column with its foot at y = 0: plinth, a torus moulding on it, the shaft, a torus necking
+// under the capital, the capital. The parts overlap (solid union), each closed.
+Mesh makeColumn(const ColumnSpec& c) {
+    Mesh m;
+    m.name = "column";
+    const float shaftTop = c.plinthHeight + c.shaftHeight;
+    appendMesh(m, makeBox({c.plinth, c.plinthHeight, c.plinth}),
+               translate({0, 0.5f * c.plinthHeight, 0}));
+    const float torusMinor = 0.2f * c.shaftRadius;
+    appendMesh(m, makeTorus(c.shaftRadius + 0.5f * torusMinor, torusMinor, 32, 8),
+               translate({0, c.plinthHeight + torusMinor, 0}));
+    appendMesh(m, makeCylinder(c.shaftRadius, c.shaftHeight + 0.02f, 32),
+               translate({0, c.plinthHeight + 0.5f * c.shaftHeight, 0}));
+    appendMesh(m, makeTorus(c.shaftRadius + 0.3f * torusMinor, 0.8f * torusMinor, 32, 8),
+               translate({0, shaftTop - 0.15f, 0}));
+    appendMesh(m, makeBox({c.capital, c.capitalHeight, c.capital}),
+               translate({0, shaftTop + 0.5f * c.capitalHeight, 0}));
+    return m;
+}
+
+// The gallery railing along x at z = 0: a handrail over the whole row and 9 balusters in each
+// bay between the column plinths; its foot at y = 0.
+Mesh makeBalustrade() {
+    Mesh m;
+    m.name = "balustrade";
+    const float railLength = float(kBays) * kBaySpan;
+    appendMesh(m, makeBox({railLength, 0.12f, 0.16f}), translate({0, 1.0f, 0}));
+    const Mesh baluster = makeCylinder(0.06f, 0.95f, 12);
+    for (int b = 0; b < kBays; ++b) {
+        const float centre = (float(b) - 0.5f * float(kBays - 1)) * kBaySpan;
+        for (int i = -4; i <= 4; ++i)
+            appendMesh(m, baluster, translate({centre + 0.33f * float(i), 0.475f, 0}));
+    }
+    return m;
+}
+
+Scene makeAtrium() {
+    Scene s;
+    s.name = "atrium";
+    s.ambient = Color3f{0.06f};
+    s.background = {0.35f, 0.45f, 0.6f};  // the sky over the open roof
+
+    const int marble = s.addMaterial(
+        makePhongMaterial("marble floor", {0.55f, 0.52f, 0.48f}, Color3f{0.35f}, 80.0f));
+    const int plaster =
+        s.addMaterial(makePhongMaterial("plaster", {0.78f, 0.72f, 0.62f}, Color3f{0.04f}, 8.0f));
+    const int stone =
+        s.addMaterial(makePhongMaterial("sandstone", {0.72f, 0.64f, 0.52f}, Color3f{0.12f}, 20.0f));
+    const int bronze = s.addMaterial(
+        makePhongMaterial("bronze", {0.42f, 0.28f, 0.14f}, {0.65f, 0.5f, 0.3f}, 60.0f));
+    const int bannerRed = s.addMaterial(makePhongMaterial(
+        "banner red", {0.6f, 0.06f, 0.05f}, Color3f{0.02f}, 4.0f, Color3f{0.0f}, true));
+    const int bannerBlue = s.addMaterial(makePhongMaterial(
+        "banner blue", {0.08f, 0.12f, 0.5f}, Color3f{0.02f}, 4.0f, Color3f{0.0f}, true));
+    const int glazes[4] = {
+        s.addMaterial(makePhongMaterial("red glaze", {0.7f, 0.12f, 0.1f}, Color3f{0.5f}, 120.0f)),
+        s.addMaterial(makePhongMaterial("teal glaze", {0.1f, 0.5f, 0.5f}, Color3f{0.5f}, 120.0f)),
+        s.addMaterial(makePhongMaterial("ochre", {0.7f, 0.5f, 0.15f}, Color3f{0.2f}, 30.0f)),
+        s.addMaterial(
+            makePhongMaterial("polished steel", {0.5f, 0.52f, 0.55f}, Color3f{0.9f}, 200.0f)),
+    };
+
+    // Floor and walls, facing into the hall.
+    const float length = 2 * kHallHalfLength, width = 2 * kHallHalfWidth;
+    s.addObject(s.addMesh(makeGrid(length, width, 240, 96)), marble, Mat4f::identity(), "floor");
+    const int sideWall = s.addMesh(makeGrid(length, kHallHeight, 120, 32));
+    const int endWall = s.addMesh(makeGrid(kHallHeight, width, 32, 48));
+    const float midHeight = 0.5f * kHallHeight;
+    s.addObject(sideWall, plaster,
+                translate({0, midHeight, -kHallHalfWidth}) * rotate(90, {1, 0, 0}), "wall south");
+    s.addObject(sideWall, plaster,
+                translate({0, midHeight, kHallHalfWidth}) * rotate(-90, {1, 0, 0}), "wall north");
+    s.addObject(endWall, plaster,
+                translate({-kHallHalfLength, midHeight, 0}) * rotate(-90, {0, 0, 1}), "wall west");
+    s.addObject(endWall, plaster,
+                translate({kHallHalfLength, midHeight, 0}) * rotate(90, {0, 0, 1}), "wall east");
+
+    // Columns: one merged mesh per storey, both rows.
+    const ColumnSpec lower{1.1f, 0.4f, 0.36f, 5.5f, 1.1f, 0.6f};  // top at 6.5
+    const ColumnSpec upper{0.9f, 0.3f, 0.28f, 3.7f, 0.9f, 0.4f};  // 9.0 + 4.4 = 13.4
+    const float lowerSpring = lower.plinthHeight + lower.shaftHeight + lower.capitalHeight;
+    const float upperSpring =
+        kGalleryFloor + upper.plinthHeight + upper.shaftHeight + upper.capitalHeight;
+    auto columnRows = [&](const ColumnSpec& spec, float footY, const char* name) {
+        const Mesh column = makeColumn(spec);
+        Mesh rows;
+        rows.name = name;
+        for (float z : {-kColumnLine, kColumnLine})
+            for (int k = 0; k <= kBays; ++k)
+                appendMesh(rows, column,
+                           translate({(float(k) - 0.5f * kBays) * kBaySpan, footY, z}));
+        s.addObject(s.addMesh(std::move(rows)), stone, Mat4f::identity(), name);
+    };
+    columnRows(lower, 0.0f, "columns ground");
+    columnRows(upper, kGalleryFloor, "columns gallery");
+
+    // Arcades: the same row of 13 arches on both storeys and both sides; the wall above each
+    // arch reaches span/2 = 2 m above the springing.
+    const int arcade = s.addMesh(makeArcade(kBays, kBaySpan, 1.6f, 1.0f, 32));
+    for (float z : {-kColumnLine, kColumnLine}) {
+        const char* side = z < 0 ? "south" : "north";
+        s.addObject(arcade, stone, translate({0, lowerSpring, z}),
+                    std::string("arcade ground ") + side);
+        s.addObject(arcade, stone, translate({0, upperSpring, z}),
+                    std::string("arcade gallery ") + side);
+    }
+
+    // Gallery floor and roof slabs over the aisles, from the arcade's nave face to the wall.
+    const float slabInner = kColumnLine - 0.6f;
+    const float slabDepth = kHallHalfWidth - slabInner;
+    const float lowerArcadeTop = lowerSpring + 0.5f * kBaySpan;  // 8.5
+    const int galleryFloor =
+        s.addMesh(makeBox({length, kGalleryFloor - lowerArcadeTop, slabDepth}));
+    const int galleryRoof = s.addMesh(makeBox({length, 0.4f, slabDepth}));
+    for (float sign : {-1.0f, 1.0f}) {
+        const float zc = sign * (slabInner + 0.5f * slabDepth);
+        s.addObject(galleryFloor, stone,
+                    translate({0, 0.5f * (lowerArcadeTop + kGalleryFloor), zc}),
+                    sign < 0 ? "gallery floor south" : "gallery floor north");
+        s.addObject(galleryRoof, stone, translate({0, kGalleryRoof + 0.2f, zc}),
+                    sign < 0 ? "gallery roof south" : "gallery roof north");
+    }
+    // Balustrades on the gallery edge, between the upper columns.
+    const int balustrade = s.addMesh(makeBalustrade());
+    s.addObject(balustrade, bronze, translate({0, kGalleryFloor, -kColumnLine}),
+                "balustrade south");
+    s.addObject(balustrade, bronze, translate({0, kGalleryFloor, kColumnLine}), "balustrade north");
+
+    // Banners hanging in every other gallery arch, in front of the arcade's nave face.
+    const int banner = s.addMesh(makeGrid(2.2f, 4.8f, 4, 8));
+    for (int b = 1; b < kBays; b += 2) {
+        const float x = (float(b) - 0.5f * float(kBays - 1)) * kBaySpan;
+        const int mat = (b / 2) % 2 == 0 ? bannerRed : bannerBlue;
+        s.addObject(banner, mat, translate({x, 12.8f, -7.3f}) * rotate(90, {1, 0, 0}),
+                    "banner south " + std::to_string(b));
+        s.addObject(banner, mat, translate({x, 12.8f, 7.3f}) * rotate(-90, {1, 0, 0}),
+                    "banner north " + std::to_string(b));
+    }
+
+    // Spheres resting on the nave floor: seeded, non-overlapping, clear of the camera's
+    // foreground; one mesh per size, finer for the larger ones.
+    struct SphereSize {
+        float radius;
+        int segments;
+    };
+    constexpr SphereSize kSizes[4] = {{0.35f, 32}, {0.6f, 40}, {0.9f, 48}, {1.3f, 64}};
+    int sizeMesh[4];
+    for (int i = 0; i < 4; ++i)
+        sizeMesh[i] =
+            s.addMesh(makeSphere(kSizes[i].radius, kSizes[i].segments, kSizes[i].segments / 2));
+    constexpr int kSpheres = 22;
+    Rng rng(2024);
+    std::vector<Vec3f> placed;  // x, z, radius
+    for (int attempt = 0; attempt < 10000 && int(placed.size()) < kSpheres; ++attempt) {
+        const int size = int(rng.next() % 4);
+        const float r = kSizes[size].radius;
+        const float x = rng.uniform(-27.0f + r, 27.0f - r);
+        const float z = rng.uniform(-6.5f + r, 6.5f - r);
+        if (x - r < -19.0f) continue;
+        bool clear = true;
+        for (const Vec3f& p : placed) {
+            const float dx = p.x - x, dz = p.y - z, gap = p.z + r + 0.4f;
+            clear = clear && dx * dx + dz * dz > gap * gap;
+        }
+        if (!clear) continue;
+        placed.push_back({x, z, r});
+        s.addObject(sizeMesh[size], glazes[placed.size() % 4], translate({x, r, z}),
+                    "sphere " + std::to_string(placed.size() - 1));
+    }
+
+    // Eight lamps down the nave, 7.5 m apart and 6 m up, each reaching 14 m.
+    for (int k = 0; k < 8; ++k) {
+        const float x = -26.25f + 7.5f * float(k);
+        const Color3f warm = k % 2 == 0 ? Color3f{1.0f, 0.85f, 0.65f} : Color3f{1.0f, 0.75f, 0.5f};
+        s.lights.push_back(
+            makePointLight("lamp" + std::to_string(k), {x, 6.0f, 0.0f}, warm, 14.0f, 14.0f));
+    }
+
+    // From the west end, a little above eye height, looking down the nave.
+    s.cameras.push_back(makeCamera({-27.5f, 3.0f, 0.0f}, {0.0f, 4.5f, 0.0f}, 60.0f, 0.1f, 80.0f));
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// triangles-1m: 16 sheets of 250 × 125 quads (62,500 triangles each) facing the camera at
+// depths 4, 4.5, .. 11.5 m. Each sheet is 1% larger than the view's cross-section at its depth
+// (fov 60°, 16:9), so at 1280×720 it fills the view and a triangle covers about
+// 1280·720 · 1.01² / 62,500 ≈ 15.0 pixels (scene_test measures 15.04 over the 97% of
+// triangles wholly in view); every pixel is covered by all 16 sheets. A gentle
+// wave (±0.1 m, under half the 0.5 m spacing, so sheets never touch) keeps the depths and
+// normals varied. The sheets are emitted in the depth order rank = (9 + 5k) mod 16 (rank 0
+// nearest), so 5 of the 16 layers pass a less-than depth test at a pixel: neither the best
+// (front to back) nor the worst (back to front) case.
+Scene makeTriangles1m() {
+    constexpr int kSheets = 16, kColumns = 250, kRows = 125;
+    constexpr float kFovY = 60.0f, kAspect = 16.0f / 9.0f, kMargin = 1.01f, kAmplitude = 0.1f;
+    const float tanHalf = std::tan(radians(0.5f * kFovY));
+    Mesh mesh;
+    mesh.name = "sheets";
+    const size_t vertices = size_t(kSheets) * (kColumns + 1) * (kRows + 1);
+    mesh.positions.reserve(vertices);
+    mesh.normals.reserve(vertices);
+    mesh.uvs.reserve(vertices);
+    mesh.indices.reserve(size_t(kSheets) * kColumns * kRows * 6);
+    for (int k = 0; k < kSheets; ++k) {
+        const int rank = (9 + 5 * k) % kSheets;
+        const float depth = 4.0f + 0.5f * float(rank);
+        const float halfH = depth * tanHalf * kMargin, halfW = halfH * kAspect;
+        const float phase = 0.37f * float(rank);
+        const auto base = uint32_t(mesh.positions.size());
+        for (int r = 0; r <= kRows; ++r) {
+            const float v = float(r) / float(kRows);
+            for (int c = 0; c <= kColumns; ++c) {
+                const float u = float(c) / float(kColumns);
+                // z = −depth + A·sin(a)·sin(b), a = 2π(3u + phase), b = 2π(2v + phase).
+                const float a = 2 * kPi * (3 * u + phase), b = 2 * kPi * (2 * v + phase);
+                const float x = (2 * u - 1) * halfW, y = (2 * v - 1) * halfH;
+                const float z = -depth + kAmplitude * std::sin(a) * std::sin(b);
+                // Normal: (−∂z/∂x, −∂z/∂y, 1), facing the camera at the origin.
+                const float dzdx =
+                    kAmplitude * std::cos(a) * std::sin(b) * 2 * kPi * 3 / (2 * halfW);
+                const float dzdy =
+                    kAmplitude * std::sin(a) * std::cos(b) * 2 * kPi * 2 / (2 * halfH);
+                addVertex(mesh, {x, y, z}, normalize(Vec3f{-dzdx, -dzdy, 1}), {u, v});
+            }
+        }
+        auto at = [base](int r, int c) { return base + uint32_t(r * (kColumns + 1) + c); };
+        for (int r = 0; r < kRows; ++r)
+            for (int c = 0; c < kColumns; ++c)
+                addQuad(mesh, at(r, c), at(r, c + 1), at(r + 1, c + 1), at(r + 1, c));
+    }
+
+    Scene s;
+    s.name = "triangles-1m";
+    s.ambient = Color3f{0.1f};
+    const int mat =
+        s.addMaterial(makePhongMaterial("grey", {0.6f, 0.6f, 0.62f}, Color3f{0.3f}, 32.0f));
+    s.addObject(s.addMesh(std::move(mesh)), mat, Mat4f::identity(), "sheets");
+    s.lights.push_back(makeDirectionalLight("key", {0.3f, -0.4f, -1.0f}, Color3f{1.0f}, 0.9f));
+    s.cameras.push_back(makeCamera({0, 0, 0}, {0, 0, -1}, kFovY, 1.0f, 20.0f));
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// cube: a unit box at the origin, seen from above-right-front; one directional light from the
+// same side lights the three visible faces with n·l = 0.6/|l|, 1/|l|, 0.4/|l| (+x, +y, +z
+// for l = (0.6, 1, 0.4)).
+Scene makeCube() {
+    Scene s;
+    s.name = "cube";
+    s.ambient = Color3f{0.1f};
+    const int mat = s.addMaterial(makePhongMaterial("white", Color3f{0.8f}, Color3f{0.0f}, 1.0f));
+    s.addObject(s.addMesh(makeBox({1, 1, 1})), mat, Mat4f::identity(), "cube");
+    s.lights.push_back(makeDirectionalLight("sun", {-0.6f, -1.0f, -0.4f}, Color3f{1.0f}, 1.0f));
+    s.cameras.push_back(makeCamera({1.6f, 1.2f, 2.8f}, {0, 0, 0}, 45.0f, 0.1f, 10.0f));
+    return s;
+}
+
+// spheres: red, green and blue unit-diameter spheres resting on a 10 m plane.
+Scene makeSpheres() {
+    Scene s;
+    s.name = "spheres";
+    s.ambient = Color3f{0.1f};
+    const int ground =
+        s.addMaterial(makePhongMaterial("ground", Color3f{0.6f}, Color3f{0.0f}, 1.0f));
+    const int sphere = s.addMesh(makeSphere(0.5f, 48, 24));
+    const Color3f colors[3] = {{0.8f, 0.1f, 0.1f}, {0.1f, 0.7f, 0.15f}, {0.1f, 0.2f, 0.8f}};
+    const float shininess[3] = {16.0f, 64.0f, 256.0f};
+    s.addObject(s.addMesh(makePlane(10.0f, 10)), ground, Mat4f::identity(), "ground");
+    for (int i = 0; i < 3; ++i) {
+        const int mat = s.addMaterial(makePhongMaterial("sphere " + std::to_string(i), colors[i],
+                                                        Color3f{0.5f}, shininess[i]));
+        s.addObject(sphere, mat, translate({1.3f * float(i - 1), 0.5f, 0}),
+                    "sphere " + std::to_string(i));
+    }
+    s.lights.push_back(makeDirectionalLight("sun", {-0.3f, -1.0f, -0.5f}, Color3f{0.8f}, 1.0f));
+    s.lights.push_back(makePointLight("lamp", {1.5f, 2.0f, 2.0f}, {1.0f, 0.9f, 0.8f}, 3.0f, 8.0f));
+    s.cameras.push_back(makeCamera({0, 1.8f, 4.5f}, {0, 0.4f, 0}, 45.0f, 0.1f, 30.0f));
+    return s;
+}
+
+struct BuiltinEntry {
+    const char* name;
+    Scene (*make)();
+};
+
+constexpr BuiltinEntry kBuiltins[] = {
+    {"demo", makeDemo}, {"atrium", makeAtrium},   {"triangles-1m", makeTriangles1m},
+    {"cube", makeCube}, {"spheres", makeSpheres},
+};
+
+}  // namespace
+
+std::vector<std::string> builtinSceneNames() {
+    std::vector<std::string> names;
+    for (const BuiltinEntry& e : kBuiltins) names.emplace_back(e.name);
+    return names;
+}
+
+Scene makeBuiltinScene(const std::string& name) {
+    for (const BuiltinEntry& e : kBuiltins)
+        if (name == e.name) {
+            Scene scene = e.make();
+            scene.validate();
+            return scene;
+        }
+    std::string valid;
+    for (const BuiltinEntry& e : kBuiltins)
+        valid += (valid.empty() ? "" : ", ") + std::string(e.name);
+    fail("unknown built-in scene '{}', expected one of: {}", name, valid);
+}
+
+Bounds3f atriumLightBounds() {
+    return {{-kHallHalfLength + 0.5f, 0.25f, -kHallHalfWidth + 0.5f},
+            {kHallHalfLength - 0.5f, kHallHeight - 0.5f, kHallHalfWidth - 0.5f}};
+}
+
+}  // namespace lucerna

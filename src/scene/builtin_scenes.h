@@ -2,7 +2,8 @@
 //   demo    a small showcase: a floor, a sphere, a box, a torus, a cone, a few lights
 //   atrium  a Sponza-like hall of about 200k triangles (floor, columns, arches, spheres); the
 //           many-light benchmark scene
-//   (more for tests: "cornell", "spheres", "triangles-1m")
+//   triangles-1m  one mesh of 1,000,000 small triangles in 16 view-filling sheets (benchmark)
+//   (for tests: "cube", a unit box and one light; "spheres", three spheres over a plane)
 #pragma once
 
 #include <string>
@@ -15,5 +16,9 @@ namespace lucerna {
 std::vector<std::string> builtinSceneNames();
 // Throws Error listing the valid names for an unknown one.
 Scene makeBuiltinScene(const std::string& name);
+
+// The atrium's interior, where the many-light benchmarks place generated lights (a little
+// inside the walls, the floor and the wall tops).
+Bounds3f atriumLightBounds();
 
 }  // namespace lucerna
