@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/aligned.h"
 #include "math/vec.h"
 
 namespace lucerna {
@@ -20,15 +21,15 @@ public:
 
     Vec4f& at(int x, int y) { return pixels_[size_t(y) * width_ + x]; }
     const Vec4f& at(int x, int y) const { return pixels_[size_t(y) * width_ + x]; }
-    const std::vector<Vec4f>& pixels() const { return pixels_; }
-    std::vector<Vec4f>& pixels() { return pixels_; }
+    const AlignedVector<Vec4f>& pixels() const { return pixels_; }
+    AlignedVector<Vec4f>& pixels() { return pixels_; }
 
     // True when every channel of every pixel is finite.
     bool allFinite() const;
 
 private:
     int width_ = 0, height_ = 0;
-    std::vector<Vec4f> pixels_;
+    AlignedVector<Vec4f> pixels_;
 };
 
 enum class Encoding { Srgb, Linear };

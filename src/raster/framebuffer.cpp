@@ -44,24 +44,59 @@ float Framebuffer::depthAt(int x, int y) const { return depth_[offset(x, y)]; }
 
 uint8_t Framebuffer::stencilAt(int x, int y) const { return stencil_[offset(x, y)]; }
 
-Image Framebuffer::resolveColor() const {
-    Image image(width_, height_);
-    for (int ty = 0; ty < tilesY_; ++ty)
-        for (int tx = 0; tx < tilesX_; ++tx) {
-            int tile = ty * tilesX_ + tx;
-            const float* r = color(tile, 0);
-            const float* g = color(tile, 1);
-            const float* b = color(tile, 2);
-            const float* a = color(tile, 3);
-            int x1 = std::min(kTileSize, width_ - tx * kTileSize);
-            int y1 = std::min(kTileSize, height_ - ty * kTileSize);
-            for (int y = 0; y < y1; ++y)
-                for (int x = 0; x < x1; ++x) {
-                    int o = tileOffset(x, y);
-                    image.at(tx * kTileSize + x, ty * kTileSize + y) = {r[o], g[o], b[o], a[o]};
+void Framebuffer::clear(const ThreadPool& pool, Vec4f c, float d, uint8_t s) {
+    pool.parallelFor(tileCount(), 8, [&](int64_t begin, int64_t end) {
+        for (int64_t t = begin; t < end; ++t) {
+            for (int ch = 0; ch < 4; ++ch) std::fill_n(color(int(t), ch), kPixelsPerTile, c[ch]);
+            std::fill_n(depth(int(t)), kPixelsPerTile, d);
+            std::fill_n(stencil(int(t)), kPixelsPerTile, s);
+        }
+    });
+}
+
+namespace {
+
+// Calls fn(tile, x0, y0, x, y, offset) for every pixel of the viewport, tile by tile in
+// parallel, walking each tile block by block.
+template <class Fn>
+void forEachPixel(const ThreadPool& pool, int width, int height, int tilesX, int tilesY,
+                  const Fn& fn) {
+    pool.parallelFor(int64_t(tilesX) * tilesY, 4, [&](int64_t begin, int64_t end) {
+        for (int64_t tile = begin; tile < end; ++tile) {
+            const int x0 = int(tile % tilesX) * kTileSize, y0 = int(tile / tilesX) * kTileSize;
+            const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
+            for (int by = 0; by < h; by += kBlockSize)
+                for (int bx = 0; bx < w; bx += kBlockSize) {
+                    const int base = ((by / kBlockSize) * kBlocksPerTileSide + bx / kBlockSize) *
+                                     simd::kLanes;
+                    for (int lane = 0; lane < simd::kLanes; ++lane) {
+                        int x = bx + laneX(lane), y = by + laneY(lane);
+                        if (x < w && y < h) fn(int(tile), x0 + x, y0 + y, base + lane);
+                    }
                 }
         }
+    });
+}
+
+}  // namespace
+
+Image Framebuffer::resolveColor(const ThreadPool& pool) const {
+    Image image(width_, height_);
+    forEachPixel(pool, width_, height_, tilesX_, tilesY_, [&](int tile, int x, int y, int o) {
+        image.at(x, y) = {color(tile, 0)[o], color(tile, 1)[o], color(tile, 2)[o],
+                          color(tile, 3)[o]};
+    });
     return image;
+}
+
+Image Framebuffer::resolveColor() const { return resolveColor(ThreadPool(1)); }
+
+std::vector<float> Framebuffer::resolveDepth(const ThreadPool& pool) const {
+    std::vector<float> out(size_t(width_) * size_t(height_));
+    forEachPixel(pool, width_, height_, tilesX_, tilesY_, [&](int tile, int x, int y, int o) {
+        out[size_t(y) * size_t(width_) + size_t(x)] = depth(tile)[o];
+    });
+    return out;
 }
 
 size_t Framebuffer::memoryBytes() const {

@@ -10,6 +10,7 @@
 
 #include "core/aligned.h"
 #include "core/image.h"
+#include "core/parallel.h"
 #include "raster/block.h"
 
 namespace lucerna::raster {
@@ -44,13 +45,18 @@ public:
     void clearColor(Vec4f c);
     void clearDepth(float d = 1.0f);
     void clearStencil(uint8_t s = 0);
+    // All three at once, parallel over tiles.
+    void clear(const ThreadPool& pool, Vec4f color, float depth = 1.0f, uint8_t stencil = 0);
 
     // Random access for tests and resolve; (x, y) in pixels, row 0 at the top.
     Vec4f pixel(int x, int y) const;
     float depthAt(int x, int y) const;
     uint8_t stencilAt(int x, int y) const;
 
-    // Colour as a linear RGBA image.
+    // Colour as a linear RGBA image; depth as a row-major array of window depths. Parallel
+    // over tiles.
+    Image resolveColor(const ThreadPool& pool) const;
+    std::vector<float> resolveDepth(const ThreadPool& pool) const;
     Image resolveColor() const;
 
     size_t memoryBytes() const;

@@ -7,23 +7,45 @@ namespace lucerna::raster {
 
 namespace {
 
-// A vertex during clipping: clip-space position and its barycentrics over the input triangle.
-struct ClipVertex {
-    Vec4f p;
-    Vec3f bary;
+using simd::FloatL;
+using simd::IntL;
+using simd::MaskL;
+
+// Viewport constants shared by the vertex projection and the set-up.
+struct Viewport {
+    int width, height;
+    float halfW, halfH;
+    float guardX, guardY;  // guard-band planes in NDC units: |x| ≤ guardX·w
+    Viewport(int w, int h)
+        : width(w), height(h), halfW(0.5f * float(w)), halfH(0.5f * float(h)),
+          guardX(1.0f + 2.0f * float(kGuardBand) / float(w)),
+          guardY(1.0f + 2.0f * float(kGuardBand) / float(h)) {}
+};
+
+// A vertex after projection: snapped screen position, window depth, 1/w.
+struct ScreenVertex {
+    int32_t x, y;
+    float z, invW;
 };
 
 // Signed distances to the six clip planes, ≥ 0 inside: near, far, then left, right, bottom,
-// top scaled by (gx, gy) — 1 for the view frustum, larger for the guard band.
-inline float planeDistance(int plane, const Vec4f& p, float gx, float gy) {
+// top scaled by (gx, gy) — 1 for the view frustum, larger for the guard band. Written once
+// for scalars and lanes.
+template <class F>
+inline F planeDistance(int plane, const F& x, const F& y, const F& z, const F& w, float gx,
+                       float gy) {
     switch (plane) {
-        case 0: return p.z + p.w;
-        case 1: return p.w - p.z;
-        case 2: return gx * p.w + p.x;
-        case 3: return gx * p.w - p.x;
-        case 4: return gy * p.w + p.y;
-        default: return gy * p.w - p.y;
+        case 0: return z + w;
+        case 1: return w - z;
+        case 2: return gx * w + x;
+        case 3: return gx * w - x;
+        case 4: return gy * w + y;
+        default: return gy * w - y;
     }
+}
+
+inline float planeDistance(int plane, const Vec4f& p, float gx, float gy) {
+    return planeDistance(plane, p.x, p.y, p.z, p.w, gx, gy);
 }
 
 // Puts a clipped vertex exactly on its plane: for far-away inputs (1e30) the interpolated
@@ -39,48 +61,65 @@ inline void snapToPlane(int plane, Vec4f& p, float gx, float gy) {
     }
 }
 
-inline uint32_t outcode(const Vec4f& p, float gx, float gy) {
-    uint32_t code = 0;
-    for (int plane = 0; plane < 6; ++plane)
-        if (!(planeDistance(plane, p, gx, gy) >= 0)) code |= 1u << plane;
-    return code;
+// Projection of a vertex made by clipping (scalar; original vertices use the SIMD path).
+inline ScreenVertex project(const Vec4f& p, const Viewport& vp) {
+    ScreenVertex s;
+    s.invW = 1.0f / p.w;
+    s.x = int32_t(std::lrint(std::fma(p.x, s.invW, 1.0f) * vp.halfW * float(kSubpixelScale)));
+    s.y = int32_t(std::lrint(std::fma(-p.y, s.invW, 1.0f) * vp.halfH * float(kSubpixelScale)));
+    s.z = std::fma(0.5f * p.z, s.invW, 0.5f);
+    return s;
 }
+
+// A vertex during clipping: clip-space position, its barycentrics over the input triangle, and
+// which input vertex it is (-1 for a vertex made on a plane).
+struct ClipVertex {
+    Vec4f p;
+    Vec3f bary;
+    int source;
+};
 
 class BatchBuilder {
 public:
-    BatchBuilder(Batch& batch, int width, int height, int tilesX)
-        : batch_(batch), width_(width), height_(height), tilesX_(tilesX),
-          halfW_(0.5f * float(width)), halfH_(0.5f * float(height)),
-          guardX_(1.0f + 2.0f * float(kGuardBand) / float(width)),
-          guardY_(1.0f + 2.0f * float(kGuardBand) / float(height)) {}
+    BatchBuilder(Batch& batch, const Viewport& vp, int tilesX)
+        : batch_(batch), vp_(vp), tilesX_(tilesX) {}
 
-    void addTriangle(const Vec4f v[3], CullMode cull, uint32_t drawId, uint32_t primitiveId) {
+    void addTriangle(const ClipVertices& cv, const ScreenVertices& sv, const uint32_t idx[3],
+                     CullMode cull, uint32_t drawId, uint32_t primitiveId) {
         ++batch_.trianglesIn;
-        for (int k = 0; k < 3; ++k)
-            if (!std::isfinite(v[k].x) || !std::isfinite(v[k].y) || !std::isfinite(v[k].z) ||
-                !std::isfinite(v[k].w))
-                return;
+        const uint16_t o0 = sv.outcode[idx[0]], o1 = sv.outcode[idx[1]], o2 = sv.outcode[idx[2]];
+        if ((o0 | o1 | o2) & kNotFinite) return;
         // Trivial reject against the view frustum: all three outside one plane.
-        if (outcode(v[0], 1, 1) & outcode(v[1], 1, 1) & outcode(v[2], 1, 1)) return;
-        // Near, far and the guard band decide whether clipping is needed.
-        uint32_t guard = outcode(v[0], guardX_, guardY_) | outcode(v[1], guardX_, guardY_) |
-                         outcode(v[2], guardX_, guardY_);
-        if (guard == 0) {
+        if (o0 & o1 & o2 & 0x3f) return;
+        if (((o0 | o1 | o2) & kOutsideGuard) == 0) {
+            ScreenVertex v[3];
+            for (int k = 0; k < 3; ++k)
+                v[k] = {sv.x[idx[k]], sv.y[idx[k]], sv.z[idx[k]], sv.invW[idx[k]]};
             setup(v, cull, drawId, primitiveId, kNotClipped);
             return;
         }
-        clipAndSetup(v, guard, cull, drawId, primitiveId);
+        // Near, far or the guard band cut the triangle: clip it in homogeneous space.
+        Vec4f p[3];
+        ScreenVertex s[3];
+        for (int k = 0; k < 3; ++k) {
+            p[k] = cv[idx[k]];
+            s[k] = {sv.x[idx[k]], sv.y[idx[k]], sv.z[idx[k]], sv.invW[idx[k]]};
+        }
+        clipAndSetup(p, s, uint32_t((o0 | o1 | o2) & kOutsideGuard) >> 8, cull, drawId,
+                     primitiveId);
     }
 
 private:
-    // Sutherland–Hodgman against the planes in `planes`, then a fan of the polygon.
-    void clipAndSetup(const Vec4f v[3], uint32_t planes, CullMode cull, uint32_t drawId,
-                      uint32_t primitiveId) {
+    // Sutherland–Hodgman against the planes in `planes`, then a fan of the polygon. Input
+    // vertices that survive keep their projected screen data, so the edges they share with
+    // unclipped neighbours are bit-identical (no cracks).
+    void clipAndSetup(const Vec4f v[3], const ScreenVertex screen[3], uint32_t planes,
+                      CullMode cull, uint32_t drawId, uint32_t primitiveId) {
         ClipVertex polygon[2][12];
         int count = 3;
         for (int k = 0; k < 3; ++k)
             polygon[0][k] = {v[k], {k == 0 ? 1.0f : 0.0f, k == 1 ? 1.0f : 0.0f,
-                                    k == 2 ? 1.0f : 0.0f}};
+                                    k == 2 ? 1.0f : 0.0f}, k};
         int src = 0;
         for (int plane = 0; plane < 6 && count >= 3; ++plane) {
             if (!(planes & (1u << plane))) continue;
@@ -90,8 +129,8 @@ private:
             for (int i = 0; i < count; ++i) {
                 const ClipVertex& a = in[i];
                 const ClipVertex& b = in[(i + 1) % count];
-                float da = planeDistance(plane, a.p, guardX_, guardY_);
-                float db = planeDistance(plane, b.p, guardX_, guardY_);
+                float da = planeDistance(plane, a.p, vp_.guardX, vp_.guardY);
+                float db = planeDistance(plane, b.p, vp_.guardX, vp_.guardY);
                 if (da >= 0) out[n++] = a;
                 if ((da >= 0) != (db >= 0)) {
                     // Interpolate from the inside vertex so the result is independent of the
@@ -102,8 +141,8 @@ private:
                     float t = di / (di - dout);
                     ClipVertex& c = out[n++];
                     c = {inside.p + (outside.p - inside.p) * t,
-                         lerp(inside.bary, outside.bary, t)};
-                    snapToPlane(plane, c.p, guardX_, guardY_);
+                         lerp(inside.bary, outside.bary, t), -1};
+                    snapToPlane(plane, c.p, vp_.guardX, vp_.guardY);
                 }
             }
             count = n;
@@ -111,28 +150,22 @@ private:
         }
         if (count < 3) return;
         const ClipVertex* poly = polygon[src];
+        ScreenVertex projected[12];
+        for (int i = 0; i < count; ++i)
+            projected[i] = poly[i].source >= 0 ? screen[poly[i].source] : project(poly[i].p, vp_);
         for (int i = 1; i + 1 < count; ++i) {
-            Vec4f tri[3] = {poly[0].p, poly[i].p, poly[i + 1].p};
+            ScreenVertex tri[3] = {projected[0], projected[i], projected[i + 1]};
             auto clipIndex = uint32_t(batch_.clipBarycentrics.size());
             if (setup(tri, cull, drawId, primitiveId, clipIndex))
                 batch_.clipBarycentrics.push_back({{poly[0].bary, poly[i].bary, poly[i + 1].bary}});
         }
     }
 
-    // Projects, snaps, culls and sets up one triangle inside the guard band; bins it.
-    // Returns false when it covers no pixel centre or is culled.
-    bool setup(const Vec4f v[3], CullMode cull, uint32_t drawId, uint32_t primitiveId,
+    // Culls and sets up one projected triangle inside the guard band; bins it. Returns false
+    // when it covers no pixel centre or is culled.
+    bool setup(const ScreenVertex v[3], CullMode cull, uint32_t drawId, uint32_t primitiveId,
                uint32_t clipIndex) {
-        int32_t X[3], Y[3];
-        float invW[3], z[3];
-        for (int k = 0; k < 3; ++k) {
-            invW[k] = 1.0f / v[k].w;
-            float px = (v[k].x * invW[k] + 1.0f) * halfW_;
-            float py = (1.0f - v[k].y * invW[k]) * halfH_;
-            z[k] = 0.5f * v[k].z * invW[k] + 0.5f;
-            X[k] = int32_t(std::lrint(px * float(kSubpixelScale)));
-            Y[k] = int32_t(std::lrint(py * float(kSubpixelScale)));
-        }
+        const int32_t X[3] = {v[0].x, v[1].x, v[2].x}, Y[3] = {v[0].y, v[1].y, v[2].y};
         const int64_t area2 = int64_t(X[1] - X[0]) * (Y[2] - Y[0]) -
                               int64_t(Y[1] - Y[0]) * (X[2] - X[0]);
         if (area2 == 0) return false;
@@ -149,8 +182,8 @@ private:
         int maxY = (std::max({Y[0], Y[1], Y[2]}) - kHalf) >> kSubpixelBits;
         minX = std::max(minX, 0);
         minY = std::max(minY, 0);
-        maxX = std::min(maxX, width_ - 1);
-        maxY = std::min(maxY, height_ - 1);
+        maxX = std::min(maxX, vp_.width - 1);
+        maxY = std::min(maxY, vp_.height - 1);
         if (minX > maxX || minY > maxY) return false;
 
         TriangleSetup& t = batch_.setups.emplace_back();
@@ -182,10 +215,10 @@ private:
         t.l1dy = float(t.edgeB[1] * scale);
         t.l2dx = float(t.edgeA[2] * scale);
         t.l2dy = float(t.edgeB[2] * scale);
-        t.z0 = z[0];
-        t.zdx = (z[1] - z[0]) * t.l1dx + (z[2] - z[0]) * t.l2dx;
-        t.zdy = (z[1] - z[0]) * t.l1dy + (z[2] - z[0]) * t.l2dy;
-        for (int k = 0; k < 3; ++k) t.invW[k] = invW[k];
+        t.z0 = v[0].z;
+        t.zdx = (v[1].z - v[0].z) * t.l1dx + (v[2].z - v[0].z) * t.l2dx;
+        t.zdy = (v[1].z - v[0].z) * t.l1dy + (v[2].z - v[0].z) * t.l2dy;
+        for (int k = 0; k < 3; ++k) t.invW[k] = v[k].invW;
         t.drawId = drawId;
         t.primitiveId = primitiveId;
         t.clipIndex = clipIndex;
@@ -202,9 +235,44 @@ private:
     }
 
     Batch& batch_;
-    int width_, height_, tilesX_;
-    float halfW_, halfH_, guardX_, guardY_;
+    const Viewport& vp_;
+    int tilesX_;
 };
+
+// Projects 16 vertices [base, base + 16) of cv into sv (arrays padded to whole packs).
+void projectPack(const ClipVertices& cv, size_t base, const Viewport& vp, ScreenVertices& sv) {
+    const size_t n = cv.size();
+    auto lane = [&](const AlignedVector<float>& a) {
+        return FloatL([&](auto i) { return a[std::min(base + size_t(i), n - 1)]; });
+    };
+    const FloatL x = lane(cv.x), y = lane(cv.y), z = lane(cv.z), w = lane(cv.w);
+    // Outcodes: view frustum in bits 0–5, guard band in bits 8–13, not finite in bit 15.
+    IntL code(0);
+    for (int plane = 0; plane < 6; ++plane) {
+        simd::stdx::where(simd::toIntMask(!(planeDistance(plane, x, y, z, w, 1.0f, 1.0f) >= 0.0f)),
+                          code) |= 1 << plane;
+        simd::stdx::where(
+            simd::toIntMask(!(planeDistance(plane, x, y, z, w, vp.guardX, vp.guardY) >= 0.0f)),
+            code) |= 1 << (plane + 8);
+    }
+    const MaskL finite = simd::stdx::abs(x) <= 3.0e38f && simd::stdx::abs(y) <= 3.0e38f &&
+                         simd::stdx::abs(z) <= 3.0e38f && simd::stdx::abs(w) <= 3.0e38f;
+    simd::stdx::where(simd::toIntMask(!finite), code) |= int(kNotFinite);
+    // Screen position, only meaningful inside the guard band; the same operations as project().
+    const MaskL inside = simd::toMask((code & int(kOutsideGuard | kNotFinite)) == 0);
+    const FloatL safeW = simd::select(inside, w, FloatL(1.0f));
+    const FloatL invW = 1.0f / safeW;
+    const FloatL px = simd::stdx::fma(x, invW, FloatL(1.0f)) * vp.halfW * float(kSubpixelScale);
+    const FloatL py = simd::stdx::fma(-y, invW, FloatL(1.0f)) * vp.halfH * float(kSubpixelScale);
+    const FloatL wz = simd::stdx::fma(0.5f * z, invW, FloatL(0.5f));
+    const IntL sx = simd::toInt(simd::select(inside, simd::nearbyint(px), FloatL(0.0f)));
+    const IntL sy = simd::toInt(simd::select(inside, simd::nearbyint(py), FloatL(0.0f)));
+    simd::storeInt(sx, sv.x.data() + base);
+    simd::storeInt(sy, sv.y.data() + base);
+    simd::store(wz, sv.z.data() + base);
+    simd::store(invW, sv.invW.data() + base);
+    for (int i = 0; i < simd::kLanes; ++i) sv.outcode[base + size_t(i)] = uint16_t(code[i]);
+}
 
 // Counting sort of the batch's (tile, triangle) pairs into per-tile bins; stable, so each bin
 // keeps submission order.
@@ -237,25 +305,48 @@ size_t totalTriangles(std::span<const DrawCall> draws) {
     return n;
 }
 
-void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
-                 BinnedGeometry& out) {
-    setupAndBin(pool, draws, width, height, 0, totalTriangles(draws), out);
-}
-
-void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
-                 size_t firstTriangle, size_t endTriangle, BinnedGeometry& out) {
+void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, int width,
+                     int height, BinnedGeometry& out) {
     out.width = width;
     out.height = height;
     out.tilesX = (width + kTileSize - 1) / kTileSize;
     out.tilesY = (height + kTileSize - 1) / kTileSize;
+    if (out.screen.size() < draws.size()) out.screen.resize(draws.size());
+    const Viewport vp(width, height);
+    for (size_t d = 0; d < draws.size(); ++d) {
+        const ClipVertices& cv = *draws[d].vertices;
+        ScreenVertices& sv = out.screen[d];
+        const size_t packs = (cv.size() + simd::kLanes - 1) / simd::kLanes;
+        const size_t padded = packs * simd::kLanes;
+        sv.x.resize(padded);
+        sv.y.resize(padded);
+        sv.z.resize(padded);
+        sv.invW.resize(padded);
+        sv.outcode.resize(padded);
+        pool.parallelFor(int64_t(packs), 1024, [&](int64_t begin, int64_t end) {
+            for (int64_t p = begin; p < end; ++p) projectPack(cv, size_t(p) * simd::kLanes, vp, sv);
+        });
+    }
+}
+
+void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
+                 BinnedGeometry& out) {
+    projectVertices(pool, draws, width, height, out);
+    setupAndBinRange(pool, draws, 0, totalTriangles(draws), out);
+}
+
+void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws,
+                      size_t firstTriangle, size_t endTriangle, BinnedGeometry& out) {
     const int tileCount = out.tilesX * out.tilesY;
+    const Viewport vp(out.width, out.height);
 
     // Global triangle numbering: draw d owns [drawStart[d], drawStart[d + 1]).
     std::vector<size_t> drawStart(draws.size() + 1, 0);
     for (size_t d = 0; d < draws.size(); ++d)
         drawStart[d + 1] = drawStart[d] + draws[d].indices.size() / 3;
     const size_t total = std::min(drawStart.back(), endTriangle);
-    out.batchCount = total > firstTriangle ? (total - firstTriangle + kBatchSize - 1) / kBatchSize : 0;
+    out.batchCount =
+        total > firstTriangle ? (total - firstTriangle + kBatchSize - 1) / kBatchSize : 0;
     if (out.batches.size() < out.batchCount) out.batches.resize(out.batchCount);
 
     pool.parallelFor(int64_t(out.batchCount), 1, [&](int64_t begin, int64_t end) {
@@ -266,7 +357,7 @@ void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int wi
             batch.pairTile.clear();
             batch.pairTriangle.clear();
             batch.trianglesIn = batch.trianglesSetUp = 0;
-            BatchBuilder builder(batch, width, height, out.tilesX);
+            BatchBuilder builder(batch, vp, out.tilesX);
 
             size_t first = firstTriangle + size_t(b) * kBatchSize;
             size_t last = std::min(total, first + kBatchSize);
@@ -275,12 +366,11 @@ void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int wi
             for (size_t g = first; g < last; ++d) {
                 const DrawCall& draw = draws[d];
                 const ClipVertices& cv = *draw.vertices;
+                const ScreenVertices& sv = out.screen[d];
                 size_t localEnd = std::min(last, drawStart[d + 1]) - drawStart[d];
-                for (size_t t = g - drawStart[d]; t < localEnd; ++t, ++g) {
-                    const uint32_t* idx = draw.indices.data() + 3 * t;
-                    Vec4f v[3] = {cv[idx[0]], cv[idx[1]], cv[idx[2]]};
-                    builder.addTriangle(v, draw.cull, draw.drawId, uint32_t(t));
-                }
+                for (size_t t = g - drawStart[d]; t < localEnd; ++t, ++g)
+                    builder.addTriangle(cv, sv, draw.indices.data() + 3 * t, draw.cull,
+                                        draw.drawId, uint32_t(t));
             }
             sortBins(batch, tileCount);
         }

@@ -65,6 +65,20 @@ struct ClipBarycentrics {
     Vec3f vertex[3];
 };
 
+// Per-vertex screen data of one draw for one viewport, computed in SIMD before set-up so that
+// a triangle's set-up does no division: snapped position (1/256 pixel), window depth, 1/w,
+// and the outcode (bits 0–5: outside a view-frustum plane — near, far, left, right, bottom,
+// top; bits 8–13: outside the same planes pushed out by the guard band; bit 15: not finite).
+// Arrays are padded to a multiple of the lane count.
+struct ScreenVertices {
+    AlignedVector<int32_t> x, y;
+    AlignedVector<float> z, invW;
+    AlignedVector<uint16_t> outcode;
+};
+
+inline constexpr uint16_t kOutsideGuard = 0x3f00;
+inline constexpr uint16_t kNotFinite = 0x8000;
+
 struct Batch {
     std::vector<TriangleSetup> setups;
     std::vector<ClipBarycentrics> clipBarycentrics;
@@ -87,19 +101,24 @@ struct GeometryStats {
 class BinnedGeometry {
 public:
     int width = 0, height = 0, tilesX = 0, tilesY = 0;
+    std::vector<ScreenVertices> screen;  // one per draw call, from projectVertices
     std::vector<Batch> batches;
     size_t batchCount = 0;  // batches in use (the vector may hold more, for reuse)
 
     GeometryStats stats() const;
 };
 
-// Clips, culls, sets up and bins `draws` for a width × height viewport.
+// Projects every draw's vertices for a width × height viewport into out.screen.
+void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, int width,
+                     int height, BinnedGeometry& out);
+// Clips, culls, sets up and bins the triangles [firstTriangle, endTriangle) of the draws'
+// sequence, whose vertices projectVertices has projected into out.screen. firstTriangle must
+// be a multiple of kBatchSize, so batches never depend on how a pass is cut into waves.
+void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws,
+                      size_t firstTriangle, size_t endTriangle, BinnedGeometry& out);
+// Both, for all triangles.
 void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
                  BinnedGeometry& out);
-// The same for the triangles [firstTriangle, endTriangle) of the draws' sequence;
-// firstTriangle must be a multiple of kBatchSize, so batches never depend on how a pass is cut.
-void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
-                 size_t firstTriangle, size_t endTriangle, BinnedGeometry& out);
 size_t totalTriangles(std::span<const DrawCall> draws);
 
 }  // namespace lucerna::raster

@@ -359,10 +359,12 @@ public:
         // A wave's setups (~7 MB) stay in cache between the two stages, and memory does not
         // grow with the scene. Waves run in order, so submission order is kept.
         const size_t total = totalTriangles(draws);
+        Timer projectTimer;
+        projectVertices(pool, draws, fb.width(), fb.height(), binned_);
+        stats.setupMs += projectTimer.elapsedMs();
         for (size_t first = 0; first < total || first == 0; first += kWaveTriangles) {
             Timer setupTimer;
-            setupAndBin(pool, draws, fb.width(), fb.height(), first,
-                        std::min(total, first + kWaveTriangles), binned_);
+            setupAndBinRange(pool, draws, first, std::min(total, first + kWaveTriangles), binned_);
             stats.setupMs += setupTimer.elapsedMs();
             GeometryStats g = binned_.stats();
             stats.trianglesIn += g.trianglesIn;

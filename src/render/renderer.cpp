@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <cmath>
+#include <functional>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -162,9 +163,12 @@ Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
         if (settings.view == DebugView::Shaded || settings.view == DebugView::Normal) {
             const Mat4f nm = normalMatrix(o.worldFromObject);
             ov.normals.resize(mesh.positions.size());
-            for (size_t v = 0; v < mesh.positions.size(); ++v)
-                ov.normals[v] = normalize(nm.vector(v < mesh.normals.size() ? mesh.normals[v]
-                                                                             : Vec3f{0, 0, 1}));
+            const bool hasNormals = mesh.normals.size() == mesh.positions.size();
+            r.pool.parallelFor(int64_t(mesh.positions.size()), 1 << 14, [&](int64_t b, int64_t e) {
+                for (int64_t v = b; v < e; ++v)
+                    ov.normals[size_t(v)] =
+                        normalize(nm.vector(hasNormals ? mesh.normals[size_t(v)] : Vec3f{0, 0, 1}));
+            });
         }
         const Material& m = scene.materials[size_t(o.material)];
         raster::DrawCall draw;
@@ -176,12 +180,12 @@ Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
     }
     stats.passes.emplace_back("vertex", vertexTimer.elapsedMs());
 
+    Timer clearTimer;
     r.framebuffer.resize(settings.width, settings.height);
     raster::Framebuffer& fb = r.framebuffer;
-    fb.clearDepth(1.0f);
-    fb.clearStencil(0);
     const Color3f bg = settings.view == DebugView::Shaded ? scene.background : Color3f{0};
-    fb.clearColor({bg.x, bg.y, bg.z, 1.0f});
+    fb.clear(r.pool, {bg.x, bg.y, bg.z, 1.0f});
+    stats.passes.emplace_back("clear", clearTimer.elapsedMs());
 
     raster::PassState state;
     raster::RasterStats rs;
@@ -216,43 +220,53 @@ Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
 
     // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
     Timer resolveTimer;
-    frame.image = fb.resolveColor();
+    frame.image = fb.resolveColor(r.pool);
     frame.encoding = settings.view == DebugView::Shaded ? settings.encoding : Encoding::Linear;
     Image& img = frame.image;
+    auto forEachRow = [&](const std::function<void(int y)>& fn) {
+        r.pool.parallelFor(img.height(), 16, [&](int64_t b, int64_t e) {
+            for (int64_t y = b; y < e; ++y) fn(int(y));
+        });
+    };
     if (settings.view == DebugView::Depth) {
         // Linear eye depth, normalised over the covered pixels: nearest white, farthest dark.
-        auto eyeDepth = [&](float d) {
-            if (camera.projection == Camera::Projection::Orthographic)
-                return camera.zNear + d * (camera.zFar - camera.zNear);
-            float ndc = 2.0f * d - 1.0f;
-            return 2.0f * camera.zNear * camera.zFar /
-                   (camera.zFar + camera.zNear - ndc * (camera.zFar - camera.zNear));
-        };
-        float lo = INFINITY, hi = -INFINITY;
-        for (int y = 0; y < img.height(); ++y)
-            for (int x = 0; x < img.width(); ++x) {
-                float d = fb.depthAt(x, y);
-                if (d < 1.0f) {
-                    lo = std::min(lo, eyeDepth(d));
-                    hi = std::max(hi, eyeDepth(d));
-                }
+        std::vector<float> depth = fb.resolveDepth(r.pool);
+        const bool ortho = camera.projection == Camera::Projection::Orthographic;
+        const float n = camera.zNear, f = camera.zFar;
+        for (float& d : depth) {
+            if (d >= 1.0f) {
+                d = -1.0f;  // background
+            } else if (ortho) {
+                d = n + d * (f - n);
+            } else {
+                d = 2.0f * n * f / (f + n - (2.0f * d - 1.0f) * (f - n));
             }
-        float span = hi > lo ? hi - lo : 1.0f;
-        for (int y = 0; y < img.height(); ++y)
+        }
+        float lo = INFINITY, hi = -INFINITY;
+        for (float d : depth)
+            if (d >= 0) lo = std::min(lo, d), hi = std::max(hi, d);
+        const float span = hi > lo ? hi - lo : 1.0f;
+        forEachRow([&](int y) {
             for (int x = 0; x < img.width(); ++x) {
-                float d = fb.depthAt(x, y);
-                float v = d < 1.0f ? 1.0f - 0.85f * (eyeDepth(d) - lo) / span : 0.0f;
+                float d = depth[size_t(y) * size_t(img.width()) + size_t(x)];
+                float v = d >= 0 ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
                 img.at(x, y) = {v, v, v, 1.0f};
             }
+        });
     } else if (settings.view == DebugView::Overdraw) {
-        for (Vec4f& p : img.pixels()) {
-            Vec3f c = overdrawColor(int(std::lround(p.x)));
-            p = {c.x, c.y, c.z, 1.0f};
-        }
+        forEachRow([&](int y) {
+            for (int x = 0; x < img.width(); ++x) {
+                Vec3f c = overdrawColor(int(std::lround(img.at(x, y).x)));
+                img.at(x, y) = {c.x, c.y, c.z, 1.0f};
+            }
+        });
     }
-    for (Vec4f& p : img.pixels())
-        for (int c = 0; c < 4; ++c)
-            if (!std::isfinite(p[c])) p[c] = 0.0f;
+    // The contract: never an image with NaN or infinity, whatever the scene holds.
+    forEachRow([&](int y) {
+        for (int x = 0; x < img.width(); ++x)
+            for (int c = 0; c < 4; ++c)
+                if (!std::isfinite(img.at(x, y)[c])) img.at(x, y)[c] = 0.0f;
+    });
     stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
     stats.frameMs = frameTimer.elapsedMs();
     return frame;

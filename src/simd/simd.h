@@ -67,6 +67,8 @@ using stdx::min;
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline FloatL sqrt(const FloatL& x) { return stdx::sqrt(x); }
+// Round to nearest, ties to even (the current rounding mode, like std::lrint).
+inline FloatL nearbyint(const FloatL& x) { return stdx::nearbyint(x); }
 #pragma GCC diagnostic pop
 
 // Name of the instruction set this binary was built for (`lucerna info`).
