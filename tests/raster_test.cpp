@@ -292,6 +292,51 @@ TEST(Interpolation, PerspectiveCorrectUvOnAGrazingPlane) {
     EXPECT_LT(worst, 2e-3);
 }
 
+namespace {
+// Writes (ddx u, ddy v, ddy u) of the interpolated uv.
+struct DerivativeProgram {
+    static constexpr bool kShades = true;
+    const std::vector<Vec2f>* uv;
+    void shade(const Fragments& f, ColorL& out) const {
+        const Vec2f a = (*uv)[0], b = (*uv)[1], c = (*uv)[2];
+        FloatL u = f.b0 * a.x + f.b1 * b.x + f.b2 * c.x;
+        FloatL v = f.b0 * a.y + f.b1 * b.y + f.b2 * c.y;
+        out = {ddx(u), ddy(v), ddy(u), FloatL(1.0f)};
+    }
+};
+}  // namespace
+
+TEST(Interpolation, QuadDerivativesMatchTheAttributeGradient) {
+    // u = px / 100 and v = py / 50 across a screen-aligned quad at w = 1: ddx(u) = 0.01 and
+    // ddy(v) = 0.02 in every lane, also the helper lanes of partly covered quads.
+    const int w = 64, h = 64;
+    ScreenMesh m;
+    std::vector<Vec2f> uv;
+    for (auto [px, py] : {std::pair{3.3f, 2.7f}, {60.1f, 4.2f}, {5.6f, 61.9f}}) {
+        m.add(px, py, w, h);
+        uv.push_back({px / 100.0f, py / 50.0f});
+    }
+    m.indices = {0, 1, 2};  // CullMode::None: the winding does not matter
+    ThreadPool pool(1);
+    Framebuffer fb(w, h);
+    fb.clearColor({-1, -1, -1, 0});
+    fb.clearDepth(1);
+    Rasterizer r;
+    DrawCall d = m.draw();
+    r.draw(pool, {&d, 1}, PassState{}, DerivativeProgram{&uv}, fb);
+    int checked = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            Vec4f c = fb.pixel(x, y);
+            if (c.w == 0) continue;
+            EXPECT_NEAR(c.x, 0.01f, 1e-5f);
+            EXPECT_NEAR(c.y, 0.02f, 1e-5f);
+            EXPECT_NEAR(c.z, 0.0f, 1e-5f);
+            ++checked;
+        }
+    EXPECT_GT(checked, 1000);
+}
+
 TEST(Depth, NearestTriangleWinsInEitherOrder) {
     const int w = 40, h = 40;
     ScreenMesh near, far;

@@ -46,6 +46,16 @@ struct Fragments {
     FloatL pixelY() const;
 };
 
+// Screen-space derivatives of a quantity across each 2×2 quad (coarse, as GPUs compute them):
+// the difference between the quad's right and left columns, and its bottom and top rows. Valid
+// in every lane because the raster interpolates all 16 lanes, covered or not.
+inline FloatL ddx(const FloatL& v) {
+    return FloatL([&](auto i) { return v[(int(i) & ~3) | 1] - v[int(i) & ~3]; });
+}
+inline FloatL ddy(const FloatL& v) {
+    return FloatL([&](auto i) { return v[(int(i) & ~3) | 2] - v[int(i) & ~3]; });
+}
+
 template <class P>
 concept FragmentProgram = requires(const P& p, const Fragments& f, ColorL& c) {
     { P::kShades } -> std::convertible_to<bool>;
