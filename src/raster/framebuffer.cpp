@@ -81,12 +81,17 @@ void forEachPixel(const ThreadPool& pool, int width, int height, int tilesX, int
 }  // namespace
 
 Image Framebuffer::resolveColor(const ThreadPool& pool) const {
-    Image image(width_, height_);
+    Image image;
+    resolveColor(pool, image);
+    return image;
+}
+
+void Framebuffer::resolveColor(const ThreadPool& pool, Image& image) const {
+    if (image.width() != width_ || image.height() != height_) image = Image(width_, height_);
     forEachPixel(pool, width_, height_, tilesX_, tilesY_, [&](int tile, int x, int y, int o) {
         image.at(x, y) = {color(tile, 0)[o], color(tile, 1)[o], color(tile, 2)[o],
                           color(tile, 3)[o]};
     });
-    return image;
 }
 
 Image Framebuffer::resolveColor() const { return resolveColor(ThreadPool(1)); }

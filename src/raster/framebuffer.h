@@ -56,6 +56,7 @@ public:
     // Colour as a linear RGBA image; depth as a row-major array of window depths. Parallel
     // over tiles.
     Image resolveColor(const ThreadPool& pool) const;
+    void resolveColor(const ThreadPool& pool, Image& out) const;  // reuses out's storage
     std::vector<float> resolveDepth(const ThreadPool& pool) const;
     Image resolveColor() const;
 

@@ -87,32 +87,22 @@ inline const FloatL& laneYf() {
     return v;
 }
 
-[[gnu::always_inline]] inline simd::IntMaskL compare(CompareFunc f, const IntL& a, const IntL& b) {
-    switch (f) {
-        case CompareFunc::Never: return a != a;
+// a `func` b per lane, for depth (float lanes) and stencil (int lanes) tests.
+template <class V>
+[[gnu::always_inline]] inline typename V::mask_type compare(CompareFunc func, const V& a,
+                                                            const V& b) {
+    using Mask = typename V::mask_type;
+    switch (func) {
+        case CompareFunc::Never: return Mask(false);
         case CompareFunc::Less: return a < b;
         case CompareFunc::LessEqual: return a <= b;
         case CompareFunc::Equal: return a == b;
         case CompareFunc::Greater: return a > b;
         case CompareFunc::GreaterEqual: return a >= b;
         case CompareFunc::NotEqual: return a != b;
-        case CompareFunc::Always: return a == a;
+        case CompareFunc::Always: return Mask(true);
     }
-    return a == a;
-}
-
-[[gnu::always_inline]] inline MaskL compare(CompareFunc f, const FloatL& a, const FloatL& b) {
-    switch (f) {
-        case CompareFunc::Never: return a != a && a == a;
-        case CompareFunc::Less: return a < b;
-        case CompareFunc::LessEqual: return a <= b;
-        case CompareFunc::Equal: return a == b;
-        case CompareFunc::Greater: return a > b;
-        case CompareFunc::GreaterEqual: return a >= b;
-        case CompareFunc::NotEqual: return a != b;
-        case CompareFunc::Always: return a == a || a != a;
-    }
-    return a == a || a != a;
+    return Mask(true);
 }
 
 inline IntL applyStencilOp(StencilOp op, const IntL& s, int ref) {
@@ -159,7 +149,7 @@ inline IntL applyStencilOp(StencilOp op, const IntL& s, int ref) {
     return pass;
 }
 
-inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
+[[gnu::always_inline]] inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
                           float* g, float* b, float* a) {
     float* planes[4] = {r, g, b, a};
     const FloatL* values[4] = {&src.r, &src.g, &src.b, &src.a};

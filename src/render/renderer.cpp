@@ -43,7 +43,7 @@ struct SceneView {
     const std::vector<ObjectVertices>* vertices;
 
     // The interpolated, renormalised world normal, flipped to face the viewer on back faces.
-    Vec3L normal(const Fragments& f) const {
+    [[gnu::always_inline]] Vec3L normal(const Fragments& f) const {
         const Object& o = scene->objects[f.triangle->drawId];
         const uint32_t* idx = scene->meshes[size_t(o.mesh)].indices.data() +
                               3 * size_t(f.triangle->primitiveId);
@@ -134,10 +134,16 @@ Renderer::~Renderer() = default;
 int Renderer::threadCount() const { return impl_->pool.threadCount(); }
 
 Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
+    Frame frame;
+    render(scene, settings, frame);
+    return frame;
+}
+
+void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame& frame) {
     settings.validate();
     Impl& r = *impl_;
     Timer frameTimer;
-    Frame frame;
+    frame.stats = {};
     FrameStats& stats = frame.stats;
     stats.threads = r.pool.threadCount();
     stats.pixels = size_t(settings.width) * size_t(settings.height);
@@ -220,7 +226,7 @@ Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
 
     // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
     Timer resolveTimer;
-    frame.image = fb.resolveColor(r.pool);
+    fb.resolveColor(r.pool, frame.image);
     frame.encoding = settings.view == DebugView::Shaded ? settings.encoding : Encoding::Linear;
     Image& img = frame.image;
     auto forEachRow = [&](const std::function<void(int y)>& fn) {
@@ -269,7 +275,6 @@ Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
     });
     stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
     stats.frameMs = frameTimer.elapsedMs();
-    return frame;
 }
 
 }  // namespace lucerna

@@ -49,6 +49,8 @@ public:
     // Validates settings (and the scene's camera choice), then renders. Throws Error for bad
     // settings; never returns an image with NaN or infinity.
     Frame render(const Scene& scene, const RenderSettings& settings);
+    // The same into an existing frame, reusing its image's storage (for interactive loops).
+    void render(const Scene& scene, const RenderSettings& settings, Frame& frame);
 
 private:
     struct Impl;
