@@ -1,1 +1,1025 @@
-// (being written)
+// glTF 2.0 (.gltf, .glb) through tinygltf 2.7, with KHR_lights_punctual and cameras.
+//
+// tinygltf parses the JSON and loads buffers; this file checks everything it then reads:
+// accessor, buffer view and buffer ranges, component types, index ranges, node indices (the
+// hierarchy must be a tree) and finite values, so that a hostile file gives an Error naming
+// the file and the element, never a crash. Before tinygltf sees the file:
+// - a GLB's header and chunks are checked here (tinygltf 2.7 lets a BIN chunk run 8 bytes past
+//   the declared length), and the JSON is parsed once with nlohmann::json for a line:column
+//   syntax error and a nesting limit (tinygltf converts `extras` recursively);
+// - the `images` array is taken out of the JSON: tinygltf would decode bufferView images
+//   without checking the view against its buffer, and with its own decoder. Images are
+//   decoded here, lazily, only when a material uses them, with image_io's decodeImage /
+//   readImage and the right colour encoding (base colour and emissive maps are sRGB);
+// - a KHR_lights_punctual spot light without its optional `spot` object gets an empty one
+//   (tinygltf 2.7 rejects the whole file otherwise), i.e. the defaults inner 0, outer π/4.
+//
+// Mapping (docs/scene-format.md, "glTF"):
+// - one Mesh per TRIANGLES primitive (other modes are skipped with a warning); one Object per
+//   (node, primitive), worldFromObject = worldFromFile · (node hierarchy, matrix or T·R·S);
+// - missing normals → Mesh::computeNormals; TANGENT is kept; TEXCOORD_0 becomes (u, 1 − v),
+//   since glTF puts the uv origin at the image's top left and Lucerna (like OpenGL and OBJ,
+//   primitives.h) at its lower left;
+// - pbrMetallicRoughness → Phong: diffuse = base·(1 − metallic), specular = lerp(0.04, base,
+//   metallic), shininess = clamp(2/roughness⁴ − 2, 1, 2048), ambient = base, emission =
+//   emissiveFactor × KHR_materials_emissive_strength, reflectivity = metallic·(1 − roughness)²,
+//   opacity = base alpha for alphaMode BLEND (MASK renders opaque, with a warning), ior from
+//   KHR_materials_ior (default 1.5);
+// - lights point down their node's −z: directional, point and spot (Cone::Smooth); a missing
+//   colour is white; point and spot lights use inverse-square attenuation with the range
+//   window when `range` is given (0 or absent: infinite);
+// - cameras look down their node's −z with +y up; perspective yfov (radians) → fovYDeg, a
+//   missing zfar → 1000 × the size of the file's geometry; orthographic ymag → orthoHeight =
+//   2·ymag.
+#include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error.h"
+#include "io/image_io.h"
+#include "io/loader_util.h"
+#include "io/scene_loader.h"
+
+namespace lucerna {
+
+namespace {
+
+using Json = nlohmann::json;
+
+constexpr size_t kMaxGltfBytes = size_t(2) << 30;
+// Deeper JSON than this is hostile: no exporter nests glTF beyond a dozen levels.
+constexpr int kMaxJsonDepth = 128;
+constexpr uint32_t kGlbMagic = 0x46546C67;   // "glTF"
+constexpr uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
+constexpr uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
+
+uint32_t readU32(std::string_view bytes, size_t offset) {
+    uint32_t v;
+    std::memcpy(&v, bytes.data() + offset, 4);
+    return v;  // GLB is little-endian, as is every machine Lucerna builds for
+}
+
+struct GlbParts {
+    std::string_view json;
+    std::string_view bin;
+    bool hasBin = false;
+};
+
+GlbParts splitGlb(const std::string& path, std::string_view bytes,
+                  std::vector<std::string>* warnings) {
+    if (bytes.size() < 12)
+        fail("{}: truncated GLB: the file has {} bytes, the header alone needs 12", path,
+             bytes.size());
+    if (readU32(bytes, 0) != kGlbMagic) fail("{}: not a GLB file (no 'glTF' magic)", path);
+    if (uint32_t version = readU32(bytes, 4); version != 2)
+        fail("{}: GLB container version {}, expected 2", path, version);
+    const uint64_t length = readU32(bytes, 8);
+    if (length > bytes.size())
+        fail("{}: truncated GLB: the header declares {} bytes, the file has {}", path, length,
+             bytes.size());
+    if (length < bytes.size())
+        loader::warn(warnings, fmt::format("{}: {} bytes after the GLB's declared length are "
+                                           "ignored",
+                                           path, bytes.size() - length));
+    if (length < 20)
+        fail("{}: truncated GLB: {} bytes leave no room for the JSON chunk", path, length);
+    GlbParts parts;
+    uint64_t offset = 12;
+    for (int chunk = 0; offset < length; ++chunk) {
+        if (offset + 8 > length)
+            fail("{}: truncated GLB: {} stray bytes after chunk {}, expected a chunk header of 8",
+                 path, length - offset, chunk - 1);
+        const uint64_t chunkLength = readU32(bytes, size_t(offset));
+        const uint32_t type = readU32(bytes, size_t(offset) + 4);
+        if (offset + 8 + chunkLength > length)
+            fail("{}: truncated GLB: chunk {} declares {} bytes, only {} remain", path, chunk,
+                 chunkLength, length - offset - 8);
+        const std::string_view data = bytes.substr(size_t(offset) + 8, size_t(chunkLength));
+        if (chunk == 0) {
+            if (type != kChunkJson) fail("{}: the first GLB chunk is not JSON", path);
+            parts.json = data;
+        } else if (chunk == 1 && type == kChunkBin) {
+            parts.bin = data;
+            parts.hasBin = true;
+        }  // other chunk types are to be ignored (glTF 2.0 §4.4.3)
+        offset += 8 + chunkLength;
+    }
+    if (parts.json.empty()) fail("{}: the GLB's JSON chunk is empty", path);
+    return parts;
+}
+
+// Rebuilds a GLB around new JSON text (the original BIN chunk is kept byte for byte).
+std::vector<unsigned char> buildGlb(std::string_view json, const GlbParts& parts) {
+    auto put32 = [](std::vector<unsigned char>& out, uint32_t v) {
+        unsigned char b[4];
+        std::memcpy(b, &v, 4);
+        out.insert(out.end(), b, b + 4);
+    };
+    const size_t jsonLength = (json.size() + 3) & ~size_t(3);
+    const size_t binLength = (parts.bin.size() + 3) & ~size_t(3);
+    const bool bin = parts.hasBin && binLength > 0;
+    const size_t total = 12 + 8 + jsonLength + (bin ? 8 + binLength : 0);
+    std::vector<unsigned char> out;
+    out.reserve(total);
+    put32(out, kGlbMagic);
+    put32(out, 2);
+    put32(out, uint32_t(total));
+    put32(out, uint32_t(jsonLength));
+    put32(out, kChunkJson);
+    out.insert(out.end(), json.begin(), json.end());
+    out.resize(20 + jsonLength, ' ');
+    if (bin) {
+        put32(out, uint32_t(binLength));
+        put32(out, kChunkBin);
+        out.insert(out.end(), parts.bin.begin(), parts.bin.end());
+        out.resize(total, 0);
+    }
+    return out;
+}
+
+// Deepest nesting of arrays and objects in JSON text (strings skipped). Returns the offset of
+// the first character beyond `limit` in *where.
+int jsonDepth(std::string_view text, int limit, size_t* where) {
+    int depth = 0, deepest = 0;
+    bool inString = false;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (inString) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                inString = false;
+            continue;
+        }
+        if (c == '"')
+            inString = true;
+        else if (c == '[' || c == '{') {
+            deepest = std::max(deepest, ++depth);
+            if (depth > limit) {
+                *where = i;
+                return depth;
+            }
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return deepest;
+}
+
+// Base64 of a data URI (RFC 4648; whitespace is not allowed in URIs and is rejected).
+bool decodeBase64(std::string_view in, std::vector<unsigned char>& out) {
+    auto value = [](char c) -> int {
+        if (c >= 'A' && c <= 'Z') return c - 'A';
+        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+        if (c >= '0' && c <= '9') return c - '0' + 52;
+        if (c == '+' || c == '-') return 62;
+        if (c == '/' || c == '_') return 63;
+        return -1;
+    };
+    while (!in.empty() && in.back() == '=') in.remove_suffix(1);
+    out.clear();
+    out.reserve(in.size() * 3 / 4);
+    uint32_t bits = 0;
+    int count = 0;
+    for (char c : in) {
+        const int v = value(c);
+        if (v < 0) return false;
+        bits = (bits << 6) | uint32_t(v);
+        if (++count == 4) {
+            out.push_back((bits >> 16) & 0xFF);
+            out.push_back((bits >> 8) & 0xFF);
+            out.push_back(bits & 0xFF);
+            bits = 0;
+            count = 0;
+        }
+    }
+    if (count == 1) return false;
+    if (count == 2) out.push_back((bits >> 4) & 0xFF);
+    if (count == 3) {
+        out.push_back((bits >> 10) & 0xFF);
+        out.push_back((bits >> 2) & 0xFF);
+    }
+    return true;
+}
+
+std::string percentDecode(std::string_view uri) {
+    std::string out;
+    for (size_t i = 0; i < uri.size(); ++i) {
+        auto hex = [](char c) {
+            return c >= '0' && c <= '9'   ? c - '0'
+                   : c >= 'a' && c <= 'f' ? c - 'a' + 10
+                   : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                          : -1;
+        };
+        if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
+            out += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
+            i += 2;
+        } else {
+            out += uri[i];
+        }
+    }
+    return out;
+}
+
+const char* modeName(int mode) {
+    switch (mode) {
+        case TINYGLTF_MODE_POINTS:
+            return "POINTS";
+        case TINYGLTF_MODE_LINE:
+            return "LINES";
+        case TINYGLTF_MODE_LINE_LOOP:
+            return "LINE_LOOP";
+        case TINYGLTF_MODE_LINE_STRIP:
+            return "LINE_STRIP";
+        case TINYGLTF_MODE_TRIANGLE_STRIP:
+            return "TRIANGLE_STRIP";
+        case TINYGLTF_MODE_TRIANGLE_FAN:
+            return "TRIANGLE_FAN";
+        default:
+            return "unknown";
+    }
+}
+
+// The extensions this loader understands when a file lists them as required.
+constexpr std::string_view kSupportedRequired[] = {"KHR_lights_punctual",
+                                                   "KHR_materials_emissive_strength",
+                                                   "KHR_materials_ior", "KHR_mesh_quantization"};
+
+class GltfImporter {
+public:
+    GltfImporter(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
+                 std::vector<std::string>* warnings)
+        : scene_(scene), path_(path), worldFromFile_(worldFromFile), warnings_(warnings) {}
+
+    std::vector<int> run() {
+        load();
+        checkBuffers();
+        traverse();
+        return added_;
+    }
+
+private:
+    // Parse, patch and hand the file to tinygltf.
+    void load() {
+        const std::string bytes = loader::readWholeFile(path_, kMaxGltfBytes);
+        const bool binary = bytes.size() >= 4 && readU32(bytes, 0) == kGlbMagic;
+        if (!binary && loader::lowerExtension(path_) == ".glb")
+            fail("{}: not a GLB file (no 'glTF' magic at the start)", path_);
+        if (bytes.empty()) fail("{}: the file is empty", path_);
+        GlbParts parts;
+        if (binary) parts = splitGlb(path_, bytes, warnings_);
+        const std::string_view text = binary ? parts.json : std::string_view(bytes);
+        const std::string where = binary ? path_ + " (JSON chunk)" : path_;
+
+        size_t deepAt = 0;
+        if (jsonDepth(text, kMaxJsonDepth, &deepAt) > kMaxJsonDepth)
+            fail("{}:{}: JSON nested deeper than {} levels", where,
+                 loader::lineColumn(text, deepAt), kMaxJsonDepth);
+        Json doc;
+        try {
+            doc = Json::parse(text);
+        } catch (const Json::parse_error& e) {
+            std::string message = e.what();
+            if (size_t p = message.find("] ");
+                message.starts_with("[json") && p != std::string::npos)
+                message = message.substr(p + 2);
+            // Our prefix gives the position already.
+            if (size_t at = message.find(" at line "); at != std::string::npos)
+                if (size_t colon = message.find(": ", at); colon != std::string::npos)
+                    message.erase(at, colon - at);
+            fail("{}:{}: invalid JSON: {}", where,
+                 loader::lineColumn(text, e.byte > 0 ? e.byte - 1 : 0), message);
+        } catch (const Json::exception& e) {
+            // e.g. out_of_range for a number beyond double ("1e999").
+            std::string message = e.what();
+            if (size_t p = message.find("] ");
+                message.starts_with("[json") && p != std::string::npos)
+                message = message.substr(p + 2);
+            fail("{}: invalid JSON: {}", where, message);
+        }
+        if (!doc.is_object()) fail("{}: the JSON document is not an object", where);
+        if (auto asset = doc.find("asset"); asset == doc.end() || !asset->is_object())
+            fail("{}: has no `asset` object, expected one with a version", where);
+
+        // Take the images out (decoded here, on use) and give spot lights their `spot`.
+        if (auto it = doc.find("images"); it != doc.end()) {
+            if (!it->is_array()) fail("{}: `images` is not an array", where);
+            images_ = std::move(*it);
+            doc.erase(it);
+        }
+        if (auto ext = doc.find("extensions"); ext != doc.end() && ext->is_object())
+            if (auto khr = ext->find("KHR_lights_punctual"); khr != ext->end() && khr->is_object())
+                if (auto lights = khr->find("lights"); lights != khr->end() && lights->is_array())
+                    for (Json& light : *lights)
+                        if (light.is_object() && light.value("type", Json()) == "spot" &&
+                            !light.contains("spot"))
+                            light["spot"] = Json::object();
+        const std::string patched = doc.dump();
+        if (patched.size() > std::numeric_limits<unsigned int>::max() / 2)
+            fail("{}: the JSON is too large", where);
+
+        tinygltf::TinyGLTF gltf;
+        gltf.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                               const unsigned char*, int, void*) { return true; },
+                            nullptr);
+        std::string err, warn;
+        const std::string baseDir = std::filesystem::path(path_).parent_path().string();
+        bool ok = false;
+        if (binary) {
+            const std::vector<unsigned char> glb = buildGlb(patched, parts);
+            ok = gltf.LoadBinaryFromMemory(&model_, &err, &warn, glb.data(),
+                                           static_cast<unsigned int>(glb.size()), baseDir);
+        } else {
+            ok = gltf.LoadASCIIFromString(&model_, &err, &warn, patched.c_str(),
+                                          static_cast<unsigned int>(patched.size()), baseDir);
+        }
+        forEachLine(warn, [&](const std::string& line) {
+            loader::warn(warnings_, fmt::format("{}: {}", path_, line));
+        });
+        if (!ok || !err.empty()) {
+            std::string message;
+            forEachLine(err, [&](const std::string& line) {
+                message += (message.empty() ? "" : "; ") + line;
+            });
+            fail("{}: {}", path_, message.empty() ? "tinygltf could not load the file" : message);
+        }
+        if (!model_.asset.version.starts_with("2."))
+            fail("{}: asset.version is '{}', expected glTF 2.x", path_, model_.asset.version);
+        for (const std::string& ext : model_.extensionsRequired)
+            if (std::find(std::begin(kSupportedRequired), std::end(kSupportedRequired), ext) ==
+                std::end(kSupportedRequired))
+                fail("{}: requires the glTF extension '{}', which Lucerna does not support", path_,
+                     ext);
+    }
+
+    template <class F>
+    static void forEachLine(const std::string& text, F&& f) {
+        size_t start = 0;
+        while (start < text.size()) {
+            size_t end = text.find('\n', start);
+            if (end == std::string::npos) end = text.size();
+            std::string line = text.substr(start, end - start);
+            while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+            if (!line.empty()) f(line);
+            start = end + 1;
+        }
+    }
+
+    // Every buffer view must lie inside its buffer.
+    void checkBuffers() {
+        for (size_t i = 0; i < model_.bufferViews.size(); ++i) {
+            const tinygltf::BufferView& bv = model_.bufferViews[i];
+            if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size())
+                fail("{}: bufferViews[{}] refers to buffer {}, the file has {} buffers", path_, i,
+                     bv.buffer, model_.buffers.size());
+            const size_t size = model_.buffers[size_t(bv.buffer)].data.size();
+            if (bv.byteOffset > size || bv.byteLength > size - bv.byteOffset)
+                fail(
+                    "{}: bufferViews[{}] (bytes {} to {}) runs past the end of buffer {} ({} "
+                    "bytes)",
+                    path_, i, bv.byteOffset, uint64_t(bv.byteOffset) + bv.byteLength, bv.buffer,
+                    size);
+        }
+    }
+
+    // A checked view of an accessor's elements.
+    struct View {
+        const unsigned char* data = nullptr;  // null: all zeros (no bufferView)
+        size_t stride = 0, count = 0;
+        int componentType = 0, components = 0;
+        bool normalized = false;
+    };
+
+    View view(int index, const std::string& what, int type, std::span<const int> componentTypes) {
+        if (index < 0 || size_t(index) >= model_.accessors.size())
+            fail("{}: {}: accessor {} does not exist (the file has {})", path_, what, index,
+                 model_.accessors.size());
+        const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+        const std::string name = fmt::format("{} (accessors[{}])", what, index);
+        if (a.sparse.isSparse) fail("{}: {}: sparse accessors are not supported", path_, name);
+        if (a.type != type)
+            fail("{}: {}: has type {}, expected {}", path_, name, a.type,
+                 type == TINYGLTF_TYPE_SCALAR ? "SCALAR" : fmt::format("VEC{}", type));
+        if (std::find(componentTypes.begin(), componentTypes.end(), a.componentType) ==
+            componentTypes.end())
+            fail("{}: {}: component type {} is not allowed here", path_, name, a.componentType);
+        View v;
+        v.componentType = a.componentType;
+        v.components = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+        v.normalized = a.normalized;
+        v.count = a.count;
+        const size_t elementSize =
+            size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) *
+            size_t(v.components);
+        if (a.bufferView < 0) {
+            if (a.count > (size_t(1) << 24))
+                fail("{}: {}: {} elements without a bufferView is implausible", path_, name,
+                     a.count);
+            return v;  // glTF 2.0: an accessor without a bufferView reads as zeros
+        }
+        if (size_t(a.bufferView) >= model_.bufferViews.size())
+            fail("{}: {}: bufferView {} does not exist (the file has {})", path_, name,
+                 a.bufferView, model_.bufferViews.size());
+        const tinygltf::BufferView& bv = model_.bufferViews[size_t(a.bufferView)];
+        v.stride = bv.byteStride ? bv.byteStride : elementSize;
+        if (v.stride < elementSize)
+            fail("{}: {}: byteStride {} is smaller than an element ({} bytes)", path_, name,
+                 bv.byteStride, elementSize);
+        if (a.count > 0) {
+            const uint64_t need =
+                uint64_t(a.byteOffset) + uint64_t(v.stride) * (a.count - 1) + elementSize;
+            if (a.count > bv.byteLength || need > bv.byteLength)
+                fail("{}: {}: {} elements at offset {} need {} bytes, bufferViews[{}] has {}",
+                     path_, name, a.count, a.byteOffset, need, a.bufferView, bv.byteLength);
+        }
+        v.data = model_.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset + a.byteOffset;
+        return v;
+    }
+
+    static float component(const View& v, size_t element, int c) {
+        if (!v.data) return 0.0f;
+        const unsigned char* p = v.data + element * v.stride;
+        switch (v.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+                float f;
+                std::memcpy(&f, p + 4 * c, 4);
+                return f;
+            }
+            case TINYGLTF_COMPONENT_TYPE_BYTE: {
+                const float x = float(int8_t(p[c]));
+                return v.normalized ? std::max(x / 127.0f, -1.0f) : x;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+                const float x = float(p[c]);
+                return v.normalized ? x / 255.0f : x;
+            }
+            case TINYGLTF_COMPONENT_TYPE_SHORT: {
+                int16_t s;
+                std::memcpy(&s, p + 2 * c, 2);
+                return v.normalized ? std::max(float(s) / 32767.0f, -1.0f) : float(s);
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                uint16_t s;
+                std::memcpy(&s, p + 2 * c, 2);
+                return v.normalized ? float(s) / 65535.0f : float(s);
+            }
+            default:
+                return 0.0f;
+        }
+    }
+
+    static uint32_t index(const View& v, size_t element) {
+        if (!v.data) return 0;
+        const unsigned char* p = v.data + element * v.stride;
+        switch (v.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                return p[0];
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                uint16_t s;
+                std::memcpy(&s, p, 2);
+                return s;
+            }
+            default: {
+                uint32_t i;
+                std::memcpy(&i, p, 4);
+                return i;
+            }
+        }
+    }
+
+    static constexpr int kFloatOrNormalized[] = {
+        TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+        TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
+        TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+    static constexpr int kIndexTypes[] = {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT};
+
+    // The Lucerna meshes (with their materials) of glTF mesh `index`, converted on first use.
+    struct Part {
+        int mesh, material;
+    };
+    const std::vector<Part>& meshParts(int meshIndex) {
+        if (auto it = meshes_.find(meshIndex); it != meshes_.end()) return it->second;
+        std::vector<Part> parts;
+        const tinygltf::Mesh& gm = model_.meshes[size_t(meshIndex)];
+        const std::string meshName = gm.name.empty() ? fmt::format("mesh{}", meshIndex) : gm.name;
+        for (size_t p = 0; p < gm.primitives.size(); ++p) {
+            const tinygltf::Primitive& prim = gm.primitives[p];
+            const std::string what =
+                fmt::format("meshes[{}] ('{}') primitive {}", meshIndex, meshName, p);
+            if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
+                loader::warn(warnings_, fmt::format("{}: {}: mode {} ({}) is not TRIANGLES, "
+                                                    "skipped",
+                                                    path_, what, prim.mode, modeName(prim.mode)));
+                continue;
+            }
+            auto attribute = [&](const char* name) {
+                auto it = prim.attributes.find(name);
+                return it == prim.attributes.end() ? -1 : it->second;
+            };
+            const int position = attribute("POSITION");
+            if (position < 0) {
+                loader::warn(warnings_,
+                             fmt::format("{}: {}: has no POSITION, skipped", path_, what));
+                continue;
+            }
+            Mesh mesh;
+            mesh.name = gm.primitives.size() == 1 ? meshName : fmt::format("{}/{}", meshName, p);
+            const View pos =
+                view(position, what + " POSITION", TINYGLTF_TYPE_VEC3, kFloatOrNormalized);
+            const size_t n = pos.count;
+            if (n > (size_t(1) << 31))
+                fail("{}: {}: {} vertices are more than Lucerna accepts", path_, what, n);
+            mesh.positions.resize(n);
+            for (size_t i = 0; i < n; ++i) {
+                mesh.positions[i] = {component(pos, i, 0), component(pos, i, 1),
+                                     component(pos, i, 2)};
+                if (!isFinite(mesh.positions[i]))
+                    fail("{}: {}: POSITION {} is ({}, {}, {}), expected finite numbers", path_,
+                         what, i, mesh.positions[i].x, mesh.positions[i].y, mesh.positions[i].z);
+            }
+            auto sameCount = [&](const View& v, const char* name) {
+                if (v.count != n)
+                    fail("{}: {}: {} has {} elements, POSITION has {}", path_, what, name, v.count,
+                         n);
+            };
+            if (int normal = attribute("NORMAL"); normal >= 0) {
+                const View v =
+                    view(normal, what + " NORMAL", TINYGLTF_TYPE_VEC3, kFloatOrNormalized);
+                sameCount(v, "NORMAL");
+                mesh.normals.resize(n);
+                for (size_t i = 0; i < n; ++i)
+                    mesh.normals[i] = normalize(
+                        Vec3f{component(v, i, 0), component(v, i, 1), component(v, i, 2)});
+            }
+            if (int uv = attribute("TEXCOORD_0"); uv >= 0) {
+                const View v =
+                    view(uv, what + " TEXCOORD_0", TINYGLTF_TYPE_VEC2, kFloatOrNormalized);
+                sameCount(v, "TEXCOORD_0");
+                mesh.uvs.resize(n);
+                for (size_t i = 0; i < n; ++i)
+                    mesh.uvs[i] = {component(v, i, 0), 1.0f - component(v, i, 1)};
+            }
+            if (int tangent = attribute("TANGENT"); tangent >= 0) {
+                const View v =
+                    view(tangent, what + " TANGENT", TINYGLTF_TYPE_VEC4, kFloatOrNormalized);
+                sameCount(v, "TANGENT");
+                mesh.tangents.resize(n);
+                for (size_t i = 0; i < n; ++i) {
+                    mesh.tangents[i] = {component(v, i, 0), component(v, i, 1), component(v, i, 2),
+                                        component(v, i, 3)};
+                    if (!isFinite(mesh.tangents[i].xyz()) || !std::isfinite(mesh.tangents[i].w))
+                        fail("{}: {}: TANGENT {} is NaN or infinite", path_, what, i);
+                }
+            }
+            if (prim.indices >= 0) {
+                const View v =
+                    view(prim.indices, what + " indices", TINYGLTF_TYPE_SCALAR, kIndexTypes);
+                if (v.count % 3 != 0)
+                    fail("{}: {}: {} indices, expected a multiple of 3 for TRIANGLES", path_, what,
+                         v.count);
+                mesh.indices.resize(v.count);
+                for (size_t i = 0; i < v.count; ++i) {
+                    mesh.indices[i] = index(v, i);
+                    if (mesh.indices[i] >= n)
+                        fail(
+                            "{}: {}: index {} (element {} of the indices) is out of range, the "
+                            "primitive has {} vertices",
+                            path_, what, mesh.indices[i], i, n);
+                }
+            } else {
+                if (n % 3 != 0)
+                    fail("{}: {}: {} vertices without indices, expected a multiple of 3", path_,
+                         what, n);
+                mesh.indices.resize(n);
+                for (size_t i = 0; i < n; ++i) mesh.indices[i] = uint32_t(i);
+            }
+            if (mesh.normals.empty()) {
+                mesh.computeNormals();
+            } else if (std::any_of(mesh.normals.begin(), mesh.normals.end(),
+                                   [](Vec3f v) { return v == Vec3f{}; })) {
+                loader::warn(warnings_, fmt::format("{}: {}: zero or NaN normals, computing smooth "
+                                                    "normals instead",
+                                                    path_, what));
+                mesh.computeNormals();
+            }
+            mesh.validate(path_ + ": " + what);
+            const int material = materialIndex(prim.material, what);
+            parts.push_back({scene_.addMesh(std::move(mesh)), material});
+        }
+        return meshes_[meshIndex] = std::move(parts);
+    }
+
+    static double extensionNumber(const tinygltf::ExtensionMap& extensions, const char* extension,
+                                  const char* key, double fallback) {
+        auto it = extensions.find(extension);
+        if (it == extensions.end() || !it->second.IsObject() || !it->second.Has(key))
+            return fallback;
+        const tinygltf::Value& v = it->second.Get(key);
+        return v.IsNumber() ? v.GetNumberAsDouble() : fallback;
+    }
+
+    int materialIndex(int index, const std::string& what) {
+        if (index < 0) {
+            if (defaultMaterial_ < 0) defaultMaterial_ = scene_.addMaterial(Material{});
+            return defaultMaterial_;
+        }
+        if (size_t(index) >= model_.materials.size())
+            fail("{}: {}: material {} does not exist (the file has {})", path_, what, index,
+                 model_.materials.size());
+        if (auto it = materials_.find(index); it != materials_.end()) return it->second;
+        const tinygltf::Material& gm = model_.materials[size_t(index)];
+        const std::string name = gm.name.empty() ? fmt::format("material{}", index) : gm.name;
+        const std::string where = fmt::format("materials[{}] ('{}')", index, name);
+        const tinygltf::PbrMetallicRoughness& pbr = gm.pbrMetallicRoughness;
+        auto finite = [&](double v, const char* field, double lo, double hi) {
+            if (!std::isfinite(v) || v < lo || v > hi)
+                fail("{}: {}: {} is {}, expected a number in [{}, {}]", path_, where, field, v, lo,
+                     hi);
+            return float(v);
+        };
+        if (pbr.baseColorFactor.size() != 4)
+            fail("{}: {}: baseColorFactor has {} components, expected 4", path_, where,
+                 pbr.baseColorFactor.size());
+        Vec3f base;
+        for (int c = 0; c < 3; ++c)
+            base[c] = finite(pbr.baseColorFactor[size_t(c)], "baseColorFactor", 0, 1);
+        const float alpha = finite(pbr.baseColorFactor[3], "baseColorFactor", 0, 1);
+        const float metallic = finite(pbr.metallicFactor, "metallicFactor", 0, 1);
+        const float roughness = finite(pbr.roughnessFactor, "roughnessFactor", 0, 1);
+        Vec3f emissive{0.0f};
+        if (!gm.emissiveFactor.empty()) {
+            if (gm.emissiveFactor.size() != 3)
+                fail("{}: {}: emissiveFactor has {} components, expected 3", path_, where,
+                     gm.emissiveFactor.size());
+            for (int c = 0; c < 3; ++c)
+                emissive[c] = finite(gm.emissiveFactor[size_t(c)], "emissiveFactor", 0, 1);
+        }
+        const float strength =
+            finite(extensionNumber(gm.extensions, "KHR_materials_emissive_strength",
+                                   "emissiveStrength", 1.0),
+                   "emissiveStrength", 0, 1e6);
+        const float ior =
+            finite(extensionNumber(gm.extensions, "KHR_materials_ior", "ior", 1.5), "ior", 0, 100);
+
+        Material m;
+        m.name = name;
+        m.diffuse = base * (1.0f - metallic);
+        m.specular = lerp(Vec3f{0.04f}, base, metallic);
+        m.ambient = base;
+        const float r4 = std::pow(std::max(roughness, 1e-3f), 4.0f);
+        m.shininess = std::clamp(2.0f / r4 - 2.0f, 1.0f, 2048.0f);
+        m.emission = emissive * strength;
+        m.reflectivity = metallic * (1.0f - roughness) * (1.0f - roughness);
+        m.ior = ior > 0 ? ior : 1.5f;
+        m.doubleSided = gm.doubleSided;
+        if (gm.alphaMode == "BLEND") {
+            m.opacity = alpha;
+        } else if (gm.alphaMode == "MASK") {
+            loader::warn(warnings_, fmt::format("{}: {}: alphaMode MASK is not supported, "
+                                                "rendering it opaque",
+                                                path_, where));
+        }
+        m.diffuseMap = textureSlot(pbr.baseColorTexture, true, where + " baseColorTexture");
+        m.emissionMap = textureSlot(gm.emissiveTexture, true, where + " emissiveTexture");
+        const int result = scene_.addMaterial(std::move(m));
+        materials_[index] = result;
+        return result;
+    }
+
+    TextureSlot textureSlot(const tinygltf::TextureInfo& info, bool srgb, const std::string& what) {
+        TextureSlot slot;
+        if (info.index < 0) return slot;
+        auto skip = [&](const std::string& why) {
+            loader::warn(warnings_,
+                         fmt::format("{}: {}: {}; ignoring the texture", path_, what, why));
+            return TextureSlot{};
+        };
+        if (size_t(info.index) >= model_.textures.size())
+            return skip(fmt::format("texture {} does not exist (the file has {})", info.index,
+                                    model_.textures.size()));
+        if (info.texCoord != 0)
+            loader::warn(warnings_,
+                         fmt::format("{}: {}: uses TEXCOORD_{}, Lucerna reads TEXCOORD_0", path_,
+                                     what, info.texCoord));
+        const tinygltf::Texture& texture = model_.textures[size_t(info.index)];
+        const int source = texture.source;
+        if (source < 0 || size_t(source) >= images_.size())
+            return skip(fmt::format("textures[{}] has image {}, the file has {} images", info.index,
+                                    source, images_.size()));
+        const std::string key = fmt::format("{}#image{}", path_, source);
+        slot.texture = loader::findTexture(scene_, key, srgb);
+        if (slot.texture < 0) {
+            try {
+                slot.texture =
+                    loader::addTexture(scene_, key, srgb, decodeGltfImage(size_t(source), srgb));
+            } catch (const Error& e) {
+                return skip(e.what());
+            }
+        }
+        if (texture.sampler >= 0 && size_t(texture.sampler) < model_.samplers.size()) {
+            const int wrap = model_.samplers[size_t(texture.sampler)].wrapS;
+            if (wrap == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) slot.wrap = TextureWrap::Clamp;
+            if (wrap == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT)
+                loader::warn(warnings_, fmt::format("{}: {}: MIRRORED_REPEAT is rendered as "
+                                                    "REPEAT",
+                                                    path_, what));
+        }
+        return slot;
+    }
+
+    Image decodeGltfImage(size_t source, bool srgb) {
+        const Json& image = images_[source];
+        const std::string name = fmt::format("{}: images[{}]", path_, source);
+        if (!image.is_object()) fail("{}: is not an object", name);
+        if (auto uri = image.find("uri"); uri != image.end()) {
+            if (!uri->is_string()) fail("{}: uri is not a string", name);
+            const std::string& s = uri->get_ref<const std::string&>();
+            if (s.starts_with("data:")) {
+                const size_t comma = s.find(',');
+                if (comma == std::string::npos ||
+                    s.substr(0, comma).find(";base64") == std::string::npos)
+                    fail("{}: only base64 data URIs are supported", name);
+                std::vector<unsigned char> data;
+                if (!decodeBase64(std::string_view(s).substr(comma + 1), data))
+                    fail("{}: invalid base64 in the data URI", name);
+                return decodeImage(data.data(), data.size(), name, srgb);
+            }
+            const std::string file = loader::resolveBeside(path_, percentDecode(s));
+            if (!loader::isRegularFile(file))
+                fail("{}: image file '{}' not found (resolved to '{}')", name, s, file);
+            return readImage(file, srgb);
+        }
+        auto bufferView = image.find("bufferView");
+        if (bufferView == image.end() || !bufferView->is_number_integer())
+            fail("{}: has neither a uri nor a bufferView", name);
+        const int64_t index = bufferView->get<int64_t>();
+        if (index < 0 || size_t(index) >= model_.bufferViews.size())
+            fail("{}: bufferView {} does not exist (the file has {})", name, index,
+                 model_.bufferViews.size());
+        const tinygltf::BufferView& bv = model_.bufferViews[size_t(index)];
+        // checkBuffers() guarantees the view lies inside its buffer.
+        return decodeImage(model_.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset,
+                           bv.byteLength, name, srgb);
+    }
+
+    Mat4f localTransform(const tinygltf::Node& node, size_t index) {
+        const std::string where = fmt::format("{}: nodes[{}]", path_, index);
+        auto checkFinite = [&](const std::vector<double>& v, const char* field) {
+            for (double x : v)
+                if (!std::isfinite(x) || std::abs(x) > 1e30)
+                    fail("{}: {} has a NaN, infinite or absurd value", where, field);
+        };
+        Mat4f m;
+        if (!node.matrix.empty()) {
+            if (node.matrix.size() != 16)
+                fail("{}: matrix has {} elements, expected 16", where, node.matrix.size());
+            checkFinite(node.matrix, "matrix");
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c)
+                    m.m[r][c] = float(node.matrix[size_t(c * 4 + r)]);  // column-major
+            return m;
+        }
+        Mat4f t, r, s;
+        if (!node.translation.empty()) {
+            if (node.translation.size() != 3)
+                fail("{}: translation has {} elements, expected 3", where, node.translation.size());
+            checkFinite(node.translation, "translation");
+            t = translate({float(node.translation[0]), float(node.translation[1]),
+                           float(node.translation[2])});
+        }
+        if (!node.rotation.empty()) {
+            if (node.rotation.size() != 4)
+                fail("{}: rotation has {} elements, expected a quaternion of 4", where,
+                     node.rotation.size());
+            checkFinite(node.rotation, "rotation");
+            double x = node.rotation[0], y = node.rotation[1], z = node.rotation[2],
+                   w = node.rotation[3];
+            const double len = std::sqrt(x * x + y * y + z * z + w * w);
+            if (!(len > 1e-12)) fail("{}: rotation is a zero quaternion", where);
+            x /= len, y /= len, z /= len, w /= len;
+            r.m[0][0] = float(1 - 2 * (y * y + z * z));
+            r.m[0][1] = float(2 * (x * y - z * w));
+            r.m[0][2] = float(2 * (x * z + y * w));
+            r.m[1][0] = float(2 * (x * y + z * w));
+            r.m[1][1] = float(1 - 2 * (x * x + z * z));
+            r.m[1][2] = float(2 * (y * z - x * w));
+            r.m[2][0] = float(2 * (x * z - y * w));
+            r.m[2][1] = float(2 * (y * z + x * w));
+            r.m[2][2] = float(1 - 2 * (x * x + y * y));
+        }
+        if (!node.scale.empty()) {
+            if (node.scale.size() != 3)
+                fail("{}: scale has {} elements, expected 3", where, node.scale.size());
+            checkFinite(node.scale, "scale");
+            s = scale({float(node.scale[0]), float(node.scale[1]), float(node.scale[2])});
+        }
+        return t * r * s;
+    }
+
+    void traverse() {
+        const size_t nodeCount = model_.nodes.size();
+        for (size_t i = 0; i < nodeCount; ++i)
+            for (int child : model_.nodes[i].children)
+                if (child < 0 || size_t(child) >= nodeCount)
+                    fail("{}: nodes[{}] has child {}, the file has {} nodes", path_, i, child,
+                         nodeCount);
+        std::vector<int> roots;
+        if (model_.scenes.empty()) {
+            std::vector<char> isChild(nodeCount, 0);
+            for (const tinygltf::Node& n : model_.nodes)
+                for (int child : n.children) isChild[size_t(child)] = 1;
+            for (size_t i = 0; i < nodeCount; ++i)
+                if (!isChild[i]) roots.push_back(int(i));
+        } else {
+            const int sceneIndex = model_.defaultScene >= 0 ? model_.defaultScene : 0;
+            if (size_t(sceneIndex) >= model_.scenes.size())
+                fail("{}: scene {} does not exist (the file has {})", path_, sceneIndex,
+                     model_.scenes.size());
+            roots = model_.scenes[size_t(sceneIndex)].nodes;
+        }
+
+        // Depth first, without recursion (a hostile file may nest deeply).
+        std::vector<char> visited(nodeCount, 0);
+        std::vector<std::pair<int, Mat4f>> stack;
+        for (auto it = roots.rbegin(); it != roots.rend(); ++it)
+            stack.push_back({*it, worldFromFile_});
+        struct PendingCamera {
+            int camera;
+            Mat4f world;
+            std::string nodeName;
+        };
+        std::vector<PendingCamera> cameras;
+        while (!stack.empty()) {
+            auto [index, parent] = stack.back();
+            stack.pop_back();
+            if (index < 0 || size_t(index) >= nodeCount)
+                fail("{}: the scene refers to node {}, the file has {} nodes", path_, index,
+                     nodeCount);
+            if (visited[size_t(index)])
+                fail(
+                    "{}: nodes[{}] is reached twice: the node hierarchy must be a tree (a node "
+                    "with two parents, or a cycle)",
+                    path_, index);
+            visited[size_t(index)] = 1;
+            const tinygltf::Node& node = model_.nodes[size_t(index)];
+            const Mat4f world = parent * localTransform(node, size_t(index));
+            const std::string nodeName =
+                node.name.empty() ? fmt::format("node{}", index) : node.name;
+            if (node.mesh >= 0) {
+                if (size_t(node.mesh) >= model_.meshes.size())
+                    fail("{}: nodes[{}] has mesh {}, the file has {} meshes", path_, index,
+                         node.mesh, model_.meshes.size());
+                const std::vector<Part>& parts = meshParts(node.mesh);
+                for (size_t p = 0; p < parts.size(); ++p)
+                    added_.push_back(scene_.addObject(
+                        parts[p].mesh, parts[p].material, world,
+                        parts.size() == 1 ? nodeName : fmt::format("{}/{}", nodeName, p)));
+            }
+            if (auto ext = node.extensions.find("KHR_lights_punctual");
+                ext != node.extensions.end()) {
+                const tinygltf::Value& v = ext->second;
+                if (!v.IsObject() || !v.Has("light") || !v.Get("light").IsNumber())
+                    fail("{}: nodes[{}]: KHR_lights_punctual has no light index", path_, index);
+                addLight(v.Get("light").GetNumberAsInt(), world, nodeName, size_t(index));
+            }
+            if (node.camera >= 0) cameras.push_back({node.camera, world, nodeName});
+            for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
+                stack.push_back({*it, world});
+        }
+
+        Bounds3f bounds;
+        for (int o : added_)
+            bounds.expand(
+                transformBounds(scene_.objects[size_t(o)].worldFromObject,
+                                scene_.meshes[size_t(scene_.objects[size_t(o)].mesh)].bounds()));
+        const float size = bounds.empty() ? 1.0f : std::max(length(bounds.extent()), 1e-3f);
+        for (const PendingCamera& c : cameras) addCamera(c.camera, c.world, c.nodeName, size);
+    }
+
+    void addLight(int index, const Mat4f& world, const std::string& nodeName, size_t node) {
+        if (index < 0 || size_t(index) >= model_.lights.size())
+            fail("{}: nodes[{}] refers to light {}, the file has {} KHR_lights_punctual lights",
+                 path_, node, index, model_.lights.size());
+        const tinygltf::Light& gl = model_.lights[size_t(index)];
+        const std::string where = fmt::format("{}: KHR_lights_punctual lights[{}]", path_, index);
+        Light light;
+        light.name = !gl.name.empty() ? gl.name : nodeName;
+        Color3f color{1.0f};  // absent: white (tinygltf leaves the vector empty)
+        if (gl.color.size() == 3) {
+            color = {float(gl.color[0]), float(gl.color[1]), float(gl.color[2])};
+        } else if (!gl.color.empty()) {
+            fail("{}: color has {} components, expected 3", where, gl.color.size());
+        }
+        if (!isFinite(color) || color.x < 0 || color.y < 0 || color.z < 0)
+            fail("{}: color must be finite and non-negative", where);
+        light.setColor(color);
+        if (!std::isfinite(gl.intensity) || gl.intensity < 0 || gl.intensity > 1e30)
+            fail("{}: intensity is {}, expected a finite number >= 0", where, gl.intensity);
+        light.intensity = float(gl.intensity);
+        if (!std::isfinite(gl.range) || gl.range < 0)
+            fail("{}: range is {}, expected a number > 0 (or none: infinite)", where, gl.range);
+        const Vec3f position = world.point({0, 0, 0});
+        const Vec3f direction = normalize(world.vector({0, 0, -1}));
+        if (!isFinite(position) || direction == Vec3f{})
+            fail("{}: the node transform of '{}' is degenerate", where, nodeName);
+        if (gl.type == "directional") {
+            light.shape = DirectionalLight{direction};
+        } else if (gl.type == "point" || gl.type == "spot") {
+            light.attenuation.model = Attenuation::Model::InverseSquare;
+            if (gl.range > 0) light.attenuation.range = float(gl.range);
+            if (gl.type == "point") {
+                light.shape = PointLight{position};
+            } else {
+                const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
+                if (!std::isfinite(inner) || !std::isfinite(outer) || inner < 0 ||
+                    !(inner < outer) || outer > kPi / 2 + 1e-6)
+                    fail(
+                        "{}: spot cone inner {} and outer {} radians, expected 0 <= inner < outer "
+                        "<= pi/2",
+                        where, inner, outer);
+                SpotLight s;
+                s.position = position;
+                s.direction = direction;
+                s.cone = SpotLight::Cone::Smooth;
+                s.innerDeg = degrees(float(inner));
+                s.outerDeg = std::min(degrees(float(outer)), 90.0f);
+                light.shape = s;
+            }
+        } else {
+            loader::warn(warnings_,
+                         fmt::format("{}: unknown light type '{}', skipped", where, gl.type));
+            return;
+        }
+        scene_.lights.push_back(std::move(light));
+    }
+
+    void addCamera(int index, const Mat4f& world, const std::string& nodeName, float sceneSize) {
+        if (index < 0 || size_t(index) >= model_.cameras.size())
+            fail("{}: node '{}' refers to camera {}, the file has {} cameras", path_, nodeName,
+                 index, model_.cameras.size());
+        const tinygltf::Camera& gc = model_.cameras[size_t(index)];
+        const std::string where = fmt::format("{}: cameras[{}]", path_, index);
+        Camera c;
+        c.name = !gc.name.empty() ? gc.name : nodeName;
+        c.eye = world.point({0, 0, 0});
+        c.target = c.eye + normalize(world.vector({0, 0, -1}));
+        c.up = normalize(world.vector({0, 1, 0}));
+        auto finite = [&](double v, const char* field) {
+            if (!std::isfinite(v) || std::abs(v) > 1e30)
+                fail("{}: {} is {}, expected a finite number", where, field, v);
+            return float(v);
+        };
+        if (gc.type == "perspective") {
+            c.projection = Camera::Projection::Perspective;
+            c.fovYDeg = degrees(finite(gc.perspective.yfov, "yfov"));
+            c.zNear = finite(gc.perspective.znear, "znear");
+            const float zfar = finite(gc.perspective.zfar, "zfar");
+            c.zFar = zfar > 0 ? zfar : std::max(1000.0f * sceneSize, 1000.0f * c.zNear);
+        } else if (gc.type == "orthographic") {
+            c.projection = Camera::Projection::Orthographic;
+            c.orthoHeight = 2.0f * std::abs(finite(gc.orthographic.ymag, "ymag"));
+            c.zNear = finite(gc.orthographic.znear, "znear");
+            c.zFar = finite(gc.orthographic.zfar, "zfar");
+        } else {
+            loader::warn(warnings_,
+                         fmt::format("{}: unknown camera type '{}', skipped", where, gc.type));
+            return;
+        }
+        c.validate(where);
+        scene_.cameras.push_back(std::move(c));
+    }
+
+    Scene& scene_;
+    const std::string& path_;
+    Mat4f worldFromFile_;
+    std::vector<std::string>* warnings_;
+    tinygltf::Model model_;
+    Json images_ = Json::array();
+    std::map<int, std::vector<Part>> meshes_;
+    std::map<int, int> materials_;
+    int defaultMaterial_ = -1;
+    std::vector<int> added_;
+};
+
+}  // namespace
+
+std::vector<int> loadGltfInto(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
+                              std::vector<std::string>* warnings) {
+    return GltfImporter(scene, path, worldFromFile, warnings).run();
+}
+
+}  // namespace lucerna

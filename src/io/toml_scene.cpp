@@ -1,1 +1,928 @@
-// (being written)
+// TOML scene files (docs/scene-format.md is the reference; keep the two in step).
+//
+// Parsing is by toml++ 3.3; this file maps its tables onto the scene model and checks every
+// value. Contracts:
+// - Every error names the file, the line and column of the offending key or value (toml++'s
+//   source regions), the dotted field path (`lights[2].type`, 0-based indices) and what was
+//   expected; a TOML syntax error reports toml++'s own line and column.
+// - Unknown keys are errors (they are nearly always typos); the message lists the keys that are
+//   valid at that place, which depends on the table's kind (a spot light accepts `cutoff`, a
+//   point light does not).
+// - Numbers must be finite (TOML allows nan and inf; a scene never wants them) and fit a float.
+// - Defaults are the scene model's member initialisers; the format adds none of its own.
+// - Transforms: worldFromObject = T·R·S with R = Rz·Ry·Rx, i.e. the Euler angles
+//   `rotate = [x, y, z]` (degrees) turn about the fixed world x axis first, then y, then z.
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error.h"
+#include "io/loader_util.h"
+#include "io/scene_loader.h"
+#include "scene/light_generator.h"
+#include "scene/primitives.h"
+
+namespace lucerna {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string locate(const std::string& file, const toml::source_region& region) {
+    if (region.begin.line == 0) return file;
+    return fmt::format("{}:{}:{}", file, region.begin.line, region.begin.column);
+}
+
+const char* typeName(const toml::node& node) {
+    switch (node.type()) {
+        case toml::node_type::table:
+            return "a table";
+        case toml::node_type::array:
+            return "an array";
+        case toml::node_type::string:
+            return "a string";
+        case toml::node_type::integer:
+            return "an integer";
+        case toml::node_type::floating_point:
+            return "a float";
+        case toml::node_type::boolean:
+            return "a boolean";
+        case toml::node_type::date:
+        case toml::node_type::time:
+        case toml::node_type::date_time:
+            return "a date or time";
+        default:
+            return "nothing";
+    }
+}
+
+// A numeric constraint and its wording for "expected ..." messages.
+struct Range {
+    double lo = -kInf, hi = kInf;
+    bool loOpen = false, hiOpen = false;
+
+    bool contains(double v) const {
+        return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
+    }
+    std::string describe() const {
+        if (lo == -kInf && hi == kInf) return "a finite number";
+        if (hi == kInf) return fmt::format("a number {} {}", loOpen ? ">" : ">=", lo);
+        if (lo == -kInf) return fmt::format("a number {} {}", hiOpen ? "<" : "<=", hi);
+        return fmt::format("a number in {}{}, {}{}", loOpen ? "(" : "[", lo, hi,
+                           hiOpen ? ")" : "]");
+    }
+};
+constexpr Range kAnyNumber{};
+constexpr Range kPositive{0, kInf, true, false};
+constexpr Range kNonNegative{0, kInf, false, false};
+constexpr Range kUnit{0, 1, false, false};
+
+template <class E>
+struct Named {
+    std::string_view name;
+    E value;
+};
+
+// One TOML table being read. Each accessor registers its key as valid here; finish() then
+// reports any key that no accessor asked for, with the list of the valid ones.
+class Reader {
+public:
+    Reader(const std::string& file, const toml::table& table, std::string path)
+        : file_(&file), table_(&table), path_(std::move(path)) {}
+
+    const std::string& path() const { return path_; }
+    const std::string& file() const { return *file_; }
+    std::string field(std::string_view key) const {
+        return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+    }
+    // Where the table starts (its header, or its first key for an inline table).
+    std::string where() const { return locate(*file_, table_->source()); }
+    std::string where(const toml::node& node) const { return locate(*file_, node.source()); }
+
+    bool present(std::string_view key) const { return table_->contains(key); }
+    // Registers keys as valid without reading them (their reader comes later).
+    void allow(std::initializer_list<std::string_view> keys) {
+        for (std::string_view k : keys) known_.emplace_back(k);
+    }
+    const toml::node* get(std::string_view key) {
+        known_.emplace_back(key);
+        return table_->get(key);
+    }
+
+    [[noreturn]] void failAt(const toml::node& node, std::string_view fieldName,
+                             const std::string& message) const {
+        fail("{}: {}: {}", where(node), fieldName, message);
+    }
+    // At the key's value when present, else at the table.
+    [[noreturn]] void failKey(std::string_view key, const std::string& message) const {
+        const toml::node* node = table_->get(key);
+        fail("{}: {}: {}", node ? where(*node) : where(), field(key), message);
+    }
+    [[noreturn]] void failTable(const std::string& message) const {
+        fail("{}: {}: {}", where(), path_.empty() ? "top level" : path_, message);
+    }
+
+    double toNumber(const toml::node& node, std::string_view fieldName, Range range) const {
+        double v = 0;
+        if (const auto* i = node.as_integer())
+            v = double(i->get());
+        else if (const auto* f = node.as_floating_point())
+            v = f->get();
+        else
+            failAt(node, fieldName,
+                   fmt::format("expected {}, got {}", range.describe(), typeName(node)));
+        if (!std::isfinite(v))
+            failAt(node, fieldName, fmt::format("expected {}, got {}", range.describe(), v));
+        if (std::abs(v) > double(std::numeric_limits<float>::max()))
+            failAt(node, fieldName, fmt::format("{} is too large for a 32-bit float", v));
+        if (!range.contains(v))
+            failAt(node, fieldName, fmt::format("expected {}, got {}", range.describe(), v));
+        return v;
+    }
+
+    std::optional<float> number(std::string_view key, Range range = kAnyNumber) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        return float(toNumber(*node, field(key), range));
+    }
+    float number(std::string_view key, float fallback, Range range = kAnyNumber) {
+        return number(key, range).value_or(fallback);
+    }
+
+    std::optional<int64_t> integer(std::string_view key, int64_t lo, int64_t hi) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        const auto* i = node->as_integer();
+        std::string expected = hi == std::numeric_limits<int64_t>::max()
+                                   ? fmt::format("an integer >= {}", lo)
+                                   : fmt::format("an integer in [{}, {}]", lo, hi);
+        if (!i)
+            failAt(*node, field(key),
+                   fmt::format("expected {}, got {}", expected, typeName(*node)));
+        if (i->get() < lo || i->get() > hi)
+            failAt(*node, field(key), fmt::format("expected {}, got {}", expected, i->get()));
+        return i->get();
+    }
+    int integer(std::string_view key, int fallback, int lo, int hi) {
+        return int(integer(key, int64_t(lo), int64_t(hi)).value_or(fallback));
+    }
+
+    std::optional<std::string> string(std::string_view key) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        const auto* s = node->as_string();
+        if (!s)
+            failAt(*node, field(key), fmt::format("expected a string, got {}", typeName(*node)));
+        return s->get();
+    }
+    std::string string(std::string_view key, std::string fallback) {
+        return string(key).value_or(std::move(fallback));
+    }
+
+    std::optional<bool> boolean(std::string_view key) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        const auto* b = node->as_boolean();
+        if (!b)
+            failAt(*node, field(key),
+                   fmt::format("expected a boolean (true or false), got {}", typeName(*node)));
+        return b->get();
+    }
+
+    // Exactly `n` numbers, each within `range`.
+    std::vector<float> numbers(const toml::node& node, std::string_view fieldName, size_t n,
+                               Range range, std::string_view shape) const {
+        const auto* array = node.as_array();
+        if (!array)
+            failAt(node, fieldName, fmt::format("expected {}, got {}", shape, typeName(node)));
+        if (array->size() != n)
+            failAt(node, fieldName,
+                   fmt::format("expected {}, got an array of {} element{}", shape, array->size(),
+                               array->size() == 1 ? "" : "s"));
+        std::vector<float> values;
+        for (size_t i = 0; i < n; ++i)
+            values.push_back(
+                float(toNumber((*array)[i], fmt::format("{}[{}]", fieldName, i), range)));
+        return values;
+    }
+
+    std::optional<Vec3f> vec3(std::string_view key, Range range = kAnyNumber) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        auto v = numbers(*node, field(key), 3, range, "an array of 3 numbers [x, y, z]");
+        return Vec3f{v[0], v[1], v[2]};
+    }
+    std::optional<Vec2f> vec2(std::string_view key, Range range = kAnyNumber) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        auto v = numbers(*node, field(key), 2, range, "an array of 2 numbers [u, v]");
+        return Vec2f{v[0], v[1]};
+    }
+    // A non-zero vector, returned unit length.
+    std::optional<Vec3f> direction(std::string_view key) {
+        auto v = vec3(key);
+        if (v && !(length(*v) > 1e-20f))
+            failKey(key, "expected a non-zero direction vector, got [0, 0, 0]");
+        return v ? std::optional<Vec3f>(normalize(*v)) : std::nullopt;
+    }
+    // A number s (grey: [s, s, s]) or an array of numbers, each in `range`.
+    std::optional<Vec3f> scalarOrVec3(std::string_view key, Range range, std::string_view what) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        if (node->is_number()) return Vec3f{float(toNumber(*node, field(key), range))};
+        if (!node->is_array())
+            failAt(*node, field(key),
+                   fmt::format("expected {} as [r, g, b] or a single number, got {}", what,
+                               typeName(*node)));
+        auto v = numbers(*node, field(key), 3, range,
+                         fmt::format("{} as an array of 3 numbers or a single number", what));
+        return Vec3f{v[0], v[1], v[2]};
+    }
+    std::optional<Color3f> color(std::string_view key) {
+        return scalarOrVec3(key, kNonNegative, "a colour");
+    }
+
+    template <class E>
+    std::optional<E> choice(std::string_view key, std::string_view what,
+                            std::initializer_list<Named<E>> names) {
+        return choice(key, what, std::span<const Named<E>>(names.begin(), names.size()));
+    }
+    template <class E>
+    std::optional<E> choice(std::string_view key, std::string_view what,
+                            std::span<const Named<E>> names) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        std::vector<std::string> valid;
+        for (const auto& n : names) valid.emplace_back(n.name);
+        const auto* s = node->as_string();
+        if (!s)
+            failAt(*node, field(key),
+                   fmt::format("expected a string naming the {}, one of: {}; got {}", what,
+                               loader::joinNames(valid), typeName(*node)));
+        for (const auto& n : names)
+            if (s->get() == n.name) return n.value;
+        failAt(*node, field(key),
+               fmt::format("unknown {} '{}', expected one of: {}", what, s->get(),
+                           loader::joinNames(valid)));
+    }
+
+    const toml::table* table(std::string_view key) {
+        const toml::node* node = get(key);
+        if (!node) return nullptr;
+        const auto* t = node->as_table();
+        if (!t) failAt(*node, field(key), fmt::format("expected a table, got {}", typeName(*node)));
+        return t;
+    }
+    // An array of tables ([[key]] or key = [{...}, ...]), one Reader per element.
+    std::vector<Reader> tables(std::string_view key) {
+        std::vector<Reader> readers;
+        const toml::node* node = get(key);
+        if (!node) return readers;
+        const auto* array = node->as_array();
+        if (!array)
+            failAt(
+                *node, field(key),
+                fmt::format("expected an array of tables ([[{}]]), got {}", key, typeName(*node)));
+        for (size_t i = 0; i < array->size(); ++i) {
+            const std::string name = fmt::format("{}[{}]", field(key), i);
+            const auto* t = (*array)[i].as_table();
+            if (!t)
+                failAt((*array)[i], name,
+                       fmt::format("expected a table, got {}", typeName((*array)[i])));
+            readers.emplace_back(*file_, *t, name);
+        }
+        return readers;
+    }
+
+    // Fails at the first (in file order) key that no accessor registered; `what` says where
+    // ("for a point light", "at the top level").
+    void finish(std::string_view what) const {
+        const toml::key* unknown = nullptr;
+        for (auto&& [key, node] : *table_) {
+            (void)node;
+            if (std::find(known_.begin(), known_.end(), key.str()) != known_.end()) continue;
+            if (!unknown || key.source().begin.line < unknown->source().begin.line ||
+                (key.source().begin.line == unknown->source().begin.line &&
+                 key.source().begin.column < unknown->source().begin.column))
+                unknown = &key;
+        }
+        if (!unknown) return;
+        std::vector<std::string> valid;
+        for (const std::string& k : known_)
+            if (std::find(valid.begin(), valid.end(), k) == valid.end()) valid.push_back(k);
+        const toml::source_region& region = unknown->source().begin.line != 0
+                                                ? unknown->source()
+                                                : table_->get(unknown->str())->source();
+        fail("{}: {}: unknown key {}, expected one of: {}", locate(*file_, region),
+             field(unknown->str()), what, loader::joinNames(valid));
+    }
+
+private:
+    const std::string* file_;
+    const toml::table* table_;
+    std::string path_;
+    std::vector<std::string> known_;
+};
+
+using AttenuationModel = Attenuation::Model;
+constexpr Named<AttenuationModel> kAttenuationNames[] = {
+    {"none", AttenuationModel::None},
+    {"inverse-square", AttenuationModel::InverseSquare},
+    {"polynomial", AttenuationModel::Polynomial}};
+
+// Limits on procedural tessellation, so that a typo cannot ask for billions of triangles.
+constexpr int kMaxSegments = 4096;
+constexpr int kMaxDivisions = 1024;
+
+class SceneParser {
+public:
+    SceneParser(const std::string& file, LoadedScene& out) : file_(file), out_(out) {}
+
+    void parse(const toml::table& root) {
+        Scene& scene = out_.scene;
+        Reader top(file_, root, "");
+        top.allow({"name", "ambient", "background", "active_camera", "render", "camera", "cameras",
+                   "fog", "materials", "objects", "lights", "light_generators"});
+        top.finish("at the top level");
+
+        scene.name = top.string("name", loader::fileStem(file_));
+        if (auto c = top.color("ambient")) scene.ambient = *c;
+        if (auto c = top.color("background")) scene.background = *c;
+        if (const auto* t = top.table("render")) {
+            Reader r(file_, *t, "render");
+            parseRender(r);
+        }
+        if (top.present("camera") && top.present("cameras"))
+            top.failKey("cameras",
+                        "give either one [camera] table or [[cameras]] entries, not both");
+        if (const auto* t = top.table("camera")) {
+            Reader r(file_, *t, "camera");
+            scene.cameras.push_back(parseCamera(r, "camera"));
+        }
+        {
+            auto cameras = top.tables("cameras");
+            for (size_t i = 0; i < cameras.size(); ++i)
+                scene.cameras.push_back(parseCamera(cameras[i], fmt::format("camera{}", i)));
+        }
+        if (const auto* t = top.table("fog")) {
+            Reader r(file_, *t, "fog");
+            parseFog(r);
+        }
+        for (Reader& r : top.tables("materials")) parseMaterial(r);
+        {
+            auto objects = top.tables("objects");
+            for (size_t i = 0; i < objects.size(); ++i) parseObject(objects[i], i);
+        }
+        {
+            auto lights = top.tables("lights");
+            for (size_t i = 0; i < lights.size(); ++i)
+                scene.lights.push_back(parseLight(lights[i], i));
+        }
+        for (Reader& r : top.tables("light_generators")) parseGenerator(r);
+
+        if (scene.cameras.empty())
+            fail(
+                "{}: the scene has no camera, expected a [camera] table or [[cameras]] entries "
+                "(or a glTF mesh that brings one)",
+                file_);
+        parseActiveCamera(top);
+        try {
+            scene.validate();
+        } catch (const Error& e) {
+            fail("{}: {}", file_, e.what());
+        }
+    }
+
+private:
+    void parseRender(Reader& r) {
+        RenderSettingsOverrides& o = out_.render;
+        if (auto w = r.integer("width", 1, RenderSettings::kMaxDimension)) o.width = int(*w);
+        if (auto h = r.integer("height", 1, RenderSettings::kMaxDimension)) o.height = int(*h);
+        if (auto view = r.string("view")) {
+            try {
+                o.view = parseDebugView(*view);
+            } catch (const Error& e) {
+                r.failKey("view", e.what());
+            }
+        }
+        o.encoding = r.choice<Encoding>("encoding", "encoding",
+                                        {{"srgb", Encoding::Srgb}, {"linear", Encoding::Linear}});
+        r.finish("in the [render] table");
+    }
+
+    Camera parseCamera(Reader& r, std::string defaultName) {
+        Camera c;
+        c.name = r.string("name", std::move(defaultName));
+        c.projection =
+            r.choice<Camera::Projection>("projection", "projection",
+                                         {{"perspective", Camera::Projection::Perspective},
+                                          {"orthographic", Camera::Projection::Orthographic}})
+                .value_or(c.projection);
+        const bool perspective = c.projection == Camera::Projection::Perspective;
+        c.eye = r.vec3("eye").value_or(c.eye);
+        c.target = r.vec3("target").value_or(c.target);
+        c.up = r.vec3("up").value_or(c.up);
+        if (perspective)
+            c.fovYDeg = r.number("fov", c.fovYDeg, Range{0, 180, true, true});
+        else
+            c.orthoHeight = r.number("height", c.orthoHeight, kPositive);
+        c.zNear = r.number("near", c.zNear, perspective ? kPositive : kAnyNumber);
+        c.zFar = r.number("far", c.zFar);
+        r.finish(perspective ? "for a perspective camera" : "for an orthographic camera");
+        c.validate(r.where() + ": " + r.path());
+        return c;
+    }
+
+    void parseFog(Reader& r) {
+        Fog& f = out_.scene.fog;
+        f.mode = r.choice<Fog::Mode>("mode", "fog mode",
+                                     {{"none", Fog::Mode::None},
+                                      {"linear", Fog::Mode::Linear},
+                                      {"exp", Fog::Mode::Exponential},
+                                      {"exp2", Fog::Mode::Exponential2}})
+                     .value_or(f.mode);
+        f.distance = r.choice<Fog::Distance>(
+                          "distance", "fog distance",
+                          {{"plane", Fog::Distance::Plane}, {"radial", Fog::Distance::Radial}})
+                         .value_or(f.distance);
+        f.color = r.color("color").value_or(f.color);
+        f.start = r.number("start", f.start, kNonNegative);
+        f.end = r.number("end", f.end, kNonNegative);
+        f.density = r.number("density", f.density, kNonNegative);
+        r.finish("in the [fog] table");
+        if (f.mode == Fog::Mode::Linear && !(f.end > f.start))
+            r.failKey("end", fmt::format("linear fog needs end > start, got start {} and end {}",
+                                         f.start, f.end));
+    }
+
+    TextureSlot textureSlot(Reader& r, std::string_view key, bool srgb) {
+        TextureSlot slot;
+        auto relative = r.string(key);
+        if (!relative) return slot;
+        const std::string path = loader::resolveBeside(file_, *relative);
+        if (!loader::isRegularFile(path))
+            r.failKey(key, fmt::format("texture file '{}' not found (resolved to '{}')", *relative,
+                                       path));
+        try {
+            slot.texture = loader::addTextureFile(out_.scene, path, srgb);
+        } catch (const Error& e) {
+            r.failKey(key, e.what());
+        }
+        return slot;
+    }
+
+    void parseMaterial(Reader& r) {
+        Material m;
+        auto name = r.string("name");
+        if (!name || name->empty())
+            r.failTable("a material needs a non-empty `name` (objects refer to materials by name)");
+        if (auto it = materials_.find(*name); it != materials_.end())
+            r.failKey("name", fmt::format("material '{}' is already defined at {}", *name,
+                                          it->second.where));
+        m.name = *name;
+        m.ambient = r.color("ambient").value_or(m.ambient);
+        m.diffuse = r.color("diffuse").value_or(m.diffuse);
+        m.specular = r.color("specular").value_or(m.specular);
+        m.shininess = r.number("shininess", m.shininess, kNonNegative);
+        m.emission = r.color("emission").value_or(m.emission);
+        m.diffuseMap = textureSlot(r, "diffuse_map", true);
+        m.specularMap = textureSlot(r, "specular_map", false);
+        m.emissionMap = textureSlot(r, "emission_map", true);
+        m.mapping = r.choice<TextureMapping>("mapping", "texture mapping",
+                                             {{"uv", TextureMapping::Uv},
+                                              {"planar", TextureMapping::Planar},
+                                              {"cylindrical", TextureMapping::Cylindrical},
+                                              {"spherical", TextureMapping::Spherical},
+                                              {"box", TextureMapping::Box}})
+                        .value_or(m.mapping);
+        const auto wrap =
+            r.choice<TextureWrap>("wrap", "texture wrap",
+                                  {{"repeat", TextureWrap::Repeat}, {"clamp", TextureWrap::Clamp}});
+        const auto uvScale = r.vec2("uv_scale");
+        const auto uvOffset = r.vec2("uv_offset");
+        for (TextureSlot* slot : {&m.diffuseMap, &m.specularMap, &m.emissionMap}) {
+            if (wrap) slot->wrap = *wrap;
+            if (uvScale) slot->scale = *uvScale;
+            if (uvOffset) slot->offset = *uvOffset;
+        }
+        m.reflectivity = r.number("reflectivity", m.reflectivity, kUnit);
+        if (r.present("opacity") && r.present("transparency"))
+            r.failKey("transparency", "opacity and transparency (= 1 - opacity) are exclusive");
+        m.opacity = r.number("opacity", m.opacity, kUnit);
+        if (auto t = r.number("transparency", kUnit)) m.opacity = 1.0f - *t;
+        m.ior = r.number("ior", m.ior, kPositive);
+        m.doubleSided = r.boolean("double_sided").value_or(m.doubleSided);
+        r.finish("for a material");
+        const std::string key = m.name;
+        materials_[key] = {out_.scene.addMaterial(std::move(m)), r.where()};
+    }
+
+    int materialIndex(Reader& r, std::string_view key, const std::string& name) {
+        auto it = materials_.find(name);
+        if (it == materials_.end()) {
+            std::vector<std::string> names;
+            for (const auto& [n, entry] : materials_) names.push_back("'" + n + "'");
+            r.failKey(key,
+                      fmt::format("unknown material '{}', {}", name,
+                                  names.empty() ? std::string("no [[materials]] are defined")
+                                                : "expected one of: " + loader::joinNames(names)));
+        }
+        return it->second.index;
+    }
+
+    // The material of objects that name none: a material named "default" when the file defines
+    // one, else the scene model's default Material, added once.
+    int defaultMaterial() {
+        if (auto it = materials_.find("default"); it != materials_.end()) return it->second.index;
+        if (defaultMaterial_ < 0) defaultMaterial_ = out_.scene.addMaterial(Material{});
+        return defaultMaterial_;
+    }
+
+    Mat4f parseTransform(Reader& r) {
+        const bool hasMatrix = r.present("matrix");
+        if (hasMatrix)
+            for (std::string_view k : {"translate", "rotate", "scale"})
+                if (r.present(k))
+                    r.failKey(k,
+                              "`matrix` and translate/rotate/scale are exclusive, give one form");
+        Mat4f m;
+        if (const toml::node* node = r.get("matrix")) {
+            auto v = r.numbers(*node, r.field("matrix"), 16, kAnyNumber,
+                               "an array of 16 numbers (row-major 4x4 matrix)");
+            for (int i = 0; i < 16; ++i) m.m[i / 4][i % 4] = v[size_t(i)];
+            if (m.m[3][0] != 0 || m.m[3][1] != 0 || m.m[3][2] != 0 || m.m[3][3] != 1)
+                r.failKey("matrix",
+                          "expected an affine matrix: the last row (elements 13 to 16) must be "
+                          "0, 0, 0, 1");
+            bool invertible = true;
+            inverse(m, &invertible);
+            if (!invertible) r.failKey("matrix", "the matrix is singular (not invertible)");
+        }
+        const Vec3f t = r.vec3("translate").value_or(Vec3f{0.0f});
+        const Vec3f angles = r.vec3("rotate").value_or(Vec3f{0.0f});
+        const Vec3f s = r.scalarOrVec3("scale", kAnyNumber, "a scale").value_or(Vec3f{1.0f});
+        if (s.x == 0 || s.y == 0 || s.z == 0)
+            r.failKey("scale", "scale factors must be non-zero (a zero scale flattens the object)");
+        if (hasMatrix) return m;
+        // R = Rz·Ry·Rx: about world x first, then y, then z.
+        const Mat4f rotation =
+            rotate(angles.z, {0, 0, 1}) * rotate(angles.y, {0, 1, 0}) * rotate(angles.x, {1, 0, 0});
+        return translate(t) * rotation * scale(s);
+    }
+
+    void parseObject(Reader& r, size_t index) {
+        Scene& scene = out_.scene;
+        const bool hasShape = r.present("shape"), hasMesh = r.present("mesh");
+        if (hasShape && hasMesh) r.failKey("mesh", "give either `shape` or `mesh`, not both");
+        if (!hasShape && !hasMesh)
+            r.failTable(
+                "an object needs a `shape` (plane, box, sphere, cylinder, cone, torus) or "
+                "a `mesh` file");
+        const std::string name = r.string("name", fmt::format("object{}", index));
+        const auto materialName = r.string("material");
+        const Mat4f worldFromObject = parseTransform(r);
+
+        if (hasMesh) {
+            r.allow({"shape"});
+            const std::string relative = *r.string("mesh");
+            const std::string path = loader::resolveBeside(file_, relative);
+            r.finish("for a mesh object");
+            const std::string ext = loader::lowerExtension(path);
+            if (ext != ".obj" && ext != ".gltf" && ext != ".glb")
+                r.failKey("mesh", fmt::format("unsupported mesh file extension '{}' in '{}', "
+                                              "expected {}",
+                                              ext, relative, loader::kMeshExtensions));
+            if (!loader::isRegularFile(path))
+                r.failKey("mesh", fmt::format("mesh file '{}' not found (resolved to '{}')",
+                                              relative, path));
+            const int override = materialName ? materialIndex(r, "material", *materialName) : -1;
+            std::vector<int> added;
+            try {
+                added = loader::loadMeshFileInto(scene, path, worldFromObject, &out_.warnings);
+            } catch (const Error& e) {
+                r.failKey("mesh", e.what());
+            }
+            for (int o : added) {
+                Object& object = scene.objects[size_t(o)];
+                object.name = name + "/" + object.name;
+                if (override >= 0) object.material = override;
+            }
+            return;
+        }
+
+        enum class Shape { Plane, Box, Sphere, Cylinder, Cone, Torus };
+        r.allow({"mesh"});
+        const Shape shape = *r.choice<Shape>("shape", "shape",
+                                             {{"plane", Shape::Plane},
+                                              {"box", Shape::Box},
+                                              {"sphere", Shape::Sphere},
+                                              {"cylinder", Shape::Cylinder},
+                                              {"cone", Shape::Cone},
+                                              {"torus", Shape::Torus}});
+        Mesh mesh;
+        const char* shapeName = "";
+        switch (shape) {
+            case Shape::Plane: {
+                shapeName = "plane";
+                const float size = r.number("size", 1.0f, kPositive);
+                const int divisions = r.integer("divisions", 1, 1, kMaxDivisions);
+                r.finish("for a plane object");
+                mesh = makePlane(size, divisions);
+                break;
+            }
+            case Shape::Box: {
+                shapeName = "box";
+                const Vec3f extents =
+                    r.scalarOrVec3("extents", kPositive, "box extents").value_or(Vec3f{1.0f});
+                r.finish("for a box object");
+                mesh = makeBox(extents);
+                break;
+            }
+            case Shape::Sphere: {
+                shapeName = "sphere";
+                const float radius = r.number("radius", 0.5f, kPositive);
+                const int segments = r.integer("segments", 32, 3, kMaxSegments);
+                const int rings = r.integer("rings", 16, 2, kMaxSegments);
+                r.finish("for a sphere object");
+                mesh = makeSphere(radius, segments, rings);
+                break;
+            }
+            case Shape::Cylinder:
+            case Shape::Cone: {
+                const bool cylinder = shape == Shape::Cylinder;
+                shapeName = cylinder ? "cylinder" : "cone";
+                const float radius = r.number("radius", 0.5f, kPositive);
+                const float height = r.number("height", 1.0f, kPositive);
+                const int segments = r.integer("segments", 32, 3, kMaxSegments);
+                r.finish(cylinder ? "for a cylinder object" : "for a cone object");
+                mesh = cylinder ? makeCylinder(radius, height, segments)
+                                : makeCone(radius, height, segments);
+                break;
+            }
+            case Shape::Torus: {
+                shapeName = "torus";
+                const float major = r.number("major", 0.5f, kPositive);
+                const float minor = r.number("minor", 0.2f, kPositive);
+                const int segments = r.integer("segments", 32, 3, kMaxSegments);
+                const int sides = r.integer("sides", 16, 3, kMaxSegments);
+                r.finish("for a torus object");
+                mesh = makeTorus(major, minor, segments, sides);
+                break;
+            }
+        }
+        const int material =
+            materialName ? materialIndex(r, "material", *materialName) : defaultMaterial();
+        if (mesh.name.empty()) mesh.name = shapeName;
+        scene.addObject(scene.addMesh(std::move(mesh)), material, worldFromObject, name);
+    }
+
+    void parseAttenuation(Reader& r, Light& light) {
+        Attenuation& a = light.attenuation;
+        a.model = r.choice("attenuation", "attenuation model",
+                           std::span<const Named<AttenuationModel>>(kAttenuationNames))
+                      .value_or(a.model);
+        const bool polynomial = a.model == AttenuationModel::Polynomial;
+        for (std::string_view k : {"constant", "linear", "quadratic"})
+            if (!polynomial && r.present(k))
+                r.failKey(k, fmt::format("{} is a coefficient of attenuation = \"polynomial\"", k));
+        a.constant = r.number("constant", a.constant, kNonNegative);
+        a.linear = r.number("linear", a.linear, kNonNegative);
+        a.quadratic = r.number("quadratic", a.quadratic, kNonNegative);
+        if (polynomial && a.constant == 0 && a.linear == 0 && a.quadratic == 0)
+            r.failTable(
+                "polynomial attenuation needs a positive constant, linear or quadratic "
+                "coefficient");
+        a.range = r.number("range", a.range, kPositive);
+    }
+
+    Light parseLight(Reader& r, size_t index) {
+        enum class Type { Directional, Point, Spot, Area };
+        Light light;
+        light.name = r.string("name", fmt::format("light{}", index));
+        const auto type = r.choice<Type>("type", "light type",
+                                         {{"directional", Type::Directional},
+                                          {"point", Type::Point},
+                                          {"spot", Type::Spot},
+                                          {"area", Type::Area}});
+        if (!type) r.failTable("a light needs a `type`, one of: directional, point, spot, area");
+        if (r.present("color"))
+            for (std::string_view k : {"diffuse", "specular"})
+                if (r.present(k))
+                    r.failKey(k, fmt::format("`color` already sets diffuse and specular; give "
+                                             "either color or diffuse/specular, not both"));
+        if (auto c = r.color("color")) light.setColor(*c);
+        light.ambient = r.color("ambient").value_or(light.ambient);
+        light.diffuse = r.color("diffuse").value_or(light.diffuse);
+        light.specular = r.color("specular").value_or(light.specular);
+        light.intensity = r.number("intensity", light.intensity, kNonNegative);
+        light.castsShadows = r.boolean("cast_shadows").value_or(light.castsShadows);
+
+        switch (*type) {
+            case Type::Directional: {
+                DirectionalLight d;
+                d.direction = r.direction("direction").value_or(d.direction);
+                r.finish("for a directional light");
+                light.shape = d;
+                break;
+            }
+            case Type::Point: {
+                PointLight p;
+                p.position = r.vec3("position").value_or(p.position);
+                parseAttenuation(r, light);
+                r.finish("for a point light");
+                light.shape = p;
+                break;
+            }
+            case Type::Spot: {
+                light.shape = parseSpot(r);
+                parseAttenuation(r, light);
+                r.finish("for a spot light");
+                break;
+            }
+            case Type::Area: {
+                light.shape = parseArea(r);
+                parseAttenuation(r, light);
+                r.finish(std::get<AreaLight>(light.shape).shape == AreaLight::Shape::Disk
+                             ? "for a disk area light"
+                             : "for a rectangle area light");
+                break;
+            }
+        }
+        return light;
+    }
+
+    SpotLight parseSpot(Reader& r) {
+        SpotLight s;
+        s.position = r.vec3("position").value_or(s.position);
+        s.direction = r.direction("direction").value_or(s.direction);
+        const bool openglKeys = r.present("cutoff") || r.present("exponent");
+        const bool smoothKeys = r.present("inner") || r.present("outer");
+        auto cone = r.choice<SpotLight::Cone>(
+            "cone", "spot cone",
+            {{"opengl", SpotLight::Cone::OpenGL}, {"smooth", SpotLight::Cone::Smooth}});
+        if (!cone) {
+            if (openglKeys && smoothKeys)
+                r.failTable(
+                    "cutoff/exponent (cone = \"opengl\") and inner/outer (cone = "
+                    "\"smooth\") are exclusive");
+            cone = openglKeys ? SpotLight::Cone::OpenGL
+                              : (smoothKeys ? SpotLight::Cone::Smooth : s.cone);
+        }
+        s.cone = *cone;
+        const bool opengl = s.cone == SpotLight::Cone::OpenGL;
+        for (std::string_view k : {"cutoff", "exponent"})
+            if (!opengl && r.present(k))
+                r.failKey(k, fmt::format("{} belongs to cone = \"opengl\", this spot light has "
+                                         "cone = \"smooth\" (inner, outer)",
+                                         k));
+        for (std::string_view k : {"inner", "outer"})
+            if (opengl && r.present(k))
+                r.failKey(k, fmt::format("{} belongs to cone = \"smooth\", this spot light has "
+                                         "cone = \"opengl\" (cutoff, exponent)",
+                                         k));
+        s.cutoffDeg = r.number("cutoff", s.cutoffDeg, Range{0, 90, true, false});
+        s.exponent = r.number("exponent", s.exponent, kNonNegative);
+        s.innerDeg = r.number("inner", s.innerDeg, Range{0, 90, false, true});
+        s.outerDeg = r.number("outer", s.outerDeg, Range{0, 90, true, false});
+        if (!opengl && !(s.innerDeg < s.outerDeg))
+            r.failKey(r.present("outer") ? "outer" : "inner",
+                      fmt::format("expected inner < outer, got inner {} and outer {} degrees",
+                                  s.innerDeg, s.outerDeg));
+        return s;
+    }
+
+    AreaLight parseArea(Reader& r) {
+        AreaLight a;
+        a.shape = r.choice<AreaLight::Shape>("shape", "area light shape",
+                                             {{"rectangle", AreaLight::Shape::Rectangle},
+                                              {"disk", AreaLight::Shape::Disk}})
+                      .value_or(a.shape);
+        const bool disk = a.shape == AreaLight::Shape::Disk;
+        a.position = r.vec3("position").value_or(a.position);
+        a.normal = r.direction("normal").value_or(a.normal);
+        a.samples = r.integer("samples", a.samples, 1, 4096);
+        a.twoSided = r.boolean("two_sided").value_or(a.twoSided);
+        if (disk) {
+            a.radius = r.number("radius", a.radius, kPositive);
+        } else {
+            const bool givenAxis = r.present("u_axis");
+            Vec3f u = r.direction("u_axis").value_or(a.uAxis);
+            u = u - a.normal * dot(u, a.normal);
+            if (length(u) < 1e-4f) {
+                if (givenAxis) r.failKey("u_axis", "u_axis must not be parallel to normal");
+                // The default axis is parallel to the given normal: take any perpendicular.
+                u = std::abs(a.normal.x) < 0.9f ? cross(a.normal, {1, 0, 0})
+                                                : cross(a.normal, {0, 1, 0});
+            }
+            a.uAxis = normalize(u);
+            a.halfWidth = 0.5f * r.number("width", 2.0f * a.halfWidth, kPositive);
+            a.halfHeight = 0.5f * r.number("height", 2.0f * a.halfHeight, kPositive);
+        }
+        return a;
+    }
+
+    void parseGenerator(Reader& r) {
+        LightGeneratorSpec s;
+        s.count = r.integer("count", s.count, 0, 1 << 20);
+        s.seed = uint64_t(
+            r.integer("seed", 0, std::numeric_limits<int64_t>::max()).value_or(int64_t(s.seed)));
+        s.bounds.lo = r.vec3("min").value_or(s.bounds.lo);
+        s.bounds.hi = r.vec3("max").value_or(s.bounds.hi);
+        if (const toml::node* node = r.get("range")) {
+            auto v = r.numbers(*node, r.field("range"), 2, kPositive,
+                               "an array of 2 positive numbers [min, max]");
+            s.rangeMin = v[0];
+            s.rangeMax = v[1];
+            if (!(s.rangeMin <= s.rangeMax))
+                r.failKey("range", fmt::format("expected min <= max, got [{}, {}]", v[0], v[1]));
+        }
+        s.colorMin = r.color("color_min").value_or(s.colorMin);
+        s.colorMax = r.color("color_max").value_or(s.colorMax);
+        s.intensity = r.number("intensity", s.intensity, kNonNegative);
+        s.attenuation = r.choice("attenuation", "attenuation model",
+                                 std::span<const Named<AttenuationModel>>(kAttenuationNames))
+                            .value_or(s.attenuation);
+        r.finish("for a light generator");
+        for (int axis = 0; axis < 3; ++axis)
+            if (!(s.bounds.lo[axis] <= s.bounds.hi[axis]))
+                r.failKey("max", fmt::format("expected min <= max on every axis, got min [{}, {}, "
+                                             "{}] and max [{}, {}, {}]",
+                                             s.bounds.lo.x, s.bounds.lo.y, s.bounds.lo.z,
+                                             s.bounds.hi.x, s.bounds.hi.y, s.bounds.hi.z));
+        try {
+            for (Light& l : generateLights(s)) out_.scene.lights.push_back(std::move(l));
+        } catch (const Error& e) {
+            r.failTable(e.what());
+        }
+    }
+
+    void parseActiveCamera(Reader& top) {
+        Scene& scene = out_.scene;
+        const toml::node* node = top.get("active_camera");
+        if (!node) return;
+        if (const auto* i = node->as_integer()) {
+            if (i->get() < 0 || size_t(i->get()) >= scene.cameras.size())
+                top.failAt(*node, "active_camera",
+                           fmt::format("camera index {} out of range, expected 0..{}", i->get(),
+                                       scene.cameras.size() - 1));
+            scene.activeCamera = int(i->get());
+            return;
+        }
+        const auto* s = node->as_string();
+        if (!s)
+            top.failAt(*node, "active_camera",
+                       fmt::format("expected a camera name or index, got {}", typeName(*node)));
+        std::vector<std::string> names;
+        for (size_t c = 0; c < scene.cameras.size(); ++c) {
+            if (scene.cameras[c].name == s->get()) {
+                scene.activeCamera = int(c);
+                return;
+            }
+            names.push_back("'" + scene.cameras[c].name + "'");
+        }
+        top.failAt(*node, "active_camera",
+                   fmt::format("unknown camera '{}', expected one of: {}", s->get(),
+                               loader::joinNames(names)));
+    }
+
+    struct MaterialEntry {
+        int index = 0;
+        std::string where;
+    };
+
+    const std::string& file_;
+    LoadedScene& out_;
+    std::map<std::string, MaterialEntry> materials_;
+    int defaultMaterial_ = -1;
+};
+
+}  // namespace
+
+LoadedScene parseTomlScene(const std::string& text, const std::string& path) {
+    toml::table root;
+    try {
+        root = toml::parse(text, path);
+    } catch (const toml::parse_error& e) {
+        fail("{}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
+             e.source().begin.column, e.description());
+    }
+    LoadedScene loaded;
+    SceneParser(path, loaded).parse(root);
+    return loaded;
+}
+
+LoadedScene loadTomlScene(const std::string& path) {
+    // Scene files are written by hand; 64 MiB is far beyond any real one.
+    return parseTomlScene(loader::readWholeFile(path, size_t(64) << 20), path);
+}
+
+}  // namespace lucerna

@@ -1,0 +1,55 @@
+// Private helpers shared by the scene loaders (scene_loader, toml_scene, gltf_loader,
+// obj_loader): reading whole files, resolving relative paths, deduplicated texture loading and
+// the mesh-file dispatch by extension. Not part of the library's interface.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/image.h"
+#include "math/transform.h"
+#include "scene/scene.h"
+
+namespace lucerna::loader {
+
+// The accepted mesh file extensions, for messages.
+inline constexpr const char* kMeshExtensions = ".obj, .gltf or .glb";
+
+// The whole file as bytes. Throws Error naming the file for a missing, unreadable or
+// directory path, or one larger than `maxBytes` (hostile input must not exhaust memory).
+std::string readWholeFile(const std::string& path, size_t maxBytes = size_t(2) << 30);
+
+// The extension with its dot, lower case ("model.GLB" → ".glb"); empty when there is none.
+std::string lowerExtension(const std::string& path);
+// The file name without folder and extension ("a/b/chair.obj" → "chair").
+std::string fileStem(const std::string& path);
+// `relative` resolved against the folder of the file `base` (an absolute `relative` stays as
+// it is), lexically normalised.
+std::string resolveBeside(const std::string& base, const std::string& relative);
+bool isRegularFile(const std::string& path);
+
+// Index of the texture loaded from `path` (readImage) with the given colour encoding, loading
+// it on first use; two requests for the same normalised path and encoding share one texture.
+// Throws readImage's Error.
+int addTextureFile(Scene& scene, const std::string& path, bool srgb);
+// Index of an in-memory texture known by `key` (e.g. "model.glb#image2"), adding `image`
+// when no texture with that key and encoding exists yet.
+int findTexture(const Scene& scene, const std::string& key, bool srgb);
+int addTexture(Scene& scene, const std::string& key, bool srgb, Image image);
+
+// Appends `message` to `warnings` when the caller asked for them.
+void warn(std::vector<std::string>* warnings, std::string message);
+
+// Loads a mesh file (.obj, .gltf, .glb) into `scene`; throws Error for another extension.
+std::vector<int> loadMeshFileInto(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
+                                  std::vector<std::string>* warnings);
+
+// "line:column" (1-based) of byte `offset` in `text`, for formats whose parser reports
+// offsets.
+std::string lineColumn(std::string_view text, size_t offset);
+
+// Joins names with ", " for "expected one of: ..." messages.
+std::string joinNames(const std::vector<std::string>& names);
+
+}  // namespace lucerna::loader
