@@ -208,13 +208,15 @@ private:
         t.maxX = int16_t(maxX);
         t.maxY = int16_t(maxY);
         // λ_e = E_e / |area2|, with E_1 and E_2 zero at vertex 0; per pixel of offset.
-        const double scale = double(kSubpixelScale) / double(area2 < 0 ? -area2 : area2);
-        t.x0 = float(X[0]) / float(kSubpixelScale);
-        t.y0 = float(Y[0]) / float(kSubpixelScale);
-        t.l1dx = float(t.edgeA[1] * scale);
-        t.l1dy = float(t.edgeB[1] * scale);
-        t.l2dx = float(t.edgeA[2] * scale);
-        t.l2dy = float(t.edgeB[2] * scale);
+        // In float: |area2| < 2^47 converts with a relative error of 2^-24, far below what
+        // the interpolated attributes can resolve.
+        const float scale = float(kSubpixelScale) / float(area2 < 0 ? -area2 : area2);
+        t.x0 = float(X[0]) * (1.0f / float(kSubpixelScale));
+        t.y0 = float(Y[0]) * (1.0f / float(kSubpixelScale));
+        t.l1dx = float(t.edgeA[1]) * scale;
+        t.l1dy = float(t.edgeB[1]) * scale;
+        t.l2dx = float(t.edgeA[2]) * scale;
+        t.l2dy = float(t.edgeB[2]) * scale;
         t.z0 = v[0].z;
         t.zdx = (v[1].z - v[0].z) * t.l1dx + (v[2].z - v[0].z) * t.l2dx;
         t.zdy = (v[1].z - v[0].z) * t.l1dy + (v[2].z - v[0].z) * t.l2dy;

@@ -79,7 +79,8 @@ struct ScreenVertices {
 inline constexpr uint16_t kOutsideGuard = 0x3f00;
 inline constexpr uint16_t kNotFinite = 0x8000;
 
-struct Batch {
+// Aligned to two cache lines: threads fill neighbouring batches at once (no false sharing).
+struct alignas(128) Batch {
     std::vector<TriangleSetup> setups;
     std::vector<ClipBarycentrics> clipBarycentrics;
     // Bins: for tile t, setups[binTriangles[binStart[t] .. binStart[t + 1])] in order.

@@ -120,12 +120,14 @@ inline IntL applyStencilOp(StencilOp op, const IntL& s, int ref) {
 }
 
 // Depth/stencil test and write for one block; returns the lanes that pass both.
-[[gnu::always_inline]] inline MaskL depthStencil(const PassState& st, bool frontFacing, const MaskL& coverage,
-                          const FloatL& z, float* depthBlock, uint8_t* stencilBlock) {
+template <bool kStencil>
+[[gnu::always_inline]] inline MaskL depthStencil(const PassState& st, bool frontFacing,
+                                                 const MaskL& coverage, const FloatL& z,
+                                                 float* depthBlock, uint8_t* stencilBlock) {
     FloatL d = simd::load(depthBlock);
     MaskL depthPass = coverage && compare(st.depthFunc, z, d);
     MaskL pass = depthPass;
-    if (st.stencil.enabled) {
+    if constexpr (kStencil) {
         const StencilState& ss = st.stencil;
         IntL s([&](auto i) { return int32_t(stencilBlock[i]); });
         IntL ref(int(ss.ref & ss.readMask));
@@ -214,51 +216,70 @@ inline void shadeBlock(const TriangleInTile& tt, const PassState& st, const P& p
 }
 
 // Walks the 4×4 blocks [bx0, bx1] × [by0, by1] (tile block coordinates) of one triangle.
-// `full`: the edges are known to be non-negative over the whole range.
+// `full`: the edges are known to be non-negative over the whole range. Everything the loop
+// reads is copied to locals first: the stores to the buffers (the stencil's are char stores,
+// which may alias anything) would otherwise force reloads on every block.
+template <class P, bool kStencil>
+inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const P& program,
+                         Framebuffer& fb, int tile, int ox, int oy, int bx0, int by0, int bx1,
+                         int by1, bool full) {
+    const PassState st = state;
+    const TriangleSetup& t = *tt.t;
+    const int32_t a0 = t.edgeA[0], a1 = t.edgeA[1], a2 = t.edgeA[2];
+    const int32_t b0 = t.edgeB[0], b1 = t.edgeB[1], b2 = t.edgeB[2];
+    const IntL step0 = tt.laneStep[0], step1 = tt.laneStep[1], step2 = tt.laneStep[2];
+    const FloatL zLane = tt.zLane;
+    const float zdx = t.zdx, zdy = t.zdy;
+    // Depth at the centre of pixel (ox, oy); blocks add their offset.
+    const float zOrigin = t.z0 + zdx * (float(ox) + 0.5f - t.x0) + zdy * (float(oy) + 0.5f - t.y0);
+    const bool frontFacing = t.frontFacing != 0;
+    const int width = fb.width(), height = fb.height();
+    float* depthTile = fb.depth(tile);
+    uint8_t* stencilTile = fb.stencil(tile);
+    size_t fragments = 0;
+    for (int by = by0; by <= by1; ++by) {
+        const int py = oy + by * kBlockSize;
+        int32_t e0 = tt.edgeAtOrigin[0] + b0 * (by * kBlockSize) + a0 * (bx0 * kBlockSize);
+        int32_t e1 = tt.edgeAtOrigin[1] + b1 * (by * kBlockSize) + a1 * (bx0 * kBlockSize);
+        int32_t e2 = tt.edgeAtOrigin[2] + b2 * (by * kBlockSize) + a2 * (bx0 * kBlockSize);
+        const bool rowOutside = py + kBlockSize > height;
+        for (int bx = bx0; bx <= bx1;
+             ++bx, e0 += a0 * kBlockSize, e1 += a1 * kBlockSize, e2 += a2 * kBlockSize) {
+            const int px = ox + bx * kBlockSize;
+            MaskL coverage(true);
+            if (!full)
+                coverage = simd::toMask(((IntL(e0) + step0) | (IntL(e1) + step1) |
+                                         (IntL(e2) + step2)) >= 0);
+            if (rowOutside || px + kBlockSize > width)
+                coverage = coverage &&
+                           simd::toMask(laneXs() + px < width && laneYs() + py < height);
+            // Depth-only passes run the block branch-free (a masked store of nothing is
+            // free, a mispredicted branch is not); shading passes skip empty blocks early.
+            if constexpr (P::kShades || kStencil)
+                if (simd::none(coverage)) continue;
+
+            const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
+            const FloatL z =
+                (zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize)) + zLane;
+            const MaskL active = depthStencil<kStencil>(st, frontFacing, coverage, z,
+                                                        depthTile + offset, stencilTile + offset);
+            fragments += size_t(simd::popcount(active));
+            if constexpr (P::kShades) {
+                if (simd::none(active)) continue;
+                shadeBlock(tt, st, program, px, py, coverage, z, active, fb, tile, offset);
+            }
+        }
+    }
+    return fragments;
+}
+
 template <class P>
 inline size_t walkBlocks(const TriangleInTile& tt, const PassState& st, const P& program,
                          Framebuffer& fb, int tile, int ox, int oy, int bx0, int by0, int bx1,
                          int by1, bool full) {
-    const TriangleSetup& t = *tt.t;
-    size_t fragments = 0;
-    const int width = fb.width(), height = fb.height();
-    float* depthTile = fb.depth(tile);
-    uint8_t* stencilTile = fb.stencil(tile);
-    for (int by = by0; by <= by1; ++by) {
-        const int py = oy + by * kBlockSize;
-        int32_t rowEdge[3];
-        for (int e = 0; e < 3; ++e)
-            rowEdge[e] = tt.edgeAtOrigin[e] + t.edgeB[e] * (by * kBlockSize) +
-                         t.edgeA[e] * (bx0 * kBlockSize);
-        for (int bx = bx0; bx <= bx1; ++bx) {
-            const int px = ox + bx * kBlockSize;
-            MaskL coverage;
-            if (full) {
-                coverage = MaskL(true);
-            } else {
-                IntL e0 = IntL(rowEdge[0]) + tt.laneStep[0];
-                IntL e1 = IntL(rowEdge[1]) + tt.laneStep[1];
-                IntL e2 = IntL(rowEdge[2]) + tt.laneStep[2];
-                coverage = simd::toMask((e0 | e1 | e2) >= 0);
-            }
-            for (int e = 0; e < 3; ++e) rowEdge[e] += t.edgeA[e] * kBlockSize;
-            if (px + kBlockSize > width || py + kBlockSize > height)
-                coverage = coverage &&
-                           simd::toMask(laneXs() + px < width && laneYs() + py < height);
-            if (simd::none(coverage)) continue;
-
-            const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
-            float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
-            FloatL z = (t.z0 + t.zdx * fx + t.zdy * fy) + tt.zLane;
-            MaskL active = depthStencil(st, t.frontFacing != 0, coverage, z, depthTile + offset,
-                                        stencilTile + offset);
-            if (simd::none(active)) continue;
-            fragments += size_t(simd::popcount(active));
-            if constexpr (P::kShades)
-                shadeBlock(tt, st, program, px, py, coverage, z, active, fb, tile, offset);
-        }
-    }
-    return fragments;
+    if (st.stencil.enabled)
+        return walkBlocks<P, true>(tt, st, program, fb, tile, ox, oy, bx0, by0, bx1, by1, full);
+    return walkBlocks<P, false>(tt, st, program, fb, tile, ox, oy, bx0, by0, bx1, by1, full);
 }
 
 template <class P>
