@@ -1,6 +1,9 @@
-// Image files. Writers are atomic: the data goes to a temporary file beside the target, which
-// is renamed over it only once complete, so a failed write never leaves a broken file nor
-// destroys an existing one. Every function throws Error naming the file and the problem.
+// Image files. Writers are atomic: the data goes to a temporary file beside the target
+// (path.tmp.<pid>.<n>), which is renamed over it only once complete, so a failed write never
+// leaves a broken file nor destroys an existing one. Every function throws Error naming the
+// file and the problem. Readers detect the format from the file's first bytes, not its name,
+// and refuse images over 16384 pixels a side or 2^28 pixels before allocating. The float
+// formats refuse NaN and infinity on write and on read; EXR clamps to the half range ±65504.
 #pragma once
 
 #include <string>

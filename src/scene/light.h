@@ -42,7 +42,7 @@ struct AreaLight {
     Shape shape = Shape::Rectangle;
     Vec3f position{0, 0, 0};   // centre
     Vec3f normal{0, -1, 0};    // emitting side
-    Vec3f uAxis{1, 0, 0};      // rectangle: half-extent vector along its first side
+    Vec3f uAxis{1, 0, 0};      // rectangle: unit direction of its first side (⟂ normal)
     float halfWidth = 0.5f;    // rectangle: half size along uAxis
     float halfHeight = 0.5f;   // rectangle: half size along normal × uAxis
     float radius = 0.5f;       // disk radius

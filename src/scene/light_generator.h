@@ -21,7 +21,9 @@ struct LightGeneratorSpec {
     Attenuation::Model attenuation = Attenuation::Model::None;  // always times the range window
 };
 
-// Throws Error for count < 0, an empty box, or rangeMin > rangeMax or rangeMin <= 0.
+// Throws Error for count outside 0..1,000,000, an empty, inverted or non-finite box, a range
+// interval with rangeMin <= 0 or rangeMin > rangeMax, a bad colour interval, or a negative
+// intensity. Attenuation::Model::Polynomial uses 1/(1 + d²).
 std::vector<Light> generateLights(const LightGeneratorSpec& spec);
 
 }  // namespace lucerna

@@ -33,6 +33,9 @@ void Mesh::validate(const std::string& context) const {
     for (size_t i = 0; i < normals.size(); ++i)
         if (!isFinite(normals[i]))
             fail("{}: mesh '{}' normal {} is NaN or infinite", context, name, i);
+    for (size_t i = 0; i < tangents.size(); ++i)
+        if (!isFinite(tangents[i].xyz()) || !std::isfinite(tangents[i].w))
+            fail("{}: mesh '{}' tangent {} is NaN or infinite", context, name, i);
     for (size_t i = 0; i < uvs.size(); ++i)
         if (!std::isfinite(uvs[i].x) || !std::isfinite(uvs[i].y))
             fail("{}: mesh '{}' texture coordinate {} is NaN or infinite", context, name, i);

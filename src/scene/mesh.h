@@ -16,7 +16,8 @@ struct Mesh {
     std::string name;
     std::vector<Vec3f> positions;
     std::vector<Vec3f> normals;   // unit length; empty: computed by computeNormals()
-    std::vector<Vec2f> uvs;       // empty: the material's mapping function supplies them
+    std::vector<Vec2f> uvs;       // origin at the lower left, v up (OpenGL); empty: the
+                                  // material's mapping function supplies them
     std::vector<Vec4f> tangents;  // xyz tangent, w handedness (glTF convention); optional
     std::vector<uint32_t> indices;
 

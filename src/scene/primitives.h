@@ -1,7 +1,8 @@
-// Procedural meshes in object space, centred on the origin unless stated. All are closed
-// (watertight, every edge shared by exactly two triangles with shared vertex indices along
-// seams' positions welded where the topology is closed) except the plane; all have unit
-// normals and UVs, and counter-clockwise front faces pointing outward.
+// Procedural meshes in object space, centred on the origin unless stated. All but the plane
+// are closed: watertight by welded position (every edge, compared by its two end positions,
+// is shared by exactly two triangles running opposite ways); UV seams duplicate vertices with
+// bit-identical positions. All have unit normals, UVs (origin lower left, v growing with y
+// on the sides) and counter-clockwise front faces pointing outward.
 #pragma once
 
 #include "scene/mesh.h"

@@ -8,7 +8,7 @@
 namespace lucerna {
 
 struct Texture {
-    std::string path;  // where it came from, for messages
+    std::string path;  // where it came from, for messages ("model.glb#image2" if embedded)
     bool srgb = true;  // whether the file's values were sRGB-encoded
     Image image;
 };
