@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "io/scene_loader.h"
 #include "support/golden.h"
+#include "support/test_util.h"
 
 namespace lucerna {
 namespace {
@@ -26,22 +27,11 @@ namespace {
 using ::testing::HasSubstr;
 using Json = nlohmann::json;
 
-template <class F>
-std::string errorOf(F&& load) {
-    try {
-        load();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected an Error, none was thrown";
-    return {};
-}
+using test::errorOf;
 
+// Writes `bytes` to the test output folder and returns the path.
 std::string writeFile(const std::string& name, const std::string& bytes) {
-    const std::string path = test::testOutputPath("io_gltf/" + name);
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << bytes;
-    return path;
+    return test::writeTestFile("io_gltf/" + name, bytes);
 }
 
 std::string readFile(const std::string& path) {
@@ -142,11 +132,7 @@ std::string loadError(const std::string& name, const std::string& bytes) {
     });
 }
 
-void expectNear(Vec3f actual, Vec3f expected, float tolerance = 1e-5f) {
-    EXPECT_NEAR(actual.x, expected.x, tolerance);
-    EXPECT_NEAR(actual.y, expected.y, tolerance);
-    EXPECT_NEAR(actual.z, expected.z, tolerance);
-}
+using test::expectNear;
 
 const Light& lightNamed(const Scene& scene, const std::string& name) {
     for (const Light& l : scene.lights)

@@ -10,29 +10,18 @@
 #include "core/error.h"
 #include "io/scene_loader.h"
 #include "support/golden.h"
+#include "support/test_util.h"
 
 namespace lucerna {
 namespace {
 
 using ::testing::HasSubstr;
 
-template <class F>
-std::string errorOf(F&& load) {
-    try {
-        load();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected an Error, none was thrown";
-    return {};
-}
+using test::errorOf;
 
 // Writes `bytes` to the test output folder and returns the path.
 std::string writeFile(const std::string& name, const std::string& bytes) {
-    const std::string path = test::testOutputPath("io_obj/" + name);
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << bytes;
-    return path;
+    return test::writeTestFile("io_obj/" + name, bytes);
 }
 
 std::string loadError(const std::string& name, const std::string& text) {

@@ -13,23 +13,14 @@
 #include "io/scene_loader.h"
 #include "scene/light_generator.h"
 #include "support/golden.h"
+#include "support/test_util.h"
 
 namespace lucerna {
 namespace {
 
 using ::testing::HasSubstr;
 
-// The message of the Error that `load` throws; a test failure if it throws none.
-template <class F>
-std::string errorOf(F&& load) {
-    try {
-        load();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected an Error, none was thrown";
-    return {};
-}
+using test::errorOf;
 
 std::string parseError(const std::string& text) {
     return errorOf([&] { parseTomlScene(text, "bad.toml"); });
@@ -38,11 +29,7 @@ std::string parseError(const std::string& text) {
 // A camera, so that snippets below fail only for what they test.
 const std::string kCamera = "[camera]\neye = [0, 0, 5]\n";
 
-void expectNear(Vec3f actual, Vec3f expected, float tolerance = 1e-5f) {
-    EXPECT_NEAR(actual.x, expected.x, tolerance);
-    EXPECT_NEAR(actual.y, expected.y, tolerance);
-    EXPECT_NEAR(actual.z, expected.z, tolerance);
-}
+using test::expectNear;
 
 const Object& objectNamed(const Scene& scene, const std::string& name) {
     for (const Object& o : scene.objects)

@@ -1,0 +1,42 @@
+// Small helpers shared by the test suites.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "core/error.h"
+#include "math/vec.h"
+#include "support/golden.h"
+
+namespace lucerna::test {
+
+// The message of the Error that `load` throws; a test failure if it throws none.
+template <class F>
+std::string errorOf(F&& load) {
+    try {
+        load();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "expected an Error, none was thrown";
+    return {};
+}
+
+// Writes `bytes` to `relativePath` under the test output folder and returns the full path.
+inline std::string writeTestFile(const std::string& relativePath, const std::string& bytes) {
+    const std::string path = testOutputPath(relativePath);
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << bytes;
+    return path;
+}
+
+// Component-wise EXPECT_NEAR of two vectors.
+inline void expectNear(Vec3f actual, Vec3f expected, float tolerance = 1e-5f) {
+    EXPECT_NEAR(actual.x, expected.x, tolerance);
+    EXPECT_NEAR(actual.y, expected.y, tolerance);
+    EXPECT_NEAR(actual.z, expected.z, tolerance);
+}
+
+}  // namespace lucerna::test
