@@ -338,6 +338,17 @@ size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, c
                      Framebuffer& fb) {
     const int ox = (tile % geo.tilesX) * kTileSize, oy = (tile / geo.tilesX) * kTileSize;
     size_t fragments = 0;
+    // A tile's depth (16 KB) left the caches since the previous wave. When many triangles
+    // will walk over it, fetch all of it at once: 256 overlapping misses instead of one
+    // serialised miss per block the first triangle on it touches.
+    size_t binned = 0;
+    for (size_t b = 0; b < geo.batchCount; ++b)
+        binned += geo.batches[b].binStart[tile + 1] - geo.batches[b].binStart[tile];
+    if (binned >= 32) {
+        const char* depth = reinterpret_cast<const char*>(fb.depth(tile));
+        for (int line = 0; line < kPixelsPerTile * int(sizeof(float)); line += 64)
+            __builtin_prefetch(depth + line, 1);
+    }
     for (size_t b = 0; b < geo.batchCount; ++b) {
         const Batch& batch = geo.batches[b];
         const uint32_t begin = batch.binStart[tile], end = batch.binStart[tile + 1];
