@@ -135,11 +135,7 @@ std::string loadError(const std::string& name, const std::string& bytes) {
 using test::expectNear;
 
 const Light& lightNamed(const Scene& scene, const std::string& name) {
-    for (const Light& l : scene.lights)
-        if (l.name == name) return l;
-    ADD_FAILURE() << "no light named " << name;
-    static const Light kNone;
-    return kNone;
+    return test::named(scene.lights, name);
 }
 
 TEST(GltfLoader, LightsFileLoadsHierarchyMaterialLightsAndCameras) {

@@ -32,27 +32,15 @@ const std::string kCamera = "[camera]\neye = [0, 0, 5]\n";
 using test::expectNear;
 
 const Object& objectNamed(const Scene& scene, const std::string& name) {
-    for (const Object& o : scene.objects)
-        if (o.name == name) return o;
-    ADD_FAILURE() << "no object named " << name;
-    static const Object kNone;
-    return kNone;
+    return test::named(scene.objects, name);
 }
 
 const Light& lightNamed(const Scene& scene, const std::string& name) {
-    for (const Light& l : scene.lights)
-        if (l.name == name) return l;
-    ADD_FAILURE() << "no light named " << name;
-    static const Light kNone;
-    return kNone;
+    return test::named(scene.lights, name);
 }
 
 const Material& materialNamed(const Scene& scene, const std::string& name) {
-    for (const Material& m : scene.materials)
-        if (m.name == name) return m;
-    ADD_FAILURE() << "no material named " << name;
-    static const Material kNone;
-    return kNone;
+    return test::named(scene.materials, name);
 }
 
 TEST(TomlScene, FullFileLoadsEverySection) {

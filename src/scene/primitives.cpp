@@ -124,6 +124,21 @@ Mesh makeSphere(float radius, int segments, int rings) {
     return mesh;
 }
 
+namespace {
+
+// The s + 1 unit directions of a ring about y (the last equal to the first) and the rim
+// positions at `radius`, each computed once so that every user copies identical floats.
+std::pair<std::vector<Vec3f>, std::vector<Vec3f>> makeRim(int s, float radius) {
+    std::vector<Vec3f> rim(size_t(s) + 1), rimPos(size_t(s) + 1);
+    for (int j = 0; j <= s; ++j) {
+        rim[size_t(j)] = ringDirection(j, s);
+        rimPos[size_t(j)] = rim[size_t(j)] * radius;
+    }
+    return {std::move(rim), std::move(rimPos)};
+}
+
+}  // namespace
+
 Mesh makeCylinder(float radius, float height, int segments) {
     requirePositive("makeCylinder", "radius", radius);
     requirePositive("makeCylinder", "height", height);
@@ -132,11 +147,7 @@ Mesh makeCylinder(float radius, float height, int segments) {
     const float yTop = 0.5f * height, yBottom = -0.5f * height;
     // The rim (directions and x, z positions) is computed once; side and caps copy it, so the
     // cap rims weld to the side rims and the seam column to the first.
-    std::vector<Vec3f> rim(size_t(s) + 1), rimPos(size_t(s) + 1);
-    for (int j = 0; j <= s; ++j) {
-        rim[size_t(j)] = ringDirection(j, s);
-        rimPos[size_t(j)] = rim[size_t(j)] * radius;
-    }
+    const auto [rim, rimPos] = makeRim(s, radius);
 
     Mesh mesh;
     mesh.name = "cylinder";
@@ -178,11 +189,7 @@ Mesh makeCone(float radius, float height, int segments) {
     requireCount("makeCone", "segments", segments, 3, kMaxSubdivisions);
     const int s = segments;
     const float yApex = 0.5f * height, yBase = -0.5f * height;
-    std::vector<Vec3f> rim(size_t(s) + 1), rimPos(size_t(s) + 1);
-    for (int j = 0; j <= s; ++j) {
-        rim[size_t(j)] = ringDirection(j, s);
-        rimPos[size_t(j)] = rim[size_t(j)] * radius;
-    }
+    const auto [rim, rimPos] = makeRim(s, radius);
     // The side's normal at angle φ is (h·cos φ, r, −h·sin φ) / √(h² + r²).
     auto sideNormal = [&](Vec3f d) { return normalize(Vec3f{height * d.x, radius, height * d.z}); };
 

@@ -39,4 +39,15 @@ inline void expectNear(Vec3f actual, Vec3f expected, float tolerance = 1e-5f) {
     EXPECT_NEAR(actual.z, expected.z, tolerance);
 }
 
+// The element of `items` whose `name` is `name`; a test failure (and a default element) if
+// there is none.
+template <class Range>
+const typename Range::value_type& named(const Range& items, const std::string& name) {
+    for (const auto& item : items)
+        if (item.name == name) return item;
+    ADD_FAILURE() << "nothing named " << name;
+    static const typename Range::value_type kNone{};
+    return kNone;
+}
+
 }  // namespace lucerna::test
