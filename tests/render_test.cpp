@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
+#include "scene/primitives.h"
 
 using namespace lucerna;
 
@@ -113,4 +114,36 @@ TEST(Renderer, DebugViewsShowTheirQuantity) {
         if (px.xyz() != Vec3f(0) && std::find(seen.begin(), seen.end(), px.xyz()) == seen.end())
             seen.push_back(px.xyz());
     EXPECT_GE(seen.size(), 2u);
+}
+
+TEST(Renderer, TransparentSurfacesBlendBackToFrontOverTheOpaqueScene) {
+    // Emissive-only materials give exact colours: an opaque blue wall, then two half-
+    // transparent planes, red nearer than green, listed near first so that only sorting by
+    // depth gives the right "over" result: c = 0.5·red + 0.5·(0.5·green + 0.5·blue).
+    Scene scene;
+    scene.ambient = Color3f(0.0f);
+    auto emissive = [&](Color3f c, float opacity) {
+        Material m;
+        m.ambient = m.diffuse = m.specular = Color3f(0.0f);
+        m.emission = c;
+        m.opacity = opacity;
+        m.doubleSided = true;
+        return scene.addMaterial(m);
+    };
+    int quad = scene.addMesh(makePlane(4.0f, 1));
+    const Mat4f facing = rotate(90, {1, 0, 0});  // the plane faces +z, towards the camera
+    scene.addObject(quad, emissive({1, 0, 0}, 0.5f), translate({0, 0, 1}) * facing, "red");
+    scene.addObject(quad, emissive({0, 1, 0}, 0.5f), translate({0, 0, 0}) * facing, "green");
+    scene.addObject(quad, emissive({0, 0, 1}, 1.0f), translate({0, 0, -1}) * facing, "blue");
+    Camera cam;
+    cam.eye = {0, 0, 5};
+    scene.cameras.push_back(cam);
+    Renderer r(2);
+    RenderSettings s = small(DebugView::Shaded, 64, 48);
+    s.encoding = Encoding::Linear;
+    Frame f = r.render(scene, s);
+    Vec4f c = f.image.at(32, 24);
+    EXPECT_NEAR(c.x, 0.5f, 1e-5f);
+    EXPECT_NEAR(c.y, 0.25f, 1e-5f);
+    EXPECT_NEAR(c.z, 0.25f, 1e-5f);
 }

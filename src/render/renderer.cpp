@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -69,7 +70,7 @@ struct HeadlightProgram {
         out.r = m.emission.x + amb.x + m.diffuse.x * lambert;
         out.g = m.emission.y + amb.y + m.diffuse.y * lambert;
         out.b = m.emission.z + amb.z + m.diffuse.z * lambert;
-        out.a = FloatL(1.0f);
+        out.a = FloatL(m.opacity);
     }
 };
 
@@ -108,6 +109,22 @@ struct CountProgram {
     }
 };
 
+// Orders transparent draws far to near by the view depth of their world bounds' centre, the
+// classic painter's sort per object (triangles inside one object keep mesh order). Ties keep
+// scene order, so the result is deterministic.
+void sortBackToFront(const Scene& scene, const Camera& camera,
+                     std::vector<raster::DrawCall>& draws) {
+    const Mat4f viewFromWorld = camera.viewFromWorld();
+    auto depth = [&](const raster::DrawCall& d) {
+        const Object& o = scene.objects[d.drawId];
+        Bounds3f b = transformBounds(o.worldFromObject, scene.meshes[size_t(o.mesh)].bounds());
+        return -viewFromWorld.point(b.center()).z;
+    };
+    std::stable_sort(draws.begin(), draws.end(), [&](const auto& a, const auto& b) {
+        return depth(a) > depth(b);
+    });
+}
+
 }  // namespace
 
 // Overdraw palette: index = fragments per pixel (0 = none); 8 or more is white.
@@ -124,7 +141,8 @@ struct Renderer::Impl {
     raster::Rasterizer rasterizer;
     raster::Framebuffer framebuffer;
     std::vector<ObjectVertices> vertices;
-    std::vector<raster::DrawCall> draws;
+    std::vector<raster::DrawCall> draws;             // opaque, in scene order
+    std::vector<raster::DrawCall> transparentDraws;  // blended, far to near
     explicit Impl(int threads) : pool(threads) {}
 };
 
@@ -160,6 +178,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     Timer vertexTimer;
     r.vertices.resize(scene.objects.size());
     r.draws.clear();
+    r.transparentDraws.clear();
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         const Mesh& mesh = scene.meshes[size_t(o.mesh)];
@@ -182,8 +201,14 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         draw.indices = mesh.indices;
         draw.cull = m.doubleSided ? raster::CullMode::None : raster::CullMode::Back;
         draw.drawId = uint32_t(i);
-        r.draws.push_back(draw);
+        // The shaded view blends transparent objects after the opaque ones; debug views show
+        // every surface as opaque.
+        if (settings.view == DebugView::Shaded && m.transparent())
+            r.transparentDraws.push_back(draw);
+        else
+            r.draws.push_back(draw);
     }
+    sortBackToFront(scene, camera, r.transparentDraws);
     stats.passes.emplace_back("vertex", vertexTimer.elapsedMs());
 
     Timer clearTimer;
@@ -195,27 +220,44 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
 
     raster::PassState state;
     raster::RasterStats rs;
+    auto pass = [&](const std::vector<raster::DrawCall>& draws, const raster::PassState& st,
+                    const auto& program) {
+        raster::RasterStats p = r.rasterizer.draw(r.pool, draws, st, program, fb);
+        rs.setupMs += p.setupMs;
+        rs.rasterMs += p.rasterMs;
+        rs.trianglesIn += p.trianglesIn;
+        rs.trianglesSetUp += p.trianglesSetUp;
+        rs.fragments += p.fragments;
+    };
     SceneView view{&scene, &r.vertices};
     switch (settings.view) {
         case DebugView::Shaded: {
-            Vec3f toLight = normalize(camera.eye - camera.target);
-            rs = r.rasterizer.draw(r.pool, r.draws, state, HeadlightProgram{view, toLight}, fb);
+            const HeadlightProgram program{view, normalize(camera.eye - camera.target)};
+            pass(r.draws, state, program);
+            if (!r.transparentDraws.empty()) {
+                // Transparent surfaces: sorted far to near, blended over what is behind them,
+                // depth-tested against the opaque scene but not written.
+                raster::PassState blended;
+                blended.depthWrite = false;
+                blended.blend = raster::BlendMode::Alpha;
+                pass(r.transparentDraws, blended, program);
+            }
             break;
         }
         case DebugView::Normal:
-            rs = r.rasterizer.draw(r.pool, r.draws, state, NormalProgram{view}, fb);
+            pass(r.draws, state, NormalProgram{view});
             break;
         case DebugView::PrimitiveId:
-            rs = r.rasterizer.draw(r.pool, r.draws, state, PrimitiveIdProgram{}, fb);
+            pass(r.draws, state, PrimitiveIdProgram{});
             break;
         case DebugView::Depth:
-            rs = r.rasterizer.draw(r.pool, r.draws, state, raster::DepthOnlyProgram{}, fb);
+            pass(r.draws, state, raster::DepthOnlyProgram{});
             break;
         case DebugView::Overdraw:
             state.depthFunc = raster::CompareFunc::Always;
             state.depthWrite = false;
             state.blend = raster::BlendMode::Additive;
-            rs = r.rasterizer.draw(r.pool, r.draws, state, CountProgram{}, fb);
+            pass(r.draws, state, CountProgram{});
             break;
     }
     stats.passes.emplace_back("geometry", rs.setupMs);
