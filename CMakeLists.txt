@@ -47,6 +47,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/scene)
 add_subdirectory(src/io)
 add_subdirectory(src/raster)
+add_subdirectory(src/shading)
 add_subdirectory(src/render)
 add_subdirectory(apps/cli)
 

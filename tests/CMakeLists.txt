@@ -25,8 +25,11 @@ lucerna_test(io_toml_test SOURCES io_toml_test.cpp)
 lucerna_test(io_gltf_test SOURCES io_gltf_test.cpp)
 lucerna_test(io_obj_test SOURCES io_obj_test.cpp)
 lucerna_test(raster_test SOURCES raster_test.cpp LIBS lucerna_raster)
-lucerna_test(render_test SOURCES render_test.cpp LIBS lucerna_render)
+lucerna_test(render_test SOURCES render_test.cpp LIBS lucerna_render lucerna_shading)
 lucerna_test(golden_test SOURCES golden_test.cpp LIBS lucerna_render)
+lucerna_test(texture_test SOURCES texture_test.cpp LIBS lucerna_shading)
+lucerna_test(fog_tonemap_test SOURCES fog_tonemap_test.cpp LIBS lucerna_shading)
+lucerna_test(shading_test SOURCES shading_test.cpp LIBS lucerna_shading)
 
 # The CLI as users run it: exit codes and messages.
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND}

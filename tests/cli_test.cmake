@@ -61,3 +61,17 @@ file(GLOB leftovers ${OUT}/*.tmp*)
 if(leftovers)
   message(FATAL_ERROR "temporary files left behind: ${leftovers}")
 endif()
+
+# Shading frequency and specular model.
+foreach(mode flat gouraud phong)
+  run(0 "\"shading\":\"${mode}\"" render builtin:spheres -o ${OUT}/spheres-${mode}.png --size 64x48 --shading ${mode} --stats json)
+endforeach()
+run(0 "\"specular\":\"phong\"" render builtin:cube -o ${OUT}/cube-phong.png --size 32x32 --specular phong --stats json)
+run(2 "unknown shading mode 'smooth'" render -o ${OUT}/x.png --shading smooth)
+run(2 "unknown specular model 'cook'" render -o ${OUT}/x.png --specular cook)
+
+# Tone mapping, exposure, fog distance.
+run(0 "\"tonemap\":\"aces\"" render builtin:cube -o ${OUT}/cube-aces.png --size 32x32 --tonemap aces --exposure 1.5 --fog-distance radial --stats json)
+run(2 "unknown tone map 'filmic'" render -o ${OUT}/x.png --tonemap filmic)
+run(2 "plane" render -o ${OUT}/x.png --fog-distance spherical)
+run(1 "exposure must be in" render builtin:cube -o ${OUT}/x.png --size 8x8 --exposure 1000)

@@ -8,6 +8,7 @@
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/primitives.h"
+#include "shading/illumination.h"
 
 using namespace lucerna;
 
@@ -146,4 +147,198 @@ TEST(Renderer, TransparentSurfacesBlendBackToFrontOverTheOpaqueScene) {
     EXPECT_NEAR(c.x, 0.5f, 1e-5f);
     EXPECT_NEAR(c.y, 0.25f, 1e-5f);
     EXPECT_NEAR(c.z, 0.25f, 1e-5f);
+}
+
+namespace {
+
+// A 4×4 floor at y = 0 under one light, seen from above at an angle, emission and specular off.
+Scene litFloor(const Light& light, Color3f diffuse, Color3f ambient) {
+    Scene scene;
+    scene.ambient = Color3f(0.25f);
+    Material m;
+    m.ambient = ambient;
+    m.diffuse = diffuse;
+    m.specular = Color3f(0.0f);
+    scene.addObject(scene.addMesh(makePlane(4.0f, 8)), scene.addMaterial(m), Mat4f::identity());
+    scene.lights.push_back(light);
+    Camera cam;
+    cam.eye = {0.3f, 3.0f, 2.0f};
+    cam.target = {0, 0, 0};
+    scene.cameras.push_back(cam);
+    return scene;
+}
+
+}  // namespace
+
+TEST(Shading, DirectionalLightOnAPlaneIsTheClosedFormInEveryMode) {
+    // I = sA⊗mA + lD⊗mD·cosθ everywhere on the plane, whatever the shading frequency.
+    Light sun;
+    sun.shape = DirectionalLight{normalize(Vec3f{1, -2, -0.5f})};
+    sun.setColor({1.0f, 0.9f, 0.6f});
+    const Color3f mD{0.6f, 0.5f, 0.4f}, mA{0.2f, 0.3f, 0.4f};
+    Scene scene = litFloor(sun, mD, mA);
+    const float cosTheta = dot(Vec3f{0, 1, 0}, -std::get<DirectionalLight>(sun.shape).direction);
+    const Color3f expected = scene.ambient * mA + Color3f{1.0f, 0.9f, 0.6f} * mD * cosTheta;
+    Renderer r(2);
+    for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
+        RenderSettings s = small(DebugView::Shaded, 96, 64);
+        s.encoding = Encoding::Linear;
+        s.shading = mode;
+        Frame f = r.render(scene, s);
+        int covered = 0;
+        for (const Vec4f& p : f.image.pixels()) {
+            if (p.xyz() == scene.background) continue;
+            ++covered;
+            ASSERT_NEAR(p.x, expected.x, 1e-4f) << toString(mode);
+            ASSERT_NEAR(p.y, expected.y, 1e-4f) << toString(mode);
+            ASSERT_NEAR(p.z, expected.z, 1e-4f) << toString(mode);
+        }
+        EXPECT_GT(covered, 96 * 64 / 3) << toString(mode);
+    }
+}
+
+TEST(Shading, PhongShadingMatchesTheScalarReferenceAtEveryPixel) {
+    // A point light with finite range close over the floor: per-pixel Phong shading must equal
+    // the textbook formula evaluated at the pixel's point of the plane (found by ray casting).
+    Light lamp;
+    lamp.shape = PointLight{{0.4f, 0.7f, -0.2f}};
+    lamp.setColor({1.0f, 0.8f, 0.5f});
+    lamp.intensity = 1.5f;
+    lamp.attenuation.model = Attenuation::Model::InverseSquare;
+    lamp.attenuation.range = 2.5f;
+    Scene scene = litFloor(lamp, {0.7f, 0.6f, 0.5f}, {0.1f, 0.1f, 0.1f});
+    scene.materials[0].specular = Color3f(0.5f);
+    scene.materials[0].shininess = 40.0f;
+    Renderer r(2);
+    RenderSettings s = small(DebugView::Shaded, 120, 80);
+    s.encoding = Encoding::Linear;
+    Frame f = r.render(scene, s);
+
+    const Camera& cam = scene.cameras[0];
+    const Mat4f clipFromWorld = cam.clipFromWorld(120.0f / 80.0f);
+    bool ok = false;
+    const Mat4f worldFromClip = inverse(clipFromWorld, &ok);
+    ASSERT_TRUE(ok);
+    const auto lights = shading::prepareLights(scene.lights);
+    double worst = 0;
+    int checked = 0;
+    for (int y = 0; y < 80; ++y)
+        for (int x = 0; x < 120; ++x) {
+            const Vec4f c = f.image.at(x, y);
+            if (c.xyz() == scene.background) continue;
+            Vec4f far = worldFromClip * Vec4f(2 * (x + 0.5f) / 120 - 1, 1 - 2 * (y + 0.5f) / 80, 1, 1);
+            Vec3f dir = far.xyz() / far.w - cam.eye;
+            Vec3f p = cam.eye + dir * (-cam.eye.y / dir.y);
+            if (std::fabs(p.x) > 1.95f || std::fabs(p.z) > 1.95f) continue;  // skip the border
+            const Material& m = scene.materials[0];
+            shading::SurfacePoint sp{p, {0, 1, 0}, normalize(cam.eye - p), m.ambient, m.diffuse,
+                                     m.specular, m.emission, m.shininess};
+            // The default tone map (clamp) saturates the formula's value.
+            Color3f ref = min(shading::shadeScalar(sp, scene.ambient, lights,
+                                                   shading::SpecularModel::Blinn).total(),
+                              Color3f(1.0f));
+            worst = std::max({worst, double(std::fabs(c.x - ref.x)), double(std::fabs(c.y - ref.y)),
+                              double(std::fabs(c.z - ref.z))});
+            ++checked;
+        }
+    EXPECT_GT(checked, 2000);
+    // Interpolated positions and the fast pow against std::pow: well under 1/255.
+    EXPECT_LT(worst, 1e-3);
+}
+
+TEST(Shading, FlatShadingIsConstantPerTriangleAndPhongIsNot) {
+    Scene scene = makeBuiltinScene("spheres");
+    Renderer r(2);
+    auto distinct = [&](ShadingMode mode) {
+        RenderSettings s = small(DebugView::Shaded, 160, 90);
+        s.shading = mode;
+        Frame f = r.render(scene, s);
+        std::vector<Vec4f> colors(f.image.pixels().begin(), f.image.pixels().end());
+        std::sort(colors.begin(), colors.end(), [](const Vec4f& a, const Vec4f& b) {
+            return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
+        });
+        return size_t(std::unique(colors.begin(), colors.end()) - colors.begin());
+    };
+    const size_t flat = distinct(ShadingMode::Flat), phong = distinct(ShadingMode::Phong);
+    // Flat: one colour per visible triangle (a few thousand at most); Phong: nearly one per pixel.
+    EXPECT_LT(flat, 160u * 90u / 4);
+    EXPECT_GT(phong, 3 * flat);
+}
+
+TEST(Fog, APlaneInConstantFogMatchesTheFormulaPerPixelAndPerVertex) {
+    // An emissive plane facing the camera at eye-plane distance 6: with plane distance the fog
+    // factor is the same at every pixel, c = f·cs + (1 − f)·cf; with radial distance it grows
+    // towards the corners.
+    Scene scene;
+    scene.ambient = Color3f(0.0f);
+    Material m;
+    m.ambient = m.diffuse = m.specular = Color3f(0.0f);
+    m.emission = {0.9f, 0.3f, 0.1f};
+    scene.addObject(scene.addMesh(makePlane(20.0f, 16)), scene.addMaterial(m),
+                    translate({0, 0, -6}) * rotate(90, {1, 0, 0}));
+    Camera cam;
+    cam.eye = {0, 0, 0};
+    cam.target = {0, 0, -1};
+    cam.fovYDeg = 60;
+    scene.cameras.push_back(cam);
+    scene.fog.color = {0.2f, 0.4f, 0.8f};
+    Renderer r(2);
+    RenderSettings s = small(DebugView::Shaded, 80, 60);
+    s.encoding = Encoding::Linear;
+    struct Case {
+        Fog::Mode mode;
+        float expected;  // f at distance 6
+    };
+    for (const Case& c : {Case{Fog::Mode::Linear, (10.0f - 6.0f) / (10.0f - 2.0f)},
+                          Case{Fog::Mode::Exponential, std::exp(-0.15f * 6.0f)},
+                          Case{Fog::Mode::Exponential2, std::exp(-(0.15f * 6.0f) * (0.15f * 6.0f))}}) {
+        scene.fog.mode = c.mode;
+        scene.fog.distance = Fog::Distance::Plane;
+        scene.fog.start = 2.0f;
+        scene.fog.end = 10.0f;
+        scene.fog.density = 0.15f;
+        const Color3f expected = m.emission * c.expected + scene.fog.color * (1.0f - c.expected);
+        for (ShadingMode mode : {ShadingMode::Phong, ShadingMode::Gouraud, ShadingMode::Flat}) {
+            s.shading = mode;
+            Frame f = r.render(scene, s);
+            for (const Vec4f& p : f.image.pixels()) {
+                ASSERT_NEAR(p.x, expected.x, 2e-5f) << toString(mode);
+                ASSERT_NEAR(p.y, expected.y, 2e-5f) << toString(mode);
+                ASSERT_NEAR(p.z, expected.z, 2e-5f) << toString(mode);
+            }
+        }
+        // Radial distance: the centre pixel sees ~6, the corner much more.
+        s.shading = ShadingMode::Phong;
+        scene.fog.distance = Fog::Distance::Radial;
+        Frame f = r.render(scene, s);
+        EXPECT_NEAR(f.image.at(40, 30).x, expected.x, 5e-3f);
+        EXPECT_LT(f.image.at(0, 0).x, f.image.at(40, 30).x - 0.02f);
+    }
+}
+
+TEST(ToneMapping, ExposureAndCurvesApplyToTheShadedView) {
+    Scene scene;
+    scene.ambient = Color3f(0.0f);
+    Material m;
+    m.ambient = m.diffuse = m.specular = Color3f(0.0f);
+    m.emission = {0.2f, 1.0f, 3.0f};
+    scene.addObject(scene.addMesh(makePlane(20.0f, 1)), scene.addMaterial(m),
+                    translate({0, 0, -6}) * rotate(90, {1, 0, 0}));
+    Camera cam;
+    cam.eye = {0, 0, 0};
+    cam.target = {0, 0, -1};
+    scene.cameras.push_back(cam);
+    Renderer r(1);
+    RenderSettings s = small(DebugView::Shaded, 16, 16);
+    s.encoding = Encoding::Linear;
+    Vec4f clamp = r.render(scene, s).image.at(8, 8);
+    EXPECT_NEAR(clamp.x, 0.2f, 1e-6f);
+    EXPECT_NEAR(clamp.z, 1.0f, 1e-6f);  // saturated
+    s.exposure = 1.0f;  // one stop: twice the light
+    EXPECT_NEAR(r.render(scene, s).image.at(8, 8).x, 0.4f, 1e-6f);
+    s.exposure = 0.0f;
+    s.toneMap = ToneMap::Reinhard;
+    Vec4f rh = r.render(scene, s).image.at(8, 8);
+    EXPECT_NEAR(rh.y, 0.5f, 1e-6f);          // 1 / (1 + 1)
+    EXPECT_NEAR(rh.z, 3.0f / 4.0f, 1e-6f);  // 3 / (1 + 3)
 }

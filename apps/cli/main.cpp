@@ -12,6 +12,7 @@
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "render/renderer.h"
+#include "shading/fog.h"
 #include "simd/simd.h"
 
 using namespace lucerna;
@@ -46,6 +47,10 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     j["width"] = settings.width;
     j["height"] = settings.height;
     j["view"] = toString(settings.view);
+    j["shading"] = toString(settings.shading);
+    j["specular"] = toString(settings.specular);
+    j["tonemap"] = toString(settings.toneMap);
+    j["exposure"] = settings.exposure;
     j["frame_ms"] = s.frameMs;
     nlohmann::ordered_json passes = nlohmann::ordered_json::object();
     for (const auto& [name, ms] : s.passes) passes[name] = ms;
@@ -61,7 +66,8 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
 struct RenderOptions {
     std::string scene = "builtin:demo";
     std::string output = "render.png";
-    std::string size, view, encoding, stats;
+    std::string size, view, encoding, stats, shading, specular, toneMap, fogDistance;
+    std::optional<float> exposure;
     int threads = 0;
     int camera = -1;
 };
@@ -72,10 +78,18 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     std::optional<std::pair<int, int>> size;
     std::optional<DebugView> view;
     std::optional<Encoding> encoding;
+    std::optional<ShadingMode> shading;
+    std::optional<SpecularModel> specular;
+    std::optional<ToneMap> toneMap;
+    std::optional<Fog::Distance> fogDistance;
     try {
         if (!o.size.empty()) size = parseSize(o.size);
         if (!o.view.empty()) view = parseDebugView(o.view);
         if (!o.encoding.empty()) encoding = parseEncoding(o.encoding);
+        if (!o.shading.empty()) shading = parseShadingMode(o.shading);
+        if (!o.specular.empty()) specular = parseSpecularModel(o.specular);
+        if (!o.toneMap.empty()) toneMap = parseToneMap(o.toneMap);
+        if (!o.fogDistance.empty()) fogDistance = shading::parseFogDistance(o.fogDistance);
         if (!o.stats.empty() && o.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
         if (o.threads < 0) throw CLI::ValidationError("--threads", "must be >= 0");
@@ -93,6 +107,11 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     if (size) std::tie(settings.width, settings.height) = *size;
     if (view) settings.view = *view;
     if (encoding) settings.encoding = *encoding;
+    if (shading) settings.shading = *shading;
+    if (specular) settings.specular = *specular;
+    if (toneMap) settings.toneMap = *toneMap;
+    if (o.exposure) settings.exposure = *o.exposure;
+    if (fogDistance) settings.fogDistance = *fogDistance;
     settings.threads = o.threads;
     if (o.camera >= 0) settings.camera = o.camera;
     settings.validate();
@@ -131,6 +150,12 @@ int main(int argc, char** argv) {
     render->add_option("--threads", ro.threads, "worker threads (0: all)");
     render->add_option("--view", ro.view, "shaded, depth, normal, primitive-id, overdraw");
     render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
+    render->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
+    render->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");
+    render->add_option("--tonemap", ro.toneMap, "tone curve: clamp (default), reinhard, aces");
+    render->add_option("--exposure", ro.exposure, "exposure in EV stops (colour × 2^stops)");
+    render->add_option("--fog-distance", ro.fogDistance,
+                       "fog distance: plane (eye-plane depth) or radial; overrides the scene");
     render->add_option("--camera", ro.camera, "index of the scene camera to use");
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
 

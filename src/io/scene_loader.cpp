@@ -18,6 +18,8 @@ void RenderSettingsOverrides::applyTo(RenderSettings& settings) const {
     if (height) settings.height = *height;
     if (view) settings.view = *view;
     if (encoding) settings.encoding = *encoding;
+    if (shading) settings.shading = *shading;
+    if (specular) settings.specular = *specular;
 }
 
 LoadedScene loadScene(const std::string& pathOrBuiltin) {

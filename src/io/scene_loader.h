@@ -19,6 +19,8 @@ struct RenderSettingsOverrides {
     std::optional<int> width, height;
     std::optional<DebugView> view;
     std::optional<Encoding> encoding;
+    std::optional<ShadingMode> shading;
+    std::optional<SpecularModel> specular;
     void applyTo(RenderSettings& settings) const;
 };
 

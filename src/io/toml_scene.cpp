@@ -407,13 +407,19 @@ private:
         RenderSettingsOverrides& o = out_.render;
         if (auto w = r.integer("width", 1, RenderSettings::kMaxDimension)) o.width = int(*w);
         if (auto h = r.integer("height", 1, RenderSettings::kMaxDimension)) o.height = int(*h);
-        if (auto view = r.string("view")) {
-            try {
-                o.view = parseDebugView(*view);
-            } catch (const Error& e) {
-                r.failKey("view", e.what());
+        // Names parsed by the settings' own parse functions, errors placed at the key.
+        auto named = [&](const char* key, auto parseName, auto& field) {
+            if (auto text = r.string(key)) {
+                try {
+                    field = parseName(*text);
+                } catch (const Error& e) {
+                    r.failKey(key, e.what());
+                }
             }
-        }
+        };
+        named("view", parseDebugView, o.view);
+        named("shading", parseShadingMode, o.shading);
+        named("specular", parseSpecularModel, o.specular);
         o.encoding = r.choice<Encoding>("encoding", "encoding",
                                         {{"srgb", Encoding::Srgb}, {"linear", Encoding::Linear}});
         r.finish("in the [render] table");

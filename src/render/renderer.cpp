@@ -8,71 +8,50 @@
 #include "core/parallel.h"
 #include "core/timer.h"
 #include "raster/rasterizer.h"
+#include "render/lit_program.h"
+#include "render/scene_view.h"
+#include "shading/tonemap.h"
 
 namespace lucerna {
 
-using raster::ColorL;
-using raster::Fragments;
+using render::ColorL;
+using render::Fragments;
+using render::ObjectVertices;
+using render::SceneView;
+using render::Vec3L;
 using simd::FloatL;
 
 namespace {
 
-// World-space per-vertex data of one object, the vertex stage's output.
-struct ObjectVertices {
-    raster::ClipVertices clip;
-    std::vector<Vec3f> normals;  // world space, unit length
-};
-
-struct Vec3L {
-    FloatL x, y, z;
-};
-
-inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {
-    return {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y,
-            f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
+// Lights `count` surface points of one material in packs of 16 (the vertex stage of Gouraud
+// and flat shading): fetch(i, p, n) gives point i's world position and normal.
+template <class Fetch>
+void litPoints(const ThreadPool& pool, size_t count, const Material& m,
+               const render::ShadingContext& ctx, const Fetch& fetch, std::vector<Color3f>& out) {
+    out.resize(count);
+    const int64_t packs = int64_t((count + simd::kLanes - 1) / simd::kLanes);
+    pool.parallelFor(packs, 64, [&](int64_t begin, int64_t end) {
+        for (int64_t pack = begin; pack < end; ++pack) {
+            const size_t base = size_t(pack) * simd::kLanes;
+            Vec3f p[simd::kLanes], n[simd::kLanes];
+            for (int i = 0; i < simd::kLanes; ++i)
+                fetch(std::min(base + size_t(i), count - 1), p[i], n[i]);
+            auto lanes = [&](const Vec3f* v) {
+                return render::Vec3L{FloatL([&](auto i) { return v[i].x; }),
+                                     FloatL([&](auto i) { return v[i].y; }),
+                                     FloatL([&](auto i) { return v[i].z; })};
+            };
+            const FloatL laneIndex([](auto i) { return float(i); });
+            const simd::MaskL active = laneIndex < float(count - base);
+            const render::Vec3L c =
+                shading::shade(render::surface(m, lanes(p), lanes(n), ctx), ctx.sceneAmbient,
+                               ctx.lights, ctx.specular, active)
+                    .total();
+            for (int i = 0; i < simd::kLanes && base + size_t(i) < count; ++i)
+                out[base + size_t(i)] = {c.x[i], c.y[i], c.z[i]};
+        }
+    });
 }
-
-inline Vec3L normalizeL(const Vec3L& v) {
-    FloatL len2 = v.x * v.x + v.y * v.y + v.z * v.z;
-    FloatL inv = simd::select(len2 > 0.0f, 1.0f / simd::sqrt(len2), FloatL(0.0f));
-    return {v.x * inv, v.y * inv, v.z * inv};
-}
-
-// What every fragment program of the renderer reads: the scene and the vertex stage output.
-struct SceneView {
-    const Scene* scene;
-    const std::vector<ObjectVertices>* vertices;
-
-    // The interpolated, renormalised world normal, flipped to face the viewer on back faces.
-    [[gnu::always_inline]] Vec3L normal(const Fragments& f) const {
-        const Object& o = scene->objects[f.triangle->drawId];
-        const uint32_t* idx = scene->meshes[size_t(o.mesh)].indices.data() +
-                              3 * size_t(f.triangle->primitiveId);
-        const std::vector<Vec3f>& n = (*vertices)[f.triangle->drawId].normals;
-        Vec3L v = normalizeL(interpolate(f, n[idx[0]], n[idx[1]], n[idx[2]]));
-        if (!f.frontFacing) v = {-v.x, -v.y, -v.z};
-        return v;
-    }
-};
-
-// Until the illumination model lands: Lambert under a white headlight shining along the view
-// direction, plus the scene's ambient light and the material's emission.
-struct HeadlightProgram {
-    static constexpr bool kShades = true;
-    SceneView view;
-    Vec3f toLight;  // unit vector towards the headlight (opposite the view direction)
-    void shade(const Fragments& f, ColorL& out) const {
-        const Material& m =
-            view.scene->materials[size_t(view.scene->objects[f.triangle->drawId].material)];
-        Vec3L n = view.normal(f);
-        FloatL lambert = simd::max(n.x * toLight.x + n.y * toLight.y + n.z * toLight.z, FloatL(0.0f));
-        Color3f amb = view.scene->ambient * m.ambient;
-        out.r = m.emission.x + amb.x + m.diffuse.x * lambert;
-        out.g = m.emission.y + amb.y + m.diffuse.y * lambert;
-        out.b = m.emission.z + amb.z + m.diffuse.z * lambert;
-        out.a = FloatL(m.opacity);
-    }
-};
 
 struct NormalProgram {
     static constexpr bool kShades = true;
@@ -174,7 +153,23 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     const float aspect = float(settings.width) / float(settings.height);
     const Mat4f clipFromWorld = camera.clipFromWorld(aspect);
 
-    // Vertex stage: clip-space positions and world-space normals of every object.
+    // What the illumination model needs this frame.
+    const bool shaded = settings.view == DebugView::Shaded;
+    render::ShadingContext ctx;
+    std::vector<shading::PreparedLight> lights;
+    if (shaded) lights = shading::prepareLights(scene.lights);
+    ctx.lights = lights;
+    ctx.specular = settings.specular;
+    ctx.sceneAmbient = scene.ambient;
+    ctx.eye = camera.eye;
+    ctx.orthographic = camera.projection == Camera::Projection::Orthographic;
+    ctx.towardsViewer = normalize(camera.eye - camera.target);
+    ctx.fog = scene.fog;
+    if (settings.fogDistance) ctx.fog.distance = *settings.fogDistance;
+    ctx.viewFromWorld = camera.viewFromWorld();
+
+    // Vertex stage: clip-space positions, world-space positions and normals, and for Gouraud
+    // and flat shading the lit colours of vertices or triangles.
     Timer vertexTimer;
     r.vertices.resize(scene.objects.size());
     r.draws.clear();
@@ -182,20 +177,46 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         const Mesh& mesh = scene.meshes[size_t(o.mesh)];
+        const Material& material = scene.materials[size_t(o.material)];
         ObjectVertices& ov = r.vertices[i];
         raster::transformToClip(r.pool, clipFromWorld * o.worldFromObject, mesh.positions,
                                 ov.clip);
-        if (settings.view == DebugView::Shaded || settings.view == DebugView::Normal) {
+        const size_t nv = mesh.positions.size();
+        if (shaded || settings.view == DebugView::Normal) {
             const Mat4f nm = normalMatrix(o.worldFromObject);
-            ov.normals.resize(mesh.positions.size());
-            const bool hasNormals = mesh.normals.size() == mesh.positions.size();
-            r.pool.parallelFor(int64_t(mesh.positions.size()), 1 << 14, [&](int64_t b, int64_t e) {
-                for (int64_t v = b; v < e; ++v)
-                    ov.normals[size_t(v)] =
-                        normalize(nm.vector(hasNormals ? mesh.normals[size_t(v)] : Vec3f{0, 0, 1}));
+            ov.normals.resize(nv);
+            ov.positions.resize(nv);
+            const bool hasNormals = mesh.normals.size() == nv;
+            r.pool.parallelFor(int64_t(nv), 1 << 14, [&](int64_t b, int64_t e) {
+                for (int64_t v = b; v < e; ++v) {
+                    ov.normals[size_t(v)] = normalize(
+                        nm.vector(hasNormals ? mesh.normals[size_t(v)] : Vec3f{0, 0, 1}));
+                    ov.positions[size_t(v)] = o.worldFromObject.point(mesh.positions[size_t(v)]);
+                }
             });
         }
-        const Material& m = scene.materials[size_t(o.material)];
+        if (shaded && settings.shading == ShadingMode::Gouraud) {
+            litPoints(r.pool, nv, material, ctx, [&](size_t v, Vec3f& p, Vec3f& n) {
+                p = ov.positions[v];
+                n = ov.normals[v];
+            }, ov.vertexColors);
+            if (ctx.fogged()) {
+                ov.vertexFog.resize(nv);
+                for (size_t v = 0; v < nv; ++v) {
+                    const Vec3f& p = ov.positions[v];
+                    ov.vertexFog[v] = ctx.fogFactor(shading::Vec3T<float>{p.x, p.y, p.z});
+                }
+            }
+        } else if (shaded && settings.shading == ShadingMode::Flat) {
+            const uint32_t* idx = mesh.indices.data();
+            litPoints(r.pool, mesh.triangleCount(), material, ctx, [&](size_t t, Vec3f& p, Vec3f& n) {
+                const Vec3f a = ov.positions[idx[3 * t]], b = ov.positions[idx[3 * t + 1]],
+                            c = ov.positions[idx[3 * t + 2]];
+                p = (a + b + c) * (1.0f / 3.0f);
+                n = normalize(cross(b - a, c - a));
+            }, ov.faceColors);
+        }
+        const Material& m = material;
         raster::DrawCall draw;
         draw.vertices = &ov.clip;
         draw.indices = mesh.indices;
@@ -232,15 +253,25 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     SceneView view{&scene, &r.vertices};
     switch (settings.view) {
         case DebugView::Shaded: {
-            const HeadlightProgram program{view, normalize(camera.eye - camera.target)};
-            pass(r.draws, state, program);
-            if (!r.transparentDraws.empty()) {
-                // Transparent surfaces: sorted far to near, blended over what is behind them,
-                // depth-tested against the opaque scene but not written.
-                raster::PassState blended;
-                blended.depthWrite = false;
-                blended.blend = raster::BlendMode::Alpha;
-                pass(r.transparentDraws, blended, program);
+            // Opaque first; then transparent surfaces sorted far to near, blended over what is
+            // behind them, depth-tested against the opaque scene but not written.
+            raster::PassState blended;
+            blended.depthWrite = false;
+            blended.blend = raster::BlendMode::Alpha;
+            auto opaqueAndTransparent = [&](const auto& program) {
+                pass(r.draws, state, program);
+                if (!r.transparentDraws.empty()) pass(r.transparentDraws, blended, program);
+            };
+            switch (settings.shading) {
+                case ShadingMode::Phong:
+                    opaqueAndTransparent(render::LitProgram<ShadingMode::Phong>{view, &ctx});
+                    break;
+                case ShadingMode::Gouraud:
+                    opaqueAndTransparent(render::LitProgram<ShadingMode::Gouraud>{view, &ctx});
+                    break;
+                case ShadingMode::Flat:
+                    opaqueAndTransparent(render::LitProgram<ShadingMode::Flat>{view, &ctx});
+                    break;
             }
             break;
         }
@@ -299,6 +330,16 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                 float d = depth[size_t(y) * size_t(img.width()) + size_t(x)];
                 float v = d >= 0 ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
                 img.at(x, y) = {v, v, v, 1.0f};
+            }
+        });
+    } else if (settings.view == DebugView::Shaded) {
+        // Exposure and tone curve, in linear RGB before the output encoding.
+        const float scale = shading::exposureScale(settings.exposure);
+        forEachRow([&](int y) {
+            for (int x = 0; x < img.width(); ++x) {
+                Vec4f& p = img.at(x, y);
+                const Color3f c = shading::toneMap(settings.toneMap, p.xyz(), scale);
+                p = {c.x, c.y, c.z, p.w};
             }
         });
     } else if (settings.view == DebugView::Overdraw) {

@@ -2,9 +2,11 @@
 // their [render] table; the CLI overrides them.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/image.h"
+#include "scene/fog.h"
 
 namespace lucerna {
 
@@ -16,11 +18,30 @@ enum class DebugView {
     Overdraw      // how many fragments covered each pixel (before the depth test)
 };
 
+// Shading frequency (how often the illumination model is evaluated).
+enum class ShadingMode {
+    Flat,     // once per triangle: at its centroid with its geometric normal
+    Gouraud,  // at the vertices, colours interpolated
+    Phong     // per pixel, normals interpolated and renormalised
+};
+
+// The specular term's Σ: Phong's reflected vector or Blinn's halfway vector.
+enum class SpecularModel { Phong, Blinn };
+
+// The tone curve applied to the shaded view's linear colour after exposure
+// (src/shading/tonemap.h): saturate, Reinhard per channel, or Narkowicz's ACES fit.
+enum class ToneMap { Clamp, Reinhard, Aces };
+
 struct RenderSettings {
     int width = 1280;
     int height = 720;
     int threads = 0;  // 0: all hardware threads
     DebugView view = DebugView::Shaded;
+    ShadingMode shading = ShadingMode::Phong;
+    SpecularModel specular = SpecularModel::Blinn;
+    ToneMap toneMap = ToneMap::Clamp;
+    float exposure = 0.0f;                   // EV stops: colours are scaled by 2^exposure
+    std::optional<Fog::Distance> fogDistance;  // overrides the scene fog's distance
     Encoding encoding = Encoding::Srgb;
     int camera = -1;  // index into Scene::cameras; -1: the scene's active camera
 
@@ -30,9 +51,15 @@ struct RenderSettings {
     void validate() const;
 };
 
-// Names used by the CLI and the scene format ("depth", "normal", ...).
+// Names used by the CLI and the scene format ("depth", "normal", ...; "flat", "gouraud",
+// "phong"; "phong", "blinn"). The parse functions throw Error listing the valid names.
 const char* toString(DebugView view);
-// Throws Error listing the valid names.
 DebugView parseDebugView(const std::string& name);
+const char* toString(ShadingMode mode);
+ShadingMode parseShadingMode(const std::string& name);
+const char* toString(SpecularModel model);
+SpecularModel parseSpecularModel(const std::string& name);
+const char* toString(ToneMap op);
+ToneMap parseToneMap(const std::string& name);
 
 }  // namespace lucerna

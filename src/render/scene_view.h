@@ -1,0 +1,72 @@
+// What the renderer's fragment programs read: the scene and the vertex stage's output, with
+// the interpolation helpers they share. Internal to src/render.
+#pragma once
+
+#include <vector>
+
+#include "raster/rasterizer.h"
+#include "raster/vertex_transform.h"
+#include "scene/scene.h"
+#include "shading/illumination.h"
+
+namespace lucerna::render {
+
+using raster::ColorL;
+using raster::Fragments;
+using simd::FloatL;
+using Vec3L = shading::Vec3T<FloatL>;
+
+// Per-object output of the vertex stage. Arrays are filled only when the frame needs them.
+struct ObjectVertices {
+    raster::ClipVertices clip;
+    std::vector<Vec3f> positions;       // world space
+    std::vector<Vec3f> normals;         // world space, unit length
+    std::vector<Color3f> vertexColors;  // Gouraud: the lit colour of every vertex
+    std::vector<float> vertexFog;       // Gouraud with fog: the fog factor of every vertex
+    std::vector<Color3f> faceColors;    // flat: the lit colour of every triangle
+};
+
+inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {
+    return {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y,
+            f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
+}
+
+inline Vec3L normalizeL(const Vec3L& v) {
+    FloatL len2 = v.x * v.x + v.y * v.y + v.z * v.z;
+    FloatL inv = simd::select(len2 > 0.0f, 1.0f / simd::sqrt(len2), FloatL(0.0f));
+    return {v.x * inv, v.y * inv, v.z * inv};
+}
+
+struct SceneView {
+    const Scene* scene;
+    const std::vector<ObjectVertices>* vertices;
+
+    const Object& object(const Fragments& f) const { return scene->objects[f.triangle->drawId]; }
+    const Material& material(const Fragments& f) const {
+        return scene->materials[size_t(object(f).material)];
+    }
+    const ObjectVertices& data(const Fragments& f) const {
+        return (*vertices)[f.triangle->drawId];
+    }
+    const uint32_t* triangle(const Fragments& f) const {
+        return scene->meshes[size_t(object(f).mesh)].indices.data() +
+               3 * size_t(f.triangle->primitiveId);
+    }
+    // An interpolated per-vertex attribute of the fragment's triangle.
+    [[gnu::always_inline]] Vec3L attribute(const Fragments& f, const std::vector<Vec3f>& a) const {
+        const uint32_t* idx = triangle(f);
+        return interpolate(f, a[idx[0]], a[idx[1]], a[idx[2]]);
+    }
+    [[gnu::always_inline]] FloatL attribute(const Fragments& f, const std::vector<float>& a) const {
+        const uint32_t* idx = triangle(f);
+        return f.b0 * a[idx[0]] + f.b1 * a[idx[1]] + f.b2 * a[idx[2]];
+    }
+    // The interpolated, renormalised world normal, flipped to face the viewer on back faces.
+    [[gnu::always_inline]] Vec3L normal(const Fragments& f) const {
+        Vec3L v = normalizeL(attribute(f, data(f).normals));
+        if (!f.frontFacing) v = {-v.x, -v.y, -v.z};
+        return v;
+    }
+};
+
+}  // namespace lucerna::render

@@ -1,0 +1,293 @@
+// Light preparation, the scalar reference and the SoA driver of the illumination kernel; the
+// equation itself and its documentation are in illumination.h.
+#include "shading/illumination.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace lucerna::shading {
+
+namespace {
+
+// Van der Corput radical inverse in base 2: the second Hammersley coordinate.
+float radicalInverse2(uint32_t i) {
+    i = (i << 16u) | (i >> 16u);
+    i = ((i & 0x55555555u) << 1u) | ((i & 0xAAAAAAAAu) >> 1u);
+    i = ((i & 0x33333333u) << 2u) | ((i & 0xCCCCCCCCu) >> 2u);
+    i = ((i & 0x0F0F0F0Fu) << 4u) | ((i & 0xF0F0F0F0u) >> 4u);
+    i = ((i & 0x00FF00FFu) << 8u) | ((i & 0xFF00FF00u) >> 8u);
+    return float(i >> 8) * (1.0f / 16777216.0f);
+}
+
+// Shirley & Chiu 1997, "A Low Distortion Map Between Disk and Square": [0,1)² → unit disk.
+Vec2f concentricDisk(float u, float v) {
+    const float a = 2 * u - 1, b = 2 * v - 1;
+    if (a == 0 && b == 0) return {0, 0};
+    float r, phi;
+    if (std::abs(a) > std::abs(b)) {
+        r = a;
+        phi = (kPi / 4) * (b / a);
+    } else {
+        r = b;
+        phi = kPi / 2 - (kPi / 4) * (a / b);
+    }
+    return {r * std::cos(phi), r * std::sin(phi)};
+}
+
+Vec3f unitOrFail(Vec3f v, const Light& light, const char* what) {
+    if (!(dot(v, v) > 0) || !isFinite(v)) fail("light '{}': {} has zero length", light.name, what);
+    return normalize(v);
+}
+
+// Colours, attenuation and range shared by every light kind.
+PreparedLight prepareCommon(const Light& light, int source, float scale) {
+    const Attenuation& a = light.attenuation;
+    if (a.constant < 0 || a.linear < 0 || a.quadratic < 0)
+        fail("light '{}': negative attenuation coefficient", light.name);
+    if (!(a.range > 0)) fail("light '{}': range must be positive", light.name);
+    PreparedLight p;
+    p.source = source;
+    p.model = a.model;
+    const float s = light.intensity * scale;
+    p.ambient = light.ambient * s;
+    p.diffuse = light.diffuse * s;
+    p.specular = light.specular * s;
+    p.hasAmbient = maxComponent(max(p.ambient, -p.ambient)) > 0;
+    switch (a.model) {
+        case Attenuation::Model::None:
+            p.kc = 1, p.kl = 0, p.kq = 0;
+            break;
+        case Attenuation::Model::InverseSquare:
+            p.kc = 0, p.kl = 0, p.kq = 1;
+            break;
+        case Attenuation::Model::Polynomial:
+            p.kc = a.constant, p.kl = a.linear, p.kq = a.quadratic;
+            break;
+    }
+    if (a.finiteRange()) {
+        p.range = a.range;
+        p.range2 = a.range * a.range;
+        p.invRange2 = 1.0f / p.range2;
+    }
+    return p;
+}
+
+void setLambertCone(PreparedLight& p, Vec3f normal, bool twoSided) {
+    p.cone = PreparedLight::Cone::Lambert;
+    p.axis = normal;
+    p.twoSided = twoSided;
+    p.coneScale = 1, p.coneOffset = 0, p.coneExponent = 1, p.cosCutoff = -2;
+}
+
+}  // namespace
+
+std::vector<PreparedLight> prepareLights(std::span<const Light> lights, int areaSamples) {
+    std::vector<PreparedLight> out;
+    out.reserve(lights.size());
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Light& light = lights[i];
+        const int source = int(i);
+        if (const auto* d = std::get_if<DirectionalLight>(&light.shape)) {
+            PreparedLight p = prepareCommon(light, source, 1.0f);
+            p.kind = PreparedLight::Kind::Directional;
+            p.position = -unitOrFail(d->direction, light, "direction");
+            p.w = 0;
+            p.model = Attenuation::Model::None;  // parallel rays: no attenuation, no range
+            p.kc = 1, p.kl = 0, p.kq = 0;
+            p.range = p.range2 = std::numeric_limits<float>::infinity();
+            p.invRange2 = 0;
+            out.push_back(p);
+        } else if (const auto* pt = std::get_if<PointLight>(&light.shape)) {
+            PreparedLight p = prepareCommon(light, source, 1.0f);
+            p.position = pt->position;
+            out.push_back(p);
+        } else if (const auto* sp = std::get_if<SpotLight>(&light.shape)) {
+            PreparedLight p = prepareCommon(light, source, 1.0f);
+            p.position = sp->position;
+            p.axis = unitOrFail(sp->direction, light, "spot direction");
+            if (sp->cone == SpotLight::Cone::OpenGL) {
+                if (sp->cutoffDeg < 180.0f) {  // 180: OpenGL's "not a spot"
+                    p.cone = PreparedLight::Cone::OpenGL;
+                    p.spotExponent = sp->exponent;
+                    p.cosCutoff = std::cos(radians(std::clamp(sp->cutoffDeg, 0.0f, 90.0f)));
+                    p.coneScale = 1, p.coneOffset = 0, p.coneExponent = sp->exponent;
+                }
+            } else {
+                p.cone = PreparedLight::Cone::Smooth;
+                p.cosInner = std::cos(radians(sp->innerDeg));
+                p.cosOuter = std::cos(radians(sp->outerDeg));
+                p.coneScale = 1.0f / std::max(kMinConeWidth, p.cosInner - p.cosOuter);
+                p.coneOffset = -p.cosOuter * p.coneScale;
+                p.coneExponent = 2, p.cosCutoff = -2;
+            }
+            out.push_back(p);
+        } else if (const auto* ar = std::get_if<AreaLight>(&light.shape)) {
+            const int n = areaSamples > 0 ? areaSamples : ar->samples;
+            if (n < 1) fail("light '{}': area light needs at least one sample", light.name);
+            const Vec3f normal = unitOrFail(ar->normal, light, "area normal");
+            // Orthonormal frame (u, v, normal); uAxis is made perpendicular to the normal.
+            Vec3f u = ar->uAxis - normal * dot(ar->uAxis, normal);
+            if (!(dot(u, u) > 1e-12f))
+                u = std::abs(normal.x) < 0.9f ? cross(normal, Vec3f{1, 0, 0})
+                                              : cross(normal, Vec3f{0, 1, 0});
+            u = normalize(u);
+            const Vec3f v = cross(normal, u);
+            for (int k = 0; k < n; ++k) {
+                const float su = (float(k) + 0.5f) / float(n), sv = radicalInverse2(uint32_t(k));
+                Vec3f offset;
+                if (ar->shape == AreaLight::Shape::Rectangle) {
+                    offset =
+                        u * ((2 * su - 1) * ar->halfWidth) + v * ((2 * sv - 1) * ar->halfHeight);
+                } else {
+                    const Vec2f disk = concentricDisk(su, sv);
+                    offset = u * (disk.x * ar->radius) + v * (disk.y * ar->radius);
+                }
+                PreparedLight p = prepareCommon(light, source, 1.0f / float(n));
+                p.position = ar->position + offset;
+                setLambertCone(p, normal, ar->twoSided);
+                out.push_back(p);
+            }
+        }
+    }
+    return out;
+}
+
+float referenceAttenuation(const PreparedLight& light, float d) {
+    if (light.kind == PreparedLight::Kind::Directional) return 1;
+    if (light.rangeLimited() && d >= light.range) return 0;
+    float att = 1;
+    if (light.model == Attenuation::Model::InverseSquare)
+        att = 1 / (std::max(d, kMinDistance) * std::max(d, kMinDistance));
+    else if (light.model == Attenuation::Model::Polynomial)
+        att = 1 / std::max(light.kc + light.kl * d + light.kq * d * d, kMinDenominator);
+    if (light.rangeLimited()) {
+        const float q = d / light.range;
+        const float window = std::clamp(1 - q * q * q * q, 0.0f, 1.0f);
+        att *= window * window;
+    }
+    return att;
+}
+
+float referenceSpot(const PreparedLight& light, Vec3f l) {
+    const float c = dot(-l, light.axis);  // cos of the angle between axis and light → point
+    switch (light.cone) {
+        case PreparedLight::Cone::None:
+            return 1;
+        case PreparedLight::Cone::OpenGL:
+            return c >= light.cosCutoff ? std::pow(std::max(c, 0.0f), light.spotExponent) : 0;
+        case PreparedLight::Cone::Smooth: {
+            const float t = std::clamp((c - light.cosOuter) * light.coneScale, 0.0f, 1.0f);
+            return t * t;
+        }
+        case PreparedLight::Cone::Lambert:
+            return light.twoSided ? std::abs(c) : std::max(c, 0.0f);
+    }
+    return 1;
+}
+
+ScalarTerms shadeScalar(const SurfacePoint& s, Color3f sceneAmbient,
+                        std::span<const PreparedLight> lights, SpecularModel model,
+                        std::span<const float> shadow) {
+    ScalarTerms I;
+    I.emission = s.emission;               // mE
+    I.ambient = sceneAmbient * s.ambient;  // sA⊗mA
+    for (size_t k = 0; k < lights.size(); ++k) {
+        const PreparedLight& light = lights[k];
+        const Vec3f L = light.kind == PreparedLight::Kind::Directional
+                            ? light.position
+                            : light.position - s.position;
+        const float d = length(L);
+        const Vec3f l = normalize(L);
+        const float factor = referenceAttenuation(light, d) * referenceSpot(light, l) *
+                             (shadow.empty() ? 1.0f : shadow[k]);
+        const float nl = dot(s.normal, l);
+        I.ambient += factor * (light.ambient * s.ambient);
+        I.diffuse += factor * (light.diffuse * s.diffuse) * std::max(nl, 0.0f);
+        if (nl > 0) {  // f_k: no highlight on the unlit side
+            const float sigma = model == SpecularModel::Phong
+                                    ? dot(s.view, 2 * nl * s.normal - l)     // v·r
+                                    : dot(s.normal, normalize(l + s.view));  // n·ĥ
+            I.specular += factor * (light.specular * s.specular) *
+                          std::pow(std::max(sigma, 0.0f), s.shininess);
+        }
+    }
+    return I;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Driver.
+namespace {
+
+using simd::FloatL;
+using simd::kLanes;
+
+// `count` ≤ kLanes floats from p (unaligned); missing lanes read as 0.
+FloatL loadLanes(const float* p, int count) {
+    alignas(64) float tmp[kLanes] = {};
+    std::memcpy(tmp, p, sizeof(float) * size_t(count));
+    return simd::load(tmp);
+}
+void storeLanes(const FloatL& v, float* p, int count) {
+    if (!p) return;
+    alignas(64) float tmp[kLanes];
+    simd::store(v, tmp);
+    std::memcpy(p, tmp, sizeof(float) * size_t(count));
+}
+Vec3T<FloatL> loadVec(const InputChannels& c, int64_t i, int count) {
+    return {loadLanes(c.x + i, count), loadLanes(c.y + i, count), loadLanes(c.z + i, count)};
+}
+void storeVec(const Vec3T<FloatL>& v, const OutputChannels& c, int64_t i, int count) {
+    if (!c.r) return;
+    storeLanes(v.x, c.r + i, count);
+    storeLanes(v.y, c.g + i, count);
+    storeLanes(v.z, c.b + i, count);
+}
+
+}  // namespace
+
+void shadePoints(const SurfaceArrays& in, int64_t begin, int64_t end, Color3f sceneAmbient,
+                 std::span<const PreparedLight> lights, SpecularModel model, LightLoop loop,
+                 const ShadeOutputs& out) {
+    for (int64_t i = begin; i < end; i += kLanes) {
+        const int count = int(std::min<int64_t>(kLanes, end - i));
+        const simd::MaskL active =
+            count == kLanes ? simd::MaskL(true) : simd::maskFromBits((1u << count) - 1u);
+        SurfaceT<FloatL> s{loadVec(in.position, i, count), loadVec(in.normal, i, count),
+                           loadVec(in.view, i, count),     loadVec(in.ambient, i, count),
+                           loadVec(in.diffuse, i, count),  loadVec(in.specular, i, count),
+                           loadVec(in.emission, i, count), loadLanes(in.shininess + i, count)};
+        const ShadeTerms<FloatL> t = shade(s, sceneAmbient, lights, model, active, loop);
+        storeVec(t.total(), out.total, i, count);
+        storeVec(t.ambient, out.ambient, i, count);
+        storeVec(t.diffuse, out.diffuse, i, count);
+        storeVec(t.specular, out.specular, i, count);
+        storeVec(t.emission, out.emission, i, count);
+    }
+}
+
+void shadePointsScalar(const SurfaceArrays& in, int64_t begin, int64_t end, Color3f sceneAmbient,
+                       std::span<const PreparedLight> lights, SpecularModel model,
+                       const ShadeOutputs& out) {
+    const auto get = [](const InputChannels& c, int64_t i) {
+        return Vec3f{c.x[i], c.y[i], c.z[i]};
+    };
+    const auto put = [](const OutputChannels& c, int64_t i, Color3f v) {
+        if (c.r) c.r[i] = v.x, c.g[i] = v.y, c.b[i] = v.z;
+    };
+    for (int64_t i = begin; i < end; ++i) {
+        const SurfacePoint p{get(in.position, i), get(in.normal, i),  get(in.view, i),
+                             get(in.ambient, i),  get(in.diffuse, i), get(in.specular, i),
+                             get(in.emission, i), in.shininess[i]};
+        const ScalarTerms t = shadeScalar(p, sceneAmbient, lights, model);
+        put(out.total, i, t.total());
+        put(out.ambient, i, t.ambient);
+        put(out.diffuse, i, t.diffuse);
+        put(out.specular, i, t.specular);
+        put(out.emission, i, t.emission);
+    }
+}
+
+}  // namespace lucerna::shading
