@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -302,14 +301,12 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     fb.resolveColor(r.pool, frame.image);
     frame.encoding = settings.view == DebugView::Shaded ? settings.encoding : Encoding::Linear;
     Image& img = frame.image;
-    auto forEachRow = [&](const std::function<void(int y)>& fn) {
-        r.pool.parallelFor(img.height(), 16, [&](int64_t b, int64_t e) {
-            for (int64_t y = b; y < e; ++y) fn(int(y));
-        });
-    };
+    // Depth view: linear eye depth, normalised over the covered pixels (nearest white,
+    // farthest dark); the range needs one pass over the depths first.
+    std::vector<float> depth;
+    float lo = INFINITY, hi = -INFINITY;
     if (settings.view == DebugView::Depth) {
-        // Linear eye depth, normalised over the covered pixels: nearest white, farthest dark.
-        std::vector<float> depth = fb.resolveDepth(r.pool);
+        depth = fb.resolveDepth(r.pool);
         const bool ortho = camera.projection == Camera::Projection::Orthographic;
         const float n = camera.zNear, f = camera.zFar;
         for (float& d : depth) {
@@ -320,41 +317,32 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             } else {
                 d = 2.0f * n * f / (f + n - (2.0f * d - 1.0f) * (f - n));
             }
-        }
-        float lo = INFINITY, hi = -INFINITY;
-        for (float d : depth)
             if (d >= 0) lo = std::min(lo, d), hi = std::max(hi, d);
-        const float span = hi > lo ? hi - lo : 1.0f;
-        forEachRow([&](int y) {
-            for (int x = 0; x < img.width(); ++x) {
-                float d = depth[size_t(y) * size_t(img.width()) + size_t(x)];
-                float v = d >= 0 ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
-                img.at(x, y) = {v, v, v, 1.0f};
-            }
-        });
-    } else if (settings.view == DebugView::Shaded) {
-        // Exposure and tone curve, in linear RGB before the output encoding.
-        const float scale = shading::exposureScale(settings.exposure);
-        forEachRow([&](int y) {
-            for (int x = 0; x < img.width(); ++x) {
-                Vec4f& p = img.at(x, y);
-                const Color3f c = shading::toneMap(settings.toneMap, p.xyz(), scale);
-                p = {c.x, c.y, c.z, p.w};
-            }
-        });
-    } else if (settings.view == DebugView::Overdraw) {
-        forEachRow([&](int y) {
-            for (int x = 0; x < img.width(); ++x) {
-                Vec3f c = overdrawColor(int(std::lround(img.at(x, y).x)));
-                img.at(x, y) = {c.x, c.y, c.z, 1.0f};
-            }
-        });
+        }
     }
-    // The contract: never an image with NaN or infinity, whatever the scene holds.
-    forEachRow([&](int y) {
-        for (int x = 0; x < img.width(); ++x)
-            for (int c = 0; c < 4; ++c)
-                if (!std::isfinite(img.at(x, y)[c])) img.at(x, y)[c] = 0.0f;
+    const float span = hi > lo ? hi - lo : 1.0f;
+    const float exposure = shading::exposureScale(settings.exposure);
+    // One pass maps every pixel to its view's output and enforces the contract: never NaN or
+    // infinity in the image, whatever the scene holds.
+    r.pool.parallelFor(img.height(), 16, [&](int64_t rowBegin, int64_t rowEnd) {
+        for (int64_t y = rowBegin; y < rowEnd; ++y)
+            for (int x = 0; x < img.width(); ++x) {
+                Vec4f& p = img.at(x, int(y));
+                if (settings.view == DebugView::Shaded) {
+                    // Exposure and tone curve, in linear RGB before the output encoding.
+                    const Color3f c = shading::toneMap(settings.toneMap, p.xyz(), exposure);
+                    p = {c.x, c.y, c.z, p.w};
+                } else if (settings.view == DebugView::Depth) {
+                    const float d = depth[size_t(y) * size_t(img.width()) + size_t(x)];
+                    const float v = d >= 0 ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
+                    p = {v, v, v, 1.0f};
+                } else if (settings.view == DebugView::Overdraw) {
+                    const Vec3f c = overdrawColor(int(std::lround(p.x)));
+                    p = {c.x, c.y, c.z, 1.0f};
+                }
+                for (int c = 0; c < 4; ++c)
+                    if (!std::isfinite(p[c])) p[c] = 0.0f;
+            }
     });
     stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
     stats.frameMs = frameTimer.elapsedMs();
