@@ -265,22 +265,33 @@ TEST(Shading, FlatShadingIsConstantPerTriangleAndPhongIsNot) {
     EXPECT_GT(phong, 3 * flat);
 }
 
-TEST(Fog, APlaneInConstantFogMatchesTheFormulaPerPixelAndPerVertex) {
-    // An emissive plane facing the camera at eye-plane distance 6: with plane distance the fog
-    // factor is the same at every pixel, c = f·cs + (1 − f)·cf; with radial distance it grows
-    // towards the corners.
+namespace {
+
+// One emissive-only plane facing a camera at the origin from eye-plane distance 6, so pixel
+// colours are exactly the emission (or the fog and tone curves applied to it).
+Scene emissiveWall(Color3f emission, int divisions, float fovYDeg = 45.0f) {
     Scene scene;
     scene.ambient = Color3f(0.0f);
     Material m;
     m.ambient = m.diffuse = m.specular = Color3f(0.0f);
-    m.emission = {0.9f, 0.3f, 0.1f};
-    scene.addObject(scene.addMesh(makePlane(20.0f, 16)), scene.addMaterial(m),
+    m.emission = emission;
+    scene.addObject(scene.addMesh(makePlane(20.0f, divisions)), scene.addMaterial(m),
                     translate({0, 0, -6}) * rotate(90, {1, 0, 0}));
     Camera cam;
     cam.eye = {0, 0, 0};
     cam.target = {0, 0, -1};
-    cam.fovYDeg = 60;
+    cam.fovYDeg = fovYDeg;
     scene.cameras.push_back(cam);
+    return scene;
+}
+
+}  // namespace
+
+TEST(Fog, APlaneInConstantFogMatchesTheFormulaPerPixelAndPerVertex) {
+    // With plane distance the fog factor is the same at every pixel, c = f·cs + (1 − f)·cf;
+    // with radial distance it grows towards the corners.
+    Scene scene = emissiveWall({0.9f, 0.3f, 0.1f}, 16, 60.0f);
+    const Material& m = scene.materials[0];
     scene.fog.color = {0.2f, 0.4f, 0.8f};
     Renderer r(2);
     RenderSettings s = small(DebugView::Shaded, 80, 60);
@@ -317,17 +328,7 @@ TEST(Fog, APlaneInConstantFogMatchesTheFormulaPerPixelAndPerVertex) {
 }
 
 TEST(ToneMapping, ExposureAndCurvesApplyToTheShadedView) {
-    Scene scene;
-    scene.ambient = Color3f(0.0f);
-    Material m;
-    m.ambient = m.diffuse = m.specular = Color3f(0.0f);
-    m.emission = {0.2f, 1.0f, 3.0f};
-    scene.addObject(scene.addMesh(makePlane(20.0f, 1)), scene.addMaterial(m),
-                    translate({0, 0, -6}) * rotate(90, {1, 0, 0}));
-    Camera cam;
-    cam.eye = {0, 0, 0};
-    cam.target = {0, 0, -1};
-    scene.cameras.push_back(cam);
+    Scene scene = emissiveWall({0.2f, 1.0f, 3.0f}, 1);
     Renderer r(1);
     RenderSettings s = small(DebugView::Shaded, 16, 16);
     s.encoding = Encoding::Linear;
