@@ -48,6 +48,7 @@ add_subdirectory(src/scene)
 add_subdirectory(src/io)
 add_subdirectory(src/raster)
 add_subdirectory(src/shading)
+add_subdirectory(src/pipelines)
 add_subdirectory(src/render)
 add_subdirectory(apps/cli)
 

@@ -30,6 +30,17 @@ lucerna_test(golden_test SOURCES golden_test.cpp LIBS lucerna_render)
 lucerna_test(texture_test SOURCES texture_test.cpp LIBS lucerna_shading)
 lucerna_test(fog_tonemap_test SOURCES fog_tonemap_test.cpp LIBS lucerna_shading)
 lucerna_test(shading_test SOURCES shading_test.cpp LIBS lucerna_shading)
+lucerna_test(texture_render_test SOURCES texture_render_test.cpp LIBS lucerna_render)
+
+# The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
+# (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.
+pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+if(OSMESA_FOUND)
+  lucerna_test(opengl_compat_test SOURCES opengl_compat_test.cpp
+               LIBS lucerna_render PkgConfig::OSMESA)
+else()
+  message(STATUS "OSMesa (pkg-config osmesa, libosmesa6-dev) not found: opengl_compat_test skipped")
+endif()
 
 # The CLI as users run it: exit codes and messages.
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND}

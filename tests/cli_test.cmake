@@ -75,3 +75,13 @@ run(0 "\"tonemap\":\"aces\"" render builtin:cube -o ${OUT}/cube-aces.png --size 
 run(2 "unknown tone map 'filmic'" render -o ${OUT}/x.png --tonemap filmic)
 run(2 "plane" render -o ${OUT}/x.png --fog-distance spherical)
 run(1 "exposure must be in" render builtin:cube -o ${OUT}/x.png --size 8x8 --exposure 1000)
+
+# The OpenGL preset (docs/techniques/opengl-preset.md): Gouraud + Blinn, linear PNG; explicit
+# options override it; an unknown preset is a usage error naming the valid ones.
+run(0 "\"shading\":\"gouraud\",\"specular\":\"blinn\"" render builtin:spheres -o ${OUT}/spheres-opengl.png --size 64x48 --preset opengl --stats json)
+if(NOT EXISTS ${OUT}/spheres-opengl.png)
+  message(FATAL_ERROR "--preset opengl did not write spheres-opengl.png")
+endif()
+run(0 "\"shading\":\"flat\",\"specular\":\"phong\"" render builtin:spheres -o ${OUT}/spheres-opengl-flat.png --size 64x48 --preset opengl --shading flat --specular phong --stats json)
+run(0 "wrote" render builtin:cube -o ${OUT}/cube-none.png --size 32x32 --preset none)
+run(2 "unknown preset 'vulkan', expected one of: none, opengl" render -o ${OUT}/x.png --preset vulkan)

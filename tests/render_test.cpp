@@ -8,6 +8,7 @@
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/primitives.h"
+#include "scene/scene_builder.h"
 #include "shading/illumination.h"
 
 using namespace lucerna;
@@ -342,4 +343,64 @@ TEST(ToneMapping, ExposureAndCurvesApplyToTheShadedView) {
     Vec4f rh = r.render(scene, s).image.at(8, 8);
     EXPECT_NEAR(rh.y, 0.5f, 1e-6f);          // 1 / (1 + 1)
     EXPECT_NEAR(rh.z, 3.0f / 4.0f, 1e-6f);  // 3 / (1 + 3)
+}
+
+TEST(Robustness, DegenerateInputNeverProducesNaNOrInfinity) {
+    // Everything the issue names at once: zero-length normals, zero-area triangles, a light
+    // inside a closed mesh and one exactly on a surface, h = 0 and h = 1e6, a spot with a zero
+    // cone, a one-sample area light, fog. The resolve would hide a NaN by writing 0, so the test
+    // reads the count of values it had to fix (FrameStats::nonFiniteValues) and also checks the
+    // colours are non-negative.
+    Scene s;
+    s.ambient = Color3f{0.1f};
+    Mesh bad;
+    bad.positions = {{-1, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {0, 1, 0}};
+    bad.normals = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {1e-30f, 0, 0}};
+    bad.indices = {0, 1, 2,   // normals of zero length
+                   3, 4, 5,   // collinear: zero area
+                   2, 2, 6,   // repeated vertex
+                   0, 1, 6};  // a denormal normal
+    Material zeroH = makePhongMaterial("h0", {0.5f, 0.5f, 0.5f}, Color3f{1.0f}, 0.0f);
+    zeroH.doubleSided = true;
+    Material hugeH = makePhongMaterial("h1e6", {0.5f, 0.2f, 0.2f}, Color3f{1.0f}, 1e6f);
+    s.addObject(s.addMesh(bad), s.addMaterial(zeroH), Mat4f::identity(), "degenerate");
+    s.addObject(s.addMesh(makeSphere(0.5f, 24, 12)), s.addMaterial(hugeH), translate({0, 0.5f, -1}),
+                "sphere");
+    s.addObject(s.addMesh(makePlane(6.0f, 6)), s.addMaterial(zeroH), Mat4f::identity(), "floor");
+    Light inside;
+    inside.shape = PointLight{{0, 0.5f, -1}};  // the sphere's centre
+    inside.attenuation.model = Attenuation::Model::InverseSquare;
+    s.lights.push_back(inside);
+    Light onSurface;
+    onSurface.shape = PointLight{{0, 0, 0}};  // on the floor, at a vertex
+    onSurface.attenuation.model = Attenuation::Model::InverseSquare;
+    s.lights.push_back(onSurface);
+    Light needle;
+    needle.shape = SpotLight{.position = {0, 2, 0}, .direction = {0, -1, 0},
+                             .cone = SpotLight::Cone::Smooth, .innerDeg = 0.0f, .outerDeg = 0.0f};
+    s.lights.push_back(needle);
+    Light tiny;
+    tiny.shape = AreaLight{.position = {1, 1, 1}, .halfWidth = 0.0f, .halfHeight = 0.0f, .samples = 1};
+    s.lights.push_back(tiny);
+    s.fog.mode = Fog::Mode::Exponential2;
+    s.fog.density = 0.3f;
+    Camera c;
+    c.eye = {0.5f, 1.5f, 3.0f};
+    c.target = {0, 0.3f, 0};
+    s.cameras.push_back(c);
+
+    Renderer r(2);
+    for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
+        for (DebugView view : {DebugView::Shaded, DebugView::Ambient, DebugView::Diffuse,
+                               DebugView::Specular, DebugView::Emission, DebugView::Albedo,
+                               DebugView::Normal, DebugView::Depth}) {
+            RenderSettings rs = small(view, 96, 64);
+            rs.shading = mode;
+            rs.toneMap = ToneMap::Reinhard;  // passes large values through instead of clamping
+            Frame f = r.render(s, rs);
+            EXPECT_EQ(f.stats.nonFiniteValues, 0u) << toString(mode) << " " << toString(view);
+            for (const Vec4f& p : f.image.pixels())
+                ASSERT_TRUE(p.x >= 0 && p.y >= 0 && p.z >= 0)
+                    << toString(mode) << " " << toString(view);
+        }
 }

@@ -453,7 +453,8 @@ TEST(BuiltinScenes, EachValidatesAndFitsItsCamera) {
         EXPECT_EQ(s.name, name);
         ASSERT_FALSE(s.cameras.empty());
         EXPECT_FALSE(s.lights.empty());
-        EXPECT_EQ(s.fog.mode, Fog::Mode::None);
+        // Fog only in the demo (its showcase); the benchmark and test scenes have none.
+        EXPECT_EQ(s.fog.mode, name == "demo" ? Fog::Mode::Exponential2 : Fog::Mode::None);
         const Camera& cam = s.cameras[size_t(s.activeCamera)];
         // Far encloses the scene; near is not needlessly small (depth precision).
         const Bounds3f b = s.bounds();

@@ -50,6 +50,8 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     j["shading"] = toString(settings.shading);
     j["specular"] = toString(settings.specular);
     j["tonemap"] = toString(settings.toneMap);
+    j["pipeline"] = toString(settings.pipeline);
+    j["texture_filter"] = toString(settings.textureFilter);
     j["exposure"] = settings.exposure;
     j["frame_ms"] = s.frameMs;
     nlohmann::ordered_json passes = nlohmann::ordered_json::object();
@@ -59,6 +61,10 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     j["triangles_rasterized"] = s.trianglesRasterized;
     j["pixels"] = s.pixels;
     j["fragments"] = s.fragments;
+    j["non_finite_values"] = s.nonFiniteValues;
+    nlohmann::ordered_json memory = nlohmann::ordered_json::object();
+    for (const auto& [name, bytes] : s.memory) memory[name] = bytes;
+    j["memory_bytes"] = memory;
     j["threads"] = s.threads;
     return j;
 }
@@ -66,7 +72,9 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
 struct RenderOptions {
     std::string scene = "builtin:demo";
     std::string output = "render.png";
-    std::string size, view, encoding, stats, shading, specular, toneMap, fogDistance;
+    std::string size, view, encoding, stats, shading, specular, toneMap, fogDistance, preset,
+        textureFilter, pipeline;
+    bool depthPrepass = false, frontToBack = false, allLights = false;
     std::optional<float> exposure;
     int threads = 0;
     int camera = -1;
@@ -81,14 +89,20 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     std::optional<ShadingMode> shading;
     std::optional<SpecularModel> specular;
     std::optional<ToneMap> toneMap;
+    std::optional<TextureFilter> textureFilter;
+    std::optional<PipelineKind> pipeline;
     std::optional<Fog::Distance> fogDistance;
+    Preset preset = Preset::None;
     try {
+        if (!o.preset.empty()) preset = parsePreset(o.preset);
         if (!o.size.empty()) size = parseSize(o.size);
         if (!o.view.empty()) view = parseDebugView(o.view);
         if (!o.encoding.empty()) encoding = parseEncoding(o.encoding);
         if (!o.shading.empty()) shading = parseShadingMode(o.shading);
         if (!o.specular.empty()) specular = parseSpecularModel(o.specular);
         if (!o.toneMap.empty()) toneMap = parseToneMap(o.toneMap);
+        if (!o.textureFilter.empty()) textureFilter = parseTextureFilter(o.textureFilter);
+        if (!o.pipeline.empty()) pipeline = parsePipeline(o.pipeline);
         if (!o.fogDistance.empty()) fogDistance = shading::parseFogDistance(o.fogDistance);
         if (!o.stats.empty() && o.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
@@ -104,12 +118,18 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     LoadedScene loaded = loadScene(o.scene);
     for (const std::string& w : loaded.warnings) fmt::print(stderr, "warning: {}\n", w);
     loaded.render.applyTo(settings);
+    applyPreset(preset, settings);  // over the scene's defaults, under the explicit options
     if (size) std::tie(settings.width, settings.height) = *size;
     if (view) settings.view = *view;
     if (encoding) settings.encoding = *encoding;
     if (shading) settings.shading = *shading;
     if (specular) settings.specular = *specular;
     if (toneMap) settings.toneMap = *toneMap;
+    if (textureFilter) settings.textureFilter = *textureFilter;
+    if (pipeline) settings.pipeline = *pipeline;
+    if (o.depthPrepass) settings.forward.depthPrepass = true;
+    if (o.frontToBack) settings.forward.sortFrontToBack = true;
+    if (o.allLights) settings.forward.cullLightsPerObject = false;
     if (o.exposure) settings.exposure = *o.exposure;
     if (fogDistance) settings.fogDistance = *fogDistance;
     settings.threads = o.threads;
@@ -118,6 +138,9 @@ int runRender(const RenderOptions& o, CLI::App& app) {
 
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
+    if (frame.stats.nonFiniteValues > 0)
+        fmt::print(stderr, "warning: {} pixel values were NaN or infinite and were written as 0\n",
+                   frame.stats.nonFiniteValues);
     writeImage(o.output, frame.image, frame.encoding);
     if (o.stats == "json")
         fmt::print("{}\n", statsJson(frame.stats, settings, loaded.scene.name).dump());
@@ -148,15 +171,28 @@ int main(int argc, char** argv) {
     render->add_option("-o,--output", ro.output, "output image (.png, .pfm, .exr)");
     render->add_option("--size", ro.size, "WIDTHxHEIGHT (default 1280x720 or the scene's)");
     render->add_option("--threads", ro.threads, "worker threads (0: all)");
-    render->add_option("--view", ro.view, "shaded, depth, normal, primitive-id, overdraw");
+    render->add_option("--view", ro.view,
+                       "shaded, depth, normal, primitive-id, overdraw, ambient, diffuse, "
+                       "specular, emission, albedo");
     render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
     render->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
     render->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");
     render->add_option("--tonemap", ro.toneMap, "tone curve: clamp (default), reinhard, aces");
+    render->add_option("--pipeline", ro.pipeline,
+                       "forward (default), deferred, forward-plus or clustered");
+    render->add_flag("--depth-prepass", ro.depthPrepass, "forward: depth pass first, shade with EQUAL");
+    render->add_flag("--front-to-back", ro.frontToBack, "forward: draw opaque objects nearest first");
+    render->add_flag("--all-lights", ro.allLights,
+                     "forward: every fragment evaluates every light (no per-object light culling)");
+    render->add_option("--texture-filter", ro.textureFilter,
+                       "nearest, bilinear or trilinear (default: mipmapped)");
     render->add_option("--exposure", ro.exposure, "exposure in EV stops (colour × 2^stops)");
     render->add_option("--fog-distance", ro.fogDistance,
                        "fog distance: plane (eye-plane depth) or radial; overrides the scene");
     render->add_option("--camera", ro.camera, "index of the scene camera to use");
+    render->add_option("--preset", ro.preset,
+                       "settings bundle applied before the other options: none, opengl "
+                       "(OpenGL 2.1 fixed function: Gouraud, Blinn, linear, ...)");
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
 
     BenchOptions bo;

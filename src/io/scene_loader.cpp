@@ -20,6 +20,7 @@ void RenderSettingsOverrides::applyTo(RenderSettings& settings) const {
     if (encoding) settings.encoding = *encoding;
     if (shading) settings.shading = *shading;
     if (specular) settings.specular = *specular;
+    if (textureFilter) settings.textureFilter = *textureFilter;
 }
 
 LoadedScene loadScene(const std::string& pathOrBuiltin) {

@@ -21,6 +21,7 @@ struct RenderSettingsOverrides {
     std::optional<Encoding> encoding;
     std::optional<ShadingMode> shading;
     std::optional<SpecularModel> specular;
+    std::optional<TextureFilter> textureFilter;
     void applyTo(RenderSettings& settings) const;
 };
 

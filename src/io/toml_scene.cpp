@@ -420,6 +420,7 @@ private:
         named("view", parseDebugView, o.view);
         named("shading", parseShadingMode, o.shading);
         named("specular", parseSpecularModel, o.specular);
+        named("texture_filter", parseTextureFilter, o.textureFilter);
         o.encoding = r.choice<Encoding>("encoding", "encoding",
                                         {{"srgb", Encoding::Srgb}, {"linear", Encoding::Linear}});
         r.finish("in the [render] table");

@@ -1,33 +1,39 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/timer.h"
 #include "raster/rasterizer.h"
-#include "render/lit_program.h"
-#include "render/scene_view.h"
+#include "pipelines/pipelines.h"
 #include "shading/tonemap.h"
 
 namespace lucerna {
 
-using render::ColorL;
-using render::Fragments;
-using render::ObjectVertices;
-using render::SceneView;
-using render::Vec3L;
+using pipelines::ColorL;
+using pipelines::Fragments;
+using pipelines::ObjectVertices;
+using pipelines::SceneView;
+using pipelines::Vec3L;
 using simd::FloatL;
 
 namespace {
 
 // Lights `count` surface points of one material in packs of 16 (the vertex stage of Gouraud
-// and flat shading): fetch(i, p, n) gives point i's world position and normal.
+// and flat shading): fetch(i, p, n) gives point i's world position and normal. Writes the sums
+// the view shows to `colors`; with `split` (a textured material, see lit_program.h) `colors`
+// gets ambient + diffuse and `specular` the specular sum, emission is left to the fragments.
 template <class Fetch>
 void litPoints(const ThreadPool& pool, size_t count, const Material& m,
-               const render::ShadingContext& ctx, const Fetch& fetch, std::vector<Color3f>& out) {
-    out.resize(count);
+               const pipelines::ShadingContext& ctx, const Fetch& fetch, bool split,
+               std::vector<Color3f>& colors, std::vector<Color3f>& specular) {
+    colors.resize(count);
+    specular.resize(split ? count : 0);
+    const pipelines::TermSelection& sel = ctx.terms;
     const int64_t packs = int64_t((count + simd::kLanes - 1) / simd::kLanes);
     pool.parallelFor(packs, 64, [&](int64_t begin, int64_t end) {
         for (int64_t pack = begin; pack < end; ++pack) {
@@ -36,20 +42,56 @@ void litPoints(const ThreadPool& pool, size_t count, const Material& m,
             for (int i = 0; i < simd::kLanes; ++i)
                 fetch(std::min(base + size_t(i), count - 1), p[i], n[i]);
             auto lanes = [&](const Vec3f* v) {
-                return render::Vec3L{FloatL([&](auto i) { return v[i].x; }),
+                return pipelines::Vec3L{FloatL([&](auto i) { return v[i].x; }),
                                      FloatL([&](auto i) { return v[i].y; }),
                                      FloatL([&](auto i) { return v[i].z; })};
             };
             const FloatL laneIndex([](auto i) { return float(i); });
             const simd::MaskL active = laneIndex < float(count - base);
-            const render::Vec3L c =
-                shading::shade(render::surface(m, lanes(p), lanes(n), ctx), ctx.sceneAmbient,
-                               ctx.lights, ctx.specular, active)
-                    .total();
-            for (int i = 0; i < simd::kLanes && base + size_t(i) < count; ++i)
-                out[base + size_t(i)] = {c.x[i], c.y[i], c.z[i]};
+            const shading::ShadeTerms<FloatL> t =
+                shading::shade(pipelines::surface(m, lanes(p), lanes(n), ctx), ctx.sceneAmbient,
+                               ctx.lights, ctx.specular, active);
+            const FloatL zero(0.0f);
+            pipelines::Vec3L c{zero, zero, zero}, s{zero, zero, zero};
+            if (split) {
+                if (sel.ambient) c = c + t.ambient;
+                if (sel.diffuse) c = c + t.diffuse;
+                if (sel.specular) s = t.specular;
+            } else {
+                c = ctx.selected(t);
+            }
+            for (int i = 0; i < simd::kLanes && base + size_t(i) < count; ++i) {
+                colors[base + size_t(i)] = {c.x[i], c.y[i], c.z[i]};
+                if (split) specular[base + size_t(i)] = {s.x[i], s.y[i], s.z[i]};
+            }
         }
     });
+}
+
+// Identifies a texture's pixels, so the mip chains are rebuilt only when a texture changes.
+struct TextureKey {
+    const void* pixels = nullptr;
+    int width = 0, height = 0;
+    uint64_t checksum = 0;  // of up to 256 evenly spaced texels: catches edits in place
+    bool operator==(const TextureKey&) const = default;
+};
+
+TextureKey keyOf(const Image& image) {
+    TextureKey k{image.pixels().data(), image.width(), image.height(), 0};
+    const size_t n = image.pixels().size();
+    const size_t step = std::max<size_t>(1, n / 256);
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 0; i < n; i += step) {
+        const Vec4f& t = image.pixels()[i];
+        for (int c = 0; c < 4; ++c) {
+            const float value = t[c];
+            uint32_t bits;
+            std::memcpy(&bits, &value, sizeof bits);
+            h = (h ^ bits) * 1099511628211ull;
+        }
+    }
+    k.checksum = h;
+    return k;
 }
 
 struct NormalProgram {
@@ -121,7 +163,25 @@ struct Renderer::Impl {
     std::vector<ObjectVertices> vertices;
     std::vector<raster::DrawCall> draws;             // opaque, in scene order
     std::vector<raster::DrawCall> transparentDraws;  // blended, far to near
+    std::vector<shading::MipTexture> textures;        // the scene's, with their mip chains
+    std::vector<TextureKey> textureKeys;
+    pipelines::Pipelines pipelines;  // one of each, so their buffers live from frame to frame
+
     explicit Impl(int threads) : pool(threads) {}
+
+    // Builds the mip chains of textures that are new or changed since the last frame.
+    void updateTextures(const Scene& scene) {
+        textures.resize(scene.textures.size());
+        textureKeys.resize(scene.textures.size());
+        pool.parallelFor(int64_t(scene.textures.size()), 1, [&](int64_t b, int64_t e) {
+            for (int64_t i = b; i < e; ++i) {
+                const TextureKey key = keyOf(scene.textures[size_t(i)].image);
+                if (key == textureKeys[size_t(i)] && key.pixels) continue;
+                textures[size_t(i)] = shading::MipTexture(scene.textures[size_t(i)].image);
+                textureKeys[size_t(i)] = key;
+            }
+        });
+    }
 };
 
 Renderer::Renderer(int threads) : impl_(std::make_unique<Impl>(threads)) {}
@@ -153,10 +213,13 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     const Mat4f clipFromWorld = camera.clipFromWorld(aspect);
 
     // What the illumination model needs this frame.
-    const bool shaded = settings.view == DebugView::Shaded;
-    render::ShadingContext ctx;
+    // `shaded`: a view of lit colour (the image or one of its terms); `colored`: also albedo.
+    const bool colored = isColorView(settings.view);
+    const bool shaded = colored && settings.view != DebugView::Albedo;
+    pipelines::ShadingContext ctx;
     std::vector<shading::PreparedLight> lights;
     if (shaded) lights = shading::prepareLights(scene.lights);
+    if (colored) r.updateTextures(scene);
     ctx.lights = lights;
     ctx.specular = settings.specular;
     ctx.sceneAmbient = scene.ambient;
@@ -165,7 +228,11 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     ctx.towardsViewer = normalize(camera.eye - camera.target);
     ctx.fog = scene.fog;
     if (settings.fogDistance) ctx.fog.distance = *settings.fogDistance;
+    ctx.vertexFog = settings.vertexFog;
     ctx.viewFromWorld = camera.viewFromWorld();
+    ctx.view = settings.view;
+    ctx.terms = pipelines::termsOf(settings.view);
+    ctx.textures = {&r.textures, settings.textureFilter};
 
     // Vertex stage: clip-space positions, world-space positions and normals, and for Gouraud
     // and flat shading the lit colours of vertices or triangles.
@@ -181,6 +248,9 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         raster::transformToClip(r.pool, clipFromWorld * o.worldFromObject, mesh.positions,
                                 ov.clip);
         const size_t nv = mesh.positions.size();
+        ov.objectBounds = mesh.bounds();
+        ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
+        const bool split = pipelines::hasMaps(material);  // see lit_program.h
         if (shaded || settings.view == DebugView::Normal) {
             const Mat4f nm = normalMatrix(o.worldFromObject);
             ov.normals.resize(nv);
@@ -194,12 +264,19 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                 }
             });
         }
+        // OpenGL clamps lit colours to [0, 1] before interpolation (GL 2.1 §2.14.6).
+        const auto clampLit = [&](std::vector<Color3f>& colors) {
+            if (settings.clampVertexColors)
+                for (Color3f& c : colors) c = min(max(c, Color3f(0.0f)), Color3f(1.0f));
+        };
         if (shaded && settings.shading == ShadingMode::Gouraud) {
             litPoints(r.pool, nv, material, ctx, [&](size_t v, Vec3f& p, Vec3f& n) {
                 p = ov.positions[v];
                 n = ov.normals[v];
-            }, ov.vertexColors);
-            if (ctx.fogged()) {
+            }, split, ov.vertexColors, ov.vertexSpecular);
+            clampLit(ov.vertexColors);
+            clampLit(ov.vertexSpecular);
+            if (ctx.fogged() && ctx.vertexFog) {
                 ov.vertexFog.resize(nv);
                 for (size_t v = 0; v < nv; ++v) {
                     const Vec3f& p = ov.positions[v];
@@ -208,12 +285,20 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             }
         } else if (shaded && settings.shading == ShadingMode::Flat) {
             const uint32_t* idx = mesh.indices.data();
+            const bool lastVertex = settings.flatPoint == FlatPoint::LastVertex;
             litPoints(r.pool, mesh.triangleCount(), material, ctx, [&](size_t t, Vec3f& p, Vec3f& n) {
+                if (lastVertex) {  // OpenGL's provoking vertex: the third, with its own normal
+                    p = ov.positions[idx[3 * t + 2]];
+                    n = ov.normals[idx[3 * t + 2]];
+                    return;
+                }
                 const Vec3f a = ov.positions[idx[3 * t]], b = ov.positions[idx[3 * t + 1]],
                             c = ov.positions[idx[3 * t + 2]];
                 p = (a + b + c) * (1.0f / 3.0f);
                 n = normalize(cross(b - a, c - a));
-            }, ov.faceColors);
+            }, split, ov.faceColors, ov.faceSpecular);
+            clampLit(ov.faceColors);
+            clampLit(ov.faceSpecular);
         }
         const Material& m = material;
         raster::DrawCall draw;
@@ -221,9 +306,9 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         draw.indices = mesh.indices;
         draw.cull = m.doubleSided ? raster::CullMode::None : raster::CullMode::Back;
         draw.drawId = uint32_t(i);
-        // The shaded view blends transparent objects after the opaque ones; debug views show
-        // every surface as opaque.
-        if (settings.view == DebugView::Shaded && m.transparent())
+        // Colour views blend transparent objects after the opaque ones; the other debug views
+        // show every surface as opaque.
+        if (colored && m.transparent())
             r.transparentDraws.push_back(draw);
         else
             r.draws.push_back(draw);
@@ -238,68 +323,51 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     fb.clear(r.pool, {bg.x, bg.y, bg.z, 1.0f});
     stats.passes.emplace_back("clear", clearTimer.elapsedMs());
 
-    raster::PassState state;
-    raster::RasterStats rs;
-    auto pass = [&](const std::vector<raster::DrawCall>& draws, const raster::PassState& st,
-                    const auto& program) {
-        raster::RasterStats p = r.rasterizer.draw(r.pool, draws, st, program, fb);
-        rs.setupMs += p.setupMs;
-        rs.rasterMs += p.rasterMs;
-        rs.trianglesIn += p.trianglesIn;
-        rs.trianglesSetUp += p.trianglesSetUp;
-        rs.fragments += p.fragments;
-    };
     SceneView view{&scene, &r.vertices};
-    switch (settings.view) {
-        case DebugView::Shaded: {
-            // Opaque first; then transparent surfaces sorted far to near, blended over what is
-            // behind them, depth-tested against the opaque scene but not written.
-            raster::PassState blended;
-            blended.depthWrite = false;
-            blended.blend = raster::BlendMode::Alpha;
-            auto opaqueAndTransparent = [&](const auto& program) {
-                pass(r.draws, state, program);
-                if (!r.transparentDraws.empty()) pass(r.transparentDraws, blended, program);
-            };
-            switch (settings.shading) {
-                case ShadingMode::Phong:
-                    opaqueAndTransparent(render::LitProgram<ShadingMode::Phong>{view, &ctx});
-                    break;
-                case ShadingMode::Gouraud:
-                    opaqueAndTransparent(render::LitProgram<ShadingMode::Gouraud>{view, &ctx});
-                    break;
-                case ShadingMode::Flat:
-                    opaqueAndTransparent(render::LitProgram<ShadingMode::Flat>{view, &ctx});
-                    break;
-            }
-            break;
+    if (colored) {
+        // The lit views: the selected pipeline decides which points and lights get shaded.
+        pipelines::PassLog log;
+        pipelines::FrameContext fc{scene,        settings,  camera,   clipFromWorld,
+                                   ctx.viewFromWorld, camera.clipFromView(aspect), ctx,
+                                   view,         r.draws,   r.transparentDraws,
+                                   r.pool,       r.rasterizer, fb,    log};
+        r.pipelines.render(settings.pipeline, fc);
+        for (const auto& p : log.passes) stats.passes.push_back(p);
+        stats.memory = log.memory;
+        stats.trianglesIn = log.trianglesIn;
+        stats.trianglesRasterized = log.trianglesRasterized;
+        stats.fragments = log.fragments;
+    } else {
+        // Geometric debug views: one pass of the whole scene, the same in every pipeline.
+        raster::PassState state;
+        raster::RasterStats rs;
+        auto pass = [&](const auto& program) {
+            rs = r.rasterizer.draw(r.pool, r.draws, state, program, fb);
+        };
+        switch (settings.view) {
+            case DebugView::Normal: pass(NormalProgram{view}); break;
+            case DebugView::PrimitiveId: pass(PrimitiveIdProgram{}); break;
+            case DebugView::Depth: pass(raster::DepthOnlyProgram{}); break;
+            case DebugView::Overdraw:
+                state.depthFunc = raster::CompareFunc::Always;
+                state.depthWrite = false;
+                state.blend = raster::BlendMode::Additive;
+                pass(CountProgram{});
+                break;
+            default: break;  // colour views: above
         }
-        case DebugView::Normal:
-            pass(r.draws, state, NormalProgram{view});
-            break;
-        case DebugView::PrimitiveId:
-            pass(r.draws, state, PrimitiveIdProgram{});
-            break;
-        case DebugView::Depth:
-            pass(r.draws, state, raster::DepthOnlyProgram{});
-            break;
-        case DebugView::Overdraw:
-            state.depthFunc = raster::CompareFunc::Always;
-            state.depthWrite = false;
-            state.blend = raster::BlendMode::Additive;
-            pass(r.draws, state, CountProgram{});
-            break;
+        stats.passes.emplace_back("geometry", rs.setupMs);
+        stats.passes.emplace_back("raster", rs.rasterMs);
+        stats.trianglesIn = rs.trianglesIn;
+        stats.trianglesRasterized = rs.trianglesSetUp;
+        stats.fragments = rs.fragments;
     }
-    stats.passes.emplace_back("geometry", rs.setupMs);
-    stats.passes.emplace_back("raster", rs.rasterMs);
-    stats.trianglesIn = rs.trianglesIn;
-    stats.trianglesRasterized = rs.trianglesSetUp;
-    stats.fragments = rs.fragments;
+    stats.memory.emplace_back("framebuffer", fb.memoryBytes());
 
     // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
     Timer resolveTimer;
     fb.resolveColor(r.pool, frame.image);
-    frame.encoding = settings.view == DebugView::Shaded ? settings.encoding : Encoding::Linear;
+    frame.encoding = colored ? settings.encoding : Encoding::Linear;
     Image& img = frame.image;
     // Depth view: linear eye depth, normalised over the covered pixels (nearest white,
     // farthest dark); the range needs one pass over the depths first.
@@ -324,11 +392,13 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     const float exposure = shading::exposureScale(settings.exposure);
     // One pass maps every pixel to its view's output and enforces the contract: never NaN or
     // infinity in the image, whatever the scene holds.
+    std::atomic<size_t> nonFinite{0};
     r.pool.parallelFor(img.height(), 16, [&](int64_t rowBegin, int64_t rowEnd) {
+        size_t bad = 0;
         for (int64_t y = rowBegin; y < rowEnd; ++y)
             for (int x = 0; x < img.width(); ++x) {
                 Vec4f& p = img.at(x, int(y));
-                if (settings.view == DebugView::Shaded) {
+                if (colored) {
                     // Exposure and tone curve, in linear RGB before the output encoding.
                     const Color3f c = shading::toneMap(settings.toneMap, p.xyz(), exposure);
                     p = {c.x, c.y, c.z, p.w};
@@ -341,9 +411,11 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                     p = {c.x, c.y, c.z, 1.0f};
                 }
                 for (int c = 0; c < 4; ++c)
-                    if (!std::isfinite(p[c])) p[c] = 0.0f;
+                    if (!std::isfinite(p[c])) p[c] = 0.0f, ++bad;
             }
+        nonFinite += bad;
     });
+    stats.nonFiniteValues = nonFinite;
     stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
     stats.frameMs = frameTimer.elapsedMs();
 }

@@ -21,13 +21,18 @@ struct FrameStats {
     size_t trianglesRasterized = 0;  // after culling, clipping and zero-coverage rejection
     size_t pixels = 0;               // width × height
     size_t fragments = 0;            // fragments that passed the depth test and were shaded
+    // Pixel channels that came out NaN or infinite before the resolve set them to 0: always 0
+    // unless something upstream (a scene value, a bug) produced them. Tests assert it.
+    size_t nonFiniteValues = 0;
+    // Memory the frame's buffers hold, by name (frame buffer, G-buffer, light lists), in bytes.
+    std::vector<std::pair<std::string, size_t>> memory;
     int threads = 1;
 };
 
 struct Frame {
     Image image;
-    // How the image should be written: the settings' encoding for the shaded view; Linear for
-    // debug views, whose values are already display values (a normal is n·0.5 + 0.5 as is).
+    // How the image should be written: the settings' encoding for the colour views (shaded, the
+    // terms, albedo: isColorView); Linear for the other debug views, whose values are already display values (a normal is n·0.5 + 0.5 as is).
     Encoding encoding = Encoding::Srgb;
     FrameStats stats;
 };

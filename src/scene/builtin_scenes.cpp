@@ -2,10 +2,12 @@
 // benchmarks have fixed, documented workloads. Conventions: right-handed, y up, units are
 // metres; every camera's near and far planes are sized to its scene and frame it at 16:9
 // (1280×720); materials use the Phong parameters with ambient = diffuse; only open geometry
-// that is seen from both sides (the banners) is double-sided. Fog is left at Mode::None.
+// that is seen from both sides (the banners) is double-sided. Fog is off except in the demo.
+// Textures are procedural (generated here in linear RGB), so no asset is needed.
 //
-//   demo          9,260 triangles: floor, sphere, box, torus (emissive), cone, cylinder; a
-//                 directional light, two coloured point lights, a smooth spot light
+//   demo          9,260 triangles: floor (checker texture, UV), sphere, box (tile texture,
+//                 box mapping), torus (emissive), cone, cylinder; a directional light, two
+//                 coloured point lights, a smooth spot light, a faint exponential-squared fog
 //   atrium        205,704 triangles: a 60 × 24 × 16 m Sponza-like hall, two storeys of columns
 //                 and arcades, a gallery, balustrades, banners, spheres; 8 point lights. The
 //                 many-light benchmark (DESIGN §7) adds lights inside atriumLightBounds()
@@ -63,19 +65,65 @@ Light makePointLight(std::string name, Vec3f position, Color3f color, float inte
 }
 
 // ---------------------------------------------------------------------------------------------
+// A size × size texture of `cells` × `cells` squares alternating between colours a and b.
+Texture makeCheckerTexture(std::string name, int size, int cells, Color3f a, Color3f b) {
+    Texture t;
+    t.path = "builtin:" + name;
+    t.srgb = false;
+    t.image = Image(size, size);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const bool odd = ((x * cells / size) + (y * cells / size)) % 2 != 0;
+            const Color3f c = odd ? b : a;
+            t.image.at(x, y) = {c.x, c.y, c.z, 1.0f};
+        }
+    return t;
+}
+
+// Square tiles of colour `tile` separated by `grout` lines `line` texels wide (cells × cells).
+Texture makeTileTexture(std::string name, int size, int cells, int line, Color3f tile,
+                        Color3f grout) {
+    Texture t;
+    t.path = "builtin:" + name;
+    t.srgb = false;
+    t.image = Image(size, size);
+    const int cell = size / cells;
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const bool onGrout = x % cell < line || y % cell < line;
+            // A little variation per tile, so the map reads as a texture and not a grid.
+            const float shade = 0.85f + 0.15f * float(((x / cell) * 7 + (y / cell) * 3) % 5) / 4.0f;
+            const Color3f c = onGrout ? grout : tile * shade;
+            t.image.at(x, y) = {c.x, c.y, c.z, 1.0f};
+        }
+    return t;
+}
+
 // demo: a small showcase at 1280×720, every primitive with its own material.
 Scene makeDemo() {
     Scene s;
     s.name = "demo";
     s.ambient = Color3f{0.08f};
     s.background = {0.05f, 0.06f, 0.09f};
+    // Faint exponential-squared fog of the background's colour: the far floor fades into it.
+    s.fog.mode = Fog::Mode::Exponential2;
+    s.fog.color = s.background;
+    s.fog.density = 0.045f;
 
-    const int floorMat =
-        s.addMaterial(makePhongMaterial("floor", {0.5f, 0.5f, 0.48f}, Color3f{0.05f}, 8.0f));
+    s.textures.push_back(makeCheckerTexture("checker", 512, 8, {0.55f, 0.55f, 0.52f},
+                                            {0.2f, 0.2f, 0.21f}));
+    s.textures.push_back(makeTileTexture("tiles", 256, 4, 6, {0.9f, 0.9f, 0.95f},
+                                         {0.25f, 0.22f, 0.2f}));
+    Material floor = makePhongMaterial("floor", Color3f{1.0f}, Color3f{0.05f}, 8.0f);
+    floor.diffuseMap.texture = 0;
+    floor.diffuseMap.scale = {4, 4};  // 32 × 32 squares of 0.5 m over the 16 m floor
+    const int floorMat = s.addMaterial(floor);
     const int redMat = s.addMaterial(
         makePhongMaterial("red plastic", {0.75f, 0.08f, 0.06f}, Color3f{0.6f}, 96.0f));
-    const int blueMat =
-        s.addMaterial(makePhongMaterial("blue matte", {0.12f, 0.25f, 0.7f}, Color3f{0.05f}, 4.0f));
+    Material blue = makePhongMaterial("blue tiles", {0.12f, 0.25f, 0.7f}, Color3f{0.05f}, 4.0f);
+    blue.diffuseMap.texture = 1;
+    blue.mapping = TextureMapping::Box;  // the box mesh's UVs are ignored: each face by its axis
+    const int blueMat = s.addMaterial(blue);
     const int goldMat = s.addMaterial(makePhongMaterial(
         "glowing gold", {0.55f, 0.4f, 0.12f}, {0.9f, 0.75f, 0.4f}, 48.0f, {0.35f, 0.2f, 0.05f}));
     const int greenMat =

@@ -14,6 +14,10 @@ void RenderSettings::validate() const {
     if (threads < 0) fail("threads must be >= 0 (0: all hardware threads), got {}", threads);
     if (!std::isfinite(exposure) || exposure < -64 || exposure > 64)
         fail("exposure must be in -64..64 stops, got {}", exposure);
+    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong && isColorView(view))
+        fail("pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "
+             "vertices, which only the forward pipeline does), got shading {}",
+             toString(pipeline), toString(shading));
 }
 
 namespace {
@@ -24,6 +28,11 @@ constexpr std::pair<DebugView, const char*> kViewNames[] = {
     {DebugView::Normal, "normal"},
     {DebugView::PrimitiveId, "primitive-id"},
     {DebugView::Overdraw, "overdraw"},
+    {DebugView::Ambient, "ambient"},
+    {DebugView::Diffuse, "diffuse"},
+    {DebugView::Specular, "specular"},
+    {DebugView::Emission, "emission"},
+    {DebugView::Albedo, "albedo"},
 };
 constexpr std::pair<ShadingMode, const char*> kShadingNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};
@@ -31,6 +40,20 @@ constexpr std::pair<SpecularModel, const char*> kSpecularNames[] = {
     {SpecularModel::Phong, "phong"}, {SpecularModel::Blinn, "blinn"}};
 constexpr std::pair<ToneMap, const char*> kToneMapNames[] = {
     {ToneMap::Clamp, "clamp"}, {ToneMap::Reinhard, "reinhard"}, {ToneMap::Aces, "aces"}};
+constexpr std::pair<FlatPoint, const char*> kFlatPointNames[] = {
+    {FlatPoint::Centroid, "centroid"}, {FlatPoint::LastVertex, "last-vertex"}};
+constexpr std::pair<Preset, const char*> kPresetNames[] = {
+    {Preset::None, "none"}, {Preset::OpenGL, "opengl"}};
+constexpr std::pair<TextureFilter, const char*> kFilterNames[] = {
+    {TextureFilter::Nearest, "nearest"},
+    {TextureFilter::Bilinear, "bilinear"},
+    {TextureFilter::Trilinear, "trilinear"}};
+
+constexpr std::pair<PipelineKind, const char*> kPipelineNames[] = {
+    {PipelineKind::Forward, "forward"},
+    {PipelineKind::Deferred, "deferred"},
+    {PipelineKind::ForwardPlus, "forward-plus"},
+    {PipelineKind::Clustered, "clustered"}};
 
 template <class E, size_t N>
 const char* nameOf(const std::pair<E, const char*> (&names)[N], E value) {
@@ -65,5 +88,41 @@ SpecularModel parseSpecularModel(const std::string& name) {
 
 const char* toString(ToneMap op) { return nameOf(kToneMapNames, op); }
 ToneMap parseToneMap(const std::string& name) { return parseName(kToneMapNames, name, "tone map"); }
+const char* toString(FlatPoint point) { return nameOf(kFlatPointNames, point); }
+const char* toString(Preset preset) { return nameOf(kPresetNames, preset); }
+Preset parsePreset(const std::string& name) { return parseName(kPresetNames, name, "preset"); }
+
+void applyPreset(Preset preset, RenderSettings& settings) {
+    switch (preset) {
+        case Preset::None:
+            return;
+        case Preset::OpenGL:
+            // OpenGL 2.1 fixed function (docs/techniques/opengl-preset.md): GL_SMOOTH is GL's
+            // default shade model; the halfway vector (§2.14.1); the provoking vertex of
+            // GL_FLAT (§2.14.7); colours clamped after lighting (§2.14.6); fog per fragment
+            // from |z_eye| (§3.10); no sRGB, no tone curve beyond the framebuffer's clamp.
+            settings.pipeline = PipelineKind::Forward;  // the one that lights vertices
+            settings.shading = ShadingMode::Gouraud;
+            settings.specular = SpecularModel::Blinn;
+            settings.flatPoint = FlatPoint::LastVertex;
+            settings.clampVertexColors = true;
+            settings.vertexFog = false;
+            settings.fogDistance = Fog::Distance::Plane;
+            settings.encoding = Encoding::Linear;
+            settings.toneMap = ToneMap::Clamp;
+            settings.exposure = 0.0f;
+            return;
+    }
+}
+
+const char* toString(TextureFilter filter) { return nameOf(kFilterNames, filter); }
+TextureFilter parseTextureFilter(const std::string& name) {
+    return parseName(kFilterNames, name, "texture filter");
+}
+
+const char* toString(PipelineKind kind) { return nameOf(kPipelineNames, kind); }
+PipelineKind parsePipeline(const std::string& name) {
+    return parseName(kPipelineNames, name, "pipeline");
+}
 
 }  // namespace lucerna

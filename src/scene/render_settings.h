@@ -15,18 +15,59 @@ enum class DebugView {
     Depth,        // linear eye depth, near white to far black
     Normal,       // world-space normal, n·0.5 + 0.5
     PrimitiveId,  // a distinct colour per (object, triangle)
-    Overdraw      // how many fragments covered each pixel (before the depth test)
+    Overdraw,     // how many fragments covered each pixel (before the depth test)
+    // The illumination equation's sums one at a time, at the chosen shading frequency, with
+    // textures, without fog (shown like the shaded view: exposure, tone curve, encoding):
+    Ambient,   // mA ⊗ (sA + Σ att·spot·lA)
+    Diffuse,   // mD ⊗ Σ att·spot·lD·max(n·l, 0)
+    Specular,  // mS ⊗ Σ att·spot·f·lS·Σ^h
+    Emission,  // mE
+    Albedo     // the unlit diffuse colour mD ⊗ diffuse map
 };
+
+// Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
+inline bool isColorView(DebugView v) {
+    return v == DebugView::Shaded || (v >= DebugView::Ambient && v <= DebugView::Albedo);
+}
+
+// Texture filtering (src/shading/texture_sampler.h): nearest texel, bilinear on level 0, or
+// trilinear across the mip chain with the level of detail from the 2×2 quad's derivatives.
+enum class TextureFilter { Nearest, Bilinear, Trilinear };
 
 // Shading frequency (how often the illumination model is evaluated).
 enum class ShadingMode {
-    Flat,     // once per triangle: at its centroid with its geometric normal
+    Flat,     // once per triangle: at the point FlatPoint names
     Gouraud,  // at the vertices, colours interpolated
     Phong     // per pixel, normals interpolated and renormalised
 };
 
 // The specular term's Σ: Phong's reflected vector or Blinn's halfway vector.
 enum class SpecularModel { Phong, Blinn };
+
+// Where flat shading evaluates the illumination model once per triangle.
+enum class FlatPoint {
+    Centroid,   // the centroid, with the triangle's geometric normal
+    LastVertex  // OpenGL's provoking vertex (GL 2.1 §2.14.7, GL_TRIANGLES): the triangle's third
+                // vertex, with that vertex's normal
+};
+
+// Named bundles of settings (CLI `--preset`), applied before any explicit option.
+//   none    the defaults
+//   opengl  what OpenGL 2.1's fixed-function pipeline computes
+//           (docs/techniques/opengl-preset.md): the forward pipeline, Gouraud shading, Blinn
+//           specular, flat shading at the last vertex, lit colours clamped per vertex, fog per
+//           fragment by eye-plane distance, linear encoding, clamp tone curve at exposure 0.
+//           Lights, materials and fog come from the scene.
+enum class Preset { None, OpenGL };
+
+// The many-light pipelines (src/pipelines, issue 5): they feed the same illumination model and
+// differ in which points and which lights they give it.
+enum class PipelineKind {
+    Forward,      // each object shaded as drawn, with the lights that reach its bounds
+    Deferred,     // G-buffer, then each light over the pixels of its screen-space volume
+    ForwardPlus,  // depth pre-pass, lights culled per 16×16 tile, then forward shading
+    Clustered     // lights assigned to tiles × exponential depth slices
+};
 
 // The tone curve applied to the shaded view's linear colour after exposure
 // (src/shading/tonemap.h): saturate, Reinhard per channel, or Narkowicz's ACES fit.
@@ -40,14 +81,31 @@ struct RenderSettings {
     ShadingMode shading = ShadingMode::Phong;
     SpecularModel specular = SpecularModel::Blinn;
     ToneMap toneMap = ToneMap::Clamp;
+    TextureFilter textureFilter = TextureFilter::Trilinear;
+    FlatPoint flatPoint = FlatPoint::Centroid;
+    // Gouraud, flat: saturate each lit vertex (or face) colour to [0, 1] before interpolation,
+    // as OpenGL clamps after lighting (GL 2.1 §2.14.6). Off: HDR colours reach the tone curve.
+    bool clampVertexColors = false;
+    // Gouraud: the fog factor per vertex, interpolated (DESIGN §4); false: per fragment from the
+    // interpolated eye distance, GL 2.1 §3.10's reference (what Mesa computes). Phong and flat
+    // always evaluate fog per fragment.
+    bool vertexFog = true;
     float exposure = 0.0f;                   // EV stops: colours are scaled by 2^exposure
     std::optional<Fog::Distance> fogDistance;  // overrides the scene fog's distance
     Encoding encoding = Encoding::Srgb;
     int camera = -1;  // index into Scene::cameras; -1: the scene's active camera
 
+    PipelineKind pipeline = PipelineKind::Forward;
+    struct ForwardOptions {
+        bool cullLightsPerObject = true;  // only the lights whose range touches the object
+        bool sortFrontToBack = false;     // opaque objects nearest first (less overdraw)
+        bool depthPrepass = false;        // depth first, then shade with depth EQUAL
+    } forward;
+
     // Largest accepted side, so an absurd size fails before any allocation.
     static constexpr int kMaxDimension = 16384;
-    // Throws Error for a zero, negative or absurd size.
+    // Throws Error for a zero, negative or absurd size, and for a pipeline other than forward
+    // with flat or Gouraud shading (only forward lights vertices).
     void validate() const;
 };
 
@@ -61,5 +119,15 @@ const char* toString(SpecularModel model);
 SpecularModel parseSpecularModel(const std::string& name);
 const char* toString(ToneMap op);
 ToneMap parseToneMap(const std::string& name);
+const char* toString(FlatPoint point);  // "centroid", "last-vertex"
+const char* toString(PipelineKind kind);  // "forward", "deferred", "forward-plus", "clustered"
+PipelineKind parsePipeline(const std::string& name);
+const char* toString(Preset preset);    // "none", "opengl"
+Preset parsePreset(const std::string& name);
+// Sets the fields `preset` bundles (see Preset) and leaves the others (size, view, threads,
+// camera, texture filter) as they are. Preset::None changes nothing.
+void applyPreset(Preset preset, RenderSettings& settings);
+const char* toString(TextureFilter filter);
+TextureFilter parseTextureFilter(const std::string& name);
 
 }  // namespace lucerna

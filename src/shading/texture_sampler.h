@@ -40,8 +40,8 @@
 // tests/texture_test.cpp); the error grows with |uv|·size, an ulp of the texel coordinate.
 // Never NaN for finite texels: NaN or infinite uv sample a valid texel.
 //
-// Selection: the wrap mode per map (TextureSlot::wrap, scene files); the filter is a renderer
-// setting (TextureFilter), not yet wired to a CLI flag: the renderer integration is separate.
+// Selection: the wrap mode per map (TextureSlot::wrap, scene files); the filter is a render
+// setting (RenderSettings::textureFilter, CLI `--texture-filter nearest|bilinear|trilinear`).
 //
 // Cost per lane: nearest 1 gather, bilinear 4, trilinear 8 (4 where every lane of the pack has
 // λ − ⌊λ⌋ = 0, e.g. under magnification). Gathers are scalar loads per lane (no intrinsics).
@@ -54,6 +54,7 @@
 #include "core/aligned.h"
 #include "core/image.h"
 #include "scene/material.h"
+#include "scene/render_settings.h"
 #include "scene/texture.h"
 #include "shading/fast_math.h"
 #include "simd/simd.h"
@@ -72,7 +73,7 @@ struct UvT {
     F u, v;
 };
 
-enum class TextureFilter { Nearest, Bilinear, Trilinear };
+using lucerna::TextureFilter;  // scene/render_settings.h: Nearest, Bilinear, Trilinear
 
 namespace texture_detail {
 

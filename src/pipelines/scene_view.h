@@ -1,5 +1,5 @@
 // What the renderer's fragment programs read: the scene and the vertex stage's output, with
-// the interpolation helpers they share. Internal to src/render.
+// the interpolation helpers they share. Used by the pipelines and the renderer (src/render).
 #pragma once
 
 #include <vector>
@@ -9,7 +9,7 @@
 #include "scene/scene.h"
 #include "shading/illumination.h"
 
-namespace lucerna::render {
+namespace lucerna::pipelines {
 
 using raster::ColorL;
 using raster::Fragments;
@@ -21,9 +21,17 @@ struct ObjectVertices {
     raster::ClipVertices clip;
     std::vector<Vec3f> positions;       // world space
     std::vector<Vec3f> normals;         // world space, unit length
-    std::vector<Color3f> vertexColors;  // Gouraud: the lit colour of every vertex
-    std::vector<float> vertexFog;       // Gouraud with fog: the fog factor of every vertex
-    std::vector<Color3f> faceColors;    // flat: the lit colour of every triangle
+    Bounds3f objectBounds;              // the mesh's bounds (texture mapping functions)
+    Bounds3f worldBounds;               // the object's bounds in world space (light culling)
+    // Gouraud and flat: the lit colour of every vertex (or triangle), the sums the view shows.
+    // For a textured material the vertex stage splits what the maps multiply: the colour holds
+    // ambient + diffuse (× diffuse map per pixel), the specular array the specular sum (×
+    // specular map); the emission mE × emission map is added per pixel.
+    std::vector<Color3f> vertexColors;    // Gouraud
+    std::vector<Color3f> vertexSpecular;  // Gouraud, textured materials
+    std::vector<float> vertexFog;         // Gouraud with fog: the fog factor of every vertex
+    std::vector<Color3f> faceColors;      // flat
+    std::vector<Color3f> faceSpecular;    // flat, textured materials
 };
 
 inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {
@@ -45,6 +53,8 @@ struct SceneView {
     const Material& material(const Fragments& f) const {
         return scene->materials[size_t(object(f).material)];
     }
+    const Bounds3f& worldBounds(uint32_t drawId) const { return (*vertices)[drawId].worldBounds; }
+    const Mesh& mesh(const Fragments& f) const { return scene->meshes[size_t(object(f).mesh)]; }
     const ObjectVertices& data(const Fragments& f) const {
         return (*vertices)[f.triangle->drawId];
     }
@@ -69,4 +79,4 @@ struct SceneView {
     }
 };
 
-}  // namespace lucerna::render
+}  // namespace lucerna::pipelines

@@ -1,0 +1,93 @@
+// What a pipeline receives for one frame (DESIGN §3): the scene and settings, the camera's
+// matrices, the vertex stage's output (SceneView), the draw lists, the prepared lights in the
+// ShadingContext, and the machinery it renders with (thread pool, raster core, frame buffer).
+// The Renderer (src/render) builds it, hands it to the selected pipeline, then resolves the
+// frame buffer. Pipelines differ only in which points and which lights they give the
+// illumination model (issue 5): everything else is here, shared.
+#pragma once
+
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/parallel.h"
+#include "pipelines/lit_program.h"
+#include "raster/rasterizer.h"
+#include "scene/render_settings.h"
+#include "scene/scene.h"
+
+namespace lucerna::pipelines {
+
+// Time, triangles and fragments of the passes a pipeline runs, and the memory it holds.
+struct PassLog {
+    std::vector<std::pair<std::string, double>> passes;  // name → ms, in order (names repeat-merge)
+    std::vector<std::pair<std::string, size_t>> memory;  // name → bytes
+    size_t trianglesIn = 0, trianglesRasterized = 0, fragments = 0;
+
+    void add(const std::string& name, double ms) {
+        for (auto& [n, t] : passes)
+            if (n == name) {
+                t += ms;
+                return;
+            }
+        passes.emplace_back(name, ms);
+    }
+};
+
+struct FrameContext {
+    const Scene& scene;
+    const RenderSettings& settings;
+    const Camera& camera;
+    Mat4f clipFromWorld, viewFromWorld, clipFromView;
+    const ShadingContext& shading;  // all lights, prepared; the view, fog, textures
+    SceneView view;
+    std::span<const raster::DrawCall> opaque;       // scene order
+    std::span<const raster::DrawCall> transparent;  // sorted far to near
+    const ThreadPool& pool;
+    raster::Rasterizer& rasterizer;
+    raster::Framebuffer& framebuffer;
+    PassLog& log;
+
+    // Runs one raster pass of `draws` and logs its time under `name`. The triangle and fragment
+    // counts are those of passes that shade (a depth pre-pass rasterizes the same triangles).
+    template <raster::FragmentProgram P>
+    void pass(const std::string& name, std::span<const raster::DrawCall> draws,
+              const raster::PassState& state, const P& program) {
+        if (draws.empty()) return;
+        const raster::RasterStats s = rasterizer.draw(pool, draws, state, program, framebuffer);
+        log.add(name, s.setupMs + s.rasterMs);
+        if constexpr (P::kShades) {
+            log.trianglesIn += s.trianglesIn;
+            log.trianglesRasterized += s.trianglesSetUp;
+            log.fragments += s.fragments;
+        }
+    }
+};
+
+// The state of the transparent pass in every pipeline: blended over what is behind, depth-tested
+// against the opaque scene but not written.
+inline raster::PassState blendedState() {
+    raster::PassState s;
+    s.depthWrite = false;
+    s.blend = raster::BlendMode::Alpha;
+    return s;
+}
+
+// Instantiates LitProgram for the settings' shading frequency and calls fn(program).
+template <class Lights, class Fn>
+void withLitProgram(const FrameContext& frame, const Lights& lights, Fn&& fn) {
+    switch (frame.settings.shading) {
+        case ShadingMode::Phong:
+            fn(LitProgram<ShadingMode::Phong, Lights>{frame.view, &frame.shading, &lights});
+            break;
+        case ShadingMode::Gouraud:
+            fn(LitProgram<ShadingMode::Gouraud, Lights>{frame.view, &frame.shading, &lights});
+            break;
+        case ShadingMode::Flat:
+            fn(LitProgram<ShadingMode::Flat, Lights>{frame.view, &frame.shading, &lights});
+            break;
+    }
+}
+
+}  // namespace lucerna::pipelines

@@ -1,0 +1,171 @@
+// The shaded view's fragment program: the illumination model (src/shading) at the chosen
+// shading frequency (issue 3 item 3), with the material's texture maps.
+//   Phong    per pixel: world position and normal interpolated (perspective-correct), the
+//            normal renormalised, the maps sampled, the equation evaluated for every fragment.
+//   Gouraud  per vertex: the vertex stage lit every vertex (litVertices); fragments
+//            interpolate the colours.
+//   Flat     per triangle: the vertex stage lit each triangle once at its centroid with its
+//            geometric normal (litFaces); fragments take that colour.
+// Textures with Gouraud and flat shading: a map cannot enter a per-vertex evaluation, so the
+// vertex stage keeps what each map multiplies apart (ambient + diffuse, specular; ObjectVertices)
+// and the fragment combines c = (A + D)⊗T_d + S⊗T_s + mE⊗T_e: exact, because the equation is
+// linear in mA, mD, mS and mE (OpenGL's separate specular colour does the same for one map).
+// Fog (c = f·c + (1 − f)·cf) is evaluated per pixel, or per vertex and interpolated with
+// Gouraud shading. Alpha is the material's opacity times the diffuse map's alpha, for the
+// blended transparent pass.
+// The term views (ambient, diffuse, specular, emission) show one sum of the equation at the same
+// frequency, with the maps and without fog; albedo shows mD ⊗ diffuse map, unlit.
+#pragma once
+
+#include <span>
+
+#include "pipelines/material_maps.h"
+#include "pipelines/scene_view.h"
+#include "scene/render_settings.h"
+#include "shading/fog.h"
+
+namespace lucerna::pipelines {
+
+// Which sums of the equation a colour view shows.
+struct TermSelection {
+    bool ambient = true, diffuse = true, specular = true, emission = true;
+};
+inline TermSelection termsOf(DebugView view) {
+    switch (view) {
+        case DebugView::Ambient: return {true, false, false, false};
+        case DebugView::Diffuse: return {false, true, false, false};
+        case DebugView::Specular: return {false, false, true, false};
+        case DebugView::Emission: return {false, false, false, true};
+        default: return {};
+    }
+}
+
+struct ShadingContext {
+    std::span<const shading::PreparedLight> lights;
+    shading::SpecularModel specular = shading::SpecularModel::Blinn;
+    Color3f sceneAmbient{0.0f};
+    Vec3f eye{0, 0, 0};
+    bool orthographic = false;
+    Vec3f towardsViewer{0, 0, 1};  // orthographic: −(view direction)
+    Fog fog;                       // the scene's, with the settings' distance override
+    bool vertexFog = true;         // Gouraud: fog per vertex (false: per fragment, OpenGL preset)
+    Mat4f viewFromWorld;
+    DebugView view = DebugView::Shaded;  // Shaded, a term view or Albedo
+    TermSelection terms;                 // termsOf(view)
+    TextureContext textures;
+
+    bool fogged() const { return view == DebugView::Shaded && fog.mode != Fog::Mode::None; }
+    // Fog factor of world-space points (1: no fog).
+    template <class F>
+    F fogFactor(const shading::Vec3T<F>& p) const {
+        const Mat4f& m = viewFromWorld;
+        F vx = p.x * m(0, 0) + p.y * m(0, 1) + p.z * m(0, 2) + m(0, 3);
+        F vy = p.x * m(1, 0) + p.y * m(1, 1) + p.z * m(1, 2) + m(1, 3);
+        F vz = p.x * m(2, 0) + p.y * m(2, 1) + p.z * m(2, 2) + m(2, 3);
+        return shading::fogFactor(fog, shading::fogDistance(fog, vx, vy, vz));
+    }
+    // The selected sums of the equation.
+    template <class F>
+    shading::Vec3T<F> selected(const shading::ShadeTerms<F>& t) const {
+        shading::Vec3T<F> c{F(0.0f), F(0.0f), F(0.0f)};
+        if (terms.ambient) c = c + t.ambient;
+        if (terms.diffuse) c = c + t.diffuse;
+        if (terms.specular) c = c + t.specular;
+        if (terms.emission) c = c + t.emission;
+        return c;
+    }
+};
+
+// A surface point per lane with the object's material, for the kernel.
+inline shading::SurfaceT<FloatL> surface(const Material& m, const Vec3L& p, const Vec3L& n,
+                                         const ShadingContext& ctx) {
+    Vec3L v = ctx.orthographic ? shading::broadcast<FloatL>(ctx.towardsViewer)
+                               : normalizeL(shading::broadcast<FloatL>(ctx.eye) - p);
+    return {p,
+            n,
+            v,
+            shading::broadcast<FloatL>(m.ambient),
+            shading::broadcast<FloatL>(m.diffuse),
+            shading::broadcast<FloatL>(m.specular),
+            shading::broadcast<FloatL>(m.emission),
+            FloatL(m.shininess)};
+}
+
+// Light selectors: which lights a pack of fragments evaluates (the only thing pipelines vary in
+// the shading). forEach(f, fn) calls fn(lights, mask) with masks that partition f.active; every
+// lane sees each light that can reach it in the order of ShadingContext::lights, so the sums
+// (and the image) do not depend on the selector.
+struct AllLights {
+    std::span<const shading::PreparedLight> lights;
+    template <class Fn>
+    void forEach(const Fragments& f, Fn&& fn) const {
+        fn(lights, f.active);
+    }
+};
+
+template <ShadingMode kMode, class Lights = AllLights>
+struct LitProgram {
+    static constexpr bool kShades = true;
+    SceneView view;
+    const ShadingContext* ctx;
+    const Lights* lights;  // per-pixel shading only; Gouraud and flat were lit per vertex
+
+    void shade(const Fragments& f, ColorL& out) const {
+        using shading::broadcast;
+        const Material& m = view.material(f);
+        const bool textured = hasMaps(m);
+        const MapFactors maps = textured ? sampleMaps(view, f, m, ctx->textures) : MapFactors{};
+        const FloatL alpha = FloatL(m.opacity) * maps.alpha;
+        if (ctx->view == DebugView::Albedo) {
+            const Vec3L c = broadcast<FloatL>(m.diffuse) * maps.diffuse;
+            out = {c.x, c.y, c.z, alpha};
+            return;
+        }
+        const ObjectVertices& data = view.data(f);
+        Vec3L c;
+        FloatL fog(1.0f);
+        if constexpr (kMode == ShadingMode::Phong) {
+            const Vec3L p = view.attribute(f, data.positions);
+            shading::SurfaceT<FloatL> s = surface(m, p, view.normal(f), *ctx);
+            if (textured) {
+                s.ambient = s.ambient * maps.diffuse;
+                s.diffuse = s.diffuse * maps.diffuse;
+                s.specular = s.specular * maps.specular;
+                s.emission = s.emission * maps.emission;
+            }
+            // Each lane is in exactly one group, so its ambient and emission count once.
+            c = {FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
+            lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
+                                   const simd::MaskL& mask) {
+                c = c + ctx->selected(
+                            shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask));
+            });
+            if (ctx->fogged()) fog = ctx->fogFactor(p);
+        } else {
+            // The vertex stage's colours: interpolated (Gouraud) or the triangle's (flat).
+            const auto fetch = [&](const std::vector<Color3f>& perVertex,
+                                   const std::vector<Color3f>& perFace) {
+                if constexpr (kMode == ShadingMode::Gouraud) return view.attribute(f, perVertex);
+                return broadcast<FloatL>(perFace[f.triangle->primitiveId]);
+            };
+            c = fetch(data.vertexColors, data.faceColors);
+            if (textured) {
+                c = c * maps.diffuse + fetch(data.vertexSpecular, data.faceSpecular) * maps.specular;
+                if (ctx->terms.emission) c = c + broadcast<FloatL>(m.emission) * maps.emission;
+            }
+            if (ctx->fogged()) {
+                // Gouraud: per-vertex fog, interpolated (GL 2.1 §3.10 allows it), unless the
+                // settings ask for it per fragment from the interpolated eye distance, as Mesa
+                // computes it (RenderSettings::vertexFog); flat: always per fragment.
+                if (kMode == ShadingMode::Gouraud && ctx->vertexFog)
+                    fog = view.attribute(f, data.vertexFog);
+                else
+                    fog = ctx->fogFactor(view.attribute(f, data.positions));
+            }
+        }
+        if (ctx->fogged()) c = shading::applyFog(fog, c, broadcast<FloatL>(ctx->fog.color));
+        out = {c.x, c.y, c.z, alpha};
+    }
+};
+
+}  // namespace lucerna::pipelines

@@ -1,0 +1,15 @@
+#include "pipelines/pipelines.h"
+
+#include "core/error.h"
+
+namespace lucerna::pipelines {
+
+void Pipelines::render(PipelineKind kind, FrameContext& frame) {
+    switch (kind) {
+        case PipelineKind::Forward: forward.render(frame); return;
+        default: break;
+    }
+    fail("pipeline {} is not available in this build", toString(kind));
+}
+
+}  // namespace lucerna::pipelines
