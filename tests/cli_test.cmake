@@ -74,7 +74,7 @@ run(2 "unknown specular model 'cook'" render -o ${OUT}/x.png --specular cook)
 run(0 "\"tonemap\":\"aces\"" render builtin:cube -o ${OUT}/cube-aces.png --size 32x32 --tonemap aces --exposure 1.5 --fog-distance radial --stats json)
 run(2 "unknown tone map 'filmic'" render -o ${OUT}/x.png --tonemap filmic)
 run(2 "plane" render -o ${OUT}/x.png --fog-distance spherical)
-run(1 "exposure must be in" render builtin:cube -o ${OUT}/x.png --size 8x8 --exposure 1000)
+run(2 "exposure must be in" render builtin:cube -o ${OUT}/x.png --size 8x8 --exposure 1000)
 
 # The OpenGL preset (docs/techniques/opengl-preset.md): Gouraud + Blinn, linear PNG; explicit
 # options override it; an unknown preset is a usage error naming the valid ones.
@@ -85,3 +85,27 @@ endif()
 run(0 "\"shading\":\"flat\",\"specular\":\"phong\"" render builtin:spheres -o ${OUT}/spheres-opengl-flat.png --size 64x48 --preset opengl --shading flat --specular phong --stats json)
 run(0 "wrote" render builtin:cube -o ${OUT}/cube-none.png --size 32x32 --preset none)
 run(2 "unknown preset 'vulkan', expected one of: none, opengl" render -o ${OUT}/x.png --preset vulkan)
+
+# The term and albedo views, the texture filter and the pipeline options.
+foreach(view ambient diffuse specular emission albedo)
+  run(0 "wrote" render -o ${OUT}/demo-${view}.png --size 64x36 --view ${view})
+endforeach()
+run(0 "wrote" render -o ${OUT}/demo-nearest.png --size 64x36 --texture-filter nearest)
+run(2 "unknown texture filter 'cubic'" render -o ${OUT}/x.png --texture-filter cubic)
+run(2 "unknown pipeline 'tiled'" render -o ${OUT}/x.png --pipeline tiled)
+run(0 "wrote" render -o ${OUT}/demo-prepass.png --size 64x36 --depth-prepass --front-to-back)
+run(2 "needs pipeline deferred" render -o ${OUT}/x.png --size 64x36 --view gbuffer-normal)
+
+# The method comparison writes its table, CSV, JSON and chart (a tiny run).
+run(0 "wrote .*pipelines.csv" bench pipelines --pipelines forward --lights 1,4 --frames 1
+    --size 64x36 --out ${OUT}/bench)
+foreach(f pipelines.csv pipelines.json pipelines.svg pipelines.png)
+  if(NOT EXISTS ${OUT}/bench/${f})
+    message(FATAL_ERROR "bench pipelines did not write ${f}")
+  endif()
+endforeach()
+file(STRINGS ${OUT}/bench/pipelines.csv rows)
+list(LENGTH rows nrows)
+if(NOT nrows EQUAL 5)  # header + 2 counts × 2 ranges
+  message(FATAL_ERROR "pipelines.csv has ${nrows} rows, expected 5: ${rows}")
+endif()

@@ -11,7 +11,14 @@ struct BenchOptions {
     int frames = 15;
     std::vector<std::string> scenes;
     std::string json;
+    // pipelines mode
+    std::vector<int> lights;               // light counts (default 1, 16, ..., 16384)
+    std::vector<std::string> ranges;       // small, large
+    std::vector<std::string> pipelines;    // default: all
+    std::string out;                       // directory for CSV, JSON, SVG and PNG
+    double budgetMs = 3000;                // a line ends after a frame slower than this
 };
 
 // Returns the process exit code.
 int runBench(const BenchOptions& options, int width, int height);
+int benchPipelines(const BenchOptions& options, int width, int height);

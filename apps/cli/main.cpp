@@ -134,7 +134,12 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     if (fogDistance) settings.fogDistance = *fogDistance;
     settings.threads = o.threads;
     if (o.camera >= 0) settings.camera = o.camera;
-    settings.validate();
+    try {
+        settings.validate();  // combinations of options (a view its pipeline lacks, ...)
+    } catch (const Error& e) {
+        fmt::print(stderr, "lucerna render: {}\n", e.what());
+        return kUsageError;
+    }
 
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
@@ -196,8 +201,8 @@ int main(int argc, char** argv) {
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
 
     BenchOptions bo;
-    CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster");
-    bench->add_option("mode", bo.mode, "raster")->required();
+    CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster, pipelines");
+    bench->add_option("mode", bo.mode, "raster or pipelines")->required();
     bench->add_option("--size", bo.size, "WIDTHxHEIGHT (default 1280x720)");
     bench->add_option("--threads", bo.threads, "thread counts to run, e.g. 1,2 (default: 1 and all)")
         ->delimiter(',');
@@ -205,6 +210,15 @@ int main(int argc, char** argv) {
     bench->add_option("--scene", bo.scenes, "scenes (default builtin:triangles-1m, builtin:atrium)")
         ->delimiter(',');
     bench->add_option("--json", bo.json, "also write the results as JSON to this file");
+    bench->add_option("--lights", bo.lights, "pipelines: light counts (default 1,16,...,16384)")
+        ->delimiter(',');
+    bench->add_option("--ranges", bo.ranges, "pipelines: small (1-2), large (35-40) (default both)")
+        ->delimiter(',');
+    bench->add_option("--pipelines", bo.pipelines, "pipelines to compare (default: all)")
+        ->delimiter(',');
+    bench->add_option("--out", bo.out, "pipelines: write pipelines.csv/.json/.svg/.png here");
+    bench->add_option("--budget-ms", bo.budgetMs,
+                      "pipelines: stop a line after a frame slower than this (default 3000)");
 
     app.add_subcommand("info", "version, SIMD target and thread count");
 

@@ -214,12 +214,14 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
 
     // What the illumination model needs this frame.
     // `shaded`: a view of lit colour (the image or one of its terms); `colored`: also albedo.
+    // `viaPipeline`: also the pipelines' own views (G-buffer channels, light heat map).
     const bool colored = isColorView(settings.view);
-    const bool shaded = colored && settings.view != DebugView::Albedo;
+    const bool viaPipeline = colored || isPipelineView(settings.view);
+    const bool shaded = viaPipeline && settings.view != DebugView::Albedo;
     pipelines::ShadingContext ctx;
     std::vector<shading::PreparedLight> lights;
     if (shaded) lights = shading::prepareLights(scene.lights);
-    if (colored) r.updateTextures(scene);
+    if (viaPipeline) r.updateTextures(scene);
     ctx.lights = lights;
     ctx.specular = settings.specular;
     ctx.sceneAmbient = scene.ambient;
@@ -308,7 +310,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         draw.drawId = uint32_t(i);
         // Colour views blend transparent objects after the opaque ones; the other debug views
         // show every surface as opaque.
-        if (colored && m.transparent())
+        if (viaPipeline && m.transparent())
             r.transparentDraws.push_back(draw);
         else
             r.draws.push_back(draw);
@@ -324,7 +326,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     stats.passes.emplace_back("clear", clearTimer.elapsedMs());
 
     SceneView view{&scene, &r.vertices};
-    if (colored) {
+    if (viaPipeline) {
         // The lit views: the selected pipeline decides which points and lights get shaded.
         pipelines::PassLog log;
         pipelines::FrameContext fc{scene,        settings,  camera,   clipFromWorld,

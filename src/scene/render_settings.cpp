@@ -14,10 +14,20 @@ void RenderSettings::validate() const {
     if (threads < 0) fail("threads must be >= 0 (0: all hardware threads), got {}", threads);
     if (!std::isfinite(exposure) || exposure < -64 || exposure > 64)
         fail("exposure must be in -64..64 stops, got {}", exposure);
-    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong && isColorView(view))
+    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong &&
+        (isColorView(view) || isPipelineView(view)))
         fail("pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "
              "vertices, which only the forward pipeline does), got shading {}",
              toString(pipeline), toString(shading));
+    const bool gbufferView = isPipelineView(view) && view != DebugView::LightHeatmap;
+    if (gbufferView && pipeline != PipelineKind::Deferred)
+        fail("view {} shows the G-buffer: it needs pipeline deferred, got {}", toString(view),
+             toString(pipeline));
+    if (view == DebugView::LightHeatmap && pipeline != PipelineKind::ForwardPlus &&
+        pipeline != PipelineKind::Clustered)
+        fail("view light-heatmap shows tile or cluster light lists: it needs pipeline "
+             "forward-plus or clustered, got {}",
+             toString(pipeline));
 }
 
 namespace {
@@ -33,6 +43,13 @@ constexpr std::pair<DebugView, const char*> kViewNames[] = {
     {DebugView::Specular, "specular"},
     {DebugView::Emission, "emission"},
     {DebugView::Albedo, "albedo"},
+    {DebugView::GBufferDepth, "gbuffer-depth"},
+    {DebugView::GBufferNormal, "gbuffer-normal"},
+    {DebugView::GBufferDiffuse, "gbuffer-diffuse"},
+    {DebugView::GBufferSpecular, "gbuffer-specular"},
+    {DebugView::GBufferShininess, "gbuffer-shininess"},
+    {DebugView::GBufferEmission, "gbuffer-emission"},
+    {DebugView::LightHeatmap, "light-heatmap"},
 };
 constexpr std::pair<ShadingMode, const char*> kShadingNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};

@@ -22,12 +22,25 @@ enum class DebugView {
     Diffuse,   // mD ⊗ Σ att·spot·lD·max(n·l, 0)
     Specular,  // mS ⊗ Σ att·spot·f·lS·Σ^h
     Emission,  // mE
-    Albedo     // the unlit diffuse colour mD ⊗ diffuse map
+    Albedo,    // the unlit diffuse colour mD ⊗ diffuse map
+    // Views of a pipeline's own buffers (display values, no tone curve); rendered by the
+    // pipeline that owns them (deferred: the G-buffer; forward-plus, clustered: light lists):
+    GBufferDepth,      // linear eye depth as the G-buffer stores it, like the depth view
+    GBufferNormal,     // the G-buffer's world normal, n·0.5 + 0.5
+    GBufferDiffuse,    // mD (textured)
+    GBufferSpecular,   // mS (textured)
+    GBufferShininess,  // h, shown as log2(1 + h)/log2(1 + 1024) in grey
+    GBufferEmission,   // mE (textured)
+    LightHeatmap       // lights per tile (or per pixel's cluster), as a colour ramp
 };
 
 // Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
 inline bool isColorView(DebugView v) {
     return v == DebugView::Shaded || (v >= DebugView::Ambient && v <= DebugView::Albedo);
+}
+// Views a pipeline renders from its own buffers (G-buffer channels, light heat map).
+inline bool isPipelineView(DebugView v) {
+    return v >= DebugView::GBufferDepth && v <= DebugView::LightHeatmap;
 }
 
 // Texture filtering (src/shading/texture_sampler.h): nearest texel, bilinear on level 0, or
