@@ -30,6 +30,7 @@ lucerna_test(golden_test SOURCES golden_test.cpp LIBS lucerna_render)
 lucerna_test(texture_test SOURCES texture_test.cpp LIBS lucerna_shading)
 lucerna_test(fog_tonemap_test SOURCES fog_tonemap_test.cpp LIBS lucerna_shading)
 lucerna_test(shading_test SOURCES shading_test.cpp LIBS lucerna_shading)
+lucerna_test(raytrace_test SOURCES raytrace_test.cpp LIBS lucerna_raytrace)
 lucerna_test(texture_render_test SOURCES texture_render_test.cpp LIBS lucerna_render)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
