@@ -404,3 +404,33 @@ TEST(Robustness, DegenerateInputNeverProducesNaNOrInfinity) {
                     << toString(mode) << " " << toString(view);
         }
 }
+
+TEST(Shading, DoubleSidedSurfacesAreLitOnTheSideSeenInEveryMode) {
+    // A double-sided floor seen from below, lit from below: its back faces must be lit with the
+    // flipped normal in every mode (Gouraud and flat light both sides at the vertex stage).
+    Light up;
+    up.shape = DirectionalLight{normalize(Vec3f{0.3f, 1.0f, 0.2f})};  // travelling upwards
+    up.setColor({1.0f, 1.0f, 1.0f});
+    const Color3f mD{0.6f, 0.5f, 0.4f}, mA{0.1f, 0.1f, 0.1f};
+    Scene scene = litFloor(up, mD, mA);
+    scene.materials[0].doubleSided = true;
+    scene.cameras[0].eye = {0.3f, -3.0f, 2.0f};
+    const float cosTheta = dot(Vec3f{0, -1, 0}, -std::get<DirectionalLight>(up.shape).direction);
+    const Color3f expected = scene.ambient * mA + mD * cosTheta;
+    Renderer r(2);
+    for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
+        RenderSettings s = small(DebugView::Shaded, 96, 64);
+        s.encoding = Encoding::Linear;
+        s.shading = mode;
+        Frame f = r.render(scene, s);
+        int covered = 0;
+        for (const Vec4f& p : f.image.pixels()) {
+            if (p.xyz() == scene.background) continue;
+            ++covered;
+            ASSERT_NEAR(p.x, expected.x, 1e-4f) << toString(mode);
+            ASSERT_NEAR(p.y, expected.y, 1e-4f) << toString(mode);
+            ASSERT_NEAR(p.z, expected.z, 1e-4f) << toString(mode);
+        }
+        EXPECT_GT(covered, 96 * 64 / 3) << toString(mode);
+    }
+}

@@ -143,14 +143,14 @@ struct LitProgram {
             if (ctx->fogged()) fog = ctx->fogFactor(p);
         } else {
             // The vertex stage's colours: interpolated (Gouraud) or the triangle's (flat).
-            const auto fetch = [&](const std::vector<Color3f>& perVertex,
-                                   const std::vector<Color3f>& perFace) {
-                if constexpr (kMode == ShadingMode::Gouraud) return view.attribute(f, perVertex);
-                return broadcast<FloatL>(perFace[f.triangle->primitiveId]);
+            const ObjectVertices::LitSide& side = data.litSide(f.frontFacing);
+            const auto fetch = [&](const std::vector<Color3f>& lit) {
+                if constexpr (kMode == ShadingMode::Gouraud) return view.attribute(f, lit);
+                return broadcast<FloatL>(lit[f.triangle->primitiveId]);
             };
-            c = fetch(data.vertexColors, data.faceColors);
+            c = fetch(side.colors);
             if (textured) {
-                c = c * maps.diffuse + fetch(data.vertexSpecular, data.faceSpecular) * maps.specular;
+                c = c * maps.diffuse + fetch(side.specular) * maps.specular;
                 if (ctx->terms.emission) c = c + broadcast<FloatL>(m.emission) * maps.emission;
             }
             if (ctx->fogged()) {

@@ -23,15 +23,21 @@ struct ObjectVertices {
     std::vector<Vec3f> normals;         // world space, unit length
     Bounds3f objectBounds;              // the mesh's bounds (texture mapping functions)
     Bounds3f worldBounds;               // the object's bounds in world space (light culling)
-    // Gouraud and flat: the lit colour of every vertex (or triangle), the sums the view shows.
-    // For a textured material the vertex stage splits what the maps multiply: the colour holds
-    // ambient + diffuse (× diffuse map per pixel), the specular array the specular sum (×
-    // specular map); the emission mE × emission map is added per pixel.
-    std::vector<Color3f> vertexColors;    // Gouraud
-    std::vector<Color3f> vertexSpecular;  // Gouraud, textured materials
-    std::vector<float> vertexFog;         // Gouraud with fog: the fog factor of every vertex
-    std::vector<Color3f> faceColors;      // flat
-    std::vector<Color3f> faceSpecular;    // flat, textured materials
+    // Gouraud and flat: the lit colour of every vertex (Gouraud) or triangle (flat), the sums
+    // the view shows. For a textured material the vertex stage splits what the maps multiply:
+    // `colors` holds ambient + diffuse (× diffuse map per pixel), `specular` the specular sum
+    // (× specular map); the emission mE × emission map is added per pixel. lit[1] is the back
+    // side of double-sided materials, lit with the normals flipped (OpenGL's two-sided lighting
+    // model), and empty otherwise.
+    struct LitSide {
+        std::vector<Color3f> colors, specular;
+    };
+    LitSide lit[2];
+    std::vector<float> vertexFog;  // Gouraud with fog: the fog factor of every vertex
+
+    const LitSide& litSide(bool frontFacing) const {
+        return frontFacing || lit[1].colors.empty() ? lit[0] : lit[1];
+    }
 };
 
 inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {

@@ -271,13 +271,25 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             if (settings.clampVertexColors)
                 for (Color3f& c : colors) c = min(max(c, Color3f(0.0f)), Color3f(1.0f));
         };
+        // Double-sided materials are lit on both sides (the back with the normals flipped).
+        const int sides = material.doubleSided ? 2 : 1;
+        ov.lit[1] = {};
+        const auto litSides = [&](size_t count, const auto& fetch) {
+            for (int side = 0; side < sides; ++side) {
+                const float flip = side == 0 ? 1.0f : -1.0f;
+                litPoints(r.pool, count, material, ctx, [&](size_t k, Vec3f& p, Vec3f& n) {
+                    fetch(k, p, n);
+                    n = n * flip;
+                }, split, ov.lit[side].colors, ov.lit[side].specular);
+                clampLit(ov.lit[side].colors);
+                clampLit(ov.lit[side].specular);
+            }
+        };
         if (shaded && settings.shading == ShadingMode::Gouraud) {
-            litPoints(r.pool, nv, material, ctx, [&](size_t v, Vec3f& p, Vec3f& n) {
+            litSides(nv, [&](size_t v, Vec3f& p, Vec3f& n) {
                 p = ov.positions[v];
                 n = ov.normals[v];
-            }, split, ov.vertexColors, ov.vertexSpecular);
-            clampLit(ov.vertexColors);
-            clampLit(ov.vertexSpecular);
+            });
             if (ctx.fogged() && ctx.vertexFog) {
                 ov.vertexFog.resize(nv);
                 for (size_t v = 0; v < nv; ++v) {
@@ -288,7 +300,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         } else if (shaded && settings.shading == ShadingMode::Flat) {
             const uint32_t* idx = mesh.indices.data();
             const bool lastVertex = settings.flatPoint == FlatPoint::LastVertex;
-            litPoints(r.pool, mesh.triangleCount(), material, ctx, [&](size_t t, Vec3f& p, Vec3f& n) {
+            litSides(mesh.triangleCount(), [&](size_t t, Vec3f& p, Vec3f& n) {
                 if (lastVertex) {  // OpenGL's provoking vertex: the third, with its own normal
                     p = ov.positions[idx[3 * t + 2]];
                     n = ov.normals[idx[3 * t + 2]];
@@ -298,9 +310,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                             c = ov.positions[idx[3 * t + 2]];
                 p = (a + b + c) * (1.0f / 3.0f);
                 n = normalize(cross(b - a, c - a));
-            }, split, ov.faceColors, ov.faceSpecular);
-            clampLit(ov.faceColors);
-            clampLit(ov.faceSpecular);
+            });
         }
         const Material& m = material;
         raster::DrawCall draw;
