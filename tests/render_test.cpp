@@ -169,17 +169,9 @@ Scene litFloor(const Light& light, Color3f diffuse, Color3f ambient) {
     return scene;
 }
 
-}  // namespace
-
-TEST(Shading, DirectionalLightOnAPlaneIsTheClosedFormInEveryMode) {
-    // I = sA⊗mA + lD⊗mD·cosθ everywhere on the plane, whatever the shading frequency.
-    Light sun;
-    sun.shape = DirectionalLight{normalize(Vec3f{1, -2, -0.5f})};
-    sun.setColor({1.0f, 0.9f, 0.6f});
-    const Color3f mD{0.6f, 0.5f, 0.4f}, mA{0.2f, 0.3f, 0.4f};
-    Scene scene = litFloor(sun, mD, mA);
-    const float cosTheta = dot(Vec3f{0, 1, 0}, -std::get<DirectionalLight>(sun.shape).direction);
-    const Color3f expected = scene.ambient * mA + Color3f{1.0f, 0.9f, 0.6f} * mD * cosTheta;
+// Every covered pixel of `scene` (96×64, linear) equals `expected` within 1e-4 in all three
+// shading modes, and the surface covers at least a third of the image.
+void expectUniformInEveryMode(const Scene& scene, Color3f expected) {
     Renderer r(2);
     for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
         RenderSettings s = small(DebugView::Shaded, 96, 64);
@@ -196,6 +188,20 @@ TEST(Shading, DirectionalLightOnAPlaneIsTheClosedFormInEveryMode) {
         }
         EXPECT_GT(covered, 96 * 64 / 3) << toString(mode);
     }
+}
+
+}  // namespace
+
+TEST(Shading, DirectionalLightOnAPlaneIsTheClosedFormInEveryMode) {
+    // I = sA⊗mA + lD⊗mD·cosθ everywhere on the plane, whatever the shading frequency.
+    Light sun;
+    sun.shape = DirectionalLight{normalize(Vec3f{1, -2, -0.5f})};
+    sun.setColor({1.0f, 0.9f, 0.6f});
+    const Color3f mD{0.6f, 0.5f, 0.4f}, mA{0.2f, 0.3f, 0.4f};
+    Scene scene = litFloor(sun, mD, mA);
+    const float cosTheta = dot(Vec3f{0, 1, 0}, -std::get<DirectionalLight>(sun.shape).direction);
+    const Color3f expected = scene.ambient * mA + Color3f{1.0f, 0.9f, 0.6f} * mD * cosTheta;
+    expectUniformInEveryMode(scene, expected);
 }
 
 TEST(Shading, PhongShadingMatchesTheScalarReferenceAtEveryPixel) {
@@ -417,20 +423,5 @@ TEST(Shading, DoubleSidedSurfacesAreLitOnTheSideSeenInEveryMode) {
     scene.cameras[0].eye = {0.3f, -3.0f, 2.0f};
     const float cosTheta = dot(Vec3f{0, -1, 0}, -std::get<DirectionalLight>(up.shape).direction);
     const Color3f expected = scene.ambient * mA + mD * cosTheta;
-    Renderer r(2);
-    for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
-        RenderSettings s = small(DebugView::Shaded, 96, 64);
-        s.encoding = Encoding::Linear;
-        s.shading = mode;
-        Frame f = r.render(scene, s);
-        int covered = 0;
-        for (const Vec4f& p : f.image.pixels()) {
-            if (p.xyz() == scene.background) continue;
-            ++covered;
-            ASSERT_NEAR(p.x, expected.x, 1e-4f) << toString(mode);
-            ASSERT_NEAR(p.y, expected.y, 1e-4f) << toString(mode);
-            ASSERT_NEAR(p.z, expected.z, 1e-4f) << toString(mode);
-        }
-        EXPECT_GT(covered, 96 * 64 / 3) << toString(mode);
-    }
+    expectUniformInEveryMode(scene, expected);
 }
