@@ -6,13 +6,17 @@
 // points, the rate is per evaluation all the same), the lanes one light at a time, the lanes
 // four lights interleaved, and the interleaved lanes without FTZ/DAZ; 1 and 2 threads.
 //
-// Measured (2-core AMD Zen 5, AVX-512, GCC 12, shared and noisy machine; medians of 3
-// repetitions, two invocations), pixel-light evaluations per second:
-//   scalar reference (std::pow)   1 thread 0.032e9   2 threads 0.051e9
-//   lanes, one light at a time    1 thread 0.46–0.49e9   2 threads 0.84–0.94e9
-//   lanes, four interleaved       1 thread 0.36–0.48e9   2 threads 0.84–0.94e9
-//   lanes, interleaved, no FTZ    1 thread 0.28–0.34e9
-// The target (2e9 on 2 cores) is not reached yet: about 2.2× short.
+// Measured (2-core AMD Zen 5, AVX-512, GCC 12, -O3; a shared machine where other builds ran
+// most of the time: best of 6–9 invocations of the median of 3 repetitions, before and after
+// the rewrite of the kernel run alternately), pixel-light evaluations per second:
+//                                  before (PR 3)          now
+//   scalar reference (std::pow)   0.031e9 / 0.059e9      0.031e9 / 0.054e9     (1 / 2 threads)
+//   lanes, one light at a time    0.50e9  / 0.91e9       0.90e9  / 1.74e9
+//   lanes, four interleaved       0.50e9  / 0.95e9       1.23e9  / 2.27e9
+//   lanes, interleaved, no FTZ    0.35e9                 0.95e9
+// The target, 2e9 on 2 threads, is met in quiet moments (2.08–2.27e9); with another
+// build on the second core the 2-thread figure drops to ~1.1e9. Typical medians on the busy
+// machine: 1.03–1.23e9 on one thread.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

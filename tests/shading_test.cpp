@@ -27,6 +27,9 @@ constexpr float kRelTol = 2e-4f, kAbsTol = 1e-6f;
 bool close(float a, float ref, float rel = kRelTol, float abs = kAbsTol) {
     return std::abs(a - ref) <= rel * std::abs(ref) + abs;
 }
+double errorOverTolerance(float a, float ref) {
+    return std::abs(double(a) - ref) / (kRelTol * std::abs(double(ref)) + kAbsTol);
+}
 
 ::testing::AssertionResult vecNear(Vec3f a, Vec3f b, float rel) {
     for (int c = 0; c < 3; ++c)
@@ -354,11 +357,16 @@ TEST(Illumination, PrepareRejectsBadLights) {
 }
 
 TEST(Illumination, ShadowFactorScalesEachLight) {
+    // Four point lights (a fast-path group), then a general one: each path calls shadow(k)
+    // with the prepared index k.
     const auto lights =
         prepare({pointLight({0, 2, 0}, {1, 1, 1}, Attenuation::Model::InverseSquare),
+                 pointLight({1, 2, 0}, {0.2f, 0.2f, 0.2f}, Attenuation::Model::InverseSquare),
+                 pointLight({0, 3, 1}, {0.3f, 0.3f, 0.3f}, Attenuation::Model::InverseSquare),
+                 pointLight({0, 1, 1}, {0.4f, 0.4f, 0.4f}, Attenuation::Model::InverseSquare),
                  directionalLight({0, -1, 0}, {0.5f, 0.5f, 0.5f})});
     const SurfacePoint p = planePoint({1, 1, 1}, {1, 1, 1}, 10);
-    const std::vector<float> shadow = {0.25f, 1.0f};
+    const std::vector<float> shadow = {0.25f, 0.0f, 0.5f, 0.75f, 1.0f};
     const ScalarTerms ref = shadeScalar(p, Color3f{0.0f}, lights, SpecularModel::Blinn, shadow);
     const auto fn = [&](int k) { return FloatL(shadow.at(size_t(k))); };
     for (LightLoop loop : {LightLoop::OneByOne, LightLoop::Interleaved4}) {
@@ -366,7 +374,10 @@ TEST(Illumination, ShadowFactorScalesEachLight) {
                                            SpecularModel::Blinn, simd::MaskL(true), loop, fn);
         EXPECT_TRUE(vecNear(lane(t.total(), 3), ref.total(), kRelTol));
     }
-    EXPECT_NEAR(ref.diffuse.x, 0.25f / 4 + 0.5f, 1e-6f);
+    EXPECT_NEAR(ref.diffuse.x,
+                0.25f / 4 + 0.5f * 0.3f * (3 / std::sqrt(10.0f)) / 10 +
+                    0.75f * 0.4f * (1 / std::sqrt(2.0f)) / 2 + 0.5f,
+                1e-6f);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -420,6 +431,38 @@ TEST(FastPow, ExactSpecialCases) {
             EXPECT_TRUE(std::isfinite(fastPow(x, h))) << x << "^" << h;
             EXPECT_GE(fastPow(x, h), 0.0f);
         }
+}
+
+// The lane helpers behind fastPow and the kernel (estimate instructions with AVX-512, portable
+// code otherwise) against <cmath>, lane by lane, the scalar overloads too.
+TEST(FastMath, LaneHelpersMatchCmath) {
+    const float xs[kLanes] = {1e-40f, FLT_MIN,    1e-6f, 0.3f,       0.75f, 0.74999994f,
+                              1.0f,   1.4999999f, 1.5f,  2.0f,       3.0f,  1e10f,
+                              7e-39f, 0.999f,     1.25f, FLT_MAX / 2};
+    const FloatL x(xs, std::experimental::element_aligned);
+    const FloatL e = lanes::exponentOf(x), m = lanes::mantissaNear1(x);
+    const FloatL r = lanes::reciprocal(x), q = lanes::rsqrt(x);
+    for (int i = 0; i < kLanes; ++i) {
+        const float xi = xs[i];
+        EXPECT_GE(float(m[i]), 0.75f) << xi;
+        EXPECT_LT(float(m[i]), 1.5f) << xi;
+        EXPECT_EQ(std::scalbn(float(m[i]), int(e[i]) - int(lanes::exponentOf(float(m[i])))), xi);
+        EXPECT_EQ(float(e[i]), lanes::exponentOf(xi)) << xi;
+        EXPECT_EQ(float(m[i]), lanes::mantissaNear1(xi)) << xi;
+        if (xi > 1e-37f && xi < 1e37f) {                       // 1/x a normal float
+            EXPECT_NEAR(float(r[i]) * xi, 1.0f, 4e-7f) << xi;  // estimate + Newton: ~2 ulp
+            EXPECT_NEAR(float(q[i]) * std::sqrt(xi), 1.0f, 4e-7f) << xi;
+        }
+    }
+    const float ts[kLanes] = {-200.0f, -160.5f, -130.25f, -126.0f, -1.5f,  -0.25f, 0.0f,  0.25f,
+                              0.999f,  1.0f,    7.75f,    100.0f,  126.5f, 127.0f, -3.0f, 2.5f};
+    const FloatL t(ts, std::experimental::element_aligned);
+    const FloatL frac = lanes::fractionOf(t), scaled = lanes::scaleByPow2(FloatL(1.5f), t);
+    for (int i = 0; i < kLanes; ++i) {
+        EXPECT_EQ(float(frac[i]), ts[i] - std::floor(ts[i])) << ts[i];
+        EXPECT_EQ(float(scaled[i]), std::scalbn(1.5f, int(std::floor(ts[i])))) << ts[i];
+        EXPECT_EQ(float(scaled[i]), lanes::scaleByPow2(1.5f, ts[i])) << ts[i];
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -555,6 +598,7 @@ TEST(IlluminationSimd, MatchesScalarForEveryLaneTailAndLightCount) {
     Rng rng(1234);
     const Color3f sA{0.05f, 0.04f, 0.03f};
     int compared = 0;
+    double worst = 0;  // |lanes − ref| / tolerance
     for (int lightCount : {0, 1, 3, 4, 5, 17}) {
         const std::vector<Light> lights = randomLights(rng, lightCount);
         const std::vector<PreparedLight> prepared = prepareLights(lights);
@@ -574,6 +618,8 @@ TEST(IlluminationSimd, MatchesScalarForEveryLaneTailAndLightCount) {
                                              ref.emission};
                     for (int term = 0; term < 5; ++term)
                         for (int c = 0; c < 3; ++c) {
+                            worst = std::max(
+                                worst, errorOverTolerance(one.get(term, i)[c], refs[term][c]));
                             ASSERT_TRUE(close(one.get(term, i)[c], refs[term][c]))
                                 << "lights " << lightCount << " tail " << tail << " point " << i
                                 << " term " << term << " channel " << c << ": "
@@ -592,6 +638,67 @@ TEST(IlluminationSimd, MatchesScalarForEveryLaneTailAndLightCount) {
         }
     }
     EXPECT_GT(compared, 1000);
+    std::printf("lanes vs reference: worst error %.2f of the tolerance\n", worst);
+}
+
+// The kernel's fast path (groups of four point lights with inverse-square attenuation and no
+// cone; the random lights above never put four of them in a row): against the reference, and
+// mixed with general groups and a remainder.
+TEST(IlluminationSimd, PointLightFastPathMatchesScalar) {
+    Rng rng(4321);
+    std::vector<Light> lights;
+    for (int i = 0; i < 11; ++i) {
+        Light l = pointLight({rng.uniform(-6, 6), rng.uniform(0.5f, 6), rng.uniform(-6, 6)},
+                             randomColor(rng), Attenuation::Model::InverseSquare,
+                             i % 3 == 0 ? INFINITY : rng.uniform(2, 15));
+        l.specular = randomColor(rng);
+        if (i == 2) l.ambient = {0.05f, 0.1f, 0.02f};
+        if (i == 9) l.attenuation.model = Attenuation::Model::Polynomial;  // a general group
+        lights.push_back(l);
+    }
+    const std::vector<PreparedLight> prepared = prepareLights(lights);
+    ASSERT_EQ(detail::groupKind<4>(prepared.data()), detail::GroupKind::Point);
+    ASSERT_EQ(detail::groupKind<4>(prepared.data() + 4), detail::GroupKind::Point);
+    ASSERT_EQ(detail::groupKind<4>(prepared.data() + 8), detail::GroupKind::General);
+    const Color3f sA{0.05f, 0.04f, 0.03f};
+    const int n = 5 * kLanes + 3;
+    const Points pts(n, rng);
+    for (SpecularModel model : {SpecularModel::Phong, SpecularModel::Blinn}) {
+        for (LightLoop loop : {LightLoop::OneByOne, LightLoop::Interleaved4}) {
+            Outputs out(n);
+            shadePoints(pts.arrays(), 0, n, sA, prepared, model, loop, out.outputs());
+            for (int i = 0; i < n; ++i) {
+                const ScalarTerms ref = shadeScalar(pts.get(i), sA, prepared, model);
+                const Color3f refs[5] = {ref.total(), ref.ambient, ref.diffuse, ref.specular,
+                                         ref.emission};
+                for (int term = 0; term < 5; ++term)
+                    for (int c = 0; c < 3; ++c)
+                        ASSERT_TRUE(close(out.get(term, i)[c], refs[term][c]))
+                            << "point " << i << " term " << term << ": " << out.get(term, i)[c]
+                            << " vs " << refs[term][c];
+            }
+        }
+    }
+}
+
+// Blinn with the light behind the surface's horizon opposite the viewer (l ≈ −v, both grazing):
+// ĥ ≈ n and σ ≈ 1, a rim highlight that h = 256 magnifies. |l + v| is small there; the kernel
+// forms |l + v|² from l + v itself (the cheaper 1 + 2·v·l + v·v misses the tolerance here).
+TEST(Illumination, BlinnRimHighlightWithLightOppositeTheViewer) {
+    const Vec3f l = normalize(Vec3f{1, 0.05f, 0.01f});
+    std::vector<Light> lights;
+    for (int i = 0; i < 4; ++i)  // four point lights: the fast path; one directional: general
+        lights.push_back(
+            pointLight(l * (10.0f + float(i)), {1, 1, 1}, Attenuation::Model::InverseSquare));
+    lights.push_back(directionalLight(-l, {1, 1, 1}));
+    const auto prepared = prepareLights(lights);
+    for (float vy : {0.03f, 0.06f, 0.1f, 0.3f})
+        for (float h : {16.0f, 128.0f, 256.0f}) {
+            SurfacePoint p = planePoint({0, 0, 0}, {1, 1, 1}, h);
+            p.view = normalize(Vec3f{-1, vy, -0.01f});
+            const ScalarTerms ref = shadeAll(p, prepared, SpecularModel::Blinn);
+            EXPECT_GT(ref.specular.x, 0.0f) << vy << " " << h;
+        }
 }
 
 TEST(IlluminationSimd, SubRangesGiveTheSameResult) {

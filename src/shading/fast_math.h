@@ -1,21 +1,30 @@
 // Fast pow for the specular term and the spot cone: pow(x, h) = exp2(h·log2 x) with polynomial
-// log2 and exp2, written once for `float` and for `simd::FloatL` (STYLE principle 5).
+// log2 and exp2, written once for `float`, `simd::FloatL` and PerLight<F, N> (STYLE principle
+// 5), plus the lane helpers it and the illumination kernel are built from.
 //
-// Source: the polynomials are Cephes' logf (S. Moshier, minimax on m ∈ [√½, √2), relative error
-// ~1e-7) and exp2f (minimax on [−½, ½], ~1.7e-7). DESIGN §8: `powf` per pixel-light is ~15×
-// slower than this (about 29% of lit pairs underflow and take glibc's slow path).
+// Source: the classic exponent/mantissa split of Cephes' logf and exp2f (S. Moshier), with
+// shorter polynomials fitted for what pow needs (minimax for relative error by Lawson's
+// algorithm, coefficients rounded to float): log2 m = f·P7(f) on m = 1 + f ∈ [0.75, 1.5)
+// (1.7e-7) and 2^f = 1 + f·Q3(f) on [0, 1) (2.9e-6). With AVX-512 the split, the fraction and
+// the final scaling are single instructions (vgetexpps, vgetmantps, vreduceps, vscalefps;
+// src/simd/simd.h), portable builds do the same through the float's bit fields. DESIGN §8:
+// `powf` per pixel-light is ~15× slower than this (about 29% of lit pairs underflow and take
+// glibc's slow path).
 //
 // Contract of fastPow(x, h):
 //   - x ≥ 0 finite (negative x is treated as 0), h ≥ 0 finite.
-//   - Relative error below 1e-4 for h ≤ 256, x ∈ [1e-6, 1]: measured max 7.7e-6 by
-//     tests/shading_test.cpp (PowError) over 200k log-spaced x per exponent, against double pow,
-//     counted where the true value is a normal float (smaller results may come out as 0).
+//   - Relative error below 1e-4 for h ≤ 256, x ∈ [1e-6, 1]: measured max 2.9e-5 over every
+//     float x in [1e-6, 1] for h ∈ {0.5, 1, 2, 7.3, 32, 100, 128, 200, 256} (and 2.7e-5 by
+//     tests/shading_test.cpp, FastPow.RelativeErrorBelow1e4, 200k log-spaced x per exponent),
+//     against double pow, counted where the true value is a normal float. The budget: an error
+//     δ of log2 x becomes ln2·|h·log2 x|·δ, and only |h·log2 x| ≤ 126 has a normal result.
 //   - Exact special cases: x⁰ = 1 for every x (including 0⁰ = 1), 0^h = 0 for h > 0, 1^h = 1.
-//   - Never NaN or inf for finite inputs: the exponent is clamped to [−127, 127], so results
-//     below 2^−127 are 0 (never denormal) and results above ~2.4e38 saturate there.
-//   - Subnormal x are rescaled before the exponent is read (exact without DAZ; with DAZ they
-//     read as 0 like every other FP operation would see them).
-// Cost: about 30 FP/integer operations per call, no division, no table.
+//   - Never NaN or inf for finite inputs: h·log2 x is clamped to [−200, 127], so results below
+//     ~2^−150 are exactly 0 and results above ~3.4e38 saturate there. Results between 2^−150
+//     and 2^−126 are denormals unless FTZ is on (the kernels run with it, see below).
+//   - Subnormal x are handled exactly (vgetexpps reads them; without AVX-512 they are rescaled
+//     first); with DAZ they read as 0 like every other FP operation would see them.
+// Cost: about 20 FP operations per call (12 FMA-class), no division, no table.
 // The kernels are LUCERNA_FLATTEN ([[gnu::flatten]]): GCC 12's fixed_size simd implementation
 // is built of small lambdas that its inliner gives up on in big functions (a call per multiply,
 // 10× slower); flatten inlines the whole call tree. Under AddressSanitizer flatten makes
@@ -24,7 +33,7 @@
 //
 // The float ↔ int bit casts use std::bit_cast (scalar) and std::experimental::__proposed::
 // simd_bit_cast (lanes), the same `__proposed` namespace src/simd/simd.h uses for mask casts;
-// no intrinsics are written here.
+// no intrinsics are written here (the estimate instructions are wrapped in src/simd/simd.h).
 #pragma once
 
 #include <bit>
@@ -125,13 +134,178 @@ inline simd::FloatL toFloat(const simd::IntL& i) {
     return simd::toFloat(i);
 }
 
+// 1/x and 1/√x: exact for float; for lanes a 14-bit estimate (simd.h) refined by one Newton
+// step, 2 and 4 FMA-class operations instead of a divide or a square root (each ~5 cycles of a
+// single unit per 16 lanes on Zen 5). Relative error about 2 ulp; x > 0 finite.
+inline float reciprocal(float x) {
+    return 1.0f / x;
+}
+inline simd::FloatL reciprocal(const simd::FloatL& x) {
+    const simd::FloatL r = simd::reciprocalEstimate(x);
+    return r + r * (simd::FloatL(1.0f) - x * r);  // Newton: the error ε becomes ε²
+}
+inline float rsqrt(float x) {
+    return 1.0f / std::sqrt(x);
+}
+inline simd::FloatL rsqrt(const simd::FloatL& x) {
+    const simd::FloatL r = simd::rsqrtEstimate(x);
+    return r * (simd::FloatL(1.5f) - (simd::FloatL(0.5f) * x) * (r * r));  // Newton: ε → 1.5ε²
+}
+
+// x = 2^e · m with m ∈ [0.75, 1.5), for finite x > 0 (see simd.h): e = exponentOf(x) −
+// exponentOf(m). Scalar versions via <cmath> (logb, scalbn), exact like the instructions.
+inline float exponentOf(float x) {
+    return std::logb(x);
+}
+inline simd::FloatL exponentOf(const simd::FloatL& x) {
+    return simd::exponentOf(x);
+}
+inline float mantissaNear1(float x) {
+    const float m = std::scalbn(x, -std::ilogb(x));  // [1, 2)
+    return m >= 1.5f ? 0.5f * m : m;
+}
+inline simd::FloatL mantissaNear1(const simd::FloatL& x) {
+    return simd::mantissaNear1(x);
+}
+// x − ⌊x⌋ ∈ [0, 1), exact; x finite.
+inline float fractionOf(float x) {
+    return x - std::floor(x);
+}
+inline simd::FloatL fractionOf(const simd::FloatL& x) {
+    return simd::fractionOf(x);
+}
+// p · 2^⌊e⌋, rounded once; e finite.
+inline float scaleByPow2(float p, float e) {
+    return std::scalbn(p, int(std::floor(min(max(e, -300.0f), 300.0f))));
+}
+inline simd::FloatL scaleByPow2(const simd::FloatL& p, const simd::FloatL& e) {
+    return simd::scaleByPow2(p, e);
+}
+
 template <class F>
 using Int = decltype(bitsOf(F()));
 
 }  // namespace lanes
 
+// ---------------------------------------------------------------------------------------------
+// PerLight<F, N>: one F for each of N lights (each F holding one pixel per lane). Every
+// operation applies to all N and compiles to N adjacent, independent instructions. That is the
+// point: the illumination kernel's chain per light is long (~140 cycles from L to the sums, most
+// of it pow), and the out-of-order window fills only with work that is independent *and* close
+// in program order; N lights side by side give it N chains to overlap (DESIGN §8: four lights
+// interleaved). Written once, the math of fastPow and of the kernel serves F and PerLight<F, N>.
+template <class F, int N>
+struct PerLight {
+    F v[N];
+    PerLight() = default;
+    explicit PerLight(const F& x) {  // the same value for every light (pixel data, constants)
+        for (int j = 0; j < N; ++j) v[j] = x;
+    }
+};
+
+namespace lanes {
+template <class F, int N, class Op>
+inline auto each(const Op& op, const PerLight<F, N>& a) {
+    PerLight<decltype(op(a.v[0])), N> r;
+    for (int j = 0; j < N; ++j) r.v[j] = op(a.v[j]);
+    return r;
+}
+template <class F, class G, int N, class Op>
+inline auto each(const Op& op, const PerLight<F, N>& a, const PerLight<G, N>& b) {
+    PerLight<decltype(op(a.v[0], b.v[0])), N> r;
+    for (int j = 0; j < N; ++j) r.v[j] = op(a.v[j], b.v[j]);
+    return r;
+}
+
+// The lane helpers above, component by component.
+template <class M, class F, int N>
+inline PerLight<F, N> select(const PerLight<M, N>& m, const PerLight<F, N>& a,
+                             const PerLight<F, N>& b) {
+    PerLight<F, N> r;
+    for (int j = 0; j < N; ++j) r.v[j] = select(m.v[j], a.v[j], b.v[j]);
+    return r;
+}
+template <class F, int N>
+inline PerLight<F, N> max(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return each([](const F& x, const F& y) { return max(x, y); }, a, b);
+}
+template <class F, int N>
+inline PerLight<F, N> min(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return each([](const F& x, const F& y) { return min(x, y); }, a, b);
+}
+template <class F, int N>
+inline PerLight<F, N> clamp01(const PerLight<F, N>& a) {
+    return each([](const F& x) { return clamp01(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> scaleByPow2(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return each([](const F& x, const F& y) { return scaleByPow2(x, y); }, a, b);
+}
+template <class F, int N>
+inline PerLight<F, N> fractionOf(const PerLight<F, N>& a) {
+    return each([](const F& x) { return fractionOf(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> nearbyint(const PerLight<F, N>& a) {
+    return each([](const F& x) { return nearbyint(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> exponentOf(const PerLight<F, N>& a) {
+    return each([](const F& x) { return exponentOf(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> mantissaNear1(const PerLight<F, N>& a) {
+    return each([](const F& x) { return mantissaNear1(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> reciprocal(const PerLight<F, N>& a) {
+    return each([](const F& x) { return reciprocal(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> rsqrt(const PerLight<F, N>& a) {
+    return each([](const F& x) { return rsqrt(x); }, a);
+}
+template <class M, int N>
+inline bool any(const PerLight<M, N>& m) {
+    bool r = false;
+    for (int j = 0; j < N; ++j) r = r || any(m.v[j]);
+    return r;
+}
+}  // namespace lanes
+
+// The operators the kernel and fastPow use, component by component.
+template <class F, int N>
+inline auto operator+(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x + y; }, a, b);
+}
+template <class F, int N>
+inline auto operator-(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x - y; }, a, b);
+}
+template <class F, int N>
+inline auto operator*(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x * y; }, a, b);
+}
+template <class F, int N>
+inline auto operator<(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x < y; }, a, b);
+}
+template <class F, int N>
+inline auto operator>(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x > y; }, a, b);
+}
+template <class F, int N>
+inline auto operator>=(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x >= y; }, a, b);
+}
+template <class F, int N>
+inline auto operator&&(const PerLight<F, N>& a, const PerLight<F, N>& b) {
+    return lanes::each([](const F& x, const F& y) { return x && y; }, a, b);
+}
+
 // log2 x for x > 0 finite (x = 0 gives about −150, never −inf). Absolute error ≤ 3e-7 for
-// x near 1, relative error ≤ 2e-7 elsewhere.
+// x near 1, relative error ≤ 2e-7 elsewhere. The general-purpose log2 (texture LOD); fastPow
+// uses the shorter log2ForPow below.
 template <class F>
 LUCERNA_FLATTEN inline F fastLog2(F x) {
     using I = lanes::Int<F>;
@@ -162,32 +336,53 @@ LUCERNA_FLATTEN inline F fastLog2(F x) {
     return e + lnm * F(1.44269504089f);
 }
 
-// 2^t for finite t; t is clamped to [−127, 127], so the result is 0 below 2^−127 (never a
-// denormal) and at most ~2.4e38. Relative error ≤ 2e-7; exp2(0) = 1 exactly.
+// 2^t for finite t: t = i + f with i = ⌊t⌋, f ∈ [0, 1); 2^f by a degree-4 polynomial with
+// constant term 1 (minimax for relative error by Lawson's algorithm, 2.9e-6), 2^i applied by
+// scaleByPow2, which reads ⌊t⌋ itself (one instruction each for f and the scaling with
+// AVX-512). t is clamped to [−200, 127]: the result is exactly 0 below ~2^−150, at most
+// ~3.4e38, never inf or NaN; between 2^−150 and 2^−126 it is a denormal unless FTZ is on (it is
+// in the kernels). exp2(0) = 1 exactly.
 template <class F>
 LUCERNA_FLATTEN inline F fastExp2(F t) {
-    using I = lanes::Int<F>;
-    t = lanes::min(lanes::max(t, F(-127.0f)), F(127.0f));
-    const F i = lanes::nearbyint(t);
-    const F f = t - i;  // [−½, ½]
-    F p = F(1.535336188319500e-4f);
-    p = p * f + F(1.339887440266574e-3f);
-    p = p * f + F(9.618437357674640e-3f);
-    p = p * f + F(5.550332471162809e-2f);
-    p = p * f + F(2.402264791363012e-1f);
-    p = p * f + F(6.931472028550421e-1f);
-    p = p * f + F(1.0f);
-    // 2^i built from its exponent field; i = −127 gives the bit pattern of +0.
-    const F scale = lanes::floatFromBits(I((lanes::toInt(i) + I(127)) << 23));
-    return p * scale;
+    t = lanes::min(lanes::max(t, F(-200.0f)), F(127.0f));
+    const F f = lanes::fractionOf(t);
+    F q = F(1.34266862e-2f);
+    q = q * f + F(5.22424698e-2f);
+    q = q * f + F(2.41280208e-1f);
+    q = q * f + F(6.93044844e-1f);
+    return lanes::scaleByPow2(q * f + F(1.0f), t);
+}
+
+// log2 x for pow: x = 2^e · m, m ∈ [0.75, 1.5) (one instruction each with AVX-512), then
+// log2 m = f·P(f), f = m − 1 ∈ [−¼, ½), P of degree 7 (minimax for relative error by Lawson's
+// algorithm: 1.7e-7 on the interval; Cephes' logf needs degree 10 for 1e-7, more than pow needs).
+// For finite x > 0; log2 1 = 0 exactly. Relative error about 3e-7 with rounding.
+template <class F>
+LUCERNA_FLATTEN inline F log2ForPow(F x) {
+    const F m = lanes::mantissaNear1(x);
+    const F e = lanes::exponentOf(x) - lanes::exponentOf(m);
+    const F f = m - F(1.0f);
+    F p = F(-9.58811295e-2f);
+    p = p * f + F(2.03878627e-1f);
+    p = p * f + F(-2.50628081e-1f);
+    p = p * f + F(2.90097709e-1f);
+    p = p * f + F(-3.60338940e-1f);
+    p = p * f + F(4.80846858e-1f);
+    p = p * f + F(-7.21350626e-1f);
+    p = p * f + F(1.44269525f);
+    return f * p + e;
 }
 
 // pow(x, h) for x ≥ 0, h ≥ 0; see the contract at the top of the file.
+// Error budget: the result is 2^(h·log2 x), so a relative error δ of log2 x becomes
+// ln2·|h·log2 x|·δ; only |h·log2 x| ≤ 126 matters (below that the true result is not a normal
+// float), so δ ≈ 3e-7 costs at most 2.6e-5, exp2 adds 2.9e-6 and the float rounding of h·log2 x
+// ~2.6e-6: < 4e-5 in all (2.9e-5 measured), under the 1e-4 the contract promises.
 template <class F>
 LUCERNA_FLATTEN inline F fastPow(F x, F h) {
-    // fastLog2 is finite for every x ≥ 0, so h = 0 gives exp2(0) = 1 exactly (also for x = 0).
-    // x ≤ 0 reads as log2 = −1e30: h > 0 then clamps to 2^−127 → exactly 0, h = 0 still gives 1.
-    const F lg = lanes::select(x > F(0.0f), fastLog2(x), F(-1e30f));
+    // x ≤ 0 reads as log2 = −1e30 (log2ForPow is only defined for x > 0): h > 0 then clamps to
+    // 2^−200 → exactly 0, and h = 0 gives exp2(0) = 1 exactly (0⁰ = 1 like std::pow).
+    const F lg = lanes::select(x > F(0.0f), log2ForPow(x), F(-1e30f));
     return fastExp2(h * lg);
 }
 

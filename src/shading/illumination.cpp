@@ -152,6 +152,10 @@ std::vector<PreparedLight> prepareLights(std::span<const Light> lights, int area
             }
         }
     }
+    for (PreparedLight& p : out)
+        p.simplePoint = p.kind == PreparedLight::Kind::Local &&
+                        p.cone == PreparedLight::Cone::None &&
+                        p.model == Attenuation::Model::InverseSquare;
     return out;
 }
 
@@ -224,7 +228,7 @@ namespace {
 using simd::FloatL;
 using simd::kLanes;
 
-// `count` ≤ kLanes floats from p (unaligned); missing lanes read as 0.
+// `count` < kLanes floats from p (unaligned); missing lanes read as 0.
 FloatL loadLanes(const float* p, int count) {
     alignas(64) float tmp[kLanes] = {};
     std::memcpy(tmp, p, sizeof(float) * size_t(count));
@@ -232,12 +236,18 @@ FloatL loadLanes(const float* p, int count) {
 }
 void storeLanes(const FloatL& v, float* p, int count) {
     if (!p) return;
+    if (count == kLanes) return simd::storeUnaligned(v, p);
     alignas(64) float tmp[kLanes];
     simd::store(v, tmp);
     std::memcpy(p, tmp, sizeof(float) * size_t(count));
 }
 Vec3T<FloatL> loadVec(const InputChannels& c, int64_t i, int count) {
     return {loadLanes(c.x + i, count), loadLanes(c.y + i, count), loadLanes(c.z + i, count)};
+}
+// A full pack: plain loads (through loadLanes' stack copy they cost ~5% at 64 lights).
+inline Vec3T<FloatL> loadVec(const InputChannels& c, int64_t i) {
+    return {simd::loadUnaligned(c.x + i), simd::loadUnaligned(c.y + i),
+            simd::loadUnaligned(c.z + i)};
 }
 void storeVec(const Vec3T<FloatL>& v, const OutputChannels& c, int64_t i, int count) {
     if (!c.r) return;
@@ -251,14 +261,31 @@ void storeVec(const Vec3T<FloatL>& v, const OutputChannels& c, int64_t i, int co
 void shadePoints(const SurfaceArrays& in, int64_t begin, int64_t end, Color3f sceneAmbient,
                  std::span<const PreparedLight> lights, SpecularModel model, LightLoop loop,
                  const ShadeOutputs& out) {
+    // The 22 input streams, prefetched 4 packs ahead: the hardware prefetcher alone left ~4% of
+    // the time stalled on these loads at 64 lights (perf, 1280×720 G-buffer), more with fewer.
+    const float* streams[22] = {
+        in.position.x, in.position.y, in.position.z, in.normal.x,   in.normal.y,   in.normal.z,
+        in.view.x,     in.view.y,     in.view.z,     in.ambient.x,  in.ambient.y,  in.ambient.z,
+        in.diffuse.x,  in.diffuse.y,  in.diffuse.z,  in.specular.x, in.specular.y, in.specular.z,
+        in.emission.x, in.emission.y, in.emission.z, in.shininess};
+    constexpr int64_t kAhead = 4 * kLanes;
     for (int64_t i = begin; i < end; i += kLanes) {
         const int count = int(std::min<int64_t>(kLanes, end - i));
+        if (i + kAhead < end)
+            for (const float* p : streams) simd::prefetch(p + i + kAhead);
         const simd::MaskL active =
             count == kLanes ? simd::MaskL(true) : simd::maskFromBits((1u << count) - 1u);
-        SurfaceT<FloatL> s{loadVec(in.position, i, count), loadVec(in.normal, i, count),
-                           loadVec(in.view, i, count),     loadVec(in.ambient, i, count),
-                           loadVec(in.diffuse, i, count),  loadVec(in.specular, i, count),
-                           loadVec(in.emission, i, count), loadLanes(in.shininess + i, count)};
+        const SurfaceT<FloatL> s =
+            count == kLanes
+                ? SurfaceT<FloatL>{loadVec(in.position, i), loadVec(in.normal, i),
+                                   loadVec(in.view, i),     loadVec(in.ambient, i),
+                                   loadVec(in.diffuse, i),  loadVec(in.specular, i),
+                                   loadVec(in.emission, i), simd::loadUnaligned(in.shininess + i)}
+                : SurfaceT<FloatL>{
+                      loadVec(in.position, i, count), loadVec(in.normal, i, count),
+                      loadVec(in.view, i, count),     loadVec(in.ambient, i, count),
+                      loadVec(in.diffuse, i, count),  loadVec(in.specular, i, count),
+                      loadVec(in.emission, i, count), loadLanes(in.shininess + i, count)};
         const ShadeTerms<FloatL> t = shade(s, sceneAmbient, lights, model, active, loop);
         storeVec(t.total(), out.total, i, count);
         storeVec(t.ambient, out.ambient, i, count);

@@ -33,15 +33,34 @@
 //    the emitter normal, max(cos, 0) one-sided or |cos| two-sided. Seen along the normal from far
 //    away the N samples add up to one point light of the same intensity.
 //
-// Precision: shade<FloatL> and shade<float> use fastPow (relative error < 1e-5 measured, see
-// fast_math.h); against shadeScalar (std::pow, the oracle) they agree within 2e-4 relative +
-// 1e-6 absolute per channel (tests/shading_test.cpp). No NaN or inf for finite inputs, including
-// zero-length normals, p at a light's position, h = 0, h = 1e6, lights behind the surface and
-// v parallel to l.
+// Kernel (detail::accumulateLights): lights go in groups of four, computed side by side as
+// PerLight<F, 4> values (fast_math.h), so the out-of-order core always has four independent
+// chains (+30% over one light at a time, LightLoop::OneByOne); one range test and
+// early-out per group. Groups of four point lights with inverse-square attenuation and no cone
+// take a shorter path (GroupKind::Point: attenuation (1/d)², no cone code), any other group and
+// the last count % 4 lights the general one. No square root or division per light: 1/d by
+// rsqrt (14-bit estimate + one Newton step); Blinn works with σ² so that pow needs no |l + v|
+// and one reciprocal (estimate + Newton), polynomial attenuation another; fastPow uses
+// AVX-512's exponent/mantissa instructions. About 46 FMA-class operations per 16 pixel-light
+// pairs in the point path (the machine does two per cycle), a third of them in fastPow.
+//
+// Precision: shade<FloatL> and shade<float> use fastPow (relative error < 3e-5 measured, < 1e-4
+// promised, see fast_math.h) and Newton-refined estimates (~2 ulp); against shadeScalar
+// (std::pow, the oracle) they agree within 2e-4 relative + 1e-6 absolute per channel
+// (tests/shading_test.cpp; the worst case of the random test is 0.21 of that tolerance). The
+// tolerance is what the highlight needs, not the pow: σ^h turns a relative error ε of σ into
+// h·ε, so at h = 256 a few ulp of σ are ~1e-4. This is also why Blinn's |l + v|² is formed from
+// l + v: the shorter 1 + 2·v·l + v·v loses ~1e-7/|l + v|² where l ≈ −v (grazing back light)
+// and misses the tolerance there. No NaN or inf for finite inputs, including zero-length
+// normals, p at a light's position, h = 0, h = 1e6, lights behind the surface and v parallel
+// to l.
 //
 // Cost (bench/shading_bench.cpp, Blinn, per-pixel h, range window, 64 point lights, 1280×720,
-// 2-core Zen 5): about 0.47e9 pixel-light evaluations/s on one core, 0.9e9 on two (FTZ/DAZ on);
-// ~95 vector operations, 2 sqrt and 1 division per 16 pixel-light pairs, most of it in fastPow.
+// 2-core Zen 5, FTZ/DAZ on): about 1.2e9 pixel-light evaluations/s on one core, 2.2e9 on two
+// (was 0.5e9 / 0.9e9 with sqrt, a division and the Cephes polynomials), i.e. ~36 cycles per
+// 16 pairs at the machine's ~3.1 GHz against ~23 for the FMA-class operations alone. Spot
+// lights with polynomial attenuation (general path) reach about 0.8× the point path; std::pow
+// per pair (shadeScalar) 0.03e9.
 #pragma once
 
 #include <cstdint>
@@ -123,9 +142,10 @@ struct PreparedLight {
     Kind kind = Kind::Local;
     Cone cone = Cone::None;
     Attenuation::Model model = Attenuation::Model::None;
-    bool twoSided = false;    // Lambert cone only: |cos| instead of max(cos, 0)
-    bool hasAmbient = false;  // ambient colour non-zero (skips three FMAs per light when not)
-    int source = 0;           // index of the lucerna::Light it came from
+    bool twoSided = false;     // Lambert cone only: |cos| instead of max(cos, 0)
+    bool hasAmbient = false;   // ambient colour non-zero (skips three FMAs per light when not)
+    bool simplePoint = false;  // Local, Cone::None, InverseSquare: the kernel's fast path
+    int source = 0;            // index of the lucerna::Light it came from
 
     // Local: position. Directional: the unit vector towards the light (−direction).
     // The kernel reads both as the homogeneous position (position, w): L = position − p·w.
@@ -201,108 +221,176 @@ inline void addScaled(Vec3T<F>& acc, Color3f c, const F& s) {
     acc.z = acc.z + F(c.z) * s;
 }
 
-// Adds lights lk[0..N) (prepared indices first .. first+N) to `sums`. N = 1 or 4. With N = 4
-// the range test of all four runs first (one early-out per group), then the four evaluations
-// follow as straight-line code (Cone says whether any light of the group has a cone; without one
-// the only branch left is the uniform ambient test), so their chains overlap.
-//
-// Per light: one sqrt for d, one more for |ĥ'| (Blinn), and a single division: with
-// ĥ' = L + d·v = d·(l + v) (same direction as l + v), 1/(d·denom·|ĥ'|) yields 1/d, 1/denom and
-// 1/|ĥ'| by multiplications. The unit l itself is never formed: n·l = (n·L)/d.
-// Not inlined into shadeImpl: one flattened function per (N, model, cone) keeps compile time
-// and register allocation sane; the call costs nothing next to four lights of work.
-template <int N, SpecularModel M, bool Cone, class F, class Shadow>
-[[gnu::noinline]] LUCERNA_FLATTEN void accumulateLights(const PreparedLight* lk, int first,
-                                                        const SurfaceT<F>& s,
-                                                        const lanes::Mask<F>& active,
-                                                        const Shadow& shadow, LightSums<F>& sums) {
-    using Mask = lanes::Mask<F>;
-    const F zero(0.0f), one(1.0f);
-    const auto toLight = [&](const PreparedLight& light) {  // L = position − p·w
-        const F w(light.w);
-        return Vec3T<F>{F(light.position.x) - s.position.x * w,
-                        F(light.position.y) - s.position.y * w,
-                        F(light.position.z) - s.position.z * w};
-    };
+// What every light needs of the pack, computed once per shade() call instead of once per light.
+template <class F>
+struct PackTerms {
+    Vec3T<F> position, normal, view;
+    F nv;        // n·v
+    F exponent;  // Blinn: h/2, the power of σ² = (n·ĥ)², which needs no square root; Phong: h
+};
 
-    // Range test d² < range² (exactly 0 beyond the range); skip the group if no lane is lit.
-    Mask valid[N];
-    bool anyValid = false;
-#pragma GCC unroll 4
-    for (int j = 0; j < N; ++j) {
-        const Vec3T<F> L = toLight(lk[j]);
-        valid[j] = active;
-        valid[j] &= dot(L, L) < F(lk[j].range2);
-        anyValid = anyValid || lanes::any(valid[j]);
-    }
-    if (!anyValid) return;
+// The two straight-line paths of the kernel. Point: every light of the group is a point light
+// with inverse-square attenuation and no cone (the common case of glTF scenes and of the
+// benchmark): L = position − p, attenuation (1/d)², no reciprocal, no cone code. General: every
+// light (directional, polynomial, spot cones, area samples).
+enum class GroupKind { Point, General };
 
-#pragma GCC unroll 4
-    for (int j = 0; j < N; ++j) {
-        const PreparedLight& light = lk[j];
-        const Vec3T<F> L = toLight(light);
-        const F d2 = dot(L, L);
-        const F d = lanes::sqrt(lanes::max(d2, F(kMinDenominator)));  // ≥ kMinDistance
-        const F denom =
-            lanes::max(F(light.kc) + F(light.kl) * d + F(light.kq) * d2, F(kMinDenominator));
-        F invD, invDenom, sigmaRaw, invH;
-        if constexpr (M == SpecularModel::Blinn) {
-            const Vec3T<F> hp = L + s.view * d;
-            const F hl = lanes::sqrt(lanes::max(dot(hp, hp), F(1e-30f)));
-            const F dDenom = d * denom;
-            const F r = one / (dDenom * hl);
-            invD = r * (denom * hl);
-            invDenom = r * (d * hl);
-            invH = r * dDenom;
-            sigmaRaw = dot(s.normal, hp);
-        } else {
-            const F r = one / (d * denom);
-            invD = r * denom;
-            invDenom = r * d;
-            invH = invD;
-            // v·r = 2(n·l)(n·v) − v·l, all ÷ d
-            const F nL = dot(s.normal, L);
-            sigmaRaw = (nL + nL) * dot(s.normal, s.view) - dot(s.view, L);
-        }
-        const F q = d2 * F(light.invRange2);  // (d/range)²
-        const F window = lanes::max(one - q * q, zero);
-        F factor = lanes::select(valid[j], window * window * invDenom, zero);
-
-        // Spot cone (also the Lambert emission of area samples).
-        if constexpr (Cone) {
-            if (light.cone != PreparedLight::Cone::None) {
-                F c = -dot(L, broadcast<F>(light.axis)) * invD;
-                if (light.twoSided) c = lanes::max(c, -c);
-                const F t = lanes::clamp01(c * F(light.coneScale) + F(light.coneOffset));
-                F spot = light.coneExponent == 1.0f   ? t
-                         : light.coneExponent == 2.0f ? t * t
-                                                      : fastPow(t, F(light.coneExponent));
-                spot = lanes::select(c >= F(light.cosCutoff), spot, zero);
-                factor = factor * spot;
-            }
-        }
-        if constexpr (!std::is_same_v<Shadow, Unshadowed>) factor = factor * F(shadow(first + j));
-
-        // Ambient, diffuse, and the specular term gated by n·l > 0.
-        const F nl = dot(s.normal, L) * invD;
-        if (light.hasAmbient) addScaled(sums.ambient, light.ambient, factor);
-        addScaled(sums.diffuse, light.diffuse, factor * lanes::max(nl, zero));
-        const F spec = fastPow(lanes::clamp01(sigmaRaw * invH), s.shininess);
-        addScaled(sums.specular, light.specular, lanes::select(nl > zero, factor * spec, zero));
-    }
+template <int N>
+inline GroupKind groupKind(const PreparedLight* lk) {
+    bool point = true;
+    for (int j = 0; j < N; ++j) point = point && lk[j].simplePoint;
+    return point ? GroupKind::Point : GroupKind::General;
 }
 
-// Dispatch on the group's uniform cone flag.
+// Light j's field `member` in component j.
+template <class F, int N, class T>
+inline PerLight<F, N> perLight(const PreparedLight* lk, T PreparedLight::*member) {
+    PerLight<F, N> r;
+    for (int j = 0; j < N; ++j) r.v[j] = F(lk[j].*member);
+    return r;
+}
+template <class F, int N>
+inline Vec3T<PerLight<F, N>> perLight(const PreparedLight* lk, Vec3f PreparedLight::*member) {
+    Vec3T<PerLight<F, N>> r;
+    for (int j = 0; j < N; ++j) r.x.v[j] = F((lk[j].*member).x);
+    for (int j = 0; j < N; ++j) r.y.v[j] = F((lk[j].*member).y);
+    for (int j = 0; j < N; ++j) r.z.v[j] = F((lk[j].*member).z);
+    return r;
+}
+// A pixel quantity, the same for every light.
+template <int N, class F>
+inline Vec3T<PerLight<F, N>> forEachLight(const Vec3T<F>& a) {
+    return {PerLight<F, N>(a.x), PerLight<F, N>(a.y), PerLight<F, N>(a.z)};
+}
+template <class F, int N>
+inline Vec3T<F> lightPart(const Vec3T<PerLight<F, N>>& a, int j) {
+    return {a.x.v[j], a.y.v[j], a.z.v[j]};
+}
+
+// The spot cone of one light (also the Lambert emission of area samples): the choices between
+// cone types and exponents are uniform per light, so they are branches, not masks.
+template <class F>
+inline F spotFactor(const PreparedLight& light, const Vec3T<F>& L, const F& invD) {
+    F c = -dot(L, broadcast<F>(light.axis)) * invD;
+    if (light.twoSided) c = lanes::max(c, -c);
+    const F t = lanes::clamp01(c * F(light.coneScale) + F(light.coneOffset));
+    const F spot = light.coneExponent == 1.0f   ? t
+                   : light.coneExponent == 2.0f ? t * t
+                                                : fastPow(t, F(light.coneExponent));
+    return lanes::select(c >= F(light.cosCutoff), spot, F(0.0f));
+}
+
+// Adds lights [begin, end) to `out`, N at a time (N = 1 or 4, end − begin a multiple of N), all
+// of one GroupKind. The sums stay in registers for the whole run; one call per run of groups.
+//
+// The N lights of a group are computed side by side as PerLight<F, N> values (component j is
+// light j), so every statement below issues N independent instructions. The range test of the
+// group comes first: one early-out per group, and exactly 0 beyond the range. Inactive lanes
+// are only excluded from the early-out; whatever they sum is discarded by shadeImpl.
+//
+// Per light, no square root and no division (each ~5 cycles of a single unit per 16 lanes on
+// Zen 5, against 2 FMAs per cycle): 1/d = rsqrt(d²) (estimate + Newton, lanes::rsqrt); the unit
+// l is never formed, only n·l = (n·L)/d; Blinn's σ = n·ĥ = (n·l + n·v)/|l + v|, so σ² needs one
+// reciprocal and pow(σ², h/2) = σ^h needs no square root; Phong's v·r = 2(n·l)(n·v) − v·l.
+// Not inlined into shadeImpl: one flattened function per (N, model, kind) keeps compile time and
+// register allocation sane.
+template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
+[[gnu::noinline]] LUCERNA_FLATTEN void accumulateLights(const PreparedLight* lights, int begin,
+                                                        int end, const PackTerms<F>& s,
+                                                        const lanes::Mask<F>& active,
+                                                        const Shadow& shadow, LightSums<F>& out) {
+    using G = PerLight<F, N>;  // one F per light of the group
+    using P = PreparedLight;
+    const G zero(0.0f), one(1.0f);
+    LightSums<F> sums = out;
+    for (int k = begin; k < end; k += N) {
+        const PreparedLight* lk = lights + k;
+
+        // L = position − p·w (w = 0: directional, L is the unit vector towards the light), and
+        // the range test d² < range²; skip the group if no lane is lit.
+        const Vec3T<G> p = forEachLight<N>(s.position);
+        Vec3T<G> L;
+        if constexpr (Kind == GroupKind::Point) {
+            L = perLight<F, N>(lk, &P::position) - p;
+        } else {
+            L = perLight<F, N>(lk, &P::position) - p * perLight<F, N>(lk, &P::w);
+        }
+        const G d2 = dot(L, L);
+        const G range2 = perLight<F, N>(lk, &P::range2);
+        if (!lanes::any(lanes::Mask<G>(active) && d2 < range2)) continue;
+
+        // 1/d with d ≥ kMinDistance (no inf at the light), and n·l.
+        const G d2c = lanes::max(d2, G(kMinDenominator));
+        const G invD = lanes::rsqrt(d2c);
+        const G nl = dot(forEachLight<N>(s.normal), L) * invD;
+
+        // Attenuation 1/max(kc + kl·d + kq·d², 1e-8) (inverse square: (1/d)², the same clamp)
+        // times the range window clamp(1 − (d²/range²)², 0, 1)².
+        const G q = d2 * perLight<F, N>(lk, &P::invRange2);
+        const G window = lanes::max(one - q * q, zero);
+        G attenuation;
+        if constexpr (Kind == GroupKind::Point) {
+            const G windowByD = window * invD;  // (window/d)², one multiply fewer
+            attenuation = windowByD * windowByD;
+        } else {
+            const G d = d2c * invD;
+            const G denom = perLight<F, N>(lk, &P::kc) + perLight<F, N>(lk, &P::kl) * d +
+                            perLight<F, N>(lk, &P::kq) * d2;
+            attenuation =
+                window * window * lanes::reciprocal(lanes::max(denom, G(kMinDenominator)));
+        }
+        G factor = lanes::select(d2 < range2, attenuation, zero);  // exactly 0 beyond the range
+        for (int j = 0; j < N; ++j) {
+            if constexpr (Kind == GroupKind::General)
+                if (lk[j].cone != P::Cone::None)
+                    factor.v[j] = factor.v[j] * spotFactor(lk[j], lightPart(L, j), invD.v[j]);
+            if constexpr (!std::is_same_v<Shadow, Unshadowed>)
+                factor.v[j] = factor.v[j] * F(shadow(k + j));
+        }
+
+        // Ambient and diffuse.
+        const G diffuse = factor * lanes::max(nl, zero);
+        for (int j = 0; j < N; ++j) {
+            if (lk[j].hasAmbient) addScaled(sums.ambient, lk[j].ambient, factor.v[j]);
+            addScaled(sums.diffuse, lk[j].diffuse, diffuse.v[j]);
+        }
+
+        // Specular: x = σ² (Blinn) or σ (Phong) in [0, 1], gated by n·l > 0.
+        G x;
+        if constexpr (M == SpecularModel::Blinn) {
+            // σ² = (n·(l + v))² / |l + v|². |l + v|² is formed from l + v itself, not as
+            // 1 + 2·v·l + v·v: that loses ~1e-7/|l + v|² relative where l ≈ −v (grazing back
+            // light), which h = 256 would magnify past the tolerance.
+            const Vec3T<G> hv = L * invD + forEachLight<N>(s.view);
+            const G hh = lanes::max(dot(hv, hv), G(1e-30f));  // v = −l: 0
+            const G nh = lanes::max(nl + G(s.nv), zero);      // n·(l + v) = |l + v|·σ
+            x = lanes::min(nh * nh * lanes::reciprocal(hh), one);
+        } else {
+            const G vl = dot(forEachLight<N>(s.view), L) * invD;  // v·r = 2(n·l)(n·v) − v·l
+            x = lanes::clamp01((nl + nl) * G(s.nv) - vl);
+        }
+        const G spec = lanes::select(nl > zero, factor * fastPow(x, G(s.exponent)), zero);
+        for (int j = 0; j < N; ++j) addScaled(sums.specular, lk[j].specular, spec.v[j]);
+    }
+    out = sums;
+}
+
+// Lights [k, count) in runs of groups of N of one kind; returns where it stopped (the first
+// index from which fewer than N lights are left).
 template <int N, SpecularModel M, class F, class Shadow>
-inline void accumulateGroup(const PreparedLight* lk, int first, const SurfaceT<F>& s,
-                            const lanes::Mask<F>& active, const Shadow& shadow,
-                            LightSums<F>& sums) {
-    bool cone = false;
-    for (int j = 0; j < N; ++j) cone = cone || lk[j].cone != PreparedLight::Cone::None;
-    if (cone)
-        accumulateLights<N, M, true>(lk, first, s, active, shadow, sums);
-    else
-        accumulateLights<N, M, false>(lk, first, s, active, shadow, sums);
+inline int accumulateRuns(const PreparedLight* lights, int k, int count, const PackTerms<F>& s,
+                          const lanes::Mask<F>& active, const Shadow& shadow, LightSums<F>& sums) {
+    while (k + N <= count) {
+        const GroupKind kind = groupKind<N>(lights + k);
+        int end = k + N;
+        while (end + N <= count && groupKind<N>(lights + end) == kind) end += N;
+        if (kind == GroupKind::Point)
+            accumulateLights<N, M, GroupKind::Point>(lights, k, end, s, active, shadow, sums);
+        else
+            accumulateLights<N, M, GroupKind::General>(lights, k, end, s, active, shadow, sums);
+        k = end;
+    }
+    return k;
 }
 
 template <SpecularModel M, class F, class Shadow>
@@ -310,13 +398,14 @@ LUCERNA_FLATTEN ShadeTerms<F> shadeImpl(const SurfaceT<F>& s, Color3f sceneAmbie
                                         std::span<const PreparedLight> lights,
                                         const lanes::Mask<F>& active, LightLoop loop,
                                         const Shadow& shadow) {
+    const PackTerms<F> pack{s.position, s.normal, s.view, dot(s.normal, s.view),
+                            M == SpecularModel::Blinn ? s.shininess * F(0.5f) : s.shininess};
     LightSums<F> sums;
     const int count = int(lights.size());
     int k = 0;
     if (loop == LightLoop::Interleaved4)
-        for (; k + 4 <= count; k += 4)
-            accumulateGroup<4, M>(lights.data() + k, k, s, active, shadow, sums);
-    for (; k < count; ++k) accumulateGroup<1, M>(lights.data() + k, k, s, active, shadow, sums);
+        k = accumulateRuns<4, M>(lights.data(), k, count, pack, active, shadow, sums);
+    accumulateRuns<1, M>(lights.data(), k, count, pack, active, shadow, sums);
 
     const F zero(0.0f);
     ShadeTerms<F> out;
