@@ -32,6 +32,7 @@ lucerna_test(fog_tonemap_test SOURCES fog_tonemap_test.cpp LIBS lucerna_shading)
 lucerna_test(shading_test SOURCES shading_test.cpp LIBS lucerna_shading)
 lucerna_test(raytrace_test SOURCES raytrace_test.cpp LIBS lucerna_raytrace)
 lucerna_test(texture_render_test SOURCES texture_render_test.cpp LIBS lucerna_render)
+lucerna_test(shadow_map_test SOURCES shadow_map_test.cpp LIBS lucerna_render lucerna_shadows)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.

@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <array>
 #include <cstdio>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "bench.h"
@@ -51,6 +53,7 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     j["specular"] = toString(settings.specular);
     j["tonemap"] = toString(settings.toneMap);
     j["pipeline"] = toString(settings.pipeline);
+    j["shadows"] = toString(settings.shadows);
     j["texture_filter"] = toString(settings.textureFilter);
     j["exposure"] = settings.exposure;
     j["frame_ms"] = s.frameMs;
@@ -73,8 +76,9 @@ struct RenderOptions {
     std::string scene = "builtin:demo";
     std::string output = "render.png";
     std::string size, view, encoding, stats, shading, specular, toneMap, fogDistance, preset,
-        textureFilter, pipeline;
-    bool depthPrepass = false, frontToBack = false, allLights = false;
+        textureFilter, pipeline, shadows, shadowBias;
+    bool depthPrepass = false, frontToBack = false, allLights = false, noPcss = false;
+    std::optional<int> shadowMapSize, pcf, areaSamples, shadowLight;
     std::optional<float> exposure;
     int threads = 0;
     int camera = -1;
@@ -92,6 +96,8 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     std::optional<TextureFilter> textureFilter;
     std::optional<PipelineKind> pipeline;
     std::optional<Fog::Distance> fogDistance;
+    std::optional<ShadowTechnique> shadows;
+    std::optional<std::array<float, 3>> shadowBias;
     Preset preset = Preset::None;
     try {
         if (!o.preset.empty()) preset = parsePreset(o.preset);
@@ -104,6 +110,17 @@ int runRender(const RenderOptions& o, CLI::App& app) {
         if (!o.textureFilter.empty()) textureFilter = parseTextureFilter(o.textureFilter);
         if (!o.pipeline.empty()) pipeline = parsePipeline(o.pipeline);
         if (!o.fogDistance.empty()) fogDistance = shading::parseFogDistance(o.fogDistance);
+        if (!o.shadows.empty()) shadows = parseShadowTechnique(o.shadows);
+        if (!o.shadowBias.empty()) {
+            std::array<float, 3> b{};
+            char c1 = 0, c2 = 0, rest = 0;
+            if (std::sscanf(o.shadowBias.c_str(), "%f%c%f%c%f%c", &b[0], &c1, &b[1], &c2, &b[2],
+                            &rest) != 5 ||
+                c1 != ',' || c2 != ',')
+                throw CLI::ValidationError("--shadow-bias", "expected CONSTANT,SLOPE,NORMAL "
+                                                            "in texels, got '" + o.shadowBias + "'");
+            shadowBias = b;
+        }
         if (!o.stats.empty() && o.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
         if (o.threads < 0) throw CLI::ValidationError("--threads", "must be >= 0");
@@ -132,6 +149,15 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     if (o.allLights) settings.forward.cullLightsPerObject = false;
     if (o.exposure) settings.exposure = *o.exposure;
     if (fogDistance) settings.fogDistance = *fogDistance;
+    if (shadows) settings.shadows = *shadows;
+    ShadowOptions& so = settings.shadowOptions;
+    if (o.shadowMapSize) so.mapSize = *o.shadowMapSize;
+    if (o.pcf) so.pcf = *o.pcf;
+    if (o.areaSamples) so.areaSamples = *o.areaSamples;
+    if (o.shadowLight) so.debugLight = *o.shadowLight;
+    if (o.noPcss) so.soft = false;
+    if (shadowBias) std::tie(so.constantBias, so.slopeBias, so.normalBias) =
+        std::tuple((*shadowBias)[0], (*shadowBias)[1], (*shadowBias)[2]);
     settings.threads = o.threads;
     if (o.camera >= 0) settings.camera = o.camera;
     try {
@@ -178,7 +204,7 @@ int main(int argc, char** argv) {
     render->add_option("--threads", ro.threads, "worker threads (0: all)");
     render->add_option("--view", ro.view,
                        "shaded, depth, normal, primitive-id, overdraw, ambient, diffuse, "
-                       "specular, emission, albedo");
+                       "specular, emission, albedo, shadow-map, shadow-mask");
     render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
     render->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
     render->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");
@@ -189,6 +215,17 @@ int main(int argc, char** argv) {
     render->add_flag("--front-to-back", ro.frontToBack, "forward: draw opaque objects nearest first");
     render->add_flag("--all-lights", ro.allLights,
                      "forward: every fragment evaluates every light (no per-object light culling)");
+    render->add_option("--shadows", ro.shadows, "shadows: none (default), map or raytraced");
+    render->add_option("--shadow-map-size", ro.shadowMapSize,
+                       "shadow map texels per side (cube maps: per face; default 2048)");
+    render->add_option("--pcf", ro.pcf, "shadow map PCF kernel side, odd (default 1: hard)");
+    render->add_option("--shadow-bias", ro.shadowBias,
+                       "shadow map biases CONSTANT,SLOPE,NORMAL in texels (default 0.5,1,1)");
+    render->add_flag("--no-pcss", ro.noPcss, "area lights: hard shadow maps instead of PCSS");
+    render->add_option("--area-samples", ro.areaSamples,
+                       "samples per area light, for lighting and shadow rays (0: the light's)");
+    render->add_option("--shadow-light", ro.shadowLight,
+                       "light index the shadow-map and shadow-mask views show (default: first)");
     render->add_option("--texture-filter", ro.textureFilter,
                        "nearest, bilinear or trilinear (default: mipmapped)");
     render->add_option("--exposure", ro.exposure, "exposure in EV stops (colour × 2^stops)");

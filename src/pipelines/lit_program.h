@@ -23,6 +23,7 @@
 #include "pipelines/scene_view.h"
 #include "scene/render_settings.h"
 #include "shading/fog.h"
+#include "shadows/shadow_provider.h"
 
 namespace lucerna::pipelines {
 
@@ -53,6 +54,9 @@ struct ShadingContext {
     DebugView view = DebugView::Shaded;  // Shaded, a term view or Albedo
     TermSelection terms;                 // termsOf(view)
     TextureContext textures;
+    // The frame's shadow technique (src/shadows/shadow_provider.h); null: unshadowed, and the
+    // kernel runs without a shadow callback.
+    const shadows::ShadowProvider* shadows = nullptr;
 
     bool fogged() const { return view == DebugView::Shaded && fog.mode != Fog::Mode::None; }
     // Fog factor of world-space points (1: no fog).
@@ -135,11 +139,27 @@ struct LitProgram {
             }
             // Each lane is in exactly one group, so its ambient and emission count once.
             c = {FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
-            lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
-                                   const simd::MaskL& mask) {
-                c = c + ctx->selected(
-                            shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask));
-            });
+            if (ctx->shadows) {
+                // Shadows need the triangle's geometric normal (normal offsets, slope bias).
+                const uint32_t* idx = view.triangle(f);
+                const Vec3f a = data.positions[idx[0]], b = data.positions[idx[1]],
+                            e = data.positions[idx[2]];
+                const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, e - a));
+                lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
+                                       const simd::MaskL& mask) {
+                    const shadows::PackShadow shadow{ctx->shadows, group, &p, &ng, mask};
+                    c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient, group,
+                                                         ctx->specular, mask,
+                                                         shading::LightLoop::Interleaved4,
+                                                         shadow));
+                });
+            } else {
+                lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
+                                       const simd::MaskL& mask) {
+                    c = c + ctx->selected(
+                                shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask));
+                });
+            }
             if (ctx->fogged()) fog = ctx->fogFactor(p);
         } else {
             // The vertex stage's colours: interpolated (Gouraud) or the triangle's (flat).

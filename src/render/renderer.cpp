@@ -10,6 +10,8 @@
 #include "core/timer.h"
 #include "raster/rasterizer.h"
 #include "pipelines/pipelines.h"
+#include "shadows/raytraced.h"
+#include "shadows/shadow_map.h"
 #include "shading/tonemap.h"
 
 namespace lucerna {
@@ -48,9 +50,17 @@ void litPoints(const ThreadPool& pool, size_t count, const Material& m,
             };
             const FloatL laneIndex([](auto i) { return float(i); });
             const simd::MaskL active = laneIndex < float(count - base);
+            const pipelines::Vec3L lp = lanes(p), ln = lanes(n);
+            const shading::SurfaceT<FloatL> surf = pipelines::surface(m, lp, ln, ctx);
+            // Gouraud and flat: shadows at the lit points (vertices with their normals, or
+            // centroids with the face normal), interpolated or held like the colours.
             const shading::ShadeTerms<FloatL> t =
-                shading::shade(pipelines::surface(m, lanes(p), lanes(n), ctx), ctx.sceneAmbient,
-                               ctx.lights, ctx.specular, active);
+                ctx.shadows ? shading::shade(surf, ctx.sceneAmbient, ctx.lights, ctx.specular,
+                                             active, shading::LightLoop::Interleaved4,
+                                             shadows::PackShadow{ctx.shadows, ctx.lights, &lp,
+                                                                 &ln, active})
+                            : shading::shade(surf, ctx.sceneAmbient, ctx.lights, ctx.specular,
+                                             active);
             const FloatL zero(0.0f);
             pipelines::Vec3L c{zero, zero, zero}, s{zero, zero, zero};
             if (split) {
@@ -113,6 +123,32 @@ inline Vec3f idColor(uint32_t drawId, uint32_t primitiveId) {
     return {channel(0), channel(8), channel(16)};
 }
 
+// The shadow-mask view: the visibility of one light (all its prepared samples averaged) per
+// pixel, from the frame's shadow technique, with the triangle's geometric normal.
+struct ShadowMaskProgram {
+    static constexpr bool kShades = true;
+    SceneView view;
+    const shadows::ShadowProvider* provider;
+    std::span<const shading::PreparedLight> samples;  // the light's prepared lights
+    void shade(const Fragments& f, ColorL& out) const {
+        const ObjectVertices& data = view.data(f);
+        const Vec3L p = view.attribute(f, data.positions);
+        const uint32_t* idx = view.triangle(f);
+        const Vec3f a = data.positions[idx[0]], b = data.positions[idx[1]],
+                    c = data.positions[idx[2]];
+        const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, c - a));
+        FloatL v(1.0f);
+        if (!samples.empty()) {
+            const size_t n = provider->perSource() ? 1 : samples.size();
+            v = FloatL(0.0f);
+            for (size_t k = 0; k < n; ++k)
+                v = v + provider->visibility(p, ng, samples[k], f.active);
+            v = v * (1.0f / float(n));
+        }
+        out = {v, v, v, FloatL(1.0f)};
+    }
+};
+
 struct PrimitiveIdProgram {
     static constexpr bool kShades = true;
     void shade(const Fragments& f, ColorL& out) const {
@@ -166,6 +202,8 @@ struct Renderer::Impl {
     std::vector<shading::MipTexture> textures;        // the scene's, with their mip chains
     std::vector<TextureKey> textureKeys;
     pipelines::Pipelines pipelines;  // one of each, so their buffers live from frame to frame
+    shadows::ShadowMaps shadowMaps;        // the shadow technique's data, kept between frames
+    shadows::RayTracedShadows rayShadows;
 
     explicit Impl(int threads) : pool(threads) {}
 
@@ -220,7 +258,9 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     const bool shaded = viaPipeline && settings.view != DebugView::Albedo;
     pipelines::ShadingContext ctx;
     std::vector<shading::PreparedLight> lights;
-    if (shaded) lights = shading::prepareLights(scene.lights);
+    const bool shadowView = isShadowView(settings.view);
+    if (shaded || shadowView)
+        lights = shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples);
     if (viaPipeline) r.updateTextures(scene);
     ctx.lights = lights;
     ctx.specular = settings.specular;
@@ -236,6 +276,32 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     ctx.terms = pipelines::termsOf(settings.view);
     ctx.textures = {&r.textures, settings.textureFilter};
 
+    // Shadows (src/shadows): the maps or the BVH, before any lighting. The shadow views use the
+    // selected technique, shadow maps when none is selected (and always for shadow-map).
+    ShadowTechnique shadowTechnique = shaded ? settings.shadows : ShadowTechnique::None;
+    if (shadowView)
+        shadowTechnique = settings.view == DebugView::ShadowMap ||
+                                  settings.shadows == ShadowTechnique::None
+                              ? ShadowTechnique::Map
+                              : settings.shadows;
+    if (shadowTechnique != ShadowTechnique::None) {
+        Timer shadowTimer;
+        if (shadowTechnique == ShadowTechnique::Map) {
+            r.shadowMaps.build(scene, settings.shadowOptions, r.pool);
+            ctx.shadows = &r.shadowMaps;
+        } else {
+            r.rayShadows.build(scene, settings.shadowOptions, r.pool);
+            ctx.shadows = &r.rayShadows;
+        }
+        stats.passes.emplace_back("shadows", shadowTimer.elapsedMs());
+    }
+    // The light the shadow views show: ShadowOptions::debugLight or the first shadowed one.
+    int shadowLight = -1;
+    if (ctx.shadows) {
+        const int wanted = settings.shadowOptions.debugLight;
+        for (int i = 0; i < int(scene.lights.size()) && shadowLight < 0; ++i)
+            if (ctx.shadows->casts(i) && (wanted < 0 || wanted == i)) shadowLight = i;
+    }
     // Vertex stage: clip-space positions, world-space positions and normals, and for Gouraud
     // and flat shading the lit colours of vertices or triangles.
     Timer vertexTimer;
@@ -253,7 +319,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         ov.objectBounds = mesh.bounds();
         ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
         const bool split = pipelines::hasMaps(material);  // see lit_program.h
-        if (shaded || settings.view == DebugView::Normal) {
+        if (shaded || settings.view == DebugView::Normal || shadowView) {
             const Mat4f nm = normalMatrix(o.worldFromObject);
             ov.normals.resize(nv);
             ov.positions.resize(nv);
@@ -360,6 +426,18 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             case DebugView::Normal: pass(NormalProgram{view}); break;
             case DebugView::PrimitiveId: pass(PrimitiveIdProgram{}); break;
             case DebugView::Depth: pass(raster::DepthOnlyProgram{}); break;
+            case DebugView::ShadowMask: {
+                auto first = std::find_if(lights.begin(), lights.end(), [&](const auto& l) {
+                    return l.source == shadowLight;
+                });
+                auto last = std::find_if(first, lights.end(), [&](const auto& l) {
+                    return l.source != shadowLight;
+                });
+                pass(ShadowMaskProgram{view, ctx.shadows,
+                                       std::span<const shading::PreparedLight>(first, last)});
+                break;
+            }
+            case DebugView::ShadowMap: break;  // resolved from the map below
             case DebugView::Overdraw:
                 state.depthFunc = raster::CompareFunc::Always;
                 state.depthWrite = false;
@@ -375,6 +453,10 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         stats.fragments = rs.fragments;
     }
     stats.memory.emplace_back("framebuffer", fb.memoryBytes());
+    if (ctx.shadows == &r.shadowMaps)
+        stats.memory.emplace_back("shadow maps", r.shadowMaps.memoryBytes());
+    else if (ctx.shadows == &r.rayShadows)
+        stats.memory.emplace_back("shadow bvh", r.rayShadows.memoryBytes());
 
     // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
     Timer resolveTimer;
@@ -400,6 +482,15 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             if (d >= 0) lo = std::min(lo, d), hi = std::max(hi, d);
         }
     }
+    // Shadow-map view: the light's first view, its finite depths normalised like the depth view.
+    const shadows::LightView* mapView = nullptr;
+    if (settings.view == DebugView::ShadowMap && ctx.shadows == &r.shadowMaps) {
+        const shadows::ShadowMap* m = r.shadowMaps.mapOf(shadowLight);
+        if (m && !m->views.empty()) mapView = &m->views[0];
+        if (mapView)
+            for (float d : mapView->depth)
+                if (d < INFINITY) lo = std::min(lo, d), hi = std::max(hi, d);
+    }
     const float span = hi > lo ? hi - lo : 1.0f;
     const float exposure = shading::exposureScale(settings.exposure);
     // One pass maps every pixel to its view's output and enforces the contract: never NaN or
@@ -417,6 +508,16 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                 } else if (settings.view == DebugView::Depth) {
                     const float d = depth[size_t(y) * size_t(img.width()) + size_t(x)];
                     const float v = d >= 0 ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
+                    p = {v, v, v, 1.0f};
+                } else if (settings.view == DebugView::ShadowMap) {
+                    float v = 0.0f;
+                    if (mapView) {
+                        const int s = mapView->size;
+                        const int mx = std::min(s - 1, int(int64_t(x) * s / img.width()));
+                        const int my = std::min(s - 1, int(y * s / img.height()));
+                        const float d = mapView->depth[size_t(my) * size_t(s) + size_t(mx)];
+                        v = d < INFINITY ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
+                    }
                     p = {v, v, v, 1.0f};
                 } else if (settings.view == DebugView::Overdraw) {
                     const Vec3f c = overdrawColor(int(std::lround(p.x)));

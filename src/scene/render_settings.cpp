@@ -28,6 +28,17 @@ void RenderSettings::validate() const {
         fail("view light-heatmap shows tile or cluster light lists: it needs pipeline "
              "forward-plus or clustered, got {}",
              toString(pipeline));
+    const ShadowOptions& so = shadowOptions;
+    if (so.mapSize < 16 || so.mapSize > kMaxDimension)
+        fail("shadow map size must be in 16..{}, got {}", kMaxDimension, so.mapSize);
+    if (so.pcf < 1 || so.pcf > 31 || so.pcf % 2 == 0)
+        fail("PCF kernel must be odd and in 1..31, got {}", so.pcf);
+    for (float b : {so.constantBias, so.slopeBias, so.normalBias})
+        if (!std::isfinite(b) || b < 0 || b > 1000)
+            fail("shadow biases must be in 0..1000 texels, got {}", b);
+    if (so.areaSamples < 0 || so.areaSamples > 4096)
+        fail("area samples must be in 0..4096 (0: each light's own), got {}", so.areaSamples);
+    if (so.maxLights < 0) fail("shadowed lights must be >= 0, got {}", so.maxLights);
 }
 
 namespace {
@@ -50,6 +61,8 @@ constexpr std::pair<DebugView, const char*> kViewNames[] = {
     {DebugView::GBufferShininess, "gbuffer-shininess"},
     {DebugView::GBufferEmission, "gbuffer-emission"},
     {DebugView::LightHeatmap, "light-heatmap"},
+    {DebugView::ShadowMap, "shadow-map"},
+    {DebugView::ShadowMask, "shadow-mask"},
 };
 constexpr std::pair<ShadingMode, const char*> kShadingNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};
@@ -65,6 +78,11 @@ constexpr std::pair<TextureFilter, const char*> kFilterNames[] = {
     {TextureFilter::Nearest, "nearest"},
     {TextureFilter::Bilinear, "bilinear"},
     {TextureFilter::Trilinear, "trilinear"}};
+
+constexpr std::pair<ShadowTechnique, const char*> kShadowNames[] = {
+    {ShadowTechnique::None, "none"},
+    {ShadowTechnique::Map, "map"},
+    {ShadowTechnique::RayTraced, "raytraced"}};
 
 constexpr std::pair<PipelineKind, const char*> kPipelineNames[] = {
     {PipelineKind::Forward, "forward"},
@@ -137,6 +155,10 @@ TextureFilter parseTextureFilter(const std::string& name) {
     return parseName(kFilterNames, name, "texture filter");
 }
 
+const char* toString(ShadowTechnique technique) { return nameOf(kShadowNames, technique); }
+ShadowTechnique parseShadowTechnique(const std::string& name) {
+    return parseName(kShadowNames, name, "shadow technique");
+}
 const char* toString(PipelineKind kind) { return nameOf(kPipelineNames, kind); }
 PipelineKind parsePipeline(const std::string& name) {
     return parseName(kPipelineNames, name, "pipeline");

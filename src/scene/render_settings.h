@@ -31,7 +31,13 @@ enum class DebugView {
     GBufferSpecular,   // mS (textured)
     GBufferShininess,  // h, shown as log2(1 + h)/log2(1 + 1024) in grey
     GBufferEmission,   // mE (textured)
-    LightHeatmap       // lights per tile (or per pixel's cluster), as a colour ramp
+    LightHeatmap,      // lights per tile (or per pixel's cluster), as a colour ramp
+    // Shadow views (src/shadows; display values): the depth map of one shadowed light (its
+    // first cube face for a point or area light), near white to far dark, resampled to the
+    // image; the visibility in [0, 1] of one light per pixel (white lit, black shadowed). The
+    // light is ShadowOptions::debugLight, or the first light that casts shadows.
+    ShadowMap,
+    ShadowMask
 };
 
 // Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
@@ -42,6 +48,29 @@ inline bool isColorView(DebugView v) {
 inline bool isPipelineView(DebugView v) {
     return v >= DebugView::GBufferDepth && v <= DebugView::LightHeatmap;
 }
+
+// Views of a shadow technique's data (src/shadows).
+inline bool isShadowView(DebugView v) {
+    return v == DebugView::ShadowMap || v == DebugView::ShadowMask;
+}
+
+// Shadow technique (issue 4, CLI `--shadows`): none, shadow maps (src/shadows/shadow_map.h,
+// with PCF and PCSS for area lights) or Embree shadow rays (src/shadows/raytraced.h, the
+// ground truth).
+enum class ShadowTechnique { None, Map, RayTraced };
+
+// Parameters of the shadow techniques; units in brackets.
+struct ShadowOptions {
+    int mapSize = 2048;         // texels per side of each map (cube maps: per face), 16..16384
+    int pcf = 1;                // PCF kernel side in texels (odd, 1..31); 1: one tap, hard
+    float constantBias = 0.5f;  // depth bias [texels of the map at the receiver]
+    float slopeBias = 1.0f;     // depth bias × tan(angle between normal and light) [texels]
+    float normalBias = 1.0f;    // receiver moved along its geometric normal [texels]
+    bool soft = true;           // area lights: PCSS (maps); false: hard map from the centre
+    int areaSamples = 0;        // > 0: samples per area light (lighting and shadow rays)
+    int maxLights = 16;         // shadowed lights at most (the first that cast shadows)
+    int debugLight = -1;        // shadow views: index into Scene::lights; −1: first shadowed
+};
 
 // Texture filtering (src/shading/texture_sampler.h): nearest texel, bilinear on level 0, or
 // trilinear across the mip chain with the level of detail from the 2×2 quad's derivatives.
@@ -108,6 +137,9 @@ struct RenderSettings {
     Encoding encoding = Encoding::Srgb;
     int camera = -1;  // index into Scene::cameras; -1: the scene's active camera
 
+    ShadowTechnique shadows = ShadowTechnique::None;
+    ShadowOptions shadowOptions;
+
     PipelineKind pipeline = PipelineKind::Forward;
     struct ForwardOptions {
         bool cullLightsPerObject = true;  // only the lights whose range touches the object
@@ -142,5 +174,7 @@ Preset parsePreset(const std::string& name);
 void applyPreset(Preset preset, RenderSettings& settings);
 const char* toString(TextureFilter filter);
 TextureFilter parseTextureFilter(const std::string& name);
+const char* toString(ShadowTechnique technique);  // "none", "map", "raytraced"
+ShadowTechnique parseShadowTechnique(const std::string& name);
 
 }  // namespace lucerna

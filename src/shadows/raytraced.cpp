@@ -1,0 +1,30 @@
+#include "shadows/raytraced.h"
+
+#include "core/timer.h"
+#include "raytrace/shadow_rays.h"
+
+namespace lucerna::shadows {
+
+double RayTracedShadows::build(const Scene& scene, const ShadowOptions& options,
+                               const ThreadPool& pool) {
+    Timer timer;
+    embree_ = std::make_unique<raytrace::EmbreeScene>(scene, pool);
+    casts_.assign(scene.lights.size(), 0);
+    int count = 0;
+    for (size_t i = 0; i < scene.lights.size(); ++i)
+        if (scene.lights[i].castsShadows && count < options.maxLights) casts_[i] = 1, ++count;
+    return timer.elapsedMs();
+}
+
+FloatL RayTracedShadows::visibility(const Vec3L& p, const Vec3L& ng,
+                                    const shading::PreparedLight& light,
+                                    const MaskL& active) const {
+    if (!embree_) return FloatL(1.0f);
+    return raytrace::visibility(*embree_, p, ng, light, active);
+}
+
+size_t RayTracedShadows::memoryBytes() const {
+    return embree_ ? size_t(embree_->memoryBytes()) : 0;
+}
+
+}  // namespace lucerna::shadows

@@ -1,0 +1,393 @@
+// Shadow maps: the depth passes and the lookups (the technique is documented in shadow_map.h).
+#include "shadows/shadow_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/timer.h"
+#include "raster/block.h"
+
+namespace lucerna::shadows {
+
+namespace lanes = shading::lanes;
+using shading::Vec3T;
+
+namespace {
+
+constexpr float kEmpty = std::numeric_limits<float>::infinity();
+constexpr float kMaxTan = 10.0f;      // slope bias: tanθ clamped (θ ≈ 84°)
+constexpr int kSearchTaps = 6;        // PCSS blocker search: 6×6 taps
+constexpr int kFilterTaps = 8;        // PCSS filter: 8×8 taps
+constexpr float kMaxSearchTexels = 32.0f;
+constexpr float kMaxFilterTexels = 48.0f;
+
+Vec3f anyUp(Vec3f dir) {
+    return std::abs(dir.y) < 0.99f ? Vec3f{0, 1, 0} : Vec3f{1, 0, 0};
+}
+
+// Distances from `eye` to the bounds: the nearest point (0 inside) and the farthest corner.
+std::pair<float, float> depthRange(const Bounds3f& b, Vec3f eye) {
+    float near2 = 0.0f, far = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+        const float v = eye[i] < b.lo[i] ? b.lo[i] - eye[i] : eye[i] > b.hi[i] ? eye[i] - b.hi[i] : 0.0f;
+        near2 += v * v;
+    }
+    for (int c = 0; c < 8; ++c) far = std::max(far, length(b.corner(c) - eye));
+    far = std::max(far * 1.01f, 1e-3f);
+    const float zNear = std::max(std::sqrt(near2) * 0.95f, far * 1e-3f);
+    return {zNear, far};
+}
+
+LightView perspectiveView(Vec3f eye, Vec3f dir, Vec3f up, float fovDeg, const Bounds3f& b,
+                          int size) {
+    LightView v;
+    v.perspective = true;
+    v.size = size;
+    std::tie(v.zNear, v.zFar) = depthRange(b, eye);
+    v.viewFromWorld = lookAt(eye, eye + dir, up);
+    v.clipFromWorld = perspective(fovDeg, 1.0f, v.zNear, v.zFar) * v.viewFromWorld;
+    v.texelScale = 2.0f * std::tan(fovDeg * 0.5f * float(M_PI) / 180.0f) / float(size);
+    return v;
+}
+
+void addCube(ShadowMap& m, const Bounds3f& b, int size) {
+    m.kind = ShadowMap::Kind::Cube;
+    const Vec3f axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const Vec3f ups[6] = {{0, 1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}, {0, 1, 0}, {0, 1, 0}};
+    for (int f = 0; f < 6; ++f)
+        m.views.push_back(perspectiveView(m.position, axes[f], ups[f], 90.0f, b, size));
+}
+
+// Elements of lanes: data[index] per lane.
+inline float gather(const float* data, int32_t i) { return data[i]; }
+inline FloatL gather(const float* data, const simd::IntL& i) {
+    return FloatL([&](auto l) { return data[i[l]]; });
+}
+
+template <class F>
+inline F absF(const F& x) {
+    return lanes::max(x, F(0.0f) - x);
+}
+
+// A receiver projected into one view.
+template <class F>
+struct Receiver {
+    F x, y;          // continuous texel coordinates (texel (i, j) spans [i, i+1) × [j, j+1))
+    F depth;         // linear depth from the light, after the normal offset
+    F texel;         // world size of a texel at that depth
+    lanes::Mask<F> inside;
+};
+
+template <class F>
+Receiver<F> project(const LightView& v, const ShadowOptions& o, const Vec3T<F>& p,
+                    const Vec3T<F>& n, bool clampToView) {
+    const Mat4f& V = v.viewFromWorld;
+    const auto depthOf = [&](const Vec3T<F>& q) {
+        return F(0.0f) - (q.x * V(2, 0) + q.y * V(2, 1) + q.z * V(2, 2) + V(2, 3));
+    };
+    Receiver<F> r;
+    const F d0 = depthOf(p);
+    const F tw = v.perspective ? F(v.texelScale) * lanes::max(d0, F(v.zNear)) : F(v.texelScale);
+    const Vec3T<F> q = p + n * (tw * F(o.normalBias));
+    const Mat4f& M = v.clipFromWorld;
+    const F cx = q.x * M(0, 0) + q.y * M(0, 1) + q.z * M(0, 2) + M(0, 3);
+    const F cy = q.x * M(1, 0) + q.y * M(1, 1) + q.z * M(1, 2) + M(1, 3);
+    F nx = cx, ny = cy;
+    r.depth = depthOf(q);
+    if (v.perspective) {
+        const F w = lanes::max(r.depth, F(v.zNear * 1e-3f));
+        const F inv = F(1.0f) / w;
+        nx = cx * inv;
+        ny = cy * inv;
+    }
+    const float half = 0.5f * float(v.size);
+    r.x = (nx + F(1.0f)) * F(half);
+    r.y = (F(1.0f) - ny) * F(half);
+    r.texel = tw;
+    const F hi(float(v.size));
+    r.inside = r.x >= F(0.0f) && r.x < hi && r.y >= F(0.0f) && r.y < hi && r.depth > F(0.0f);
+    if (v.perspective) r.inside = r.inside && r.depth < F(v.zFar);
+    if (clampToView) {
+        r.x = lanes::min(lanes::max(r.x, F(0.0f)), hi - F(0.5f));
+        r.y = lanes::min(lanes::max(r.y, F(0.0f)), hi - F(0.5f));
+        r.inside = r.depth > F(0.0f);
+    }
+    return r;
+}
+
+// The map's depth at texel (floor(x) + dx, floor(y) + dy), clamped to the map.
+template <class F>
+inline F tap(const LightView& v, const F& x, const F& y) {
+    const F hi(float(v.size) - 0.5f);
+    const F cx = lanes::min(lanes::max(x, F(0.0f)), hi);
+    const F cy = lanes::min(lanes::max(y, F(0.0f)), hi);
+    const auto ix = lanes::toInt(cx), iy = lanes::toInt(cy);
+    return gather(v.depth.data(), iy * v.size + ix);
+}
+
+// Fraction of the K×K taps around (x, y), spaced `step` texels, whose depth is not in front of
+// `depth`.
+template <class F>
+F pcf(const LightView& v, const Receiver<F>& r, const F& depth, int taps, const F& step) {
+    F lit(0.0f);
+    const float c = 0.5f * float(taps - 1);
+    for (int j = 0; j < taps; ++j)
+        for (int i = 0; i < taps; ++i) {
+            const F d = tap(v, r.x + step * F(float(i) - c), r.y + step * F(float(j) - c));
+            lit = lit + lanes::select(depth <= d, F(1.0f), F(0.0f));
+        }
+    return lit * F(1.0f / float(taps * taps));
+}
+
+// Visibility of the lanes of one view: hard, PCF or PCSS.
+template <class F>
+F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
+                 const Vec3T<F>& p, const Vec3T<F>& n, const F& tanTheta,
+                 const lanes::Mask<F>& active) {
+    const Receiver<F> r = project(v, o, p, n, m.kind == ShadowMap::Kind::Cube);
+    const lanes::Mask<F> use = active && r.inside;
+    if (!lanes::any(use)) return F(1.0f);
+    const F slope = F(o.slopeBias) * tanTheta;
+    F vis;
+    if (m.lightSize > 0.0f && o.soft && v.perspective) {
+        // PCSS (Fernando 2005). 1. Blocker search over the part of the map that can hide the
+        // light (blockers down to a third of the receiver's depth): radius w/(d_r·s) texels.
+        const F perDepth(v.texelScale);
+        const F radius = lanes::min(
+            lanes::max(F(m.lightSize) / (r.depth * perDepth), F(1.0f)), F(kMaxSearchTexels));
+        const F searchDepth = r.depth - r.texel * (F(o.constantBias) + slope * (F(1.0f) + radius));
+        F sum(0.0f), count(0.0f);
+        const F step = radius * F(2.0f / float(kSearchTaps - 1));
+        const float c = 0.5f * float(kSearchTaps - 1);
+        for (int j = 0; j < kSearchTaps; ++j)
+            for (int i = 0; i < kSearchTaps; ++i) {
+                const F d = tap(v, r.x + step * F(float(i) - c), r.y + step * F(float(j) - c));
+                const auto blocker = d < searchDepth;
+                sum = sum + lanes::select(blocker, d, F(0.0f));
+                count = count + lanes::select(blocker, F(1.0f), F(0.0f));
+            }
+        const auto none = count == F(0.0f);
+        const F blocker = sum / lanes::max(count, F(1.0f));
+        // 2. Penumbra width at the receiver, w_p = w·(d_r − d_b)/d_b, and 3. PCF over it.
+        const F wp = F(m.lightSize) * lanes::max(r.depth - blocker, F(0.0f)) /
+                     lanes::max(blocker, F(v.zNear));
+        const F filter = lanes::min(lanes::max(F(0.5f) * wp / r.texel, F(0.5f)),
+                                    F(kMaxFilterTexels));
+        const F depth = r.depth - r.texel * (F(o.constantBias) + slope * (F(1.0f) + filter));
+        vis = pcf(v, r, depth, kFilterTaps, filter * F(2.0f / float(kFilterTaps - 1)));
+        vis = lanes::select(none, F(1.0f), vis);
+    } else {
+        const int radius = (o.pcf - 1) / 2;
+        const F depth =
+            r.depth - r.texel * (F(o.constantBias) + slope * F(1.0f + float(radius)));
+        vis = pcf(v, r, depth, o.pcf, F(1.0f));
+    }
+    return lanes::select(use, vis, F(1.0f));
+}
+
+}  // namespace
+
+size_t ShadowMap::memoryBytes() const {
+    size_t b = 0;
+    for (const LightView& v : views) b += v.depth.size() * sizeof(float);
+    return b;
+}
+
+template <class F>
+F shadowMapVisibility(const ShadowMap& m, const ShadowOptions& o, const Vec3T<F>& p,
+                      const Vec3T<F>& ng, const lanes::Mask<F>& active) {
+    if (m.views.empty()) return F(1.0f);
+    // Non-surfaces: non-finite positions or zero normals.
+    const F n2 = dot(ng, ng);
+    lanes::Mask<F> live = active && n2 > F(0.0f) && n2 < F(std::numeric_limits<float>::max()) &&
+                          p.x * F(0.0f) == F(0.0f) && p.y * F(0.0f) == F(0.0f) &&
+                          p.z * F(0.0f) == F(0.0f);
+    if (!lanes::any(live)) return F(1.0f);
+    // The unit normal turned towards the light, and tanθ.
+    Vec3T<F> toLight;
+    if (m.kind == ShadowMap::Kind::Orthographic) {
+        toLight = shading::broadcast<F>(m.towardsLight);
+    } else {
+        toLight = shading::broadcast<F>(m.position) - p;
+        const F len2 = lanes::max(dot(toLight, toLight), F(1e-30f));
+        toLight = toLight * lanes::rsqrt(len2);
+    }
+    Vec3T<F> n = ng * lanes::rsqrt(lanes::max(n2, F(1e-30f)));
+    F cosT = dot(n, toLight);
+    const F sign = lanes::select(cosT < F(0.0f), F(-1.0f), F(1.0f));
+    n = n * sign;
+    cosT = lanes::max(cosT * sign, F(1e-3f));
+    const F sinT = lanes::sqrt(lanes::max(F(1.0f) - cosT * cosT, F(0.0f)));
+    const F tanT = lanes::min(sinT / cosT, F(kMaxTan));
+    if (m.kind != ShadowMap::Kind::Cube)
+        return viewVisibility(m, m.views[0], o, p, n, tanT, live);
+
+    // Cube: each lane reads the face of its major axis.
+    const Vec3T<F> d = p - shading::broadcast<F>(m.position);
+    const F ax = absF(d.x), ay = absF(d.y), az = absF(d.z);
+    const auto isX = ax >= ay && ax >= az;
+    const auto isY = !isX && ay >= az;
+    const auto isZ = !isX && !isY;
+    const lanes::Mask<F> faces[6] = {isX && d.x >= F(0.0f), isX && d.x < F(0.0f),
+                                     isY && d.y >= F(0.0f), isY && d.y < F(0.0f),
+                                     isZ && d.z >= F(0.0f), isZ && d.z < F(0.0f)};
+    F vis(1.0f);
+    for (int f = 0; f < 6; ++f) {
+        const lanes::Mask<F> on = live && faces[f];
+        if (!lanes::any(on)) continue;
+        vis = lanes::select(on, viewVisibility(m, m.views[size_t(f)], o, p, n, tanT, on), vis);
+    }
+    return vis;
+}
+
+template float shadowMapVisibility(const ShadowMap&, const ShadowOptions&, const Vec3T<float>&,
+                                   const Vec3T<float>&, const bool&);
+template FloatL shadowMapVisibility(const ShadowMap&, const ShadowOptions&, const Vec3T<FloatL>&,
+                                    const Vec3T<FloatL>&, const MaskL&);
+
+void ShadowMaps::renderView(const Scene& scene, LightView& view, const ThreadPool& pool) {
+    const int size = view.size;
+    scratch_.resize(size, size);
+    // Depth only: clear the depth planes (colour is never written).
+    pool.parallelFor(scratch_.tileCount(), 4, [&](int64_t b, int64_t e) {
+        for (int64_t t = b; t < e; ++t)
+            std::fill_n(scratch_.depth(int(t)), raster::kPixelsPerTile, 1.0f);
+    });
+    clip_.resize(scene.objects.size());
+    draws_.clear();
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        const Mesh& mesh = scene.meshes[size_t(o.mesh)];
+        if (mesh.indices.empty()) continue;
+        raster::transformToClip(pool, view.clipFromWorld * o.worldFromObject, mesh.positions,
+                                clip_[i]);
+        raster::DrawCall d;
+        d.vertices = &clip_[i];
+        d.indices = mesh.indices;
+        d.cull = raster::CullMode::None;  // open meshes (planes) cast from both sides
+        d.drawId = uint32_t(i);
+        draws_.push_back(d);
+    }
+    raster::PassState state;
+    state.colorWrite = false;
+    if (!draws_.empty())
+        rasterizer_.draw(pool, draws_, state, raster::DepthOnlyProgram{}, scratch_);
+
+    // Linear depth from the light, row-major.
+    view.depth.resize(size_t(size) * size_t(size));
+    const float n = view.zNear, f = view.zFar;
+    const bool persp = view.perspective;
+    const int tilesX = scratch_.tilesX();
+    pool.parallelFor(size, 16, [&](int64_t rowBegin, int64_t rowEnd) {
+        for (int64_t y = rowBegin; y < rowEnd; ++y) {
+            float* out = view.depth.data() + size_t(y) * size_t(size);
+            const int ty = int(y) / raster::kTileSize, oy = int(y) % raster::kTileSize;
+            for (int x = 0; x < size; ++x) {
+                const int tile = ty * tilesX + x / raster::kTileSize;
+                const float z =
+                    scratch_.depth(tile)[raster::tileOffset(x % raster::kTileSize, oy)];
+                float d;
+                if (z >= 1.0f)
+                    d = kEmpty;
+                else if (persp)
+                    d = 2.0f * n * f / (f + n - (2.0f * z - 1.0f) * (f - n));
+                else
+                    d = n + z * (f - n);
+                out[x] = d;
+            }
+        }
+    });
+}
+
+double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
+                         const ThreadPool& pool) {
+    Timer timer;
+    options_ = options;
+    // Keep the old views' storage: maps of the same size are reused frame to frame.
+    std::vector<ShadowMap> old = std::move(maps_);
+    maps_.clear();
+    mapIndex_.assign(scene.lights.size(), -1);
+    casts_.assign(scene.lights.size(), 0);
+    const Bounds3f bounds = scene.bounds();
+    if (bounds.empty()) return timer.elapsedMs();
+    const int size = options.mapSize;
+    for (size_t li = 0; li < scene.lights.size(); ++li) {
+        const Light& light = scene.lights[li];
+        if (!light.castsShadows || int(maps_.size()) >= options.maxLights) continue;
+        ShadowMap m;
+        m.source = int(li);
+        if (const auto* d = std::get_if<DirectionalLight>(&light.shape)) {
+            m.kind = ShadowMap::Kind::Orthographic;
+            const Vec3f dir = normalize(d->direction);
+            m.towardsLight = dir * -1.0f;
+            const Vec3f c = bounds.center();
+            const float radius = std::max(length(bounds.extent()) * 0.5f, 1e-3f);
+            LightView v;
+            v.size = size;
+            v.viewFromWorld = lookAt(c - dir * (2.0f * radius), c, anyUp(dir));
+            Bounds3f lb;
+            for (int k = 0; k < 8; ++k) lb.expand(v.viewFromWorld.point(bounds.corner(k)));
+            const Vec3f pad = lb.extent() * 0.01f + Vec3f(1e-4f);
+            lb.lo = lb.lo - pad;
+            lb.hi = lb.hi + pad;
+            v.zNear = -lb.hi.z;
+            v.zFar = -lb.lo.z;
+            v.clipFromWorld =
+                orthographic(lb.lo.x, lb.hi.x, lb.lo.y, lb.hi.y, v.zNear, v.zFar) * v.viewFromWorld;
+            v.texelScale = std::max(lb.extent().x, lb.extent().y) / float(size);
+            m.views.push_back(std::move(v));
+        } else if (const auto* s = std::get_if<SpotLight>(&light.shape)) {
+            m.position = s->position;
+            const float angle = s->cone == SpotLight::Cone::OpenGL ? s->cutoffDeg : s->outerDeg;
+            if (angle > 85.0f) {
+                addCube(m, bounds, size);
+            } else {
+                m.kind = ShadowMap::Kind::Perspective;
+                const Vec3f dir = normalize(s->direction);
+                m.views.push_back(perspectiveView(s->position, dir, anyUp(dir),
+                                                  std::min(2.0f * angle + 2.0f, 172.0f), bounds,
+                                                  size));
+            }
+        } else if (const auto* pl = std::get_if<PointLight>(&light.shape)) {
+            m.position = pl->position;
+            addCube(m, bounds, size);
+        } else if (const auto* a = std::get_if<AreaLight>(&light.shape)) {
+            m.position = a->position;
+            m.lightSize = a->shape == AreaLight::Shape::Disk ? 2.0f * a->radius
+                                                             : a->halfWidth + a->halfHeight;
+            addCube(m, bounds, size);
+        }
+        // Reuse the storage of last frame's map at the same position in the list.
+        const size_t slot = maps_.size();
+        if (slot < old.size())
+            for (size_t v = 0; v < m.views.size() && v < old[slot].views.size(); ++v)
+                m.views[v].depth.swap(old[slot].views[v].depth);
+        for (LightView& v : m.views) renderView(scene, v, pool);
+        mapIndex_[li] = int(maps_.size());
+        casts_[li] = 1;
+        maps_.push_back(std::move(m));
+    }
+    return timer.elapsedMs();
+}
+
+FloatL ShadowMaps::visibility(const Vec3L& p, const Vec3L& ng,
+                              const shading::PreparedLight& light, const MaskL& active) const {
+    const ShadowMap* m = mapOf(light.source);
+    if (!m) return FloatL(1.0f);
+    return shadowMapVisibility<FloatL>(*m, options_, p, ng, active);
+}
+
+const ShadowMap* ShadowMaps::mapOf(int source) const {
+    if (source < 0 || size_t(source) >= mapIndex_.size() || mapIndex_[size_t(source)] < 0)
+        return nullptr;
+    return &maps_[size_t(mapIndex_[size_t(source)])];
+}
+
+size_t ShadowMaps::memoryBytes() const {
+    size_t b = 0;
+    for (const ShadowMap& m : maps_) b += m.memoryBytes();
+    return b + scratch_.memoryBytes();
+}
+
+}  // namespace lucerna::shadows

@@ -1,0 +1,77 @@
+// What a pipeline asks of a shadow technique (issue 4): the visibility of one prepared light
+// for a pack of surface points. Header-only, so the pipelines (src/pipelines) call it without
+// linking the techniques; the renderer (src/render) builds the frame's provider — a
+// ShadowMaps (shadow_map.h) or a RayTracedShadows (raytraced.h) — before the pipeline runs and
+// hands a pointer to it in ShadingContext::shadows (null: no shadows, no callback at all).
+//
+// Contract of visibility(p, ng, light, active):
+//   p      world positions, one per lane (world units);
+//   ng     the geometric normal of each lane's triangle, any length, either side (the technique
+//          turns it towards the light): the normal offsets and slope biases use it;
+//   light  a PreparedLight of this frame; light.source is the index of its lucerna::Light;
+//   active lanes to compute; the others (and non-finite points, zero normals) return 1.
+// Returns visibility in [0, 1] per lane: 1 lit, 0 in shadow. One virtual call per pack and light
+// source (not per pixel): a pack is 16 fragments.
+//
+// From a G-buffer pipeline (deferred, Forward+): for each pack of pixels and each light k,
+//     FloatL v = provider->casts(light.source) ? provider->visibility(p, ng, light, mask) : 1;
+// or pass a PackShadow (below) as the Shadow callback of shading::shade.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "shading/illumination.h"
+#include "simd/simd.h"
+
+namespace lucerna::shadows {
+
+using simd::FloatL;
+using simd::MaskL;
+using Vec3L = shading::Vec3T<FloatL>;
+
+class ShadowProvider {
+public:
+    virtual ~ShadowProvider() = default;
+
+    virtual FloatL visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
+                              const MaskL& active) const = 0;
+    // True when visibility depends on light.source only (a shadow map per lucerna::Light: every
+    // sample of an area light gets the PCSS value); false when each prepared light (each area
+    // sample) is traced on its own.
+    virtual bool perSource() const = 0;
+
+    // Whether light `source` (index into Scene::lights) is shadowed this frame.
+    bool casts(int source) const {
+        return source >= 0 && size_t(source) < casts_.size() && casts_[size_t(source)] != 0;
+    }
+
+protected:
+    std::vector<uint8_t> casts_;  // per Scene::lights entry
+};
+
+// The illumination kernel's Shadow callback (shading::shade's last argument) for one pack and
+// one span of prepared lights: shadow(k) is the visibility of lights[k] for the pack's lanes.
+// Consecutive prepared lights of the same source (an area light's samples) reuse one lookup
+// when the provider is perSource().
+struct PackShadow {
+    const ShadowProvider* provider = nullptr;
+    std::span<const shading::PreparedLight> lights;
+    const Vec3L* position = nullptr;
+    const Vec3L* normal = nullptr;  // geometric
+    MaskL active;
+    mutable int lastSource = -1;
+    mutable FloatL last{1.0f};
+
+    FloatL operator()(int k) const {
+        const shading::PreparedLight& light = lights[size_t(k)];
+        if (!provider->casts(light.source)) return FloatL(1.0f);
+        if (provider->perSource() && light.source == lastSource) return last;
+        last = provider->visibility(*position, *normal, light, active);
+        lastSource = light.source;
+        return last;
+    }
+};
+
+}  // namespace lucerna::shadows
