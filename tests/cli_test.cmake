@@ -109,3 +109,10 @@ list(LENGTH rows nrows)
 if(NOT nrows EQUAL 5)  # header + 2 counts × 2 ranges
   message(FATAL_ERROR "pipelines.csv has ${nrows} rows, expected 5: ${rows}")
 endif()
+
+# The shadow benchmark: time and mismatch per technique and light (a tiny run).
+run(0 "raytraced +0 directional" bench shadows --scene builtin:cube --size 64x36 --frames 1
+    --lights-to-test 1 --json ${OUT}/shadows.json)
+if(NOT EXISTS ${OUT}/shadows.json)
+  message(FATAL_ERROR "bench shadows did not write its JSON")
+endif()

@@ -99,5 +99,6 @@ int benchRaster(const BenchOptions& o, int width, int height) {
 int runBench(const BenchOptions& o, int width, int height) {
     if (o.mode == "raster") return benchRaster(o, width, height);
     if (o.mode == "pipelines") return benchPipelines(o, width, height);
-    fail("unknown bench mode '{}', expected: raster or pipelines", o.mode);
+    if (o.mode == "shadows") return benchShadows(o, width, height);
+    fail("unknown bench mode '{}', expected: raster, pipelines or shadows", o.mode);
 }

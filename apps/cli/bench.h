@@ -17,8 +17,12 @@ struct BenchOptions {
     std::vector<std::string> pipelines;    // default: all
     std::string out;                       // directory for CSV, JSON, SVG and PNG
     double budgetMs = 3000;                // a line ends after a frame slower than this
+    // shadows mode
+    std::vector<std::string> techniques;   // default: map, raytraced
+    int lightsToTest = 2;                  // the scene's first lights, one at a time
 };
 
 // Returns the process exit code.
 int runBench(const BenchOptions& options, int width, int height);
 int benchPipelines(const BenchOptions& options, int width, int height);
+int benchShadows(const BenchOptions& options, int width, int height);

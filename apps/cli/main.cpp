@@ -238,8 +238,8 @@ int main(int argc, char** argv) {
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
 
     BenchOptions bo;
-    CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster, pipelines");
-    bench->add_option("mode", bo.mode, "raster or pipelines")->required();
+    CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster, pipelines, shadows");
+    bench->add_option("mode", bo.mode, "raster, pipelines or shadows")->required();
     bench->add_option("--size", bo.size, "WIDTHxHEIGHT (default 1280x720)");
     bench->add_option("--threads", bo.threads, "thread counts to run, e.g. 1,2 (default: 1 and all)")
         ->delimiter(',');
@@ -254,6 +254,10 @@ int main(int argc, char** argv) {
     bench->add_option("--pipelines", bo.pipelines, "pipelines to compare (default: all)")
         ->delimiter(',');
     bench->add_option("--out", bo.out, "pipelines: write pipelines.csv/.json/.svg/.png here");
+    bench->add_option("--techniques", bo.techniques, "shadows: map, raytraced (default both)")
+        ->delimiter(',');
+    bench->add_option("--lights-to-test", bo.lightsToTest,
+                      "shadows: how many of the scene's lights to time, one at a time (default 2)");
     bench->add_option("--budget-ms", bo.budgetMs,
                       "pipelines: stop a line after a frame slower than this (default 3000)");
 

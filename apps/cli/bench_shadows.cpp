@@ -1,0 +1,111 @@
+// `lucerna bench shadows` (issue 4): each shadow technique per light on the atrium at 1280×720,
+// Phong shading, forward pipeline: the median time of the `shadows` pass (building the maps or
+// the BVH) and of the whole frame over repeated frames, with one light in the scene at a time,
+// and the mismatch of the technique's shadow mask against the ray-traced mask (the share of
+// pixels whose visibility differs by more than ½). The first frame of each run is a warm-up:
+// buffers are reused from frame to frame, as in an interactive loop.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "bench.h"
+#include "core/error.h"
+#include "io/image_io.h"
+#include "io/scene_loader.h"
+#include "render/renderer.h"
+
+using namespace lucerna;
+
+namespace {
+
+double medianOf(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double passOf(const FrameStats& s, const std::string& name) {
+    for (const auto& [n, ms] : s.passes)
+        if (n == name) return ms;
+    return 0;
+}
+
+}  // namespace
+
+int benchShadows(const BenchOptions& o, int width, int height) {
+    if (o.frames < 1) fail("--frames must be >= 1, got {}", o.frames);
+    LoadedScene loaded = loadScene(o.scenes.empty() ? "builtin:atrium" : o.scenes.front());
+    const Scene& base = loaded.scene;
+    const int lightCount = std::min<int>(int(base.lights.size()), o.lightsToTest);
+    Renderer renderer(o.threads.empty() ? 0 : o.threads.front());
+    std::vector<ShadowTechnique> techniques;
+    for (const std::string& t : o.techniques.empty()
+                                    ? std::vector<std::string>{"map", "raytraced"}
+                                    : o.techniques)
+        techniques.push_back(parseShadowTechnique(t));
+
+    nlohmann::ordered_json results = nlohmann::ordered_json::array();
+    fmt::print("{:<10} {:>5} {:<10} {:>11} {:>10} {:>10}\n", "technique", "light", "kind",
+               "shadows ms", "frame ms", "mismatch");
+    for (int li = 0; li < lightCount; ++li) {
+        Scene scene = base;
+        scene.lights = {base.lights[size_t(li)]};
+        scene.lights[0].castsShadows = true;
+        RenderSettings settings;
+        settings.width = width;
+        settings.height = height;
+        settings.shadowOptions.debugLight = 0;
+        // The reference mask: one shadow ray per pixel.
+        settings.view = DebugView::ShadowMask;
+        settings.shadows = ShadowTechnique::RayTraced;
+        const Image reference = renderer.render(scene, settings).image;
+        const char* kind = std::visit(
+            [](const auto& s) -> const char* {
+                using T = std::decay_t<decltype(s)>;
+                if constexpr (std::is_same_v<T, DirectionalLight>) return "directional";
+                else if constexpr (std::is_same_v<T, PointLight>) return "point";
+                else if constexpr (std::is_same_v<T, SpotLight>) return "spot";
+                else return "area";
+            },
+            scene.lights[0].shape);
+        for (ShadowTechnique t : techniques) {
+            settings.shadows = t;
+            settings.view = DebugView::ShadowMask;
+            const Image mask = renderer.render(scene, settings).image;
+            size_t differ = 0, covered = 0;
+            for (size_t i = 0; i < mask.pixels().size(); ++i) {
+                ++covered;
+                differ += std::fabs(mask.pixels()[i].x - reference.pixels()[i].x) > 0.5f;
+            }
+            settings.view = DebugView::Shaded;
+            std::vector<double> shadowMs, frameMs;
+            Frame frame;
+            for (int f = 0; f < o.frames + 1; ++f) {
+                renderer.render(scene, settings, frame);
+                if (f == 0) continue;
+                shadowMs.push_back(passOf(frame.stats, "shadows"));
+                frameMs.push_back(frame.stats.frameMs);
+            }
+            const double mismatch = covered ? double(differ) / double(covered) : 0.0;
+            fmt::print("{:<10} {:>5} {:<10} {:>11.2f} {:>10.2f} {:>9.3f}%\n", toString(t), li,
+                       kind, medianOf(shadowMs), medianOf(frameMs), 100.0 * mismatch);
+            std::fflush(stdout);
+            nlohmann::ordered_json j;
+            j["technique"] = toString(t);
+            j["light"] = li;
+            j["kind"] = kind;
+            j["width"] = width;
+            j["height"] = height;
+            j["map_size"] = settings.shadowOptions.mapSize;
+            j["shadows_ms"] = medianOf(shadowMs);
+            j["frame_ms"] = medianOf(frameMs);
+            j["mismatch"] = mismatch;
+            results.push_back(j);
+        }
+    }
+    if (!o.json.empty()) writeFileAtomic(o.json, results.dump(2) + "\n");
+    return 0;
+}
