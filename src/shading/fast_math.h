@@ -161,6 +161,9 @@ inline simd::FloatL exponentOf(const simd::FloatL& x) {
     return simd::exponentOf(x);
 }
 inline float mantissaNear1(float x) {
+    // Outside the contract (0, negative, inf, NaN) ilogb has no usable exponent
+    // (INT_MIN for 0, whose negation overflows): return 1; callers select their own answer there.
+    if (!(x > 0.0f) || !std::isfinite(x)) return 1.0f;
     const float m = std::scalbn(x, -std::ilogb(x));  // [1, 2)
     return m >= 1.5f ? 0.5f * m : m;
 }
