@@ -33,6 +33,9 @@ lucerna_test(shading_test SOURCES shading_test.cpp LIBS lucerna_shading)
 lucerna_test(raytrace_test SOURCES raytrace_test.cpp LIBS lucerna_raytrace)
 lucerna_test(texture_render_test SOURCES texture_render_test.cpp LIBS lucerna_render)
 lucerna_test(shadow_map_test SOURCES shadow_map_test.cpp LIBS lucerna_render lucerna_shadows)
+lucerna_test(deferred_test SOURCES deferred_test.cpp LIBS lucerna_render)
+lucerna_test(light_culling_test SOURCES light_culling_test.cpp LIBS lucerna_render)
+lucerna_test(forward_plus_test SOURCES forward_plus_test.cpp LIBS lucerna_render)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.

@@ -4,13 +4,19 @@
 // the doc block of their technique.
 #pragma once
 
+#include "pipelines/clustered.h"
+#include "pipelines/deferred.h"
 #include "pipelines/forward.h"
+#include "pipelines/forward_plus.h"
 #include "pipelines/frame.h"
 
 namespace lucerna::pipelines {
 
 struct Pipelines {
     ForwardPipeline forward;
+    DeferredPipeline deferred;
+    ForwardPlusPipeline forwardPlus;
+    ClusteredPipeline clustered;
 
     void render(PipelineKind kind, FrameContext& frame);
 };
