@@ -33,10 +33,13 @@
 // -diffuse, -specular, -shininess, -emission) write one channel of the opaque surfaces as
 // display values (transparent objects are not in the G-buffer and are not drawn).
 //
-// Cost: geometry = forward's raster + 52–64 bytes stored per fragment; lighting ≈ Σ over packs
+// Cost: geometry = forward's raster + 52–76 bytes stored per fragment; lighting ≈ Σ over packs
 // of the lights whose volume touches the pack, × 16 lanes, each pack's G-buffer read once (the
 // kernel, not the 52 bytes, bounds it). Memory: the G-buffer (gbuffer.h: 51.1 MB at
 // 1280×720), 4 bytes per (tile, light) entry of the tile lists, 24 bytes per light volume.
+// Measured (docs/techniques/deferred.md; atrium, 1280×720, 2 threads, from CPU time on a busy
+// machine): ~39 ms with 1024 small lights (the geometry pass is most of it), ~127 ms with 256
+// large ones (~198 M pixel-light evaluations: the kernel bounds it).
 // Artifacts and limits: no MSAA (one surface per pixel); one illumination model and the
 // materials' parameters are what the G-buffer holds; transparent objects are shaded forward.
 #include "pipelines/deferred.h"
