@@ -212,6 +212,58 @@ TEST(Clipping, TriangleCrossingTheNearPlaneMatchesRayCasting) {
     EXPECT_LE(mismatches, 3);
 }
 
+// Writes the world point the barycentrics interpolate (x, y, z) and 1 in alpha.
+struct WorldPointProgram {
+    static constexpr bool kShades = true;
+    const std::vector<Vec3f>* positions;
+    const std::vector<uint32_t>* indices;
+    void shade(const Fragments& f, ColorL& out) const {
+        const uint32_t* i = indices->data() + 3 * f.triangle->primitiveId;
+        const Vec3f a = (*positions)[i[0]], b = (*positions)[i[1]], c = (*positions)[i[2]];
+        out = {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y,
+               f.b0 * a.z + f.b1 * b.z + f.b2 * c.z, FloatL(1.0f)};
+    }
+};
+
+TEST(Clipping, LongTrianglesCutByTheNearPlaneInterpolateOnThePixelRay) {
+    // Long floor and wall triangles reaching from far behind the camera to far ahead (1/w ranges
+    // of hundreds, vertices beyond the guard band): the interpolated world point of every pixel
+    // must project back onto that pixel's centre. Interpolating over the clipped, snapped
+    // sub-triangle put it up to pixels away; the homogeneous planes keep it within 1e-3 pixel.
+    const int w = 1280, h = 720;
+    const Vec3f eye{0.3f, 1.7f, 0};
+    const Mat4f clipFromWorld = perspective(60, float(w) / h, 0.05f, 500) *
+                                lookAt(eye, {1.1f, 1.2f, -10}, {0, 1, 0});
+    std::vector<Vec3f> positions = {{-40, 0, 60},   {40, 0, 60},    {0, 0, -400},   // floor
+                                    {-3, -1, 80},   {-3, -1, -300}, {-3, 30, -300},  // wall
+                                    {30, 9, 70},    {-30, 9, 70},   {0, 9, -250}};   // ceiling
+    std::vector<uint32_t> indices = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+    ThreadPool pool(2);
+    ClipVertices cv;
+    transformToClip(pool, clipFromWorld, positions, cv);
+    DrawCall d{&cv, indices, CullMode::None, 0};
+    Framebuffer fb(w, h);
+    fb.clearColor({0, 0, 0, 0});
+    fb.clearDepth(1);
+    Rasterizer r;
+    r.draw(pool, {&d, 1}, PassState{}, WorldPointProgram{&positions, &indices}, fb);
+    double worst = 0;
+    int covered = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const Vec4f c = fb.pixel(x, y);
+            if (c.w == 0) continue;
+            ++covered;
+            const Vec4f q = clipFromWorld * Vec4f(c.x, c.y, c.z, 1);
+            const double px = (double(q.x) / q.w + 1) * 0.5 * w - (x + 0.5);
+            const double py = (1 - double(q.y) / q.w) * 0.5 * h - (y + 0.5);
+            worst = std::max(worst, std::hypot(px, py));
+        }
+    EXPECT_GT(covered, w * h / 2);
+    EXPECT_LT(worst, 2e-2) << "pixels";
+    std::printf("worst distance of the interpolated point from its pixel: %.2e px\n", worst);
+}
+
 TEST(Clipping, TriangleBehindTheCameraRendersNothing) {
     const int w = 64, h = 64;
     Mat4f clipFromWorld = perspective(60, 1, 0.1f, 100) * lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0});

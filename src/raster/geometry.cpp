@@ -71,11 +71,10 @@ inline ScreenVertex project(const Vec4f& p, const Viewport& vp) {
     return s;
 }
 
-// A vertex during clipping: clip-space position, its barycentrics over the input triangle, and
-// which input vertex it is (-1 for a vertex made on a plane).
+// A vertex during clipping: clip-space position and which input vertex it is (-1 for a vertex
+// made on a plane). Attributes need nothing more: they use the original triangle's planes.
 struct ClipVertex {
     Vec4f p;
-    Vec3f bary;
     int source;
 };
 
@@ -117,9 +116,7 @@ private:
                       CullMode cull, uint32_t drawId, uint32_t primitiveId) {
         ClipVertex polygon[2][12];
         int count = 3;
-        for (int k = 0; k < 3; ++k)
-            polygon[0][k] = {v[k], {k == 0 ? 1.0f : 0.0f, k == 1 ? 1.0f : 0.0f,
-                                    k == 2 ? 1.0f : 0.0f}, k};
+        for (int k = 0; k < 3; ++k) polygon[0][k] = {v[k], k};
         int src = 0;
         for (int plane = 0; plane < 6 && count >= 3; ++plane) {
             if (!(planes & (1u << plane))) continue;
@@ -140,8 +137,7 @@ private:
                     float di = da >= 0 ? da : db, dout = da >= 0 ? db : da;
                     float t = di / (di - dout);
                     ClipVertex& c = out[n++];
-                    c = {inside.p + (outside.p - inside.p) * t,
-                         lerp(inside.bary, outside.bary, t), -1};
+                    c = {inside.p + (outside.p - inside.p) * t, -1};
                     snapToPlane(plane, c.p, vp_.guardX, vp_.guardY);
                 }
             }
@@ -150,6 +146,33 @@ private:
         }
         if (count < 3) return;
         const ClipVertex* poly = polygon[src];
+        // The original triangle's homogeneous barycentric planes, shared by the fan.
+        ClipBarycentrics homogeneous;
+        {
+            double h[3][3];
+            for (int k = 0; k < 3; ++k) {
+                const double X = v[k].x, Y = v[k].y, W = v[k].w;
+                h[k][0] = (X + W) * double(vp_.halfW);
+                h[k][1] = (W - Y) * double(vp_.halfH);
+                h[k][2] = W;
+            }
+            double largest = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double* p1 = h[(k + 1) % 3];
+                const double* p2 = h[(k + 2) % 3];
+                homogeneous.a[k] = p1[1] * p2[2] - p1[2] * p2[1];
+                homogeneous.b[k] = p1[2] * p2[0] - p1[0] * p2[2];
+                homogeneous.c[k] = p1[0] * p2[1] - p1[1] * p2[0];
+                largest = std::max({largest, std::abs(homogeneous.a[k]), std::abs(homogeneous.b[k]),
+                                    std::abs(homogeneous.c[k])});
+            }
+            if (!(largest > 0) || !std::isfinite(largest)) return;  // the plane holds the eye
+            for (int k = 0; k < 3; ++k) {  // the scale cancels in u_k / Σu; keep it near 1
+                homogeneous.a[k] /= largest;
+                homogeneous.b[k] /= largest;
+                homogeneous.c[k] /= largest;
+            }
+        }
         ScreenVertex projected[12];
         for (int i = 0; i < count; ++i)
             projected[i] = poly[i].source >= 0 ? screen[poly[i].source] : project(poly[i].p, vp_);
@@ -157,7 +180,7 @@ private:
             ScreenVertex tri[3] = {projected[0], projected[i], projected[i + 1]};
             auto clipIndex = uint32_t(batch_.clipBarycentrics.size());
             if (setup(tri, cull, drawId, primitiveId, clipIndex))
-                batch_.clipBarycentrics.push_back({{poly[0].bary, poly[i].bary, poly[i + 1].bary}});
+                batch_.clipBarycentrics.push_back(homogeneous);
         }
     }
 

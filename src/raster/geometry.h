@@ -59,10 +59,19 @@ struct TriangleSetup {
     uint32_t frontFacing;    // 1 when counter-clockwise on screen (the front side is seen)
 };
 
-// For a triangle made by clipping: the barycentric coordinates of each of its three vertices
-// over the original triangle, so attributes are always interpolated from the mesh's vertices.
+// For a triangle made by clipping: perspective-correct barycentrics over the ORIGINAL triangle,
+// by homogeneous rasterization (M. Olano, T. Greer, "Triangle Scan Conversion using 2D
+// Homogeneous Coordinates", Graphics Hardware 1997). With h_k = ((X_k + W_k)·W/2, (W_k − Y_k)·H/2,
+// W_k) the original vertex k in 2D homogeneous pixel coordinates, the point of the triangle seen
+// through pixel position (x, y) has barycentrics b_k = u_k / (u_0 + u_1 + u_2) with
+// u_k = (h_{k+1} × h_{k+2})·(x, y, 1), linear in (x, y). The planes are computed in double from
+// the unclipped, unsnapped vertices and evaluated in double at each block, so the barycentrics are
+// exact to float rounding however long the triangle and however far its vertices lie beyond the
+// near plane or the guard band (interpolating over the clipped, snapped sub-triangle and mapping
+// back instead amplified the sub-pixel snap by the triangle's 1/w range: the shaded point strayed
+// pixels from its pixel on long floor triangles cut by the near plane).
 struct ClipBarycentrics {
-    Vec3f vertex[3];
+    double a[3], b[3], c[3];  // u_k(x, y) = a_k·x + b_k·y + c_k, (x, y) in pixels
 };
 
 // Per-vertex screen data of one draw for one viewport, computed in SIMD before set-up so that

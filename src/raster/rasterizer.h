@@ -190,21 +190,28 @@ inline void shadeBlock(const TriangleInTile& tt, const PassState& st, const P& p
     f.active = active;
     f.depth = z;
     f.frontFacing = t.frontFacing != 0;
-    // Perspective-correct barycentrics: interpolate λ_k/w_k linearly on screen, renormalise.
-    float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
-    FloatL l1 = (t.l1dx * fx + t.l1dy * fy) + tt.l1Lane;
-    FloatL l2 = (t.l2dx * fx + t.l2dy * fy) + tt.l2Lane;
-    FloatL q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
-    FloatL inv = 1.0f / (q0 + q1 + q2);
-    FloatL b1 = q1 * inv, b2 = q2 * inv;
-    FloatL b0 = 1.0f - b1 - b2;
     if (tt.clip) {
-        const Vec3f* m = tt.clip->vertex;
-        f.b0 = b0 * m[0].x + b1 * m[1].x + b2 * m[2].x;
-        f.b1 = b0 * m[0].y + b1 * m[1].y + b2 * m[2].y;
-        f.b2 = b0 * m[0].z + b1 * m[1].z + b2 * m[2].z;
+        // Clipped: the original triangle's homogeneous planes (ClipBarycentrics), at the block's
+        // top-left pixel centre in double, then small lane steps in float.
+        const ClipBarycentrics& h = *tt.clip;
+        const double cx = double(px) + 0.5, cy = double(py) + 0.5;
+        FloatL u[3];
+        for (int k = 0; k < 3; ++k)
+            u[k] = float(h.a[k] * cx + h.b[k] * cy + h.c[k]) +
+                   (float(h.a[k]) * laneXf() + float(h.b[k]) * laneYf());
+        const FloatL inv = 1.0f / (u[0] + u[1] + u[2]);
+        f.b0 = u[0] * inv;
+        f.b1 = u[1] * inv;
+        f.b2 = u[2] * inv;
     } else {
-        f.b0 = b0;
+        // Perspective-correct barycentrics: interpolate λ_k/w_k linearly on screen, renormalise.
+        float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
+        FloatL l1 = (t.l1dx * fx + t.l1dy * fy) + tt.l1Lane;
+        FloatL l2 = (t.l2dx * fx + t.l2dy * fy) + tt.l2Lane;
+        FloatL q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
+        FloatL inv = 1.0f / (q0 + q1 + q2);
+        FloatL b1 = q1 * inv, b2 = q2 * inv;
+        f.b0 = 1.0f - b1 - b2;
         f.b1 = b1;
         f.b2 = b2;
     }
