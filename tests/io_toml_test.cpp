@@ -275,6 +275,40 @@ TEST(TomlScene, ActiveCameraByIndexAndRenderOverridesApply) {
     EXPECT_EQ(settings.view, DebugView::Shaded);
 }
 
+TEST(TomlScene, RenderTableSetsPipelineAndShadows) {
+    const LoadedScene loaded = parseTomlScene(
+        "[render]\npipeline = \"forward-plus\"\nshadows = \"map\"\nshadow_map_size = 512\n"
+        "pcf = 5\nshadow_bias = [0.25, 2, 1.5]\nsoft_shadows = false\narea_samples = 8\n"
+        "[[cameras]]\n",
+        "a.toml");
+    RenderSettings settings;
+    loaded.render.applyTo(settings);
+    EXPECT_EQ(settings.pipeline, PipelineKind::ForwardPlus);
+    EXPECT_EQ(settings.shadows, ShadowTechnique::Map);
+    EXPECT_EQ(settings.shadowOptions.mapSize, 512);
+    EXPECT_EQ(settings.shadowOptions.pcf, 5);
+    EXPECT_FLOAT_EQ(settings.shadowOptions.constantBias, 0.25f);
+    EXPECT_FLOAT_EQ(settings.shadowOptions.slopeBias, 2.0f);
+    EXPECT_FLOAT_EQ(settings.shadowOptions.normalBias, 1.5f);
+    EXPECT_FALSE(settings.shadowOptions.soft);
+    EXPECT_EQ(settings.shadowOptions.areaSamples, 8);
+    settings.validate();
+    // Bad values name the key and what was expected.
+    const auto error = [](const std::string& render) {
+        try {
+            parseTomlScene("[render]\n" + render + "[[cameras]]\n", "bad.toml");
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_THAT(error("pcf = 4\n"), HasSubstr("bad.toml:2:7: render.pcf: expected an odd"));
+    EXPECT_THAT(error("shadows = \"soft\"\n"), HasSubstr("render.shadows:"));
+    EXPECT_THAT(error("pipeline = \"tiled\"\n"), HasSubstr("render.pipeline:"));
+    EXPECT_THAT(error("shadow_map_size = 8\n"), HasSubstr("render.shadow_map_size:"));
+    EXPECT_THAT(error("shadow_bias = [1, -1, 0]\n"), HasSubstr("render.shadow_bias"));
+}
+
 TEST(TomlScene, SyntaxErrorReportsLineAndColumn) {
     const std::string msg = parseError("name = \"x\"\nambient = [1, 2,\n");
     EXPECT_THAT(msg, HasSubstr("bad.toml:"));

@@ -21,6 +21,18 @@ void RenderSettingsOverrides::applyTo(RenderSettings& settings) const {
     if (shading) settings.shading = *shading;
     if (specular) settings.specular = *specular;
     if (textureFilter) settings.textureFilter = *textureFilter;
+    if (pipeline) settings.pipeline = *pipeline;
+    if (shadows) settings.shadows = *shadows;
+    ShadowOptions& so = settings.shadowOptions;
+    if (shadowMapSize) so.mapSize = *shadowMapSize;
+    if (pcf) so.pcf = *pcf;
+    if (areaSamples) so.areaSamples = *areaSamples;
+    if (shadowBias) {
+        so.constantBias = shadowBias->x;
+        so.slopeBias = shadowBias->y;
+        so.normalBias = shadowBias->z;
+    }
+    if (softShadows) so.soft = *softShadows;
 }
 
 LoadedScene loadScene(const std::string& pathOrBuiltin) {

@@ -22,6 +22,11 @@ struct RenderSettingsOverrides {
     std::optional<ShadingMode> shading;
     std::optional<SpecularModel> specular;
     std::optional<TextureFilter> textureFilter;
+    std::optional<PipelineKind> pipeline;
+    std::optional<ShadowTechnique> shadows;
+    std::optional<int> shadowMapSize, pcf, areaSamples;
+    std::optional<Vec3f> shadowBias;  // constant, slope, normal [texels]
+    std::optional<bool> softShadows;
     void applyTo(RenderSettings& settings) const;
 };
 

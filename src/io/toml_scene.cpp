@@ -421,6 +421,19 @@ private:
         named("shading", parseShadingMode, o.shading);
         named("specular", parseSpecularModel, o.specular);
         named("texture_filter", parseTextureFilter, o.textureFilter);
+        named("pipeline", parsePipeline, o.pipeline);
+        // Shadows (the CLI's --shadows, --shadow-map-size, --pcf, --shadow-bias, --no-pcss,
+        // --area-samples); the CLI's options win over these.
+        named("shadows", parseShadowTechnique, o.shadows);
+        if (auto v = r.integer("shadow_map_size", 16, RenderSettings::kMaxDimension))
+            o.shadowMapSize = int(*v);
+        if (auto v = r.integer("pcf", 1, 31)) {
+            if (*v % 2 == 0) r.failKey("pcf", fmt::format("expected an odd kernel side, got {}", *v));
+            o.pcf = int(*v);
+        }
+        o.shadowBias = r.vec3("shadow_bias", kNonNegative);
+        o.softShadows = r.boolean("soft_shadows");
+        if (auto v = r.integer("area_samples", 1, 4096)) o.areaSamples = int(*v);
         o.encoding = r.choice<Encoding>("encoding", "encoding",
                                         {{"srgb", Encoding::Srgb}, {"linear", Encoding::Linear}});
         r.finish("in the [render] table");
