@@ -303,6 +303,27 @@ TEST(TiledEqualsForward, OrthographicCamera) {
     expectTiledMatchForward(s, "orthographic");
 }
 
+TEST(TiledEqualsForward, ShadowedByEveryTechnique) {
+    // Shadows come through the same provider in every pipeline (LitProgram's PackShadow), the
+    // screen-space techniques by pixel: Forward+ and clustered equal forward with each.
+    Scene s = stage();
+    s.lights.push_back(pointLight({1.5f, 3.0f, 1.5f}, {1.0f, 0.9f, 0.8f}, 6.0f, 9.0f));
+    Light sun;
+    sun.shape = DirectionalLight{normalize(Vec3f{-0.5f, -1.0f, -0.4f})};
+    sun.setColor({0.4f, 0.4f, 0.45f});
+    s.lights.push_back(sun);
+    const Image unshadowed = Renderer(2).render(s, settingsFor(PipelineKind::Forward)).image;
+    for (ShadowTechnique technique :
+         {ShadowTechnique::Map, ShadowTechnique::RayTraced, ShadowTechnique::Izb,
+          ShadowTechnique::Volume, ShadowTechnique::Planar}) {
+        RenderSettings rs = settingsFor(PipelineKind::Forward);
+        rs.shadows = technique;
+        rs.shadowOptions.mapSize = 1024;
+        const Frame f = expectTiledMatchForward(s, toString(technique), rs);
+        EXPECT_GT(compare(f.image, unshadowed).max, 0.1f) << toString(technique) << " shows";
+    }
+}
+
 TEST(TiledEqualsForward, TransparentObjectsRenderTheSame) {
     Scene s = stage();
     s.lights.push_back(pointLight({1.0f, 2.0f, 1.5f}, {1.0f, 0.9f, 0.8f}, 4.0f, 6.0f));

@@ -154,6 +154,39 @@ TEST(ShadowMap, MismatchAgainstRayTracedFallsWithResolution) {
         }
 }
 
+TEST(ShadowMap, DirectionalMapFitsTheVisiblePartOfTheScene) {
+    // A box on a 100-unit floor seen over 4 units: fitted to the whole floor a 512² map has a
+    // texel of 0.2 units, fitted to what the camera sees about 0.01, so its mismatch against
+    // the ray-traced mask drops by far more than half.
+    Renderer r(2);
+    Scene scene = baseScene(100.0f);
+    scene.addObject(scene.addMesh(makeBox({1, 1, 1})), 0, translate({0, 0.5f, 0}), "box");
+    scene.lights = {directional({-1, -2, -0.5f})};
+    const std::vector<float> truth =
+        mask(r, scene, settings(DebugView::ShadowMask, ShadowTechnique::RayTraced));
+    RenderSettings s = settings(DebugView::ShadowMask, ShadowTechnique::Map, 512);
+    const double fitted = mismatch(mask(r, scene, s), truth);
+    s.shadowOptions.fitToView = false;
+    const double whole = mismatch(mask(r, scene, s), truth);
+    std::printf("512² directional map: mismatch %.4f%% fitted to the view, %.4f%% to the scene\n",
+                100 * fitted, 100 * whole);
+    EXPECT_LT(fitted, 0.25 * whole);
+    EXPECT_LT(fitted, 0.002);
+    // A perspective camera inside the scene's bounds looking across it (its view volume cuts
+    // the bounds): the fitted map still matches.
+    scene.cameras[0] = Camera{};
+    scene.cameras[0].eye = {2, 1.5f, 3};
+    scene.cameras[0].target = {0, 0.3f, 0};
+    scene.cameras[0].zFar = 500;
+    s.shadowOptions.fitToView = true;
+    s.shadowOptions.mapSize = 2048;
+    const std::vector<float> truth2 =
+        mask(r, scene, settings(DebugView::ShadowMask, ShadowTechnique::RayTraced));
+    const double inside = mismatch(mask(r, scene, s), truth2);
+    std::printf("2048² map, perspective camera: mismatch %.4f%%\n", 100 * inside);
+    EXPECT_LT(inside, 0.005);
+}
+
 TEST(ShadowMap, LitPlaneHasNoAcne) {
     Renderer r(2);
     Scene scene = baseScene(100.0f);
@@ -271,6 +304,46 @@ TEST(ShadowMap, PcssPenumbraWidensWithBlockerHeightAndTracksRayTraced) {
                     "%.4f\n",
                     heights[i], penumbra, truthPenumbra, err);
         EXPECT_LT(err, 0.03) << heights[i];
+    }
+    EXPECT_GT(width[1], 2.0 * width[0]);
+}
+
+TEST(ShadowMap, MultiMapSoftShadowsWidenWithBlockerHeightAndTrackRayTraced) {
+    // The PCSS scene with one hard map per light sample (16 samples): the average of the maps
+    // is the ray-traced soft shadow of the same samples up to each map's aliasing, so it tracks
+    // the truth closer than PCSS's estimate does; the penumbra grows with the plate's height.
+    Renderer r(2);
+    double width[2] = {0, 0};
+    const float heights[2] = {0.5f, 2.0f};
+    for (int i = 0; i < 2; ++i) {
+        Scene scene = baseScene();
+        Material both;
+        both.doubleSided = true;
+        const int mat = scene.addMaterial(both);
+        scene.addObject(scene.addMesh(makePlane(0.6f, 1)), mat, translate({0, heights[i], 0}),
+                        "plate");
+        scene.lights = {area({0, 4, 0}, 0.5f, 16)};
+        RenderSettings s = settings(DebugView::ShadowMask, ShadowTechnique::Map);
+        s.shadowOptions.multiMap = true;
+        s.shadowOptions.multiMapSize = 1024;
+        const std::vector<float> maps = mask(r, scene, s);
+        s.shadows = ShadowTechnique::RayTraced;
+        const std::vector<float> truth = mask(r, scene, s);
+        size_t penumbra = 0, differ = 0;
+        double err = 0;
+        for (size_t k = 0; k < maps.size(); ++k) {
+            penumbra += maps[k] > 0.02f && maps[k] < 0.98f;
+            // Visibilities come in steps of 1/16: more than one sample apart is a real error.
+            differ += std::abs(maps[k] - truth[k]) > 1.5f / 16.0f;
+            err += std::abs(maps[k] - truth[k]);
+        }
+        err /= double(maps.size());
+        width[i] = double(penumbra);
+        std::printf("multi-map plate at h = %.1f: penumbra %zu px, mean |error| %.4f, %.3f%% of "
+                    "pixels more than one sample off\n",
+                    heights[i], penumbra, err, 100.0 * double(differ) / double(maps.size()));
+        EXPECT_LT(err, 0.01) << heights[i];
+        EXPECT_LT(double(differ) / double(maps.size()), 0.002) << heights[i];
     }
     EXPECT_GT(width[1], 2.0 * width[0]);
 }

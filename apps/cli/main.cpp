@@ -65,6 +65,7 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     j["pixels"] = s.pixels;
     j["fragments"] = s.fragments;
     j["non_finite_values"] = s.nonFiniteValues;
+    j["shadow_fallback_lanes"] = s.shadowFallbackLanes;
     nlohmann::ordered_json memory = nlohmann::ordered_json::object();
     for (const auto& [name, bytes] : s.memory) memory[name] = bytes;
     j["memory_bytes"] = memory;
@@ -76,9 +77,9 @@ struct RenderOptions {
     std::string scene = "builtin:demo";
     std::string output = "render.png";
     std::string size, view, encoding, stats, shading, specular, toneMap, fogDistance, preset,
-        textureFilter, pipeline, shadows, shadowBias;
+        textureFilter, pipeline, shadows, shadowBias, softShadows;
     bool depthPrepass = false, frontToBack = false, allLights = false, noPcss = false;
-    std::optional<int> shadowMapSize, pcf, areaSamples, shadowLight;
+    std::optional<int> shadowMapSize, pcf, areaSamples, shadowLight, multiMapSize;
     std::optional<float> exposure;
     int threads = 0;
     int camera = -1;
@@ -121,6 +122,10 @@ int runRender(const RenderOptions& o, CLI::App& app) {
                                                             "in texels, got '" + o.shadowBias + "'");
             shadowBias = b;
         }
+        if (!o.softShadows.empty() && o.softShadows != "pcss" && o.softShadows != "multimap" &&
+            o.softShadows != "hard")
+            throw CLI::ValidationError("--soft-shadows", "expected pcss, multimap or hard, got '" +
+                                                             o.softShadows + "'");
         if (!o.stats.empty() && o.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
         if (o.threads < 0) throw CLI::ValidationError("--threads", "must be >= 0");
@@ -155,7 +160,10 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     if (o.pcf) so.pcf = *o.pcf;
     if (o.areaSamples) so.areaSamples = *o.areaSamples;
     if (o.shadowLight) so.debugLight = *o.shadowLight;
-    if (o.noPcss) so.soft = false;
+    if (o.noPcss || o.softShadows == "hard") so.soft = false, so.multiMap = false;
+    if (o.softShadows == "pcss") so.soft = true, so.multiMap = false;
+    if (o.softShadows == "multimap") so.multiMap = true;
+    if (o.multiMapSize) so.multiMapSize = *o.multiMapSize;
     if (shadowBias) std::tie(so.constantBias, so.slopeBias, so.normalBias) =
         std::tuple((*shadowBias)[0], (*shadowBias)[1], (*shadowBias)[2]);
     settings.threads = o.threads;
@@ -204,7 +212,8 @@ int main(int argc, char** argv) {
     render->add_option("--threads", ro.threads, "worker threads (0: all)");
     render->add_option("--view", ro.view,
                        "shaded, depth, normal, primitive-id, overdraw, ambient, diffuse, "
-                       "specular, emission, albedo, shadow-map, shadow-mask");
+                       "specular, emission, albedo, shadow-map, shadow-mask, izb-samples, "
+                       "shadow-error");
     render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
     render->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
     render->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");
@@ -215,13 +224,18 @@ int main(int argc, char** argv) {
     render->add_flag("--front-to-back", ro.frontToBack, "forward: draw opaque objects nearest first");
     render->add_flag("--all-lights", ro.allLights,
                      "forward: every fragment evaluates every light (no per-object light culling)");
-    render->add_option("--shadows", ro.shadows, "shadows: none (default), map or raytraced");
+    render->add_option("--shadows", ro.shadows, "shadows: none (default), map, raytraced or izb");
     render->add_option("--shadow-map-size", ro.shadowMapSize,
                        "shadow map texels per side (cube maps: per face; default 2048)");
     render->add_option("--pcf", ro.pcf, "shadow map PCF kernel side, odd (default 1: hard)");
     render->add_option("--shadow-bias", ro.shadowBias,
                        "shadow map biases CONSTANT,SLOPE,NORMAL in texels (default 0.5,1,1)");
     render->add_flag("--no-pcss", ro.noPcss, "area lights: hard shadow maps instead of PCSS");
+    render->add_option("--soft-shadows", ro.softShadows,
+                       "area lights' shadow maps: pcss (default), multimap (one hard map per "
+                       "light sample, averaged) or hard (one map from the centre)");
+    render->add_option("--multi-map-size", ro.multiMapSize,
+                       "texels per cube face of each multimap sample map (default 512)");
     render->add_option("--area-samples", ro.areaSamples,
                        "samples per area light, for lighting and shadow rays (0: the light's)");
     render->add_option("--shadow-light", ro.shadowLight,
@@ -254,7 +268,7 @@ int main(int argc, char** argv) {
     bench->add_option("--pipelines", bo.pipelines, "pipelines to compare (default: all)")
         ->delimiter(',');
     bench->add_option("--out", bo.out, "pipelines: write pipelines.csv/.json/.svg/.png here");
-    bench->add_option("--techniques", bo.techniques, "shadows: map, raytraced (default both)")
+    bench->add_option("--techniques", bo.techniques, "shadows: map, raytraced, izb (default: map, raytraced)")
         ->delimiter(',');
     bench->add_option("--lights-to-test", bo.lightsToTest,
                       "shadows: how many of the scene's lights to time, one at a time (default 2)");

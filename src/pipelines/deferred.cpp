@@ -388,7 +388,9 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
                         const std::span<const PreparedLight> run(tl.lights.data() + first,
                                                                  size_t(last + 1 - first));
                         if (shadowProvider) {
-                            const shadows::PackShadow shadow{shadowProvider, run, &p, &ng, covered};
+                            const shadows::PackShadow shadow{
+                                shadowProvider, run, &p, &ng, covered,
+                                shadows::blockPixels(px, py, width, height)};
                             c = c + ctx.selected(
                                         shading::shade(s, Color3f(0.0f), run, ctx.specular, covered,
                                                        shading::LightLoop::Interleaved4, shadow));

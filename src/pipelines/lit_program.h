@@ -57,6 +57,9 @@ struct ShadingContext {
     // The frame's shadow technique (src/shadows/shadow_provider.h); null: unshadowed, and the
     // kernel runs without a shadow callback.
     const shadows::ShadowProvider* shadows = nullptr;
+    // The frame's size in pixels: shadow lookups pass each lane's pixel index (the screen-space
+    // techniques answer by pixel); 0: unknown, lanes pass −1.
+    int frameWidth = 0, frameHeight = 0;
 
     bool fogged() const { return view == DebugView::Shaded && fog.mode != Fog::Mode::None; }
     // Fog factor of world-space points (1: no fog).
@@ -147,7 +150,11 @@ struct LitProgram {
                 const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, e - a));
                 lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
                                        const simd::MaskL& mask) {
-                    const shadows::PackShadow shadow{ctx->shadows, group, &p, &ng, mask};
+                    const shadows::PackShadow shadow{
+                        ctx->shadows, group, &p, &ng, mask,
+                        ctx->frameWidth > 0 ? shadows::blockPixels(f.x, f.y, ctx->frameWidth,
+                                                                   ctx->frameHeight)
+                                            : simd::IntL(-1)};
                     c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient, group,
                                                          ctx->specular, mask,
                                                          shading::LightLoop::Interleaved4,

@@ -10,7 +10,9 @@
 #include "core/timer.h"
 #include "raster/rasterizer.h"
 #include "pipelines/pipelines.h"
+#include "shadows/irregular_zbuffer.h"
 #include "shadows/raytraced.h"
+#include "shadows/screen_shadows.h"
 #include "shadows/shadow_map.h"
 #include "shading/tonemap.h"
 
@@ -130,6 +132,22 @@ struct ShadowMaskProgram {
     SceneView view;
     const shadows::ShadowProvider* provider;
     std::span<const shading::PreparedLight> samples;  // the light's prepared lights
+    int width = 0, height = 0;                         // the frame's (pixel indices)
+    // With `reference` (the shadow-error view): red where the provider shadows and the
+    // reference lights (false shadow), green for the reverse (false light), grey where they
+    // agree (0.75 lit, 0.3 shadowed).
+    const shadows::ShadowProvider* reference = nullptr;
+
+    static FloatL average(const shadows::ShadowProvider* provider,
+                          std::span<const shading::PreparedLight> samples, const Vec3L& p,
+                          const Vec3L& ng, const simd::MaskL& active, const simd::IntL& pixel) {
+        if (samples.empty()) return FloatL(1.0f);
+        const size_t n = provider->perSource() ? 1 : samples.size();
+        FloatL v(0.0f);
+        for (size_t k = 0; k < n; ++k)
+            v = v + provider->visibility(p, ng, samples[k], active, pixel);
+        return v * (1.0f / float(n));
+    }
     void shade(const Fragments& f, ColorL& out) const {
         const ObjectVertices& data = view.data(f);
         const Vec3L p = view.attribute(f, data.positions);
@@ -137,15 +155,21 @@ struct ShadowMaskProgram {
         const Vec3f a = data.positions[idx[0]], b = data.positions[idx[1]],
                     c = data.positions[idx[2]];
         const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, c - a));
-        FloatL v(1.0f);
-        if (!samples.empty()) {
-            const size_t n = provider->perSource() ? 1 : samples.size();
-            v = FloatL(0.0f);
-            for (size_t k = 0; k < n; ++k)
-                v = v + provider->visibility(p, ng, samples[k], f.active);
-            v = v * (1.0f / float(n));
+        const simd::IntL pixel = shadows::blockPixels(f.x, f.y, width, height);
+        const FloatL v = average(provider, samples, p, ng, f.active, pixel);
+        if (!reference) {
+            out = {v, v, v, FloatL(1.0f)};
+            return;
         }
-        out = {v, v, v, FloatL(1.0f)};
+        const FloatL truth = average(reference, samples, p, ng, f.active, pixel);
+        const simd::MaskL lit = v >= 0.5f, litTruth = truth >= 0.5f;
+        const simd::MaskL falseShadow = !lit && litTruth, falseLight = lit && !litTruth;
+        const FloatL grey = simd::select(lit, FloatL(0.75f), FloatL(0.3f));
+        out = {simd::select(falseShadow, FloatL(1.0f),
+                            simd::select(falseLight, FloatL(0.0f), grey)),
+               simd::select(falseLight, FloatL(1.0f),
+                            simd::select(falseShadow, FloatL(0.0f), grey)),
+               simd::select(falseShadow || falseLight, FloatL(0.0f), grey), FloatL(1.0f)};
     }
 };
 
@@ -164,6 +188,21 @@ struct CountProgram {
         out = {FloatL(1.0f), FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
     }
 };
+
+// The izb-samples palette: 0 black, then blue (1) → green (4) → yellow (8) → red (12) →
+// white (16 or more), linear in between.
+Vec3f izbHeat(uint32_t count) {
+    if (count == 0) return {0, 0, 0};
+    static constexpr Vec3f kStops[] = {{0.1f, 0.2f, 0.9f}, {0.1f, 0.8f, 0.3f},
+                                       {0.9f, 0.9f, 0.1f}, {0.9f, 0.1f, 0.1f}, {1, 1, 1}};
+    static constexpr float kAt[] = {1, 4, 8, 12, 16};
+    const float n = float(count);
+    if (n >= kAt[4]) return kStops[4];
+    int i = 0;
+    while (n > kAt[i + 1]) ++i;
+    const float t = (n - kAt[i]) / (kAt[i + 1] - kAt[i]);
+    return kStops[i] * (1.0f - t) + kStops[i + 1] * t;
+}
 
 // Orders transparent draws far to near by the view depth of their world bounds' centre, the
 // classic painter's sort per object (triangles inside one object keep mesh order). Ties keep
@@ -204,6 +243,13 @@ struct Renderer::Impl {
     pipelines::Pipelines pipelines;  // one of each, so their buffers live from frame to frame
     shadows::ShadowMaps shadowMaps;        // the shadow technique's data, kept between frames
     shadows::RayTracedShadows rayShadows;
+    // Screen-space techniques (`--shadows izb|volume|planar`): the camera pass, its depth
+    // target, the frame's technique (kept for the izb-samples view) and the provider.
+    shadows::CameraSamples cameraSamples;
+    raster::Framebuffer sampleTarget;
+    std::unique_ptr<shadows::ScreenTechnique> screenTechnique;
+    ShadowTechnique screenTechniqueKind = ShadowTechnique::None;
+    shadows::ScreenShadows screenShadows;
 
     explicit Impl(int threads) : pool(threads) {}
 
@@ -276,31 +322,34 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     ctx.terms = pipelines::termsOf(settings.view);
     ctx.textures = {&r.textures, settings.textureFilter};
 
+    ctx.frameWidth = settings.width;
+    ctx.frameHeight = settings.height;
+
     // Shadows (src/shadows): the maps or the BVH, before any lighting. The shadow views use the
-    // selected technique, shadow maps when none is selected (and always for shadow-map).
+    // selected technique, shadow maps when none is selected (and always for shadow-map; the
+    // irregular z-buffer for izb-samples). The screen-space techniques need the camera's view
+    // first: they are built after the vertex stage, below.
     ShadowTechnique shadowTechnique = shaded ? settings.shadows : ShadowTechnique::None;
     if (shadowView)
         shadowTechnique = settings.view == DebugView::ShadowMap ||
                                   settings.shadows == ShadowTechnique::None
                               ? ShadowTechnique::Map
                               : settings.shadows;
-    if (shadowTechnique != ShadowTechnique::None) {
+    if (settings.view == DebugView::IzbSamples) shadowTechnique = ShadowTechnique::Izb;
+    const bool screenShadow = isScreenShadow(shadowTechnique);
+    // The shadow-error view compares against the ray-traced mask.
+    if (settings.view == DebugView::ShadowError && shadowTechnique != ShadowTechnique::RayTraced)
+        r.rayShadows.build(scene, settings.shadowOptions, r.pool);
+    if (shadowTechnique != ShadowTechnique::None && !screenShadow) {
         Timer shadowTimer;
         if (shadowTechnique == ShadowTechnique::Map) {
-            r.shadowMaps.build(scene, settings.shadowOptions, r.pool);
+            r.shadowMaps.build(scene, settings.shadowOptions, r.pool, &clipFromWorld);
             ctx.shadows = &r.shadowMaps;
         } else {
             r.rayShadows.build(scene, settings.shadowOptions, r.pool);
             ctx.shadows = &r.rayShadows;
         }
         stats.passes.emplace_back("shadows", shadowTimer.elapsedMs());
-    }
-    // The light the shadow views show: ShadowOptions::debugLight or the first shadowed one.
-    int shadowLight = -1;
-    if (ctx.shadows) {
-        const int wanted = settings.shadowOptions.debugLight;
-        for (int i = 0; i < int(scene.lights.size()) && shadowLight < 0; ++i)
-            if (ctx.shadows->casts(i) && (wanted < 0 || wanted == i)) shadowLight = i;
     }
     // Vertex stage: clip-space positions, world-space positions and normals, and for Gouraud
     // and flat shading the lit colours of vertices or triangles.
@@ -394,6 +443,38 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     sortBackToFront(scene, camera, r.transparentDraws);
     stats.passes.emplace_back("vertex", vertexTimer.elapsedMs());
 
+    // Screen-space shadows: the camera samples of the opaque draws, then a mask per light.
+    if (screenShadow) {
+        Timer shadowTimer;
+        r.sampleTarget.resize(settings.width, settings.height);
+        // The world positions per draw, lent without a copy and handed back.
+        std::vector<std::vector<Vec3f>> world(r.vertices.size());
+        for (size_t i = 0; i < world.size(); ++i) world[i].swap(r.vertices[i].positions);
+        shadows::renderCameraSamples(r.pool, r.rasterizer, r.draws, world, r.sampleTarget,
+                                     r.cameraSamples);
+        for (size_t i = 0; i < world.size(); ++i) world[i].swap(r.vertices[i].positions);
+        // Kept from frame to frame (shadow volumes cache each mesh's edge adjacency, planar
+        // shadows each mesh's plane); the IZB holds only its options.
+        if (!r.screenTechnique || r.screenTechniqueKind != shadowTechnique ||
+            shadowTechnique == ShadowTechnique::Izb) {
+            r.screenTechnique =
+                shadows::makeScreenTechnique(shadowTechnique, settings.shadowOptions);
+            r.screenTechniqueKind = shadowTechnique;
+        }
+        const shadows::ScreenFrame sf{scene,         r.pool,          r.rasterizer,
+                                      clipFromWorld, r.cameraSamples, r.sampleTarget};
+        r.screenShadows.build(sf, *r.screenTechnique, settings.shadowOptions);
+        ctx.shadows = &r.screenShadows;
+        stats.passes.emplace_back("shadows", shadowTimer.elapsedMs());
+    }
+    // The light the shadow views show: ShadowOptions::debugLight or the first shadowed one.
+    int shadowLight = -1;
+    if (ctx.shadows) {
+        const int wanted = settings.shadowOptions.debugLight;
+        for (int i = 0; i < int(scene.lights.size()) && shadowLight < 0; ++i)
+            if (ctx.shadows->casts(i) && (wanted < 0 || wanted == i)) shadowLight = i;
+    }
+
     Timer clearTimer;
     r.framebuffer.resize(settings.width, settings.height);
     raster::Framebuffer& fb = r.framebuffer;
@@ -426,18 +507,24 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             case DebugView::Normal: pass(NormalProgram{view}); break;
             case DebugView::PrimitiveId: pass(PrimitiveIdProgram{}); break;
             case DebugView::Depth: pass(raster::DepthOnlyProgram{}); break;
-            case DebugView::ShadowMask: {
+            case DebugView::ShadowMask:
+            case DebugView::ShadowError: {
                 auto first = std::find_if(lights.begin(), lights.end(), [&](const auto& l) {
                     return l.source == shadowLight;
                 });
                 auto last = std::find_if(first, lights.end(), [&](const auto& l) {
                     return l.source != shadowLight;
                 });
+                const shadows::ShadowProvider* reference = nullptr;
+                if (settings.view == DebugView::ShadowError)
+                    reference = &r.rayShadows;
                 pass(ShadowMaskProgram{view, ctx.shadows,
-                                       std::span<const shading::PreparedLight>(first, last)});
+                                       std::span<const shading::PreparedLight>(first, last),
+                                       settings.width, settings.height, reference});
                 break;
             }
-            case DebugView::ShadowMap: break;  // resolved from the map below
+            case DebugView::ShadowMap: break;   // resolved from the map below
+            case DebugView::IzbSamples: break;  // resolved from the grid below
             case DebugView::Overdraw:
                 state.depthFunc = raster::CompareFunc::Always;
                 state.depthWrite = false;
@@ -457,6 +544,13 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         stats.memory.emplace_back("shadow maps", r.shadowMaps.memoryBytes());
     else if (ctx.shadows == &r.rayShadows)
         stats.memory.emplace_back("shadow bvh", r.rayShadows.memoryBytes());
+    else if (ctx.shadows == &r.screenShadows) {
+        stats.memory.emplace_back("camera samples", r.cameraSamples.memoryBytes());
+        stats.memory.emplace_back("shadow masks", r.screenShadows.memoryBytes());
+        if (const auto* izb = dynamic_cast<const shadows::IrregularZBuffer*>(r.screenTechnique.get()))
+            stats.memory.emplace_back("izb grid", izb->memoryBytes());
+        stats.shadowFallbackLanes = size_t(r.screenShadows.fallbackLanes());
+    }
 
     // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
     Timer resolveTimer;
@@ -491,6 +585,11 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             for (float d : mapView->depth)
                 if (d < INFINITY) lo = std::min(lo, d), hi = std::max(hi, d);
     }
+    // izb-samples view: the light's grid, its counts resampled to the image.
+    const shadows::IrregularZBuffer::CellCounts* cells = nullptr;
+    if (settings.view == DebugView::IzbSamples)
+        if (const auto* izb = dynamic_cast<const shadows::IrregularZBuffer*>(r.screenTechnique.get()))
+            cells = izb->cellCounts(shadowLight);
     const float span = hi > lo ? hi - lo : 1.0f;
     const float exposure = shading::exposureScale(settings.exposure);
     // One pass maps every pixel to its view's output and enforces the contract: never NaN or
@@ -519,6 +618,18 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                         v = d < INFINITY ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
                     }
                     p = {v, v, v, 1.0f};
+                } else if (settings.view == DebugView::IzbSamples) {
+                    Vec3f c{0, 0, 0};
+                    if (cells && cells->width > 0) {
+                        const int cx = std::min(cells->width - 1,
+                                                int(int64_t(x) * cells->width / img.width()));
+                        const int cy = std::min(cells->height - 1,
+                                                int(y * cells->height / img.height()));
+                        const uint32_t n =
+                            cells->counts[size_t(cy) * size_t(cells->width) + size_t(cx)];
+                        c = izbHeat(n);
+                    }
+                    p = {c.x, c.y, c.z, 1.0f};
                 } else if (settings.view == DebugView::Overdraw) {
                     const Vec3f c = overdrawColor(int(std::lround(p.x)));
                     p = {c.x, c.y, c.z, 1.0f};

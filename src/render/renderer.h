@@ -24,6 +24,9 @@ struct FrameStats {
     // Pixel channels that came out NaN or infinite before the resolve set them to 0: always 0
     // unless something upstream (a scene value, a bug) produced them. Tests assert it.
     size_t nonFiniteValues = 0;
+    // Screen-space shadows: lanes not on their pixel's camera sample (transparent surfaces,
+    // hidden fragments), answered by shadow rays instead of the mask.
+    size_t shadowFallbackLanes = 0;
     // Memory the frame's buffers hold, by name (frame buffer, G-buffer, light lists), in bytes.
     std::vector<std::pair<std::string, size_t>> memory;
     int threads = 1;

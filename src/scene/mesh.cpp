@@ -1,5 +1,7 @@
 #include "scene/mesh.h"
 
+#include <cstring>
+
 #include "core/error.h"
 
 namespace lucerna {
@@ -55,6 +57,24 @@ void Mesh::computeNormals() {
         n = normalize(n);
         if (dot(n, n) == 0) n = {0, 0, 1};
     }
+}
+
+uint64_t Mesh::fingerprint() const {
+    uint64_t h = 1469598103934665603ull;
+    // FNV-1a over 32-bit words (every field is a 4-byte float or index).
+    const auto add = [&](const void* data, size_t words) {
+        const auto* p = static_cast<const unsigned char*>(data);
+        for (size_t i = 0; i < words; ++i) {
+            uint32_t w;
+            std::memcpy(&w, p + 4 * i, 4);  // the bits of a float or an index
+            h = (h ^ w) * 1099511628211ull;
+        }
+    };
+    const uint32_t sizes[2] = {uint32_t(positions.size()), uint32_t(indices.size())};
+    add(sizes, 2);
+    add(positions.data(), positions.size() * 3);
+    add(indices.data(), indices.size());
+    return h;
 }
 
 }  // namespace lucerna

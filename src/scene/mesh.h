@@ -31,6 +31,11 @@ struct Mesh {
     // Area-weighted smooth vertex normals; zero-area triangles contribute nothing and a vertex
     // with no usable triangle gets (0, 0, 1).
     void computeNormals();
+    // A 64-bit hash (FNV-1a) of the positions and indices: caches of derived data (shadow
+    // volumes' edge adjacency, planar receivers) check it, so a changed or different mesh at
+    // the same index is never served stale data. O(size): one multiply per
+    // 4 bytes, a few ms per million triangles.
+    uint64_t fingerprint() const;
 };
 
 }  // namespace lucerna

@@ -31,6 +31,9 @@ void RenderSettings::validate() const {
     const ShadowOptions& so = shadowOptions;
     if (so.mapSize < 16 || so.mapSize > kMaxDimension)
         fail("shadow map size must be in 16..{}, got {}", kMaxDimension, so.mapSize);
+    if (so.multiMapSize < 16 || so.multiMapSize > kMaxDimension)
+        fail("multi-map shadow map size must be in 16..{}, got {}", kMaxDimension,
+             so.multiMapSize);
     if (so.pcf < 1 || so.pcf > 31 || so.pcf % 2 == 0)
         fail("PCF kernel must be odd and in 1..31, got {}", so.pcf);
     for (float b : {so.constantBias, so.slopeBias, so.normalBias})
@@ -39,6 +42,14 @@ void RenderSettings::validate() const {
     if (so.areaSamples < 0 || so.areaSamples > 4096)
         fail("area samples must be in 0..4096 (0: each light's own), got {}", so.areaSamples);
     if (so.maxLights < 0) fail("shadowed lights must be >= 0, got {}", so.maxLights);
+    if (so.izbGrid != 0 && (so.izbGrid < 16 || so.izbGrid > 16384))
+        fail("irregular z-buffer grid must be 0 (matched to the samples) or in 16..16384 cells "
+             "per side, got {}",
+             so.izbGrid);
+    if (isScreenShadow(shadows) && shading != ShadingMode::Phong)
+        fail("--shadows {} shadows the camera's pixels, so it needs per-pixel shading: use "
+             "--shading phong (flat and Gouraud shading light vertices or faces), got {}",
+             toString(shadows), toString(shading));
 }
 
 namespace {
@@ -63,6 +74,8 @@ constexpr std::pair<DebugView, const char*> kViewNames[] = {
     {DebugView::LightHeatmap, "light-heatmap"},
     {DebugView::ShadowMap, "shadow-map"},
     {DebugView::ShadowMask, "shadow-mask"},
+    {DebugView::IzbSamples, "izb-samples"},
+    {DebugView::ShadowError, "shadow-error"},
 };
 constexpr std::pair<ShadingMode, const char*> kShadingNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};
@@ -82,7 +95,10 @@ constexpr std::pair<TextureFilter, const char*> kFilterNames[] = {
 constexpr std::pair<ShadowTechnique, const char*> kShadowNames[] = {
     {ShadowTechnique::None, "none"},
     {ShadowTechnique::Map, "map"},
-    {ShadowTechnique::RayTraced, "raytraced"}};
+    {ShadowTechnique::RayTraced, "raytraced"},
+    {ShadowTechnique::Izb, "izb"},
+    {ShadowTechnique::Volume, "volume"},
+    {ShadowTechnique::Planar, "planar"}};
 
 constexpr std::pair<PipelineKind, const char*> kPipelineNames[] = {
     {PipelineKind::Forward, "forward"},

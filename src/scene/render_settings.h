@@ -37,7 +37,15 @@ enum class DebugView {
     // image; the visibility in [0, 1] of one light per pixel (white lit, black shadowed). The
     // light is ShadowOptions::debugLight, or the first light that casts shadows.
     ShadowMap,
-    ShadowMask
+    ShadowMask,
+    // The irregular z-buffer's light-space grid of one light (its first view: a cube's first
+    // face with samples) seen from the light, resampled to the image: camera samples per cell
+    // as a heat map (black empty, then blue → green → yellow → red → white at 16 or more).
+    IzbSamples,
+    // The selected technique's mask of one light against the ray-traced mask, per pixel: red
+    // false shadow (technique dark, rays lit), green false light, grey agreement (lit light
+    // grey, shadowed dark grey), black background.
+    ShadowError
 };
 
 // Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
@@ -51,13 +59,22 @@ inline bool isPipelineView(DebugView v) {
 
 // Views of a shadow technique's data (src/shadows).
 inline bool isShadowView(DebugView v) {
-    return v == DebugView::ShadowMap || v == DebugView::ShadowMask;
+    return v == DebugView::ShadowMap || v == DebugView::ShadowMask ||
+           v == DebugView::IzbSamples || v == DebugView::ShadowError;
 }
 
 // Shadow technique (issue 4, CLI `--shadows`): none, shadow maps (src/shadows/shadow_map.h,
 // with PCF and PCSS for area lights) or Embree shadow rays (src/shadows/raytraced.h, the
-// ground truth).
-enum class ShadowTechnique { None, Map, RayTraced };
+// ground truth); the screen-space techniques (src/shadows/screen_shadows.h), which shadow the
+// camera's visible pixels: the irregular z-buffer (irregular_zbuffer.h), shadow volumes and
+// planar projected shadows.
+enum class ShadowTechnique { None, Map, RayTraced, Izb, Volume, Planar };
+
+// Techniques that compute a mask over the camera's pixels (per-pixel shading only).
+inline bool isScreenShadow(ShadowTechnique t) {
+    return t == ShadowTechnique::Izb || t == ShadowTechnique::Volume ||
+           t == ShadowTechnique::Planar;
+}
 
 // Parameters of the shadow techniques; units in brackets.
 struct ShadowOptions {
@@ -67,9 +84,19 @@ struct ShadowOptions {
     float slopeBias = 1.0f;     // depth bias × tan(angle between normal and light) [texels]
     float normalBias = 1.0f;    // receiver moved along its geometric normal [texels]
     bool soft = true;           // area lights: PCSS (maps); false: hard map from the centre
+    // Area lights, instead of PCSS: one hard cube map of multiMapSize² texels per face from each
+    // of the light's samples (the points the lighting uses), averaged per point — soft shadows
+    // from several shadow maps over the light's area. --soft-shadows multimap.
+    bool multiMap = false;
+    int multiMapSize = 512;
+    // Directional maps: fitted across the light to the visible part of the scene (false: to
+    // the whole scene's bounds).
+    bool fitToView = true;
     int areaSamples = 0;        // > 0: samples per area light (lighting and shadow rays)
     int maxLights = 16;         // shadowed lights at most (the first that cast shadows)
     int debugLight = -1;        // shadow views: index into Scene::lights; −1: first shadowed
+    int izbGrid = 0;            // irregular z-buffer: cells per side of a light view's grid,
+                                // 16..16384; 0: matched to the view's sample count (≈ 1 per cell)
 };
 
 // Texture filtering (src/shading/texture_sampler.h): nearest texel, bilinear on level 0, or
@@ -174,7 +201,7 @@ Preset parsePreset(const std::string& name);
 void applyPreset(Preset preset, RenderSettings& settings);
 const char* toString(TextureFilter filter);
 TextureFilter parseTextureFilter(const std::string& name);
-const char* toString(ShadowTechnique technique);  // "none", "map", "raytraced"
+const char* toString(ShadowTechnique technique);  // "none", "map", "raytraced", "izb", ...
 ShadowTechnique parseShadowTechnique(const std::string& name);
 
 }  // namespace lucerna

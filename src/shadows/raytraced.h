@@ -27,7 +27,7 @@ public:
     double build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool);
 
     FloatL visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
-                      const MaskL& active) const override;
+                      const MaskL& active, const IntL& pixel) const override;
     bool perSource() const override { return false; }
 
     const raytrace::EmbreeScene* scene() const { return embree_.get(); }

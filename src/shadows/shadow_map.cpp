@@ -51,6 +51,91 @@ LightView perspectiveView(Vec3f eye, Vec3f dir, Vec3f up, float fovDeg, const Bo
     return v;
 }
 
+// Sutherland–Hodgman: the part of convex polygon `poly` where plane·(p, 1) ≥ 0.
+std::vector<Vec3f> clipPolygon(const std::vector<Vec3f>& poly, Vec4f plane) {
+    std::vector<Vec3f> out;
+    const auto side = [&](Vec3f p) {
+        return double(plane.x) * p.x + double(plane.y) * p.y + double(plane.z) * p.z + plane.w;
+    };
+    for (size_t i = 0; i < poly.size(); ++i) {
+        const Vec3f a = poly[i], b = poly[(i + 1) % poly.size()];
+        const double da = side(a), db = side(b);
+        if (da >= 0) out.push_back(a);
+        if ((da >= 0) != (db >= 0)) out.push_back(a + (b - a) * float(da / (da - db)));
+    }
+    return out;
+}
+
+// The vertices of the intersection of two convex polyhedra, each given by its six faces (as
+// polygons) and its six inward planes: every face of one clipped by the planes of the other.
+std::vector<Vec3f> intersectionVertices(const std::vector<Vec3f> (&facesA)[6],
+                                        const Vec4f (&planesA)[6],
+                                        const std::vector<Vec3f> (&facesB)[6],
+                                        const Vec4f (&planesB)[6]) {
+    std::vector<Vec3f> out;
+    const auto clipAll = [&](const std::vector<Vec3f>(&faces)[6], const Vec4f(&planes)[6]) {
+        for (const std::vector<Vec3f>& face : faces) {
+            std::vector<Vec3f> poly = face;
+            for (const Vec4f& plane : planes) poly = clipPolygon(poly, plane);
+            out.insert(out.end(), poly.begin(), poly.end());
+        }
+    };
+    clipAll(facesA, planesB);
+    clipAll(facesB, planesA);
+    return out;
+}
+
+// The six faces (corner polygons) of the hexahedron with corners c[i], bit k of i choosing the
+// far side along axis k.
+void hexahedronFaces(const Vec3f (&c)[8], std::vector<Vec3f> (&faces)[6]) {
+    for (int axis = 0; axis < 3; ++axis)
+        for (int s = 0; s < 2; ++s) {
+            const int u = 1 << ((axis + 1) % 3), v = 1 << ((axis + 2) % 3), base = s << axis;
+            faces[axis * 2 + s] = {c[base], c[base | u], c[base | u | v], c[base | v]};
+        }
+}
+
+// The light-space bounds (across the light) of the part of `scene` the camera sees; false when
+// it sees none of it.
+bool visibleBoundsAcross(const Bounds3f& scene, const Mat4f& clipFromWorld,
+                         const Mat4f& lightFromWorld, float& x0, float& x1, float& y0,
+                         float& y1) {
+    bool ok = false;
+    const Mat4f worldFromClip = inverse(clipFromWorld, &ok);
+    if (!ok) return false;
+    Vec3f box[8], frustum[8];
+    for (int i = 0; i < 8; ++i) {
+        box[i] = scene.corner(i);
+        const Vec4f p = worldFromClip * Vec4f(i & 1 ? 1.0f : -1.0f, i & 2 ? 1.0f : -1.0f,
+                                              i & 4 ? 1.0f : -1.0f, 1.0f);
+        if (!(std::abs(p.w) > 0)) return false;
+        frustum[i] = p.xyz() / p.w;
+    }
+    std::vector<Vec3f> boxFaces[6], frustumFaces[6];
+    hexahedronFaces(box, boxFaces);
+    hexahedronFaces(frustum, frustumFaces);
+    // Inward planes: the box's from its bounds, the view volume's from the clip matrix's rows
+    // (w ± x, w ± y, w ± z ≥ 0; Gribb and Hartmann).
+    const Vec4f boxPlanes[6] = {{1, 0, 0, -scene.lo.x}, {-1, 0, 0, scene.hi.x},
+                                {0, 1, 0, -scene.lo.y}, {0, -1, 0, scene.hi.y},
+                                {0, 0, 1, -scene.lo.z}, {0, 0, -1, scene.hi.z}};
+    const Mat4f& m = clipFromWorld;
+    const auto row = [&](int r) { return Vec4f{m(r, 0), m(r, 1), m(r, 2), m(r, 3)}; };
+    const Vec4f viewPlanes[6] = {row(3) + row(0), row(3) - row(0), row(3) + row(1),
+                                 row(3) - row(1), row(3) + row(2), row(3) - row(2)};
+    const std::vector<Vec3f> points =
+        intersectionVertices(boxFaces, boxPlanes, frustumFaces, viewPlanes);
+    if (points.empty()) return false;
+    x0 = y0 = std::numeric_limits<float>::infinity();
+    x1 = y1 = -std::numeric_limits<float>::infinity();
+    for (Vec3f p : points) {
+        const Vec3f q = lightFromWorld.point(p);
+        x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
+        y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+    }
+    return std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1);
+}
+
 void addCube(ShadowMap& m, const Bounds3f& b, int size) {
     m.kind = ShadowMap::Kind::Cube;
     const Vec3f axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -301,20 +386,50 @@ void ShadowMaps::renderView(const Scene& scene, LightView& view, const ThreadPoo
 }
 
 double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
-                         const ThreadPool& pool) {
+                         const ThreadPool& pool, const Mat4f* clipFromWorld) {
     Timer timer;
     options_ = options;
     // Keep the old views' storage: maps of the same size are reused frame to frame.
     std::vector<ShadowMap> old = std::move(maps_);
     maps_.clear();
     mapIndex_.assign(scene.lights.size(), -1);
+    sampleMaps_.assign(scene.lights.size(), 0);
+    multiMaps_ = false;
     casts_.assign(scene.lights.size(), 0);
     const Bounds3f bounds = scene.bounds();
     if (bounds.empty()) return timer.elapsedMs();
     const int size = options.mapSize;
+    int shadowed = 0;
+    // Renders m's views into the storage of last frame's map at the same position in the list.
+    const auto add = [&](ShadowMap&& m) {
+        const size_t slot = maps_.size();
+        if (slot < old.size())
+            for (size_t v = 0; v < m.views.size() && v < old[slot].views.size(); ++v)
+                m.views[v].depth.swap(old[slot].views[v].depth);
+        for (LightView& v : m.views) renderView(scene, v, pool);
+        maps_.push_back(std::move(m));
+    };
     for (size_t li = 0; li < scene.lights.size(); ++li) {
         const Light& light = scene.lights[li];
-        if (!light.castsShadows || int(maps_.size()) >= options.maxLights) continue;
+        if (!light.castsShadows || shadowed >= options.maxLights) continue;
+        ++shadowed;
+        casts_[li] = 1;
+        mapIndex_[li] = int(maps_.size());
+        if (std::holds_alternative<AreaLight>(light.shape) && options.multiMap) {
+            // One hard cube map per sample of the light (prepareLights' sample points).
+            const std::vector<shading::PreparedLight> samples =
+                shading::prepareLights({&light, 1}, options.areaSamples);
+            for (const shading::PreparedLight& sample : samples) {
+                ShadowMap m;
+                m.source = int(li);
+                m.position = sample.position;
+                addCube(m, bounds, options.multiMapSize);
+                add(std::move(m));
+            }
+            sampleMaps_[li] = int(samples.size());
+            multiMaps_ = true;
+            continue;
+        }
         ShadowMap m;
         m.source = int(li);
         if (const auto* d = std::get_if<DirectionalLight>(&light.shape)) {
@@ -328,6 +443,14 @@ double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
             v.viewFromWorld = lookAt(c - dir * (2.0f * radius), c, anyUp(dir));
             Bounds3f lb;
             for (int k = 0; k < 8; ++k) lb.expand(v.viewFromWorld.point(bounds.corner(k)));
+            // Across the light: the visible part of the scene only (a 1% margin around it).
+            float x0, x1, y0, y1;
+            if (clipFromWorld && options.fitToView &&
+                visibleBoundsAcross(bounds, *clipFromWorld, v.viewFromWorld, x0, x1, y0, y1)) {
+                lb.lo.x = std::max(lb.lo.x, x0), lb.hi.x = std::min(lb.hi.x, x1);
+                lb.lo.y = std::max(lb.lo.y, y0), lb.hi.y = std::min(lb.hi.y, y1);
+                if (lb.lo.x > lb.hi.x || lb.lo.y > lb.hi.y) lb.hi.x = lb.lo.x, lb.hi.y = lb.lo.y;
+            }
             const Vec3f pad = lb.extent() * 0.01f + Vec3f(1e-4f);
             lb.lo = lb.lo - pad;
             lb.hi = lb.hi + pad;
@@ -358,23 +481,19 @@ double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
                                                              : a->halfWidth + a->halfHeight;
             addCube(m, bounds, size);
         }
-        // Reuse the storage of last frame's map at the same position in the list.
-        const size_t slot = maps_.size();
-        if (slot < old.size())
-            for (size_t v = 0; v < m.views.size() && v < old[slot].views.size(); ++v)
-                m.views[v].depth.swap(old[slot].views[v].depth);
-        for (LightView& v : m.views) renderView(scene, v, pool);
-        mapIndex_[li] = int(maps_.size());
-        casts_[li] = 1;
-        maps_.push_back(std::move(m));
+        add(std::move(m));
     }
     return timer.elapsedMs();
 }
 
 FloatL ShadowMaps::visibility(const Vec3L& p, const Vec3L& ng,
-                              const shading::PreparedLight& light, const MaskL& active) const {
+                              const shading::PreparedLight& light, const MaskL& active,
+                              const IntL& /*pixel*/) const {
     const ShadowMap* m = mapOf(light.source);
     if (!m) return FloatL(1.0f);
+    // Multi-map area light: the map rendered from this sample's position.
+    const int count = sampleMaps_[size_t(light.source)];
+    for (int k = 1; k < count && !(m->position == light.position); ++k) ++m;
     return shadowMapVisibility<FloatL>(*m, options_, p, ng, active);
 }
 

@@ -11,13 +11,24 @@
 // that width); normal-offset bias after D. Holbert, "Saying Goodbye to Shadow Acne" (GDC 2011).
 //
 // Light views:
-//   directional  orthographic, fitted to the scene's world bounds (all of the scene casts and
-//                receives; the visible part would give more texels per pixel: not done);
+//   directional  orthographic; across the light, fitted to the visible part of the scene (the
+//                scene's bounds ∩ the camera's view volume: the only receivers that matter),
+//                along it to the whole scene (every caster between the light and them), so a
+//                camera that sees part of a large scene gets its texels where it looks
+//                (ShadowOptions::fitToView; without a camera, or with it off, the scene's
+//                bounds);
 //   spot         perspective from the light along its axis, fov = 2·(outer or cutoff angle)+2°;
 //                a spot wider than 85° uses a cube map;
 //   point        a six-face cube map (90° faces ±X, ±Y, ±Z), mapSize² texels per face;
 //   area         a cube map from the light's centre; with ShadowOptions::soft, PCSS with the
-//                light's size w (rectangle: halfWidth + halfHeight, disk: 2·radius).
+//                light's size w (rectangle: halfWidth + halfHeight, disk: 2·radius). With
+//                ShadowOptions::multiMap instead: soft shadows from several shadow maps, one
+//                hard cube map (multiMapSize² per face) from each of the light's samples, the
+//                same points the lighting sums over; each sample's light is shadowed by its own
+//                map, so a point's visibility is the average over the light's area that the
+//                ray-traced soft shadow computes, up to each map's aliasing and bias (the
+//                umbra and penumbra are exact in the limit of many samples and texels). Cost: 6
+//                depth passes per sample (16 samples: 96 passes of the scene).
 // Near and far planes come from the scene's bounds (far: the farthest corner, near: the nearest
 // point of the bounds or 1/1000 of far). Maps store linear depth from the light in world units
 // (the distance along the view axis), +inf where nothing was drawn, so biases and PCSS work in
@@ -96,11 +107,15 @@ F shadowMapVisibility(const ShadowMap& map, const ShadowOptions& options,
 class ShadowMaps final : public ShadowProvider {
 public:
     // Renders the depth maps of the scene's lights. Returns the milliseconds spent.
-    double build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool);
+    // clipFromWorld: the camera's, to fit directional maps to the visible part (null: the
+    // scene's bounds).
+    double build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool,
+                 const Mat4f* clipFromWorld = nullptr);
 
     FloatL visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
-                      const MaskL& active) const override;
-    bool perSource() const override { return true; }
+                      const MaskL& active, const IntL& pixel) const override;
+    // False when an area light has multi-map shadows: each of its samples has its own map.
+    bool perSource() const override { return !multiMaps_; }
 
     // The map of light `source`, or null when it has none.
     const ShadowMap* mapOf(int source) const;
@@ -114,6 +129,10 @@ private:
     ShadowOptions options_;
     std::vector<ShadowMap> maps_;
     std::vector<int> mapIndex_;  // per Scene::lights entry: index into maps_, or −1
+    // Multi-map area lights: per Scene::lights entry the number of sample maps, which follow
+    // mapIndex_ in maps_ (0: one map for the light); their positions identify each sample's.
+    std::vector<int> sampleMaps_;
+    bool multiMaps_ = false;
     raster::Rasterizer rasterizer_;
     raster::Framebuffer scratch_;
     std::vector<raster::ClipVertices> clip_;
