@@ -348,6 +348,39 @@ TEST(ShadowMap, MultiMapSoftShadowsWidenWithBlockerHeightAndTrackRayTraced) {
     EXPECT_GT(width[1], 2.0 * width[0]);
 }
 
+TEST(ShadowMap, PenumbraViewColoursUmbraAndPenumbra) {
+    // The plate at h = 1 lit by the 1×1 light at (2, 4, 0): its shadow falls beside it (offset
+    // 0.67), a blue umbra 0.27 wide in a red → yellow penumbra 0.33 wide; hard shadows (one map
+    // from the centre) have an umbra and no penumbra.
+    Scene scene = baseScene();
+    Material both;
+    both.doubleSided = true;
+    const int mat = scene.addMaterial(both);
+    scene.addObject(scene.addMesh(makePlane(0.6f, 1)), mat, translate({0, 1.0f, 0}), "plate");
+    scene.lights = {area({2, 4, 0}, 0.5f, 16)};
+    Renderer r(2);
+    const auto count = [&](const RenderSettings& s, size_t& umbra, size_t& penumbra) {
+        const Frame f = r.render(scene, s);
+        umbra = penumbra = 0;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize; ++x) {
+                const Vec4f p = f.image.at(x, y);
+                umbra += p.x == 0.1f && p.z == 0.35f;
+                penumbra += p.x == 1.0f && p.z == 0.0f && p.y > 0.0f && p.y < 1.0f;
+            }
+    };
+    RenderSettings s = settings(DebugView::Penumbra, ShadowTechnique::RayTraced);
+    size_t umbra = 0, penumbra = 0;
+    count(s, umbra, penumbra);
+    EXPECT_GT(penumbra, 1000u);
+    EXPECT_GT(umbra, 200u);
+    s.shadows = ShadowTechnique::Map;
+    s.shadowOptions.soft = false;
+    count(s, umbra, penumbra);
+    EXPECT_EQ(penumbra, 0u);
+    EXPECT_GT(umbra, 1500u);
+}
+
 TEST(ShadowMap, RayTracedImageHasTheClosedFormShadow) {
     Renderer r(2);
     Scene scene = boxOnPlane();

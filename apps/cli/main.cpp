@@ -213,7 +213,7 @@ int main(int argc, char** argv) {
     render->add_option("--view", ro.view,
                        "shaded, depth, normal, primitive-id, overdraw, ambient, diffuse, "
                        "specular, emission, albedo, shadow-map, shadow-mask, izb-samples, "
-                       "shadow-error");
+                       "shadow-error, penumbra");
     render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
     render->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
     render->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");

@@ -137,6 +137,7 @@ struct ShadowMaskProgram {
     // reference lights (false shadow), green for the reverse (false light), grey where they
     // agree (0.75 lit, 0.3 shadowed).
     const shadows::ShadowProvider* reference = nullptr;
+    bool penumbra = false;  // the penumbra view's colours (DebugView::Penumbra)
 
     static FloatL average(const shadows::ShadowProvider* provider,
                           std::span<const shading::PreparedLight> samples, const Vec3L& p,
@@ -157,6 +158,14 @@ struct ShadowMaskProgram {
         const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, c - a));
         const simd::IntL pixel = shadows::blockPixels(f.x, f.y, width, height);
         const FloatL v = average(provider, samples, p, ng, f.active, pixel);
+        if (penumbra) {
+            const simd::MaskL lit = v >= 1.0f, umbra = v <= 0.0f;
+            out = {simd::select(lit, FloatL(0.8f), simd::select(umbra, FloatL(0.1f), FloatL(1.0f))),
+                   simd::select(lit, FloatL(0.8f), simd::select(umbra, FloatL(0.1f), v)),
+                   simd::select(lit, FloatL(0.8f), simd::select(umbra, FloatL(0.35f), FloatL(0.0f))),
+                   FloatL(1.0f)};
+            return;
+        }
         if (!reference) {
             out = {v, v, v, FloatL(1.0f)};
             return;
@@ -508,6 +517,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             case DebugView::PrimitiveId: pass(PrimitiveIdProgram{}); break;
             case DebugView::Depth: pass(raster::DepthOnlyProgram{}); break;
             case DebugView::ShadowMask:
+            case DebugView::Penumbra:
             case DebugView::ShadowError: {
                 auto first = std::find_if(lights.begin(), lights.end(), [&](const auto& l) {
                     return l.source == shadowLight;
@@ -520,7 +530,8 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                     reference = &r.rayShadows;
                 pass(ShadowMaskProgram{view, ctx.shadows,
                                        std::span<const shading::PreparedLight>(first, last),
-                                       settings.width, settings.height, reference});
+                                       settings.width, settings.height, reference,
+                                       settings.view == DebugView::Penumbra});
                 break;
             }
             case DebugView::ShadowMap: break;   // resolved from the map below

@@ -76,6 +76,7 @@ constexpr std::pair<DebugView, const char*> kViewNames[] = {
     {DebugView::ShadowMask, "shadow-mask"},
     {DebugView::IzbSamples, "izb-samples"},
     {DebugView::ShadowError, "shadow-error"},
+    {DebugView::Penumbra, "penumbra"},
 };
 constexpr std::pair<ShadingMode, const char*> kShadingNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};

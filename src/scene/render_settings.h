@@ -45,7 +45,11 @@ enum class DebugView {
     // The selected technique's mask of one light against the ray-traced mask, per pixel: red
     // false shadow (technique dark, rays lit), green false light, grey agreement (lit light
     // grey, shadowed dark grey), black background.
-    ShadowError
+    ShadowError,
+    // Umbra and penumbra of one light: the same visibility as shadow-mask, coloured — fully lit
+    // light grey, umbra (visibility 0) dark blue, penumbra (0 < v < 1) red at the umbra's side
+    // through orange to yellow at the light's side.
+    Penumbra
 };
 
 // Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
@@ -60,7 +64,8 @@ inline bool isPipelineView(DebugView v) {
 // Views of a shadow technique's data (src/shadows).
 inline bool isShadowView(DebugView v) {
     return v == DebugView::ShadowMap || v == DebugView::ShadowMask ||
-           v == DebugView::IzbSamples || v == DebugView::ShadowError;
+           v == DebugView::IzbSamples || v == DebugView::ShadowError ||
+           v == DebugView::Penumbra;
 }
 
 // Shadow technique (issue 4, CLI `--shadows`): none, shadow maps (src/shadows/shadow_map.h,
