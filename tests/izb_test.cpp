@@ -292,6 +292,23 @@ TEST(IzbSettings, Checks) {
     EXPECT_EQ(parseDebugView("shadow-error"), DebugView::ShadowError);
 }
 
+// One golden per technique on the same scene (izb_box above): the shadow map (2048², one
+// tap), shadow volumes, planar projection (the floor receives; the box and ball do not, the
+// method's limit) and the ray-traced ground truth.
+TEST(Golden, ShadowTechniquesBox) {
+    Renderer r(2);
+    const std::pair<ShadowTechnique, const char*> cases[] = {
+        {ShadowTechnique::Map, "shadows_map_box"},
+        {ShadowTechnique::Volume, "shadows_volume_box"},
+        {ShadowTechnique::Planar, "shadows_planar_box"},
+        {ShadowTechnique::RayTraced, "shadows_raytraced_box"}};
+    for (const auto& [technique, name] : cases) {
+        const Frame f = r.render(litBox(), renderSettings(technique, PipelineKind::Forward));
+        const test::GoldenResult g = test::compareWithGolden(f.image, name, {2, 0.001}, f.encoding);
+        EXPECT_TRUE(g.passed) << name << ": " << g.message;
+    }
+}
+
 TEST(Golden, IzbBox) {
     Renderer r(2);
     const Frame f = r.render(litBox(), renderSettings(ShadowTechnique::Izb, PipelineKind::Forward));
