@@ -17,6 +17,17 @@
 // The target, 2e9 on 2 threads, is met in quiet moments (2.08–2.27e9); with another
 // build on the second core the 2-thread figure drops to ~1.1e9. Typical medians on the busy
 // machine: 1.03–1.23e9 on one thread.
+//
+// AVX2 without AVX-512 (2-core AMD Zen 3, GCC 12, -O3 -march=native; load average ~3–4 from two
+// other builds, so the 2-thread figures do not scale): medians of 5 repetitions, two rounds,
+// before (FloatL = two __m256 with bitset masks) and after the kernel ran on native 8-lane
+// halves (illumination.h, detail::shadeParts), pixel-light evaluations per second:
+//                                  before                 after                  (1 / 2 threads)
+//   scalar reference (std::pow)   0.015–0.018e9          0.016e9
+//   lanes, one light at a time    0.10e9  / 0.10e9       0.19–0.21e9 / 0.18–0.22e9
+//   lanes, four interleaved       0.13e9  / 0.13–0.14e9  0.40–0.42e9 / 0.37–0.39e9
+// On this machine four interleaved lights beat two (1.1×) and one (1.3×) on the halves too,
+// although four lights' temporaries spill some of the 16 ymm registers.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -465,6 +465,118 @@ TEST(FastMath, LaneHelpersMatchCmath) {
     }
 }
 
+// The same helpers on the native register FloatH (8 lanes with AVX2, where the kernel runs on
+// it: bit-field exponent tools and 12-bit estimates; 16 with AVX-512, 4 with SSE), lane by lane
+// against <cmath>, and exponentNear1 (the e of x = 2^e·m) for both lane types.
+TEST(FastMath, NativeLaneHelpersMatchCmath) {
+    using simd::FloatH;
+    constexpr int W = int(FloatH::size());
+    const float xs[16] = {1e-40f, FLT_MIN,    1e-6f, 0.3f,  0.75f, 0.74999994f, 1.0f,  1.4999999f,
+                          1.5f,   2.0f,       3.0f,  1e10f, 7e-39f, 0.999f,     1.25f, FLT_MAX / 2};
+    const float ts[16] = {-200.0f, -160.5f, -130.25f, -126.0f, -1.5f,  -0.25f, 0.0f,  0.25f,
+                          0.999f,  1.0f,    7.75f,    100.0f,  126.5f, 127.0f, -3.0f, 2.5f};
+    for (int base = 0; base < 16; base += W) {
+        const FloatH x(xs + base, std::experimental::element_aligned);
+        const FloatH e = lanes::exponentOf(x), m = lanes::mantissaNear1(x);
+        const FloatH en = lanes::exponentNear1(x);
+        const FloatH t(ts + base, std::experimental::element_aligned);
+        const FloatH frac = lanes::fractionOf(t), scaled = lanes::scaleByPow2(FloatH(1.5f), t);
+        for (int i = 0; i < W; ++i) {
+            const float xi = xs[base + i], ti = ts[base + i];
+            EXPECT_EQ(float(e[i]), std::logb(xi)) << xi;
+            EXPECT_EQ(float(m[i]), lanes::mantissaNear1(xi)) << xi;
+            EXPECT_EQ(float(en[i]), std::logb(xi) - std::logb(lanes::mantissaNear1(xi))) << xi;
+            EXPECT_EQ(std::scalbn(float(m[i]), int(en[i])), xi);
+            EXPECT_EQ(float(frac[i]), ti - std::floor(ti)) << ti;
+            EXPECT_EQ(float(scaled[i]), std::scalbn(1.5f, int(std::floor(ti)))) << ti;
+        }
+    }
+    const FloatL xl(xs, std::experimental::element_aligned);
+    const FloatL enl = lanes::exponentNear1(xl), ml = lanes::mantissaNear1(xl);
+    for (int i = 0; i < kLanes; ++i) {
+        EXPECT_EQ(float(enl[i]), lanes::exponentNear1(xs[i])) << xs[i];
+        EXPECT_EQ(std::scalbn(float(ml[i]), int(enl[i])), xs[i]);
+    }
+}
+
+// The pack's native parts are its lanes in order: part i holds lanes [i·W, i·W + W), for
+// floats and for masks, and setPart writes exactly those lanes.
+TEST(FastMath, PackPartsAreLanesInOrder) {
+    using simd::FloatH;
+    constexpr int W = int(FloatH::size());
+    const FloatL x([](int i) { return float(i) + 0.5f; });
+    const simd::MaskL m = simd::maskFromBits(0b1010'0110'0011'1001u);
+    const auto mp = simd::parts(m);
+    FloatL y(-1.0f);
+    for (int p = 0; p < simd::kParts; ++p) {
+        const FloatH h = simd::part(x, p);
+        for (int j = 0; j < W; ++j) {
+            EXPECT_EQ(float(h[j]), float(p * W + j) + 0.5f);
+            EXPECT_EQ(bool(mp[size_t(p)][j]), bool(m[p * W + j]));
+        }
+        simd::setPart(y, p, h * FloatH(2.0f));
+        for (int i = 0; i < kLanes; ++i)
+            EXPECT_EQ(float(y[i]), i < (p + 1) * W ? 2.0f * float(x[i]) : -1.0f) << p << " " << i;
+    }
+}
+
+// 1/x and 1/√x (estimate + one Newton step) over 2^20 log-spaced x in [1e-30, 1e30], against
+// double: below 4e-7 relative for FloatL and FloatH (measured with AVX2, Zen 3: FloatH with the
+// 12-bit vrcpps/vrsqrtps 1.5e-7 and 1.8e-7, FloatL's exact division 6e-8 and 1.2e-7), so the
+// kernel's σ^h, which multiplies the relative error of σ by h ≤ 256, stays inside its tolerance.
+TEST(FastMath, NewtonRefinedEstimatesAreWithin4e7) {
+    using simd::FloatH;
+    constexpr int n = 1 << 20;
+    std::vector<float> xs(n);
+    for (int i = 0; i < n; ++i) xs[size_t(i)] = float(std::pow(10.0, -30.0 + 60.0 * i / (n - 1)));
+    double worst[2][2] = {};  // [FloatL, FloatH][reciprocal, rsqrt]
+    const auto check = [&](int type, int i, float r, float q) {
+        const double x = xs[size_t(i)];
+        worst[type][0] = std::max(worst[type][0], std::abs(double(r) * x - 1.0));
+        worst[type][1] = std::max(worst[type][1], std::abs(double(q) * std::sqrt(x) - 1.0));
+    };
+    for (int i = 0; i < n; i += kLanes) {
+        const FloatL x(xs.data() + i, std::experimental::element_aligned);
+        const FloatL r = lanes::reciprocal(x), q = lanes::rsqrt(x);
+        for (int j = 0; j < kLanes; ++j) check(0, i + j, r[j], q[j]);
+    }
+    for (int i = 0; i < n; i += int(FloatH::size())) {
+        const FloatH x(xs.data() + i, std::experimental::element_aligned);
+        const FloatH r = lanes::reciprocal(x), q = lanes::rsqrt(x);
+        for (int j = 0; j < int(FloatH::size()); ++j) check(1, i + j, r[j], q[j]);
+    }
+    std::printf("1/x, 1/sqrt(x): FloatL %.3g, %.3g; FloatH %.3g, %.3g (%s)\n", worst[0][0],
+                worst[0][1], worst[1][0], worst[1][1], simd::targetName());
+    for (int type = 0; type < 2; ++type)
+        for (int f = 0; f < 2; ++f) EXPECT_LT(worst[type][f], 4e-7) << type << " " << f;
+}
+
+// fastPow on FloatH: within 1e-4 of double pow (the contract) over log-spaced x, and equal to
+// the scalar instance to an ulp or two, lane by lane.
+TEST(FastPow, NativeLanesMatchScalarAndPow) {
+    using simd::FloatH;
+    constexpr int W = int(FloatH::size());
+    const int samples = 1 << 16;
+    double worst = 0;
+    for (float h : {0.5f, 1.0f, 7.3f, 32.0f, 100.0f, 256.0f}) {
+        for (int i = 0; i < samples; i += W) {
+            const FloatH x([&](int j) {
+                return float(std::pow(10.0, -6.0 + 6.0 * double(i + j) / samples));
+            });
+            const FloatH y = fastPow(x, FloatH(h));
+            for (int j = 0; j < W; ++j) {
+                const float scalar = fastPow(float(x[j]), h);
+                EXPECT_NEAR(float(y[j]), scalar, 1e-6f * scalar + 1e-38f);
+                const double ref = std::pow(double(x[j]), double(h));
+                if (ref >= double(FLT_MIN))
+                    worst = std::max(worst, std::abs(double(y[j]) - ref) / ref);
+            }
+        }
+    }
+    EXPECT_LT(worst, 1e-4);
+    std::printf("fastPow<FloatH>: max relative error %.3g\n", worst);
+}
+
 // ---------------------------------------------------------------------------------------------
 // SIMD against the scalar reference on random input.
 namespace {
@@ -594,6 +706,83 @@ struct Outputs {
 
 }  // namespace
 
+// The Shadow callback answers for all 16 lanes of a pack; with AVX2 the kernel runs on two
+// 8-lane halves, which must each read their own lanes and ask the callback only once per light.
+// Lane-dependent factors over more lights than one chunk of the callback cache (64), every lane
+// against the reference with its own factors; and lights beyond every lane's range are never
+// asked about.
+TEST(Illumination, ShadowFactorsPerLaneAndOneCallPerLight) {
+    Rng rng(99);
+    std::vector<Light> scene = randomLights(rng, 75);
+    const auto lights = prepareLights(scene);
+    const int count = int(lights.size());
+    ASSERT_GT(count, 64);
+    const auto factor = [](int k, int lane) { return float((k * 7 + lane * 3) % 5) / 4.0f; };
+    const SurfacePoint p = planePoint({0.8f, 0.7f, 0.6f}, {0.5f, 0.5f, 0.5f}, 24);
+    for (SpecularModel model : {SpecularModel::Blinn, SpecularModel::Phong})
+        for (LightLoop loop : {LightLoop::OneByOne, LightLoop::Interleaved4}) {
+            std::vector<int> calls(size_t(count), 0);
+            const auto fn = [&](int k) {
+                ++calls.at(size_t(k));
+                return FloatL([&](int lane) { return factor(k, lane); });
+            };
+            const ShadeTerms<FloatL> t = shade(broadcastPoint(p), Color3f{0.0f}, lights, model,
+                                               simd::MaskL(true), loop, fn);
+            for (int i = 0; i < kLanes; ++i) {
+                std::vector<float> shadow(static_cast<size_t>(count));
+                for (int k = 0; k < count; ++k) shadow[size_t(k)] = factor(k, i);
+                const ScalarTerms ref = shadeScalar(p, Color3f{0.0f}, lights, model, shadow);
+                EXPECT_TRUE(vecNear(lane(t.total(), i), ref.total(), kRelTol)) << "lane " << i;
+            }
+            for (int k = 0; k < count; ++k) EXPECT_LE(calls[size_t(k)], 1) << "light " << k;
+        }
+    // Four lights far out of range, then four in range: only the second group is asked.
+    const auto far = [](float x) {
+        return pointLight({x, 50, 0}, {1, 1, 1}, Attenuation::Model::InverseSquare, 5);
+    };
+    const auto near = [](float x) {
+        return pointLight({x, 2, 0}, {1, 1, 1}, Attenuation::Model::InverseSquare, 5);
+    };
+    const auto eight =
+        prepare({far(0), far(1), far(2), far(3), near(0), near(1), near(2), near(-1)});
+    for (LightLoop loop : {LightLoop::OneByOne, LightLoop::Interleaved4}) {
+        std::vector<int> calls(8, 0);
+        const auto fn = [&](int k) {
+            ++calls.at(size_t(k));
+            return FloatL(1.0f);
+        };
+        shade(broadcastPoint(planePoint({1, 1, 1})), Color3f{0.0f}, eight, SpecularModel::Blinn,
+              simd::MaskL(true), loop, fn);
+        EXPECT_EQ(calls, (std::vector<int>{0, 0, 0, 0, 1, 1, 1, 1}));
+    }
+}
+
+// Masks that leave one half of the pack (8 lanes: the AVX2 kernel's part) or a few lanes empty:
+// inactive lanes are exactly 0, active ones match the reference, with and without shadows.
+TEST(IlluminationSimd, InactiveLanesAndEmptyHalvesAreZero) {
+    Rng rng(5);
+    const std::vector<Light> scene = randomLights(rng, 13);
+    const auto lights = prepareLights(scene);
+    const SurfacePoint p = planePoint({0.8f, 0.7f, 0.6f}, {0.5f, 0.5f, 0.5f}, 24);
+    const ScalarTerms ref = shadeScalar(p, Color3f{0.1f}, lights, SpecularModel::Blinn);
+    const auto fn = [](int) { return FloatL(1.0f); };
+    for (uint32_t bits : {0x00ffu, 0xff00u, 0x0100u, 0x8001u, 0x0000u})
+        for (bool shadowed : {false, true}) {
+            const simd::MaskL mask = simd::maskFromBits(bits);
+            const ShadeTerms<FloatL> t =
+                shadowed ? shade(broadcastPoint(p), Color3f{0.1f}, lights, SpecularModel::Blinn,
+                                 mask, LightLoop::Interleaved4, fn)
+                         : shade(broadcastPoint(p), Color3f{0.1f}, lights, SpecularModel::Blinn,
+                                 mask);
+            for (int i = 0; i < kLanes; ++i) {
+                if ((bits >> i) & 1u)
+                    EXPECT_TRUE(vecNear(lane(t.total(), i), ref.total(), kRelTol)) << i;
+                else
+                    EXPECT_EQ(lane(t.total(), i), Vec3f(0.0f)) << i;
+            }
+        }
+}
+
 TEST(IlluminationSimd, MatchesScalarForEveryLaneTailAndLightCount) {
     Rng rng(1234);
     const Color3f sA{0.05f, 0.04f, 0.03f};
@@ -641,25 +830,27 @@ TEST(IlluminationSimd, MatchesScalarForEveryLaneTailAndLightCount) {
     std::printf("lanes vs reference: worst error %.2f of the tolerance\n", worst);
 }
 
-// The kernel's fast path (groups of four point lights with inverse-square attenuation and no
-// cone; the random lights above never put four of them in a row): against the reference, and
-// mixed with general groups and a remainder.
-TEST(IlluminationSimd, PointLightFastPathMatchesScalar) {
+// The kernel's short paths (groups of four point lights with no cone and inverse-square or no
+// attenuation; the random lights above never put four of them in a row): against the reference,
+// and mixed with a general group and a remainder.
+TEST(IlluminationSimd, PointLightFastPathsMatchScalar) {
     Rng rng(4321);
     std::vector<Light> lights;
-    for (int i = 0; i < 11; ++i) {
+    for (int i = 0; i < 15; ++i) {
+        const Attenuation::Model model = i < 4 || i >= 12 ? Attenuation::Model::InverseSquare
+                                         : i < 8          ? Attenuation::Model::None
+                                                          : Attenuation::Model::Polynomial;
         Light l = pointLight({rng.uniform(-6, 6), rng.uniform(0.5f, 6), rng.uniform(-6, 6)},
-                             randomColor(rng), Attenuation::Model::InverseSquare,
-                             i % 3 == 0 ? INFINITY : rng.uniform(2, 15));
+                             randomColor(rng), model, i % 3 == 0 ? INFINITY : rng.uniform(2, 15));
         l.specular = randomColor(rng);
-        if (i == 2) l.ambient = {0.05f, 0.1f, 0.02f};
-        if (i == 9) l.attenuation.model = Attenuation::Model::Polynomial;  // a general group
+        if (i == 2 || i == 5) l.ambient = {0.05f, 0.1f, 0.02f};
         lights.push_back(l);
     }
     const std::vector<PreparedLight> prepared = prepareLights(lights);
     ASSERT_EQ(detail::groupKind<4>(prepared.data()), detail::GroupKind::Point);
-    ASSERT_EQ(detail::groupKind<4>(prepared.data() + 4), detail::GroupKind::Point);
+    ASSERT_EQ(detail::groupKind<4>(prepared.data() + 4), detail::GroupKind::Windowed);
     ASSERT_EQ(detail::groupKind<4>(prepared.data() + 8), detail::GroupKind::General);
+    ASSERT_EQ(detail::groupKind<2>(prepared.data() + 3), detail::GroupKind::General);  // mixed
     const Color3f sA{0.05f, 0.04f, 0.03f};
     const int n = 5 * kLanes + 3;
     const Points pts(n, rng);

@@ -40,12 +40,13 @@ struct ObjectVertices {
     }
 };
 
-inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {
+// always_inline: with AVX2, GCC kept these two as calls in every fragment program (perf).
+[[gnu::always_inline]] inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {
     return {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y,
             f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
 }
 
-inline Vec3L normalizeL(const Vec3L& v) {
+[[gnu::always_inline]] inline Vec3L normalizeL(const Vec3L& v) {
     FloatL len2 = v.x * v.x + v.y * v.y + v.z * v.z;
     FloatL inv = simd::select(len2 > 0.0f, 1.0f / simd::sqrt(len2), FloatL(0.0f));
     return {v.x * inv, v.y * inv, v.z * inv};

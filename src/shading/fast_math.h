@@ -1,13 +1,15 @@
 // Fast pow for the specular term and the spot cone: pow(x, h) = exp2(h·log2 x) with polynomial
-// log2 and exp2, written once for `float`, `simd::FloatL` and PerLight<F, N> (STYLE principle
-// 5), plus the lane helpers it and the illumination kernel are built from.
+// log2 and exp2, written once for `float`, the simd types (`simd::FloatL`, and `simd::FloatH`,
+// one native register, which the illumination kernel runs on with AVX2) and PerLight<F, N>
+// (STYLE principle 5), plus the lane helpers it and the illumination kernel are built from.
 //
 // Source: the classic exponent/mantissa split of Cephes' logf and exp2f (S. Moshier), with
 // shorter polynomials fitted for what pow needs (minimax for relative error by Lawson's
 // algorithm, coefficients rounded to float): log2 m = f·P7(f) on m = 1 + f ∈ [0.75, 1.5)
 // (1.7e-7) and 2^f = 1 + f·Q3(f) on [0, 1) (2.9e-6). With AVX-512 the split, the fraction and
 // the final scaling are single instructions (vgetexpps, vgetmantps, vreduceps, vscalefps;
-// src/simd/simd.h), portable builds do the same through the float's bit fields. DESIGN §8:
+// src/simd/simd.h), AVX2 and portable builds do the same through the float's bit fields
+// (about 15 more integer and blend operations per pow). DESIGN §8:
 // `powf` per pixel-light is ~15× slower than this (about 29% of lit pairs underflow and take
 // glibc's slow path).
 //
@@ -58,9 +60,17 @@ namespace lucerna::shading {
 unsigned enableFlushToZero();
 void restoreFloatControl(unsigned previousMxcsr);
 
-// Lane-generic helpers: the same name for float and FloatL, so the kernels read like scalar
-// math. Mask<F> is bool for float and simd::MaskL for lanes.
+// Lane-generic helpers: the same name for float and every float simd type (FloatL, and the
+// native register FloatH the illumination kernel runs on with AVX2), so the kernels read like
+// scalar math. The simd versions are templates over the simd ABI. Mask<F> is bool for float and
+// F::mask_type for lanes.
 namespace lanes {
+
+namespace stdx = std::experimental;
+template <class Abi>
+using FloatOf = stdx::simd<float, Abi>;
+template <class Abi>
+using IntOf = simd::Rebind<int32_t, FloatOf<Abi>>;
 
 template <class F>
 using Mask = decltype(F() < F());
@@ -68,8 +78,12 @@ using Mask = decltype(F() < F());
 inline float select(bool m, float a, float b) {
     return m ? a : b;
 }
-inline simd::FloatL select(const simd::MaskL& m, const simd::FloatL& a, const simd::FloatL& b) {
-    return simd::select(m, a, b);
+template <class Abi>
+inline FloatOf<Abi> select(const typename FloatOf<Abi>::mask_type& m, const FloatOf<Abi>& a,
+                           const FloatOf<Abi>& b) {
+    FloatOf<Abi> r = b;
+    stdx::where(m, r) = a;
+    return r;
 }
 inline float max(float a, float b) {
     return a > b ? a : b;
@@ -77,87 +91,112 @@ inline float max(float a, float b) {
 inline float min(float a, float b) {
     return a < b ? a : b;
 }
-inline simd::FloatL max(const simd::FloatL& a, const simd::FloatL& b) {
+template <class Abi>
+inline FloatOf<Abi> max(const FloatOf<Abi>& a, const FloatOf<Abi>& b) {
     return simd::max(a, b);
 }
-inline simd::FloatL min(const simd::FloatL& a, const simd::FloatL& b) {
+template <class Abi>
+inline FloatOf<Abi> min(const FloatOf<Abi>& a, const FloatOf<Abi>& b) {
     return simd::min(a, b);
 }
 inline float clamp01(float x) {
     return min(max(x, 0.0f), 1.0f);
 }
-inline simd::FloatL clamp01(const simd::FloatL& x) {
-    return min(max(x, simd::FloatL(0.0f)), simd::FloatL(1.0f));
+template <class Abi>
+inline FloatOf<Abi> clamp01(const FloatOf<Abi>& x) {
+    return min(max(x, FloatOf<Abi>(0.0f)), FloatOf<Abi>(1.0f));
 }
 inline float sqrt(float x) {
     return std::sqrt(x);
 }
-inline simd::FloatL sqrt(const simd::FloatL& x) {
-    return simd::sqrt(x);
-}
 inline float nearbyint(float x) {
     return std::nearbyint(x);
 }
-inline simd::FloatL nearbyint(const simd::FloatL& x) {
-    return simd::nearbyint(x);
+// GCC 12's AVX-512 sqrt reads _mm512_undefined_ps() (a false positive, see simd.h).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <class Abi>
+inline FloatOf<Abi> sqrt(const FloatOf<Abi>& x) {
+    return stdx::sqrt(x);
 }
+template <class Abi>
+inline FloatOf<Abi> nearbyint(const FloatOf<Abi>& x) {  // ties to even, like std::nearbyint
+    return stdx::nearbyint(x);
+}
+#pragma GCC diagnostic pop
 inline bool any(bool m) {
     return m;
 }
-inline bool any(const simd::MaskL& m) {
-    return simd::any(m);
+template <class T, class Abi>
+inline bool any(const stdx::simd_mask<T, Abi>& m) {
+    return stdx::any_of(m);
 }
 
 // IEEE-754 bits of a float (lane-wise) and back.
 inline int32_t bitsOf(float x) {
     return std::bit_cast<int32_t>(x);
 }
-inline simd::IntL bitsOf(const simd::FloatL& x) {
-    return std::experimental::__proposed::simd_bit_cast<simd::IntL>(x);
+template <class Abi>
+inline IntOf<Abi> bitsOf(const FloatOf<Abi>& x) {
+    return stdx::__proposed::simd_bit_cast<IntOf<Abi>>(x);
 }
 inline float floatFromBits(int32_t b) {
     return std::bit_cast<float>(b);
 }
-inline simd::FloatL floatFromBits(const simd::IntL& b) {
-    return std::experimental::__proposed::simd_bit_cast<simd::FloatL>(b);
+template <class Abi>
+inline auto floatFromBits(const stdx::simd<int32_t, Abi>& b) {
+    using F = simd::Rebind<float, stdx::simd<int32_t, Abi>>;
+    return stdx::__proposed::simd_bit_cast<F>(b);
 }
 inline int32_t toInt(float x) {
     return int32_t(x);
 }  // truncates
-inline simd::IntL toInt(const simd::FloatL& x) {
-    return simd::toInt(x);
+template <class Abi>
+inline IntOf<Abi> toInt(const FloatOf<Abi>& x) {  // truncates
+    return stdx::static_simd_cast<IntOf<Abi>>(x);
 }
 inline float toFloat(int32_t i) {
     return float(i);
 }
-inline simd::FloatL toFloat(const simd::IntL& i) {
-    return simd::toFloat(i);
+template <class Abi>
+inline auto toFloat(const stdx::simd<int32_t, Abi>& i) {
+    using F = simd::Rebind<float, stdx::simd<int32_t, Abi>>;
+    return stdx::static_simd_cast<F>(i);
 }
 
-// 1/x and 1/√x: exact for float; for lanes a 14-bit estimate (simd.h) refined by one Newton
-// step, 2 and 4 FMA-class operations instead of a divide or a square root (each ~5 cycles of a
-// single unit per 16 lanes on Zen 5). Relative error about 2 ulp; x > 0 finite.
+// 1/x and 1/√x: exact for float; for lanes an estimate (simd.h: 14 bits with AVX-512, 12 bits
+// for FloatH with AVX2) refined by one Newton step, 2 and 4 FMA-class operations instead of a
+// divide or a square root (each ~5 cycles of a single unit per 16 lanes on Zen 5). Relative
+// error about 2 ulp after 14 bits, below 3e-7 after 12 (tests/shading_test.cpp,
+// FastMath.NativeLaneEstimates); x > 0 finite.
 inline float reciprocal(float x) {
     return 1.0f / x;
 }
-inline simd::FloatL reciprocal(const simd::FloatL& x) {
-    const simd::FloatL r = simd::reciprocalEstimate(x);
-    return r + r * (simd::FloatL(1.0f) - x * r);  // Newton: the error ε becomes ε²
+template <class Abi>
+inline FloatOf<Abi> reciprocal(const FloatOf<Abi>& x) {
+    using F = FloatOf<Abi>;
+    const F r = simd::reciprocalEstimate(x);
+    return r + r * (F(1.0f) - x * r);  // Newton: the error ε becomes ε²
 }
 inline float rsqrt(float x) {
     return 1.0f / std::sqrt(x);
 }
-inline simd::FloatL rsqrt(const simd::FloatL& x) {
-    const simd::FloatL r = simd::rsqrtEstimate(x);
-    return r * (simd::FloatL(1.5f) - (simd::FloatL(0.5f) * x) * (r * r));  // Newton: ε → 1.5ε²
+template <class Abi>
+inline FloatOf<Abi> rsqrt(const FloatOf<Abi>& x) {
+    using F = FloatOf<Abi>;
+    const F r = simd::rsqrtEstimate(x);
+    return r * (F(1.5f) - (F(0.5f) * x) * (r * r));  // Newton: ε → 1.5ε²
 }
 
-// x = 2^e · m with m ∈ [0.75, 1.5), for finite x > 0 (see simd.h): e = exponentOf(x) −
-// exponentOf(m). Scalar versions via <cmath> (logb, scalbn), exact like the instructions.
+// x = 2^e · m with m ∈ [0.75, 1.5), for finite x > 0 (see simd.h): e = exponentNear1(x) =
+// exponentOf(x) − exponentOf(m). Scalar versions via <cmath> (logb, scalbn), exact like the
+// instructions.
 inline float exponentOf(float x) {
     return std::logb(x);
 }
-inline simd::FloatL exponentOf(const simd::FloatL& x) {
+template <class Abi>
+inline FloatOf<Abi> exponentOf(const FloatOf<Abi>& x) {
     return simd::exponentOf(x);
 }
 inline float mantissaNear1(float x) {
@@ -167,21 +206,31 @@ inline float mantissaNear1(float x) {
     const float m = std::scalbn(x, -std::ilogb(x));  // [1, 2)
     return m >= 1.5f ? 0.5f * m : m;
 }
-inline simd::FloatL mantissaNear1(const simd::FloatL& x) {
+template <class Abi>
+inline FloatOf<Abi> mantissaNear1(const FloatOf<Abi>& x) {
     return simd::mantissaNear1(x);
+}
+inline float exponentNear1(float x) {
+    return std::logb(x) - std::logb(mantissaNear1(x));
+}
+template <class Abi>
+inline FloatOf<Abi> exponentNear1(const FloatOf<Abi>& x) {
+    return simd::exponentNear1(x);
 }
 // x − ⌊x⌋ ∈ [0, 1), exact; x finite.
 inline float fractionOf(float x) {
     return x - std::floor(x);
 }
-inline simd::FloatL fractionOf(const simd::FloatL& x) {
+template <class Abi>
+inline FloatOf<Abi> fractionOf(const FloatOf<Abi>& x) {
     return simd::fractionOf(x);
 }
 // p · 2^⌊e⌋, rounded once; e finite.
 inline float scaleByPow2(float p, float e) {
     return std::scalbn(p, int(std::floor(min(max(e, -300.0f), 300.0f))));
 }
-inline simd::FloatL scaleByPow2(const simd::FloatL& p, const simd::FloatL& e) {
+template <class Abi>
+inline FloatOf<Abi> scaleByPow2(const FloatOf<Abi>& p, const FloatOf<Abi>& e) {
     return simd::scaleByPow2(p, e);
 }
 
@@ -259,6 +308,10 @@ inline PerLight<F, N> exponentOf(const PerLight<F, N>& a) {
 template <class F, int N>
 inline PerLight<F, N> mantissaNear1(const PerLight<F, N>& a) {
     return each([](const F& x) { return mantissaNear1(x); }, a);
+}
+template <class F, int N>
+inline PerLight<F, N> exponentNear1(const PerLight<F, N>& a) {
+    return each([](const F& x) { return exponentNear1(x); }, a);
 }
 template <class F, int N>
 inline PerLight<F, N> reciprocal(const PerLight<F, N>& a) {
@@ -363,7 +416,7 @@ LUCERNA_FLATTEN inline F fastExp2(F t) {
 template <class F>
 LUCERNA_FLATTEN inline F log2ForPow(F x) {
     const F m = lanes::mantissaNear1(x);
-    const F e = lanes::exponentOf(x) - lanes::exponentOf(m);
+    const F e = lanes::exponentNear1(x);  // exponentOf(x) − exponentOf(m)
     const F f = m - F(1.0f);
     F p = F(-9.58811295e-2f);
     p = p * f + F(2.03878627e-1f);

@@ -36,13 +36,22 @@
 // Kernel (detail::accumulateLights): lights go in groups of four, computed side by side as
 // PerLight<F, 4> values (fast_math.h), so the out-of-order core always has four independent
 // chains (+30% over one light at a time, LightLoop::OneByOne); one range test and
-// early-out per group. Groups of four point lights with inverse-square attenuation and no cone
-// take a shorter path (GroupKind::Point: attenuation (1/d)², no cone code), any other group and
-// the last count % 4 lights the general one. No square root or division per light: 1/d by
+// early-out per group. Groups of four point lights with no cone take a shorter path when they
+// share inverse-square attenuation (GroupKind::Point: attenuation (1/d)²) or have none but the
+// range window (GroupKind::Windowed: the many-light benchmarks' lights): no w, no cone code, no
+// attenuation reciprocal; any other group and the last count % 4 lights take the general one. No square root or division per light: 1/d by
 // rsqrt (14-bit estimate + one Newton step); Blinn works with σ² so that pow needs no |l + v|
 // and one reciprocal (estimate + Newton), polynomial attenuation another; fastPow uses
 // AVX-512's exponent/mantissa instructions. About 46 FMA-class operations per 16 pixel-light
 // pairs in the point path (the machine does two per cycle), a third of them in fastPow.
+//
+// AVX2 (detail::shadeParts): FloatL is two __m256 there, and GCC 12's fixed_size<16> keeps its
+// masks as bitsets (a vmovmskps per compare, a bits-to-vector conversion per select) and spills
+// the four-light interleave; so shade<FloatL> splits the pack into two 8-lane native registers
+// (simd::FloatH), runs the same kernel on each and joins the results. The estimates are 12-bit
+// there (vrcpps, vrsqrtps; one Newton step still lands within 2e-7, see fast_math.h), the
+// exponent tools bit fields. The Shadow callback still answers per FloatL pack: both halves read
+// one cached answer per light, asked only for lights some half needs.
 //
 // Precision: shade<FloatL> and shade<float> use fastPow (relative error < 3e-5 measured, < 1e-4
 // promised, see fast_math.h) and Newton-refined estimates (~2 ulp); against shadeScalar
@@ -60,9 +69,14 @@
 // (was 0.5e9 / 0.9e9 with sqrt, a division and the Cephes polynomials), i.e. ~36 cycles per
 // 16 pairs at the machine's ~3.1 GHz against ~23 for the FMA-class operations alone. Spot
 // lights with polynomial attenuation (general path) reach about 0.8× the point path; std::pow
-// per pair (shadeScalar) 0.03e9.
+// per pair (shadeScalar) 0.03e9. With AVX2 (2-core Zen 3, a machine shared with two builds,
+// medians of 5): 0.40–0.42e9 on one core with the native halves, against 0.13e9 for the same
+// kernel on fixed_size<16>; Forward+ with 1024 small lights: lighting pass ~70–90 ms, was
+// ~105–140 ms.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -144,7 +158,10 @@ struct PreparedLight {
     Attenuation::Model model = Attenuation::Model::None;
     bool twoSided = false;     // Lambert cone only: |cos| instead of max(cos, 0)
     bool hasAmbient = false;   // ambient colour non-zero (skips three FMAs per light when not)
-    bool simplePoint = false;  // Local, Cone::None, InverseSquare: the kernel's fast path
+    // The kernel's short paths (detail::GroupKind): Local, Cone::None and InverseSquare
+    // attenuation (Point) or none but the range window (Windowed); General otherwise.
+    enum class Path : uint8_t { General, Point, Windowed };
+    Path path = Path::General;
     int source = 0;            // index of the lucerna::Light it came from
 
     // Local: position. Directional: the unit vector towards the light (−direction).
@@ -229,17 +246,21 @@ struct PackTerms {
     F exponent;  // Blinn: h/2, the power of σ² = (n·ĥ)², which needs no square root; Phong: h
 };
 
-// The two straight-line paths of the kernel. Point: every light of the group is a point light
-// with inverse-square attenuation and no cone (the common case of glTF scenes and of the
-// benchmark): L = position − p, attenuation (1/d)², no reciprocal, no cone code. General: every
-// light (directional, polynomial, spot cones, area samples).
-enum class GroupKind { Point, General };
+// The three straight-line paths of the kernel. Point: every light of the group is a point light
+// with inverse-square attenuation and no cone (the common case of glTF scenes): L = position − p,
+// attenuation (1/d)², no reciprocal, no cone code. Windowed: point lights with no attenuation but
+// the range window (the many-light benchmarks, lights of a fixed range): attenuation window².
+// General: every light (directional, polynomial, spot cones, area samples).
+enum class GroupKind { Point, Windowed, General };
 
 template <int N>
 inline GroupKind groupKind(const PreparedLight* lk) {
-    bool point = true;
-    for (int j = 0; j < N; ++j) point = point && lk[j].simplePoint;
-    return point ? GroupKind::Point : GroupKind::General;
+    const PreparedLight::Path path = lk[0].path;
+    for (int j = 1; j < N; ++j)
+        if (lk[j].path != path) return GroupKind::General;
+    return path == PreparedLight::Path::Point      ? GroupKind::Point
+           : path == PreparedLight::Path::Windowed ? GroupKind::Windowed
+                                                   : GroupKind::General;
 }
 
 // Light j's field `member` in component j.
@@ -310,7 +331,7 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
         // the range test d² < range²; skip the group if no lane is lit.
         const Vec3T<G> p = forEachLight<N>(s.position);
         Vec3T<G> L;
-        if constexpr (Kind == GroupKind::Point) {
+        if constexpr (Kind != GroupKind::General) {
             L = perLight<F, N>(lk, &P::position) - p;
         } else {
             L = perLight<F, N>(lk, &P::position) - p * perLight<F, N>(lk, &P::w);
@@ -332,6 +353,8 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
         if constexpr (Kind == GroupKind::Point) {
             const G windowByD = window * invD;  // (window/d)², one multiply fewer
             attenuation = windowByD * windowByD;
+        } else if constexpr (Kind == GroupKind::Windowed) {
+            attenuation = window * window;
         } else {
             const G d = d2c * invD;
             const G denom = perLight<F, N>(lk, &P::kc) + perLight<F, N>(lk, &P::kl) * d +
@@ -386,6 +409,8 @@ inline int accumulateRuns(const PreparedLight* lights, int k, int count, const P
         while (end + N <= count && groupKind<N>(lights + end) == kind) end += N;
         if (kind == GroupKind::Point)
             accumulateLights<N, M, GroupKind::Point>(lights, k, end, s, active, shadow, sums);
+        else if (kind == GroupKind::Windowed)
+            accumulateLights<N, M, GroupKind::Windowed>(lights, k, end, s, active, shadow, sums);
         else
             accumulateLights<N, M, GroupKind::General>(lights, k, end, s, active, shadow, sums);
         k = end;
@@ -393,27 +418,37 @@ inline int accumulateRuns(const PreparedLight* lights, int k, int count, const P
     return k;
 }
 
-template <SpecularModel M, class F, class Shadow>
-LUCERNA_FLATTEN ShadeTerms<F> shadeImpl(const SurfaceT<F>& s, Color3f sceneAmbient,
-                                        std::span<const PreparedLight> lights,
-                                        const lanes::Mask<F>& active, LightLoop loop,
-                                        const Shadow& shadow) {
-    const PackTerms<F> pack{s.position, s.normal, s.view, dot(s.normal, s.view),
-                            M == SpecularModel::Blinn ? s.shininess * F(0.5f) : s.shininess};
-    LightSums<F> sums;
-    const int count = int(lights.size());
-    int k = 0;
-    if (loop == LightLoop::Interleaved4)
-        k = accumulateRuns<4, M>(lights.data(), k, count, pack, active, shadow, sums);
-    accumulateRuns<1, M>(lights.data(), k, count, pack, active, shadow, sums);
+template <SpecularModel M, class F>
+inline PackTerms<F> packTerms(const SurfaceT<F>& s) {
+    return {s.position, s.normal, s.view, dot(s.normal, s.view),
+            M == SpecularModel::Blinn ? s.shininess * F(0.5f) : s.shininess};
+}
 
+// Lights [begin, end) into `sums`: groups of four (Interleaved4), then one by one. begin is a
+// multiple of 4, so splitting a list at such points forms the same groups as the whole list.
+// Four is also the best group for the AVX2 register FloatH, although four lights' temporaries
+// overflow its 16 ymm registers (measured, bench/shading_bench.cpp, Zen 3: four 1.1× faster
+// than two, two 1.3× faster than one).
+template <SpecularModel M, class F, class Shadow>
+inline void accumulate(const PreparedLight* lights, int begin, int end, const PackTerms<F>& pack,
+                       const lanes::Mask<F>& active, LightLoop loop, const Shadow& shadow,
+                       LightSums<F>& sums) {
+    int k = begin;
+    if (loop == LightLoop::Interleaved4)
+        k = accumulateRuns<4, M>(lights, k, end, pack, active, shadow, sums);
+    accumulateRuns<1, M>(lights, k, end, pack, active, shadow, sums);
+}
+
+// The material colours times the sums; inactive lanes come out as 0.
+template <class F>
+inline ShadeTerms<F> finish(const SurfaceT<F>& s, Color3f sceneAmbient, const LightSums<F>& sums,
+                            const lanes::Mask<F>& active) {
     const F zero(0.0f);
     ShadeTerms<F> out;
     out.ambient = s.ambient * (broadcast<F>(sceneAmbient) + sums.ambient);
     out.diffuse = s.diffuse * sums.diffuse;
     out.specular = s.specular * sums.specular;
     out.emission = s.emission;
-    // Inactive lanes come out as 0.
     const auto mask = [&](Vec3T<F>& t) {
         t.x = lanes::select(active, t.x, zero);
         t.y = lanes::select(active, t.y, zero);
@@ -426,19 +461,144 @@ LUCERNA_FLATTEN ShadeTerms<F> shadeImpl(const SurfaceT<F>& s, Color3f sceneAmbie
     return out;
 }
 
+template <SpecularModel M, class F, class Shadow>
+LUCERNA_FLATTEN ShadeTerms<F> shadeImpl(const SurfaceT<F>& s, Color3f sceneAmbient,
+                                        std::span<const PreparedLight> lights,
+                                        const lanes::Mask<F>& active, LightLoop loop,
+                                        const Shadow& shadow) {
+    LightSums<F> sums;
+    accumulate<M>(lights.data(), 0, int(lights.size()), packTerms<M>(s), active, loop, shadow,
+                  sums);
+    return finish(s, sceneAmbient, sums, active);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pack in native parts (simd::kSplitKernels, AVX2): a FloatL pack is simd::kParts FloatH
+// registers, and the kernel runs on each part on its own, so every compare and select stays a
+// vector mask in a register (GCC 12's fixed_size<16> keeps masks as bitsets on AVX2; see
+// simd.h). The results are joined back into one FloatL pack; callers see no difference.
+using simd::FloatH;
+
+inline Vec3T<FloatH> vecPart(const Vec3T<simd::FloatL>& v, int i) {
+    return {simd::part(v.x, i), simd::part(v.y, i), simd::part(v.z, i)};
+}
+inline SurfaceT<FloatH> surfacePart(const SurfaceT<simd::FloatL>& s, int i) {
+    return {vecPart(s.position, i), vecPart(s.normal, i),   vecPart(s.view, i),
+            vecPart(s.ambient, i),  vecPart(s.diffuse, i),  vecPart(s.specular, i),
+            vecPart(s.emission, i), simd::part(s.shininess, i)};
+}
+inline void setPart(Vec3T<simd::FloatL>& v, int i, const Vec3T<FloatH>& p) {
+    simd::setPart(v.x, i, p.x);
+    simd::setPart(v.y, i, p.y);
+    simd::setPart(v.z, i, p.z);
+}
+inline void setPart(ShadeTerms<simd::FloatL>& t, int i, const ShadeTerms<FloatH>& p) {
+    setPart(t.ambient, i, p.ambient);
+    setPart(t.diffuse, i, p.diffuse);
+    setPart(t.specular, i, p.specular);
+    setPart(t.emission, i, p.emission);
+}
+
+// The Shadow callback answers a whole FloatL pack per light; the parts read their lanes of one
+// cached answer, so the provider is asked once per light and pack, and only for lights that
+// some part's range test lets through (like the unsplit kernel). Lights go in chunks of
+// kShadowChunk (4 KiB of cache on the stack).
+inline constexpr int kShadowChunk = 64;  // a multiple of the group of four
+
+template <class Shadow>
+struct ShadowCache {
+    ShadowCache(const Shadow* s, int first) : shadow(s), begin(first) {}  // value: not cleared
+    const Shadow* shadow;
+    int begin;           // first light of the chunk
+    uint64_t known = 0;  // bit k − begin: light k asked
+    alignas(64) float value[kShadowChunk][simd::kLanes];
+
+    const float* get(int k) {
+        const int i = k - begin;
+        if (!((known >> i) & 1u)) {
+            const simd::FloatL v = (*shadow)(k);
+            simd::store(v, value[i]);
+            known |= uint64_t(1) << i;
+        }
+        return value[i];
+    }
+};
+template <class Shadow>
+struct ShadowPart {
+    ShadowCache<Shadow>* cache;
+    int part;
+    FloatH operator()(int k) const {
+        return FloatH(cache->get(k) + part * int(FloatH::size()), std::experimental::vector_aligned);
+    }
+};
+
+template <SpecularModel M, class Shadow>
+LUCERNA_FLATTEN ShadeTerms<simd::FloatL> shadeParts(const SurfaceT<simd::FloatL>& s,
+                                                    Color3f sceneAmbient,
+                                                    std::span<const PreparedLight> lights,
+                                                    const simd::MaskL& active, LightLoop loop,
+                                                    const Shadow& shadow) {
+    constexpr int P = simd::kParts;
+    const std::array<simd::MaskH, P> act = simd::parts(active);
+    // A part with no active lane (half a pack at a triangle's edge) skips the lights: 0.
+    const simd::FloatL zeroL(0.0f);
+    ShadeTerms<simd::FloatL> out{{zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL},
+                                 {zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL}};
+    if constexpr (std::is_same_v<Shadow, Unshadowed>) {
+        for (int i = 0; i < P; ++i) {
+            if (!simd::any(act[size_t(i)])) continue;
+            const SurfaceT<FloatH> part = surfacePart(s, i);
+            LightSums<FloatH> sums;
+            accumulate<M>(lights.data(), 0, int(lights.size()), packTerms<M>(part),
+                          act[size_t(i)], loop, shadow, sums);
+            setPart(out, i, finish(part, sceneAmbient, sums, act[size_t(i)]));
+        }
+    } else {
+        std::array<bool, P> live;
+        std::array<PackTerms<FloatH>, P> pack;
+        std::array<LightSums<FloatH>, P> sums;
+        for (int i = 0; i < P; ++i) {
+            live[size_t(i)] = simd::any(act[size_t(i)]);
+            pack[size_t(i)] = packTerms<M>(surfacePart(s, i));
+        }
+        const int count = int(lights.size());
+        for (int c = 0; c < count; c += kShadowChunk) {
+            const int end = std::min(count, c + kShadowChunk);
+            ShadowCache<Shadow> cache(&shadow, c);
+            for (int i = 0; i < P; ++i)
+                if (live[size_t(i)])
+                    accumulate<M>(lights.data(), c, end, pack[size_t(i)], act[size_t(i)], loop,
+                                  ShadowPart<Shadow>{&cache, i}, sums[size_t(i)]);
+        }
+        for (int i = 0; i < P; ++i)
+            if (live[size_t(i)])
+                setPart(out, i,
+                        finish(surfacePart(s, i), sceneAmbient, sums[size_t(i)], act[size_t(i)]));
+    }
+    return out;
+}
+
 }  // namespace detail
 
 // The equation for one point per lane against `lights`; lanes outside `active` return 0.
-// F = float gives the scalar instance of the same code (Mask<float> = bool).
+// F = float gives the scalar instance of the same code (Mask<float> = bool). With AVX2 a FloatL
+// pack runs as native parts (detail::shadeParts) with the same results within the tolerances.
 template <class F, class Shadow = Unshadowed>
 ShadeTerms<F> shade(const SurfaceT<F>& s, Color3f sceneAmbient,
                     std::span<const PreparedLight> lights, SpecularModel model,
                     const lanes::Mask<F>& active, LightLoop loop = LightLoop::Interleaved4,
                     const Shadow& shadow = {}) {
-    return model == SpecularModel::Phong ? detail::shadeImpl<SpecularModel::Phong>(
-                                               s, sceneAmbient, lights, active, loop, shadow)
-                                         : detail::shadeImpl<SpecularModel::Blinn>(
-                                               s, sceneAmbient, lights, active, loop, shadow);
+    if constexpr (std::is_same_v<F, simd::FloatL> && simd::kSplitKernels) {
+        return model == SpecularModel::Phong ? detail::shadeParts<SpecularModel::Phong>(
+                                                   s, sceneAmbient, lights, active, loop, shadow)
+                                             : detail::shadeParts<SpecularModel::Blinn>(
+                                                   s, sceneAmbient, lights, active, loop, shadow);
+    } else {
+        return model == SpecularModel::Phong ? detail::shadeImpl<SpecularModel::Phong>(
+                                                   s, sceneAmbient, lights, active, loop, shadow)
+                                             : detail::shadeImpl<SpecularModel::Blinn>(
+                                                   s, sceneAmbient, lights, active, loop, shadow);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
