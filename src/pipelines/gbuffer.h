@@ -144,7 +144,7 @@ struct GBufferProgram {
     GBuffer* gbuffer;
     int tilesX;  // the frame buffer's tiles per row
 
-    void shade(const Fragments& f, ColorL& out) const {
+    LUCERNA_FLATTEN void shade(const Fragments& f, ColorL& out) const {
         using shading::broadcast;
         // The pack's G-buffer lines (first touched this frame, most of them): fetch them while
         // the attributes are interpolated.

@@ -125,6 +125,32 @@ inline Vec3f idColor(uint32_t drawId, uint32_t primitiveId) {
     return {channel(0), channel(8), channel(16)};
 }
 
+// The resolve of colour views for one row: exposure and tone curve per channel, and the image
+// contract (a non-finite value becomes 0 and is counted). The curve is a template parameter so
+// the loop has no switch and inlines the curve (it ran as a call per channel before).
+template <ToneMap Op>
+[[gnu::flatten]] size_t toneMapRow(Vec4f* pixels, int count, float exposure) {
+    size_t bad = 0;
+    for (int i = 0; i < count; ++i) {
+        Vec4f& p = pixels[i];
+        for (int c = 0; c < 4; ++c) {
+            float v = c < 3 ? shading::toneMap(Op, p[c], exposure) : p[c];
+            if (!std::isfinite(v)) v = 0.0f, ++bad;
+            p[c] = v;
+        }
+    }
+    return bad;
+}
+
+size_t toneMapRow(ToneMap op, Vec4f* pixels, int count, float exposure) {
+    switch (op) {
+        case ToneMap::Clamp: return toneMapRow<ToneMap::Clamp>(pixels, count, exposure);
+        case ToneMap::Reinhard: return toneMapRow<ToneMap::Reinhard>(pixels, count, exposure);
+        case ToneMap::Aces: return toneMapRow<ToneMap::Aces>(pixels, count, exposure);
+    }
+    return toneMapRow<ToneMap::Clamp>(pixels, count, exposure);
+}
+
 // The shadow-mask view: the visibility of one light (all its prepared samples averaged) per
 // pixel, from the frame's shadow technique, with the triangle's geometric normal.
 struct ShadowMaskProgram {
@@ -608,14 +634,15 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     std::atomic<size_t> nonFinite{0};
     r.pool.parallelFor(img.height(), 16, [&](int64_t rowBegin, int64_t rowEnd) {
         size_t bad = 0;
-        for (int64_t y = rowBegin; y < rowEnd; ++y)
+        for (int64_t y = rowBegin; y < rowEnd; ++y) {
+            if (colored) {
+                // Exposure and tone curve, in linear RGB before the output encoding.
+                bad += toneMapRow(settings.toneMap, &img.at(0, int(y)), img.width(), exposure);
+                continue;
+            }
             for (int x = 0; x < img.width(); ++x) {
                 Vec4f& p = img.at(x, int(y));
-                if (colored) {
-                    // Exposure and tone curve, in linear RGB before the output encoding.
-                    const Color3f c = shading::toneMap(settings.toneMap, p.xyz(), exposure);
-                    p = {c.x, c.y, c.z, p.w};
-                } else if (settings.view == DebugView::Depth) {
+                if (settings.view == DebugView::Depth) {
                     const float d = depth[size_t(y) * size_t(img.width()) + size_t(x)];
                     const float v = d >= 0 ? 1.0f - 0.85f * (d - lo) / span : 0.0f;
                     p = {v, v, v, 1.0f};
@@ -648,6 +675,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                 for (int c = 0; c < 4; ++c)
                     if (!std::isfinite(p[c])) p[c] = 0.0f, ++bad;
             }
+        }
         nonFinite += bad;
     });
     stats.nonFiniteValues = nonFinite;
