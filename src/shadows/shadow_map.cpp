@@ -359,27 +359,32 @@ void ShadowMaps::renderView(const Scene& scene, LightView& view, const ThreadPoo
     if (!draws_.empty())
         rasterizer_.draw(pool, draws_, state, raster::DepthOnlyProgram{}, scratch_);
 
-    // Linear depth from the light, row-major.
+    // Linear depth from the light, row-major: one 4×4 block (16 lanes) at a time, so the
+    // conversion (a division for perspective maps) runs in SIMD; the block's lanes then go to
+    // their rows (raster/block.h's lane layout).
     view.depth.resize(size_t(size) * size_t(size));
     const float n = view.zNear, f = view.zFar;
     const bool persp = view.perspective;
     const int tilesX = scratch_.tilesX();
-    pool.parallelFor(size, 16, [&](int64_t rowBegin, int64_t rowEnd) {
-        for (int64_t y = rowBegin; y < rowEnd; ++y) {
-            float* out = view.depth.data() + size_t(y) * size_t(size);
-            const int ty = int(y) / raster::kTileSize, oy = int(y) % raster::kTileSize;
-            for (int x = 0; x < size; ++x) {
-                const int tile = ty * tilesX + x / raster::kTileSize;
-                const float z =
-                    scratch_.depth(tile)[raster::tileOffset(x % raster::kTileSize, oy)];
-                float d;
-                if (z >= 1.0f)
-                    d = kEmpty;
-                else if (persp)
-                    d = 2.0f * n * f / (f + n - (2.0f * z - 1.0f) * (f - n));
-                else
-                    d = n + z * (f - n);
-                out[x] = d;
+    float* out = view.depth.data();
+    pool.parallelFor(scratch_.tileCount(), 1, [&](int64_t tileBegin, int64_t tileEnd) {
+        alignas(64) float d[simd::kLanes];
+        for (int64_t t = tileBegin; t < tileEnd; ++t) {
+            const int ox = int(t % tilesX) * raster::kTileSize;
+            const int oy = int(t / tilesX) * raster::kTileSize;
+            const float* tile = scratch_.depth(int(t));
+            for (int b = 0; b < raster::kBlocksPerTileSide * raster::kBlocksPerTileSide; ++b) {
+                const int bx = ox + (b % raster::kBlocksPerTileSide) * raster::kBlockSize;
+                const int by = oy + (b / raster::kBlocksPerTileSide) * raster::kBlockSize;
+                if (bx >= size || by >= size) continue;
+                const FloatL z = simd::load(tile + b * simd::kLanes);
+                const FloatL linear = persp ? (2.0f * n * f) / ((f + n) - (2.0f * z - 1.0f) * (f - n))
+                                            : n + z * (f - n);
+                simd::store(simd::select(z >= 1.0f, FloatL(kEmpty), linear), d);
+                for (int i = 0; i < simd::kLanes; ++i) {
+                    const int x = bx + raster::laneX(i), y = by + raster::laneY(i);
+                    if (x < size && y < size) out[size_t(y) * size_t(size) + size_t(x)] = d[i];
+                }
             }
         }
     });
