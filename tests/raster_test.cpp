@@ -264,6 +264,65 @@ TEST(Clipping, LongTrianglesCutByTheNearPlaneInterpolateOnThePixelRay) {
     std::printf("worst distance of the interpolated point from its pixel: %.2e px\n", worst);
 }
 
+TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheDrawsDiffer) {
+    // A depth pre-pass kept with drawRetained, then an EQUAL colour pass by redraw: the same
+    // image and fragment count as two ordinary draws; redraw of other draws is a plain draw.
+    const int w = 200, h = 150;
+    ThreadPool pool(2);
+    Rng rng(77);
+    std::vector<Vec3f> positions;
+    std::vector<uint32_t> indices;
+    for (int i = 0; i < 600; ++i) {
+        const Vec3f c{rng.uniform(-3, 3), rng.uniform(-2, 2), rng.uniform(-9, -3)};
+        for (int k = 0; k < 3; ++k) {
+            indices.push_back(uint32_t(positions.size()));
+            positions.push_back(c + Vec3f{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+        }
+    }
+    const Mat4f clipFromWorld = perspective(60, float(w) / h, 0.5f, 50);
+    ClipVertices cv;
+    transformToClip(pool, clipFromWorld, positions, cv);
+    const std::vector<DrawCall> draws = {DrawCall{&cv, indices, CullMode::None, 0}};
+    PassState equal;
+    equal.depthFunc = CompareFunc::Equal;
+    equal.depthWrite = false;
+    const auto render = [&](bool retained) {
+        Framebuffer fb(w, h);
+        fb.clearColor({0, 0, 0, 0});
+        fb.clearDepth(1);
+        Rasterizer r;
+        if (retained) r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
+        else r.draw(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
+        const RasterStats s = retained ? r.redraw(pool, draws, equal, DrawColorProgram{}, fb)
+                                       : r.draw(pool, draws, equal, DrawColorProgram{}, fb);
+        if (retained) {
+            EXPECT_EQ(s.setupMs, 0.0);
+        }
+        return std::pair(fb.resolveColor(), s.fragments);
+    };
+    const auto [twice, fragmentsTwice] = render(false);
+    const auto [kept, fragmentsKept] = render(true);
+    EXPECT_GT(fragmentsTwice, size_t(w * h / 4));
+    EXPECT_EQ(fragmentsKept, fragmentsTwice);
+    for (size_t i = 0; i < twice.pixels().size(); ++i)
+        ASSERT_EQ(kept.pixels()[i], twice.pixels()[i]) << i;
+    // Other draws than the kept ones: redraw sets them up (a plain draw).
+    Framebuffer fb(w, h);
+    fb.clearColor({0, 0, 0, 0});
+    fb.clearDepth(1);
+    Rasterizer r;
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
+    const std::vector<DrawCall> other = draws;
+    fb.clearDepth(1);
+    const RasterStats s = r.redraw(pool, other, PassState{}, DrawColorProgram{}, fb);
+    EXPECT_GT(s.fragments, size_t(w * h / 4));
+    EXPECT_GT(s.setupMs, 0.0);
+    // After forgetRetained (a new frame), redraw sets up again too.
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
+    r.forgetRetained();
+    EXPECT_GT(r.redraw(pool, draws, equal, DepthOnlyProgram{}, fb).setupMs, 0.0);
+}
+
 TEST(Clipping, TriangleBehindTheCameraRendersNothing) {
     const int w = 64, h = 64;
     Mat4f clipFromWorld = perspective(60, 1, 0.1f, 100) * lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0});

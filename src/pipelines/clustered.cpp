@@ -219,16 +219,16 @@ std::span<const shading::PreparedLight> ClusteredPipeline::gathered(size_t clust
 void ClusteredPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
-    const bool prepass = options.depthPrepass || heatmap;
+    const bool withPrepass = options.depthPrepass || heatmap;
     raster::PassState state;
-    if (prepass) {
-        frame.pass("depth prepass", frame.opaque, state, raster::DepthOnlyProgram{});
+    if (withPrepass) {
+        prepass(frame, "depth prepass", frame.opaque, state, raster::DepthOnlyProgram{});
         state.depthFunc = raster::CompareFunc::Equal;
         state.depthWrite = false;
     }
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
-    cull(frame.pool, frame.shading.lights, view, prepass ? &fb : nullptr,
+    cull(frame.pool, frame.shading.lights, view, withPrepass ? &fb : nullptr,
          !frame.transparent.empty() && !heatmap);
     frame.log.add("culling", cullTimer.elapsedMs());
 
@@ -245,7 +245,10 @@ void ClusteredPipeline::render(FrameContext& frame) {
 
     const ClusterLightLists lights{this};
     withLitProgram(frame, lights, [&](const auto& program) {
-        frame.pass("lighting", frame.opaque, state, program);
+        if (withPrepass)
+            passAgain(frame, "lighting", frame.opaque, state, program);
+        else
+            frame.pass("lighting", frame.opaque, state, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);
     });
     frame.log.memory.emplace_back("light lists", listBytes());

@@ -83,13 +83,16 @@ void ForwardPipeline::render(FrameContext& frame) {
 
     raster::PassState state;
     if (opt.depthPrepass) {
-        frame.pass("depth prepass", opaque, state, raster::DepthOnlyProgram{});
+        prepass(frame, "depth prepass", opaque, state, raster::DepthOnlyProgram{});
         state.depthFunc = raster::CompareFunc::Equal;
         state.depthWrite = false;
     }
     const ObjectLightLists lights{&lists_};
     withLitProgram(frame, lights, [&](const auto& program) {
-        frame.pass("lighting", opaque, state, program);
+        if (opt.depthPrepass)
+            passAgain(frame, "lighting", opaque, state, program);
+        else
+            frame.pass("lighting", opaque, state, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);
     });
 }

@@ -85,7 +85,7 @@ void ForwardPlusPipeline::cull(const ThreadPool& pool,
 
 void ForwardPlusPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
-    frame.pass("depth prepass", frame.opaque, raster::PassState{}, raster::DepthOnlyProgram{});
+    prepass(frame, "depth prepass", frame.opaque, raster::PassState{}, raster::DepthOnlyProgram{});
 
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     Timer cullTimer;
@@ -109,7 +109,7 @@ void ForwardPlusPipeline::render(FrameContext& frame) {
     lit.depthWrite = false;
     const TileLightLists opaque = selector(0);
     withLitProgram(frame, opaque, [&](const auto& program) {
-        frame.pass("lighting", frame.opaque, lit, program);
+        passAgain(frame, "lighting", frame.opaque, lit, program);
     });
     if (!frame.transparent.empty()) {
         const TileLightLists transparent = selector(1);

@@ -65,6 +65,32 @@ struct FrameContext {
     }
 };
 
+// (FrameContext continued) A depth pre-pass and the shading pass over the same draws:
+// `prepass` keeps the pass's set-up geometry, `passAgain` rasterizes it again (the triangles
+// are set up once; the same fragments, so depth-EQUAL finds exactly the pre-pass's depths).
+template <raster::FragmentProgram P>
+void prepass(FrameContext& frame, const std::string& name, std::span<const raster::DrawCall> draws,
+             const raster::PassState& state, const P& program) {
+    if (draws.empty()) return;
+    const raster::RasterStats s =
+        frame.rasterizer.drawRetained(frame.pool, draws, state, program, frame.framebuffer);
+    frame.log.add(name, s.setupMs + s.rasterMs);
+}
+template <raster::FragmentProgram P>
+void passAgain(FrameContext& frame, const std::string& name,
+               std::span<const raster::DrawCall> draws, const raster::PassState& state,
+               const P& program) {
+    if (draws.empty()) return;
+    const raster::RasterStats s =
+        frame.rasterizer.redraw(frame.pool, draws, state, program, frame.framebuffer);
+    frame.log.add(name, s.setupMs + s.rasterMs);
+    if constexpr (P::kShades) {
+        frame.log.trianglesIn += s.trianglesIn;
+        frame.log.trianglesRasterized += s.trianglesSetUp;
+        frame.log.fragments += s.fragments;
+    }
+}
+
 // The state of the transparent pass in every pipeline: blended over what is behind, depth-tested
 // against the opaque scene but not written.
 inline raster::PassState blendedState() {

@@ -392,6 +392,7 @@ public:
     template <FragmentProgram P>
     RasterStats draw(const ThreadPool& pool, std::span<const DrawCall> draws,
                      const PassState& state, const P& program, Framebuffer& fb) {
+        retained_ = {};
         RasterStats stats;
         tileFragments_.assign(size_t(fb.tileCount()), 0);
         // The pass runs in waves of kWaveTriangles: set up and bin a wave, rasterize it, go on.
@@ -422,10 +423,71 @@ public:
         return stats;
     }
 
+    // Like draw, but the whole pass is set up in one wave and its binned geometry is kept, so
+    // that redraw() rasterizes the same draws again without the geometry stage: a depth
+    // pre-pass and then a shading pass over the same objects (Forward+, clustered, forward's
+    // --depth-prepass) set up each triangle once. Costs about 120 bytes per set-up triangle
+    // held until the next draw (25 MB for the 205,704-triangle atrium).
+    template <FragmentProgram P>
+    RasterStats drawRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
+                             const PassState& state, const P& program, Framebuffer& fb) {
+        retained_ = {};
+        RasterStats stats;
+        Timer setupTimer;
+        projectVertices(pool, draws, fb.width(), fb.height(), binned_);
+        setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
+        stats.setupMs = setupTimer.elapsedMs();
+        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        rasterizeRetained(pool, state, program, fb, stats);
+        return stats;
+    }
+
+    // Rasterizes the geometry kept by the last drawRetained of these same draws (unchanged
+    // since, into a frame buffer of the same size) with another state and program; otherwise
+    // it is draw(). setupMs is 0: no triangle is set up again.
+    template <FragmentProgram P>
+    RasterStats redraw(const ThreadPool& pool, std::span<const DrawCall> draws,
+                       const PassState& state, const P& program, Framebuffer& fb) {
+        const Retained want{draws.data(), draws.size(), fb.width(), fb.height()};
+        if (!(retained_ == want) || draws.empty()) return draw(pool, draws, state, program, fb);
+        RasterStats stats;
+        rasterizeRetained(pool, state, program, fb, stats);
+        return stats;
+    }
+
+    // Drops the kept geometry (the renderer calls it at the start of each frame: the draws of
+    // a new frame may sit at the same addresses with new vertices).
+    void forgetRetained() { retained_ = {}; }
+
     const BinnedGeometry& binned() const { return binned_; }
 
 private:
+    template <FragmentProgram P>
+    void rasterizeRetained(const ThreadPool& pool, const PassState& state, const P& program,
+                           Framebuffer& fb, RasterStats& stats) {
+        tileFragments_.assign(size_t(fb.tileCount()), 0);
+        const GeometryStats g = binned_.stats();
+        stats.trianglesIn = g.trianglesIn;
+        stats.trianglesSetUp = g.trianglesSetUp;
+        Timer rasterTimer;
+        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            for (int64_t tile = begin; tile < end; ++tile)
+                tileFragments_[size_t(tile)] +=
+                    detail::rasterizeTile(binned_, int(tile), state, program, fb);
+        });
+        stats.rasterMs = rasterTimer.elapsedMs();
+        for (size_t f : tileFragments_) stats.fragments += f;
+    }
+
+    // What the kept geometry was set up from.
+    struct Retained {
+        const DrawCall* draws = nullptr;
+        size_t count = 0;
+        int width = 0, height = 0;
+        bool operator==(const Retained&) const = default;
+    };
     BinnedGeometry binned_;
+    Retained retained_;
     std::vector<size_t> tileFragments_;
 };
 
