@@ -27,8 +27,9 @@
 // Debug view `light-heatmap`: the opaque list's length per tile, heatmapColor() (log ramp black
 // → blue → green → yellow → red → white, white at kHeatmapMax = 256 lights or more).
 //
-// Cost: two passes of geometry; culling about (lights × tiles each covers) cheap tests; the
-// shading is (visible pixels) × (lights of the tile), the lights beyond reach of a 4×4 pack
+// Cost: two raster passes over one set-up of the geometry (the pre-pass keeps its binned
+// triangles for the lighting pass: prepass/passAgain in frame.h); culling about (lights ×
+// tiles each covers) cheap tests; the shading is (visible pixels) × (lights of the tile), the lights beyond reach of a 4×4 pack
 // skipped per group of four by the kernel's range test. Memory: 4 bytes per (tile, light) pair
 // for the indices plus sizeof(PreparedLight) (128 bytes) per pair for the copies, 3,600 tiles at
 // 1280×720 (FrameStats::memory "light lists").
