@@ -39,6 +39,7 @@ lucerna_test(planar_shadows_test SOURCES planar_shadows_test.cpp LIBS lucerna_sh
 lucerna_test(deferred_test SOURCES deferred_test.cpp LIBS lucerna_render)
 lucerna_test(light_culling_test SOURCES light_culling_test.cpp LIBS lucerna_render)
 lucerna_test(forward_plus_test SOURCES forward_plus_test.cpp LIBS lucerna_render)
+lucerna_test(settings_json_test SOURCES settings_json_test.cpp LIBS lucerna_render)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.
@@ -54,3 +55,15 @@ endif()
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND}
   -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli
   -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
+
+# The viewer (built where SDL2 and Dear ImGui are): camera, state, and `lucerna view` headless
+# under SDL's dummy driver and under xvfb-run (xvfb, installed by tools/install-deps).
+if(LUCERNA_HAVE_VIEWER)
+  lucerna_test(viewer_test SOURCES viewer_test.cpp LIBS lucerna_viewer_core)
+  add_dependencies(viewer_test lucerna)
+  target_compile_definitions(viewer_test PRIVATE LUCERNA_CLI="$<TARGET_FILE:lucerna>")
+  find_program(XVFB_RUN xvfb-run)
+  if(XVFB_RUN)
+    target_compile_definitions(viewer_test PRIVATE LUCERNA_XVFB_RUN="${XVFB_RUN}")
+  endif()
+endif()

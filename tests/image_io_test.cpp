@@ -179,6 +179,35 @@ TEST_F(ImageIoTest, PngSrgbRoundTripWithinOneStep) {
     EXPECT_EQ(encode8(back, Encoding::Srgb), encode8(image, Encoding::Srgb));
 }
 
+// The bucketed sRGB encoder against the transfer function itself: every byte's own value
+// encodes to that byte, and a sweep of values over [2^-20, 1.5] rounds like
+// lround(255·srgb(v)) wherever v is not within float noise of a rounding boundary.
+TEST(SrgbEncoding, MatchesTheTransferFunctionEverywhere) {
+    Image bytes(256, 1);
+    for (int b = 0; b < 256; ++b) {
+        const float v = srgbToLinear(float(b) / 255.0f);
+        bytes.at(b, 0) = {v, v, v, 1};
+    }
+    const std::vector<uint8_t> e = encode8(bytes, Encoding::Srgb);
+    for (int b = 0; b < 256; ++b) EXPECT_EQ(int(e[size_t(b) * 4]), b) << "byte " << b;
+
+    const int n = 1 << 20;
+    Image sweep(n, 1);
+    for (int i = 0; i < n; ++i) {
+        const float v = std::exp2(-20.0f + 20.6f * float(i) / float(n));
+        sweep.at(i, 0) = {v, v, v, 1};
+    }
+    const std::vector<uint8_t> s = encode8(sweep, Encoding::Srgb);
+    int checked = 0;
+    for (int i = 0; i < n; ++i) {
+        const double x = 255.0 * double(linearToSrgb(sweep.at(i, 0).x));
+        if (std::abs(x - std::floor(x) - 0.5) < 1e-3) continue;  // at a boundary
+        ASSERT_EQ(int(s[size_t(i) * 4]), int(std::lround(std::min(x, 255.0)))) << "v " << sweep.at(i, 0).x;
+        ++checked;
+    }
+    EXPECT_GT(checked, n * 99 / 100);
+}
+
 TEST_F(ImageIoTest, PngSrgbFlagOnlyAffectsColour) {
     Image image(1, 1, {0.5f, 0.5f, 0.5f, 0.5f});
     writePng(path("a.png"), image, Encoding::Linear);  // stores byte 128 everywhere

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <tuple>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,9 @@
 #include "render/renderer.h"
 #include "shading/fog.h"
 #include "simd/simd.h"
+#ifdef LUCERNA_HAVE_VIEWER
+#include "viewer.h"
+#endif
 
 using namespace lucerna;
 
@@ -69,6 +73,10 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     nlohmann::ordered_json memory = nlohmann::ordered_json::object();
     for (const auto& [name, bytes] : s.memory) memory[name] = bytes;
     j["memory_bytes"] = memory;
+    if (!s.lightListCell.empty()) {
+        j["light_lists"] = {{"cell", s.lightListCell}, {"cells", s.lightListCells},
+                            {"mean_lights", s.lightsPerCellMean}, {"max_lights", s.lightsPerCellMax}};
+    }
     j["threads"] = s.threads;
     return j;
 }
@@ -83,10 +91,15 @@ struct RenderOptions {
     std::optional<float> exposure;
     int threads = 0;
     int camera = -1;
+    std::string settingsFile;  // render: a viewer screenshot's JSON (--settings)
+    bool sceneGiven = false;   // the positional SCENE was on the command line
 };
 
-int runRender(const RenderOptions& o, CLI::App& app) {
-    RenderSettings settings;
+// The options of render and view, checked, with the scene they name loaded. Returns the exit
+// code of a usage error, or 0 with `settings` and `loaded` filled: the scene file's [render]
+// defaults (or a saved view), then the preset, then the explicit options.
+int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* command,
+                        RenderSettings& settings, LoadedScene& loaded) {
     // Options are validated before any work, so a usage error never loads a scene.
     std::optional<std::pair<int, int>> size;
     std::optional<DebugView> view;
@@ -133,13 +146,20 @@ int runRender(const RenderOptions& o, CLI::App& app) {
         app.exit(e);  // prints the message in CLI11's format
         return kUsageError;
     } catch (const Error& e) {
-        fmt::print(stderr, "lucerna render: {}\n", e.what());
+        fmt::print(stderr, "lucerna {}: {}\n", command, e.what());
         return kUsageError;
     }
 
-    LoadedScene loaded = loadScene(o.scene);
+    if (!o.settingsFile.empty()) {
+        // A saved view: its scene (unless one is named), settings, camera, lights and fog.
+        const SavedView saved = loadSavedView(o.settingsFile);
+        loaded = loadScene(o.sceneGiven ? o.scene : saved.scene);
+        applySavedView(saved, loaded.scene, settings);
+    } else {
+        loaded = loadScene(o.scene);
+        loaded.render.applyTo(settings);
+    }
     for (const std::string& w : loaded.warnings) fmt::print(stderr, "warning: {}\n", w);
-    loaded.render.applyTo(settings);
     applyPreset(preset, settings);  // over the scene's defaults, under the explicit options
     if (size) std::tie(settings.width, settings.height) = *size;
     if (view) settings.view = *view;
@@ -166,15 +186,21 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     if (o.multiMapSize) so.multiMapSize = *o.multiMapSize;
     if (shadowBias) std::tie(so.constantBias, so.slopeBias, so.normalBias) =
         std::tuple((*shadowBias)[0], (*shadowBias)[1], (*shadowBias)[2]);
-    settings.threads = o.threads;
+    if (o.threads > 0 || o.settingsFile.empty()) settings.threads = o.threads;
     if (o.camera >= 0) settings.camera = o.camera;
     try {
         settings.validate();  // combinations of options (a view its pipeline lacks, ...)
     } catch (const Error& e) {
-        fmt::print(stderr, "lucerna render: {}\n", e.what());
+        fmt::print(stderr, "lucerna {}: {}\n", command, e.what());
         return kUsageError;
     }
+    return 0;
+}
 
+int runRender(const RenderOptions& o, CLI::App& app) {
+    RenderSettings settings;
+    LoadedScene loaded;
+    if (int code = settingsFromOptions(o, app, "render", settings, loaded)) return code;
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
     if (frame.stats.nonFiniteValues > 0)
@@ -189,12 +215,124 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     return 0;
 }
 
+// `lucerna view`'s own options (the frame's are RenderOptions).
+struct ViewOptions {
+    std::string window, stats, screenshot, screenshotDir = ".", lightRange = "small";
+    int frames = 0, lights = 0;
+    uint64_t lightSeed = 2012;
+    float lightIntensity = 1.0f, scale = 1.0f, animateSpeed = 0.5f;
+    bool keepSceneLights = false, animate = false, fly = false, noUi = false, vsync = false,
+         followWindow = false;
+};
+
+int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
+#ifdef LUCERNA_HAVE_VIEWER
+    viewer::ViewerOptions o;
+    try {
+        if (!vo.window.empty()) std::tie(o.windowWidth, o.windowHeight) = parseSize(vo.window);
+        if (!vo.stats.empty() && vo.stats != "json")
+            throw CLI::ValidationError("--stats", "expected json, got '" + vo.stats + "'");
+        if (vo.frames < 0) throw CLI::ValidationError("--frames", "must be >= 0 (0: interactive)");
+        if (vo.lights < 0 || vo.lights > 1000000)
+            throw CLI::ValidationError("--lights", "must be in 0..1000000");
+        if (!(vo.scale >= 0.05f && vo.scale <= 1.0f))
+            throw CLI::ValidationError("--scale", "must be in 0.05..1");
+        float lo = 1, hi = 2;
+        char comma = 0, extra = 0;
+        if (vo.lightRange == "large") lo = 35, hi = 40;
+        else if (vo.lightRange != "small" &&
+                 (std::sscanf(vo.lightRange.c_str(), "%f%c%f%c", &lo, &comma, &hi, &extra) != 3 ||
+                  comma != ',' || !(lo > 0) || !(hi >= lo) || !std::isfinite(hi)))
+            throw CLI::ValidationError("--light-range", "expected small (1-2), large (35-40) or "
+                                                        "MIN,MAX with 0 < MIN <= MAX, got '" +
+                                                            vo.lightRange + "'");
+        o.generated.rangeMin = lo, o.generated.rangeMax = hi;
+    } catch (const CLI::Error& e) {
+        app.exit(e);
+        return kUsageError;
+    }
+    RenderSettings settings;
+    LoadedScene loaded;
+    if (int code = settingsFromOptions(ro, app, "view", settings, loaded)) return code;
+    o.source = ro.scene;
+    o.scene = std::move(loaded);
+    o.settings = settings;
+    o.generated.enabled = vo.lights > 0;
+    o.generated.count = vo.lights > 0 ? vo.lights : o.generated.count;
+    o.generated.seed = vo.lightSeed;
+    o.generated.intensity = vo.lightIntensity;
+    o.generated.replaceSceneLights = !vo.keepSceneLights;
+    o.animation.enabled = vo.animate;
+    o.animation.speed = vo.animateSpeed;
+    o.followWindow = vo.followWindow;
+    o.renderScale = vo.scale;
+    o.orbit = !vo.fly;
+    o.showUi = !vo.noUi;
+    o.vsync = vo.vsync;
+    o.frames = vo.frames;
+    o.screenshot = vo.screenshot;
+    o.screenshotDir = vo.screenshotDir;
+    o.statsJson = vo.stats == "json";
+    return viewer::runViewer(std::move(o));
+#else
+    (void)ro, (void)vo, (void)app;
+    fmt::print(stderr, "lucerna view: this build has no viewer (it needs SDL2 and Dear ImGui: "
+                       "apt-get install libsdl2-dev libimgui-dev, then configure again)\n");
+    return kRuntimeError;
+#endif
+}
+
 int runInfo() {
     fmt::print("lucerna {}\n", LUCERNA_VERSION);
     fmt::print("simd: {} ({} lanes per kernel, {} native float lanes)\n", simd::targetName(),
                simd::kLanes, simd::nativeLanes());
     fmt::print("threads: {} hardware\n", ThreadPool::hardwareThreads());
     return 0;
+}
+
+// The options render and view share: what the frame looks like.
+void addRenderOptions(CLI::App* cmd, RenderOptions& ro) {
+    cmd->add_option("--size", ro.size, "WIDTHxHEIGHT (default 1280x720 or the scene's)");
+    cmd->add_option("--threads", ro.threads, "worker threads (0: all)");
+    cmd->add_option("--view", ro.view,
+                    "shaded, depth, normal, primitive-id, overdraw, ambient, diffuse, "
+                    "specular, emission, albedo, shadow-map, shadow-mask, izb-samples, "
+                    "shadow-error, penumbra");
+    cmd->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
+    cmd->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
+    cmd->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");
+    cmd->add_option("--tonemap", ro.toneMap, "tone curve: clamp (default), reinhard, aces");
+    cmd->add_option("--pipeline", ro.pipeline,
+                    "forward (default), deferred, forward-plus or clustered");
+    cmd->add_flag("--depth-prepass", ro.depthPrepass, "forward: depth pass first, shade with EQUAL");
+    cmd->add_flag("--front-to-back", ro.frontToBack, "forward: draw opaque objects nearest first");
+    cmd->add_flag("--all-lights", ro.allLights,
+                  "forward: every fragment evaluates every light (no per-object light culling)");
+    cmd->add_option("--shadows", ro.shadows, "shadows: none (default), map, raytraced or izb");
+    cmd->add_option("--shadow-map-size", ro.shadowMapSize,
+                    "shadow map texels per side (cube maps: per face; default 2048)");
+    cmd->add_option("--pcf", ro.pcf, "shadow map PCF kernel side, odd (default 1: hard)");
+    cmd->add_option("--shadow-bias", ro.shadowBias,
+                    "shadow map biases CONSTANT,SLOPE,NORMAL in texels (default 0.5,1,1)");
+    cmd->add_flag("--no-pcss", ro.noPcss, "area lights: hard shadow maps instead of PCSS");
+    cmd->add_option("--soft-shadows", ro.softShadows,
+                    "area lights' shadow maps: pcss (default), multimap (one hard map per "
+                    "light sample, averaged) or hard (one map from the centre)");
+    cmd->add_option("--multi-map-size", ro.multiMapSize,
+                    "texels per cube face of each multimap sample map (default 512)");
+    cmd->add_option("--area-samples", ro.areaSamples,
+                    "samples per area light, for lighting and shadow rays (0: the light's)");
+    cmd->add_option("--shadow-light", ro.shadowLight,
+                    "light index the shadow-map and shadow-mask views show (default: first)");
+    cmd->add_option("--texture-filter", ro.textureFilter,
+                    "nearest, bilinear or trilinear (default: mipmapped)");
+    cmd->add_option("--exposure", ro.exposure, "exposure in EV stops (colour × 2^stops)");
+    cmd->add_option("--fog-distance", ro.fogDistance,
+                    "fog distance: plane (eye-plane depth) or radial; overrides the scene");
+    cmd->add_option("--camera", ro.camera, "index of the scene camera to use");
+    cmd->add_option("--preset", ro.preset,
+                    "settings bundle applied before the other options: none, opengl "
+                    "(OpenGL 2.1 fixed function: Gouraud, Blinn, linear, ...)");
 }
 
 }  // namespace
@@ -206,50 +344,41 @@ int main(int argc, char** argv) {
 
     RenderOptions ro;
     CLI::App* render = app.add_subcommand("render", "render a scene to an image (default: builtin:demo)");
-    render->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
+    CLI::Option* renderScene =
+        render->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
     render->add_option("-o,--output", ro.output, "output image (.png, .pfm, .exr)");
-    render->add_option("--size", ro.size, "WIDTHxHEIGHT (default 1280x720 or the scene's)");
-    render->add_option("--threads", ro.threads, "worker threads (0: all)");
-    render->add_option("--view", ro.view,
-                       "shaded, depth, normal, primitive-id, overdraw, ambient, diffuse, "
-                       "specular, emission, albedo, shadow-map, shadow-mask, izb-samples, "
-                       "shadow-error, penumbra");
-    render->add_option("--encoding", ro.encoding, "PNG encoding: srgb (default) or linear");
-    render->add_option("--shading", ro.shading, "shading frequency: flat, gouraud, phong (default)");
-    render->add_option("--specular", ro.specular, "specular model: phong or blinn (default)");
-    render->add_option("--tonemap", ro.toneMap, "tone curve: clamp (default), reinhard, aces");
-    render->add_option("--pipeline", ro.pipeline,
-                       "forward (default), deferred, forward-plus or clustered");
-    render->add_flag("--depth-prepass", ro.depthPrepass, "forward: depth pass first, shade with EQUAL");
-    render->add_flag("--front-to-back", ro.frontToBack, "forward: draw opaque objects nearest first");
-    render->add_flag("--all-lights", ro.allLights,
-                     "forward: every fragment evaluates every light (no per-object light culling)");
-    render->add_option("--shadows", ro.shadows, "shadows: none (default), map, raytraced or izb");
-    render->add_option("--shadow-map-size", ro.shadowMapSize,
-                       "shadow map texels per side (cube maps: per face; default 2048)");
-    render->add_option("--pcf", ro.pcf, "shadow map PCF kernel side, odd (default 1: hard)");
-    render->add_option("--shadow-bias", ro.shadowBias,
-                       "shadow map biases CONSTANT,SLOPE,NORMAL in texels (default 0.5,1,1)");
-    render->add_flag("--no-pcss", ro.noPcss, "area lights: hard shadow maps instead of PCSS");
-    render->add_option("--soft-shadows", ro.softShadows,
-                       "area lights' shadow maps: pcss (default), multimap (one hard map per "
-                       "light sample, averaged) or hard (one map from the centre)");
-    render->add_option("--multi-map-size", ro.multiMapSize,
-                       "texels per cube face of each multimap sample map (default 512)");
-    render->add_option("--area-samples", ro.areaSamples,
-                       "samples per area light, for lighting and shadow rays (0: the light's)");
-    render->add_option("--shadow-light", ro.shadowLight,
-                       "light index the shadow-map and shadow-mask views show (default: first)");
-    render->add_option("--texture-filter", ro.textureFilter,
-                       "nearest, bilinear or trilinear (default: mipmapped)");
-    render->add_option("--exposure", ro.exposure, "exposure in EV stops (colour × 2^stops)");
-    render->add_option("--fog-distance", ro.fogDistance,
-                       "fog distance: plane (eye-plane depth) or radial; overrides the scene");
-    render->add_option("--camera", ro.camera, "index of the scene camera to use");
-    render->add_option("--preset", ro.preset,
-                       "settings bundle applied before the other options: none, opengl "
-                       "(OpenGL 2.1 fixed function: Gouraud, Blinn, linear, ...)");
+    addRenderOptions(render, ro);
+    render->add_option("--settings", ro.settingsFile,
+                       "a saved view (the JSON of a viewer screenshot): its scene, camera, "
+                       "lights, fog and settings; later options override them");
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
+
+    ViewOptions vo;
+    CLI::App* view = app.add_subcommand("view", "an interactive window over the renderer "
+                                                "(--frames N: headless run, then exit)");
+    CLI::Option* viewScene =
+        view->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
+    addRenderOptions(view, ro);
+    view->add_option("--settings", ro.settingsFile, "start from a saved view (a screenshot's JSON)");
+    view->add_option("--window", vo.window, "window WIDTHxHEIGHT (default: the render size)");
+    view->add_flag("--follow-window", vo.followWindow, "render size follows the window (x --scale)");
+    view->add_option("--scale", vo.scale, "with --follow-window: render size / window size");
+    view->add_option("--lights", vo.lights, "generate N point lights (0: the scene's lights)");
+    view->add_option("--light-range", vo.lightRange, "generated lights' range: small (1-2), "
+                                                     "large (35-40) or MIN,MAX");
+    view->add_option("--light-seed", vo.lightSeed, "generated lights' seed (default 2012)");
+    view->add_option("--light-intensity", vo.lightIntensity, "generated lights' intensity");
+    view->add_flag("--keep-scene-lights", vo.keepSceneLights, "generated lights besides the scene's");
+    view->add_flag("--animate", vo.animate, "lights orbit the scene's centre (seeded speeds)");
+    view->add_option("--animate-speed", vo.animateSpeed, "fastest light's angular speed, rad/s");
+    view->add_flag("--fly", vo.fly, "start in fly mode (default: orbit)");
+    view->add_flag("--no-ui", vo.noUi, "start with the panels hidden (Tab shows them)");
+    view->add_flag("--vsync", vo.vsync, "wait for the display's refresh");
+    view->add_option("--frames", vo.frames, "headless: run N frames (scripted camera) and exit");
+    view->add_option("--screenshot", vo.screenshot,
+                     "after the last frame write PATH.png (window), PATH.frame.png and PATH.json");
+    view->add_option("--screenshot-dir", vo.screenshotDir, "where F12 writes lucerna-NNNN.png");
+    view->add_option("--stats", vo.stats, "print the run's statistics to stdout on exit: json");
 
     BenchOptions bo;
     CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster, pipelines, shadows");
@@ -284,6 +413,11 @@ int main(int argc, char** argv) {
     }
     try {
         if (app.got_subcommand("info")) return runInfo();
+        if (app.got_subcommand("view")) {
+            ro.sceneGiven = viewScene->count() > 0;
+            return runView(ro, vo, *view);
+        }
+        ro.sceneGiven = renderScene->count() > 0;
         if (app.got_subcommand("bench")) {
             auto size = bo.size.empty() ? std::pair{1280, 720} : parseSize(bo.size);
             return runBench(bo, size.first, size.second);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <cmath>
 
 namespace lucerna {
@@ -29,26 +30,48 @@ float srgbToLinear(float v) {
 
 namespace {
 
-// kSrgbThresholds[b] is the linear value from which sRGB encoding rounds to byte b + 1, so
-// encoding is a binary search (8 compares) instead of a pow per channel; exact to float
-// precision of the thresholds.
+// thresholds[b] is the linear value from which sRGB encoding rounds to byte b + 1. Encoding
+// looks up the byte at the start of the value's bucket (the float's exponent and top 8
+// mantissa bits: a bucket spans at most one threshold, the sRGB curve being flat enough at
+// that resolution) and steps past the thresholds the value reaches: exact, with no pow and
+// no search (the binary search it replaces cost ~60 ns a pixel in branch misses).
 struct SrgbTable {
+    static constexpr uint32_t kLowBits = 113u << 23;  // 2^-14: below it every value is byte 0
+    static constexpr size_t kBuckets = 14 * 256;      // exponents 2^-14 .. 2^-1
     std::array<float, 255> thresholds;
+    std::array<uint8_t, kBuckets> start;
     SrgbTable() {
         for (int b = 0; b < 255; ++b) thresholds[b] = srgbToLinear((float(b) + 0.5f) / 255.0f);
+        for (size_t k = 0; k < kBuckets; ++k) {
+            const uint32_t bits = kLowBits + uint32_t(k << 15);
+            float v;
+            std::memcpy(&v, &bits, sizeof v);
+            start[k] = uint8_t(std::upper_bound(thresholds.begin(), thresholds.end(), v) -
+                               thresholds.begin());
+        }
     }
     uint8_t encode(float v) const {
         if (!(v > 0)) return 0;  // NaN and negatives map to 0
-        return uint8_t(std::upper_bound(thresholds.begin(), thresholds.end(), v) -
-                       thresholds.begin());
+        if (v >= 1) return 255;
+        uint32_t bits;
+        std::memcpy(&bits, &v, sizeof bits);
+        if (bits < kLowBits) return 0;  // thresholds[0] ≈ 1.5e-4 > 2^-14
+        unsigned b = start[(bits - kLowBits) >> 15];
+        while (b < 255 && v >= thresholds[b]) ++b;
+        return uint8_t(b);
     }
 };
 
 }  // namespace
 
 std::vector<uint8_t> encode8(const Image& image, Encoding encoding) {
-    static const SrgbTable srgb;
     std::vector<uint8_t> out(image.pixels().size() * 4);
+    encode8(image.pixels().data(), image.pixels().size(), encoding, out.data());
+    return out;
+}
+
+void encode8(const Vec4f* pixels, size_t count, Encoding encoding, uint8_t* out) {
+    static const SrgbTable srgb;
     auto quantize = [](float v) {
         // NaN maps to 0, never to an arbitrary byte.
         if (!(v > 0)) return uint8_t(0);
@@ -56,12 +79,12 @@ std::vector<uint8_t> encode8(const Image& image, Encoding encoding) {
         return uint8_t(std::lround(v * 255.0f));
     };
     size_t i = 0;
-    for (const Vec4f& p : image.pixels()) {
+    for (size_t k = 0; k < count; ++k) {
+        const Vec4f& p = pixels[k];
         for (int c = 0; c < 3; ++c)
             out[i++] = encoding == Encoding::Srgb ? srgb.encode(p[c]) : quantize(p[c]);
         out[i++] = quantize(p.w);
     }
-    return out;
 }
 
 }  // namespace lucerna

@@ -40,5 +40,7 @@ float srgbToLinear(float encoded);
 
 // 8-bit RGBA, row-major from the top; values clamped to [0, 1] first, rounded to nearest.
 std::vector<uint8_t> encode8(const Image& image, Encoding encoding);
+// The same for `count` pixels into out[0 .. 4·count) (the viewer's texture rows).
+void encode8(const Vec4f* pixels, size_t count, Encoding encoding, uint8_t* out);
 
 }  // namespace lucerna

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/parallel.h"
+#include "pipelines/light_culling.h"
 #include "pipelines/lit_program.h"
 #include "raster/rasterizer.h"
 #include "scene/render_settings.h"
@@ -24,6 +25,7 @@ struct PassLog {
     std::vector<std::pair<std::string, double>> passes;  // name → ms, in order (names repeat-merge)
     std::vector<std::pair<std::string, size_t>> memory;  // name → bytes
     size_t trianglesIn = 0, trianglesRasterized = 0, fragments = 0;
+    LightListStats lightLists;  // Forward+ and clustered: lights per tile or cluster
 
     void add(const std::string& name, double ms) {
         for (auto& [n, t] : passes)

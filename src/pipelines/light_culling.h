@@ -16,6 +16,7 @@
 //                 light indices per cell, in the order of the light array
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -137,6 +138,14 @@ struct TileDepth {
 void tileDepths(const ThreadPool& pool, const raster::Framebuffer& fb, int tileSize,
                 std::vector<TileDepth>& out);
 
+// Lights per cell of a frame's lists ("tile" for Forward+'s opaque lists, "cluster").
+struct LightListStats {
+    const char* cell = "";
+    size_t cells = 0;
+    double mean = 0;
+    uint32_t max = 0;
+};
+
 // Light indices per cell, compressed rows: cell c holds indices[offsets[c] .. offsets[c + 1]).
 struct LightGrid {
     std::vector<uint32_t> offsets{0};
@@ -146,6 +155,20 @@ struct LightGrid {
         return {indices.data() + offsets[c], offsets[c + 1] - offsets[c]};
     }
     size_t bytes() const { return (offsets.capacity() + indices.capacity()) * sizeof(uint32_t); }
+    // Lights per cell over cells first, first + stride, ... (FrameStats::lightLists).
+    LightListStats stats(const char* cellName, size_t first = 0, size_t stride = 1) const {
+        LightListStats s;
+        s.cell = cellName;
+        uint64_t total = 0;
+        for (size_t c = first; c < cells(); c += stride) {
+            const uint32_t n = offsets[c + 1] - offsets[c];
+            total += n;
+            s.max = std::max(s.max, n);
+            ++s.cells;
+        }
+        s.mean = s.cells ? double(total) / double(s.cells) : 0.0;
+        return s;
+    }
 };
 
 // A grid of screen tiles with `cellsPerTile` cells each: cell k of tile t (row-major tiles) is

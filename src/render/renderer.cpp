@@ -532,6 +532,10 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         stats.trianglesIn = log.trianglesIn;
         stats.trianglesRasterized = log.trianglesRasterized;
         stats.fragments = log.fragments;
+        stats.lightListCell = log.lightLists.cell;
+        stats.lightListCells = log.lightLists.cells;
+        stats.lightsPerCellMean = log.lightLists.mean;
+        stats.lightsPerCellMax = log.lightLists.max;
     } else {
         // Geometric debug views: one pass of the whole scene, the same in every pipeline.
         raster::PassState state;

@@ -27,6 +27,11 @@ struct FrameStats {
     // Screen-space shadows: lanes not on their pixel's camera sample (transparent surfaces,
     // hidden fragments), answered by shadow rays instead of the mask.
     size_t shadowFallbackLanes = 0;
+    // Forward+ and clustered: lights per tile (opaque lists) or per cluster, over all cells.
+    std::string lightListCell;  // "tile", "cluster"; empty for the other pipelines
+    size_t lightListCells = 0;
+    double lightsPerCellMean = 0;
+    uint32_t lightsPerCellMax = 0;
     // Memory the frame's buffers hold, by name (frame buffer, G-buffer, light lists), in bytes.
     std::vector<std::pair<std::string, size_t>> memory;
     int threads = 1;

@@ -141,6 +141,9 @@ SpecularModel parseSpecularModel(const std::string& name) {
 const char* toString(ToneMap op) { return nameOf(kToneMapNames, op); }
 ToneMap parseToneMap(const std::string& name) { return parseName(kToneMapNames, name, "tone map"); }
 const char* toString(FlatPoint point) { return nameOf(kFlatPointNames, point); }
+FlatPoint parseFlatPoint(const std::string& name) {
+    return parseName(kFlatPointNames, name, "flat point");
+}
 const char* toString(Preset preset) { return nameOf(kPresetNames, preset); }
 Preset parsePreset(const std::string& name) { return parseName(kPresetNames, name, "preset"); }
 

@@ -197,6 +197,7 @@ SpecularModel parseSpecularModel(const std::string& name);
 const char* toString(ToneMap op);
 ToneMap parseToneMap(const std::string& name);
 const char* toString(FlatPoint point);  // "centroid", "last-vertex"
+FlatPoint parseFlatPoint(const std::string& name);
 const char* toString(PipelineKind kind);  // "forward", "deferred", "forward-plus", "clustered"
 PipelineKind parsePipeline(const std::string& name);
 const char* toString(Preset preset);    // "none", "opengl"

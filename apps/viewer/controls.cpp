@@ -1,0 +1,373 @@
+#include "controls.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <type_traits>
+#include <variant>
+
+#include "shading/fog.h"
+#include "simd/simd.h"
+
+namespace lucerna::viewer {
+
+void FrameHistory::add(FrameSample sample) {
+    constexpr double kAlpha = 0.1;
+    if (sample.loopMs <= 0) sample.loopMs = sample.renderMs;  // the first frame has no interval
+    loopMs_ = samples_.empty() ? sample.loopMs : loopMs_ + kAlpha * (sample.loopMs - loopMs_);
+    renderMs_ = samples_.empty() ? sample.renderMs
+                                 : renderMs_ + kAlpha * (sample.renderMs - renderMs_);
+    samples_.push_back(std::move(sample));
+    while (samples_.size() > 1 && samples_.back().time - samples_.front().time > kSeconds)
+        samples_.pop_front();
+}
+
+namespace {
+
+// A combo over the values 0 .. count−1 of an enum, named by toString.
+template <class E, class Name>
+bool enumCombo(const char* label, E& value, int count, Name name) {
+    bool changed = false;
+    if (ImGui::BeginCombo(label, name(value))) {
+        for (int i = 0; i < count; ++i) {
+            const E e = E(i);
+            const bool selected = e == value;
+            if (ImGui::Selectable(name(e), selected)) value = e, changed = true;
+            if (selected) ImGui::SetItemDefaultFocus();
+        }
+        ImGui::EndCombo();
+    }
+    return changed;
+}
+template <class E>
+bool enumCombo(const char* label, E& value, int count) {
+    return enumCombo(label, value, count, [](E e) { return toString(e); });
+}
+
+constexpr int kViews = int(DebugView::Penumbra) + 1;
+constexpr int kShadowTechniques = int(ShadowTechnique::Planar) + 1;
+
+bool colorEdit(const char* label, Color3f& c) {
+    float v[3] = {c.x, c.y, c.z};
+    if (!ImGui::ColorEdit3(label, v, ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR))
+        return false;
+    c = {std::max(v[0], 0.0f), std::max(v[1], 0.0f), std::max(v[2], 0.0f)};
+    return true;
+}
+
+bool vecEdit(const char* label, Vec3f& p, float speed) {
+    float v[3] = {p.x, p.y, p.z};
+    if (!ImGui::DragFloat3(label, v, speed, 0, 0, "%.3f")) return false;
+    p = {v[0], v[1], v[2]};
+    return true;
+}
+
+bool directionEdit(const char* label, Vec3f& d) {
+    Vec3f v = d;
+    if (!vecEdit(label, v, 0.01f)) return false;
+    if (dot(v, v) > 1e-8f) d = normalize(v);
+    return true;
+}
+
+void renderSection(ViewerState& s, UiState& ui) {
+    RenderSettings& r = s.settings;
+    enumCombo("pipeline", r.pipeline, 4);
+    enumCombo("shading", r.shading, 3);
+    enumCombo("specular", r.specular, 2);
+    enumCombo("view", r.view, kViews);
+    enumCombo("texture filter", r.textureFilter, 3);
+    enumCombo("tone map", r.toneMap, 3);
+    ImGui::SliderFloat("exposure (EV)", &r.exposure, -8.0f, 8.0f, "%.2f");
+    enumCombo("encoding", r.encoding, 2, [](Encoding e) {
+        return e == Encoding::Srgb ? "srgb" : "linear";
+    });
+    if (r.shading == ShadingMode::Flat) enumCombo("flat point", r.flatPoint, 2);
+    if (r.shading != ShadingMode::Phong) {
+        ImGui::Checkbox("clamp vertex colours", &r.clampVertexColors);
+        if (r.shading == ShadingMode::Gouraud) ImGui::Checkbox("fog per vertex", &r.vertexFog);
+    }
+    if (r.pipeline == PipelineKind::Forward) {
+        ImGui::Checkbox("depth pre-pass", &r.forward.depthPrepass);
+        ImGui::Checkbox("front to back", &r.forward.sortFrontToBack);
+        ImGui::Checkbox("cull lights per object", &r.forward.cullLightsPerObject);
+    }
+    // Render size: fixed presets or the window's size times a scale.
+    ImGui::Checkbox("size follows window", &ui.followWindow);
+    if (ui.followWindow) {
+        ImGui::SliderFloat("scale", &ui.renderScale, 0.25f, 1.0f, "%.2f");
+    } else {
+        static constexpr std::array<std::pair<int, int>, 6> kSizes = {
+            {{320, 180}, {640, 360}, {960, 540}, {1280, 720}, {1600, 900}, {1920, 1080}}};
+        char current[32];
+        std::snprintf(current, sizeof current, "%dx%d", r.width, r.height);
+        if (ImGui::BeginCombo("size", current)) {
+            for (auto [w, h] : kSizes) {
+                char name[32];
+                std::snprintf(name, sizeof name, "%dx%d", w, h);
+                if (ImGui::Selectable(name, w == r.width && h == r.height)) r.width = w, r.height = h;
+            }
+            ImGui::EndCombo();
+        }
+    }
+    int threads = r.threads;
+    if (ImGui::SliderInt("threads (0: all)", &threads, 0, 64)) r.threads = threads;
+}
+
+void shadowSection(ViewerState& s) {
+    RenderSettings& r = s.settings;
+    ShadowOptions& o = r.shadowOptions;
+    enumCombo("technique", r.shadows, kShadowTechniques);
+    if (r.shadows == ShadowTechnique::Map) {
+        int log2Size = int(std::lround(std::log2(double(std::max(o.mapSize, 16)))));
+        char label[32];
+        std::snprintf(label, sizeof label, "%d", 1 << log2Size);
+        if (ImGui::SliderInt("map size", &log2Size, 6, 13, label)) o.mapSize = 1 << log2Size;
+        int pcf = o.pcf;
+        if (ImGui::SliderInt("PCF kernel", &pcf, 1, 15)) o.pcf = pcf | 1;
+        ImGui::SliderFloat("constant bias", &o.constantBias, 0.0f, 8.0f, "%.2f texels");
+        ImGui::SliderFloat("slope bias", &o.slopeBias, 0.0f, 8.0f, "%.2f texels");
+        ImGui::SliderFloat("normal bias", &o.normalBias, 0.0f, 8.0f, "%.2f texels");
+        ImGui::Checkbox("fit to view (directional)", &o.fitToView);
+        int soft = o.multiMap ? 1 : (o.soft ? 0 : 2);
+        ImGui::TextUnformatted("area lights:");
+        ImGui::SameLine();
+        bool changed = ImGui::RadioButton("PCSS", &soft, 0);
+        ImGui::SameLine();
+        changed |= ImGui::RadioButton("multi-map", &soft, 1);
+        ImGui::SameLine();
+        changed |= ImGui::RadioButton("hard", &soft, 2);
+        if (changed) o.soft = soft == 0, o.multiMap = soft == 1;
+        if (o.multiMap) {
+            int m = int(std::lround(std::log2(double(std::max(o.multiMapSize, 16)))));
+            std::snprintf(label, sizeof label, "%d", 1 << m);
+            if (ImGui::SliderInt("multi-map size", &m, 5, 11, label)) o.multiMapSize = 1 << m;
+        }
+    }
+    if (r.shadows == ShadowTechnique::Izb) {
+        ImGui::SliderInt("IZB grid (0: matched)", &o.izbGrid, 0, 4096);
+        if (o.izbGrid > 0 && o.izbGrid < 16) o.izbGrid = 16;
+    }
+    ImGui::SliderInt("area light samples (0: own)", &o.areaSamples, 0, 64);
+    ImGui::SliderInt("shadowed lights at most", &o.maxLights, 0, 64);
+    ImGui::SliderInt("debug light (-1: first)", &o.debugLight, -1,
+                     std::max(0, s.lightCount() - 1));
+}
+
+void fogSection(ViewerState& s) {
+    Fog& f = s.fog();
+    enumCombo("fog mode", f.mode, 4, [](Fog::Mode m) { return shading::toString(m); });
+    if (f.mode == Fog::Mode::None) return;
+    if (enumCombo("distance", f.distance, 2, [](Fog::Distance d) { return shading::toString(d); }))
+        s.settings.fogDistance.reset();  // the scene's fog is edited directly
+    colorEdit("fog colour", f.color);
+    if (f.mode == Fog::Mode::Linear) {
+        ImGui::DragFloat("start", &f.start, 0.1f, 0.0f, 1e6f);
+        ImGui::DragFloat("end", &f.end, 0.1f, 0.0f, 1e6f);
+        if (f.end <= f.start) f.end = f.start + 1e-3f;
+    } else {
+        ImGui::DragFloat("density", &f.density, 0.001f, 0.0f, 10.0f, "%.4f");
+    }
+}
+
+void lightsSection(ViewerState& s, UiState& ui) {
+    GeneratedLights& g = s.generated;
+    ImGui::Checkbox("generated lights", &g.enabled);
+    if (g.enabled) {
+        ImGui::Checkbox("replace the scene's lights", &g.replaceSceneLights);
+        ImGui::SliderInt("count", &g.count, 1, 16384, "%d", ImGuiSliderFlags_Logarithmic);
+        if (ImGui::Button("small range 1-2")) g.rangeMin = 1, g.rangeMax = 2;
+        ImGui::SameLine();
+        if (ImGui::Button("large range 35-40")) g.rangeMin = 35, g.rangeMax = 40;
+        ImGui::DragFloatRange2("range", &g.rangeMin, &g.rangeMax, 0.05f, 0.05f, 1000.0f);
+        g.rangeMin = std::max(g.rangeMin, 0.05f);
+        g.rangeMax = std::max(g.rangeMax, g.rangeMin);
+        ImGui::SliderFloat("intensity", &g.intensity, 0.0f, 4.0f);
+        int seed = int(g.seed);
+        if (ImGui::InputInt("seed", &seed)) g.seed = uint64_t(std::max(seed, 0));
+    }
+    LightAnimation& a = s.animation;
+    ImGui::Checkbox("animate (orbit)", &a.enabled);
+    if (a.enabled) {
+        ImGui::SliderFloat("angular speed", &a.speed, 0.0f, 3.0f, "%.2f rad/s");
+        int seed = int(a.seed);
+        if (ImGui::InputInt("animation seed", &seed)) a.seed = uint64_t(std::max(seed, 0));
+        ImGui::Text("time %.2f s", s.time);
+        ImGui::SameLine();
+        if (ImGui::Button("reset time")) s.time = 0;
+    }
+    colorEdit("scene ambient", s.ambient());
+
+    const int n = s.lightCount();
+    ImGui::Separator();
+    ImGui::Text("%d lights", n);
+    if (n == 0) return;
+    ui.selectedLight = std::clamp(ui.selectedLight, 0, n - 1);
+    ImGui::SliderInt("edit light", &ui.selectedLight, 0, n - 1);
+    Light& l = s.light(ui.selectedLight);
+    static constexpr const char* kKinds[] = {"directional", "point", "spot", "area"};
+    ImGui::Text("%s (%s)", l.name.empty() ? "unnamed" : l.name.c_str(), kKinds[l.shape.index()]);
+    Color3f c = l.diffuse;
+    if (colorEdit("colour", c)) l.setColor(c);
+    ImGui::DragFloat("light intensity", &l.intensity, 0.01f, 0.0f, 1e4f);
+    bool finite = l.attenuation.finiteRange();
+    if (ImGui::Checkbox("finite range", &finite))
+        l.attenuation.range = finite ? 10.0f : std::numeric_limits<float>::infinity();
+    if (finite) ImGui::DragFloat("light range", &l.attenuation.range, 0.05f, 0.01f, 1e5f);
+    ImGui::Checkbox("casts shadows", &l.castsShadows);
+    const float step = 0.002f * std::max(1.0f, length(s.bounds().extent()));
+    std::visit(
+        [&](auto& shape) {
+            using S = std::decay_t<decltype(shape)>;
+            if constexpr (std::is_same_v<S, DirectionalLight>) {
+                directionEdit("direction", shape.direction);
+            } else {
+                vecEdit("position", shape.position, step);
+                if constexpr (std::is_same_v<S, SpotLight>) directionEdit("direction", shape.direction);
+            }
+        },
+        l.shape);
+}
+
+void cameraSection(ViewerState& s, UiState& ui) {
+    CameraControl& c = s.camera;
+    int mode = c.mode == CameraControl::Mode::Fly ? 0 : 1;
+    ImGui::RadioButton("fly", &mode, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("orbit", &mode, 1);
+    c.mode = mode == 0 ? CameraControl::Mode::Fly : CameraControl::Mode::Orbit;
+    ImGui::SameLine();
+    if (ImGui::Button("frame scene (F)")) ui.requestFrameScene = true;
+    ui.sceneCamera = std::clamp(ui.sceneCamera, 0, s.sceneCameraCount() - 1);
+    if (enumCombo("scene camera", ui.sceneCamera, s.sceneCameraCount(),
+                  [&](int i) { return s.sceneCamera(i).name.c_str(); }))
+        ui.requestCamera = true;
+    ImGui::SliderFloat("fly speed", &c.speed, 1e-3f, 100.0f, "%.3f u/s",
+                       ImGuiSliderFlags_Logarithmic);
+    const Camera cam = c.camera();
+    ImGui::Text("eye    %.2f %.2f %.2f", cam.eye.x, cam.eye.y, cam.eye.z);
+    ImGui::Text("target %.2f %.2f %.2f", cam.target.x, cam.target.y, cam.target.z);
+    ImGui::TextDisabled("fly: WASD, E/Space up, Q down, right-drag look, wheel speed");
+    ImGui::TextDisabled("orbit: left-drag, wheel dolly; Shift slower, Ctrl faster");
+}
+
+// A stable colour per pass name, in order of first appearance.
+ImU32 passColor(const std::string& name) {
+    static std::map<std::string, int> order;
+    static constexpr ImU32 kPalette[] = {IM_COL32(86, 180, 233, 255), IM_COL32(230, 159, 0, 255),
+                                         IM_COL32(0, 158, 115, 255),  IM_COL32(240, 228, 66, 255),
+                                         IM_COL32(213, 94, 0, 255),   IM_COL32(204, 121, 167, 255),
+                                         IM_COL32(0, 114, 178, 255),  IM_COL32(170, 170, 170, 255)};
+    auto [it, added] = order.try_emplace(name, int(order.size()));
+    (void)added;
+    return kPalette[size_t(it->second) % std::size(kPalette)];
+}
+
+}  // namespace
+
+void drawControls(ViewerState& s, UiState& ui) {
+    const ImGuiViewport* vp = ImGui::GetMainViewport();
+    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x - 10, vp->WorkPos.y + 10),
+                            ImGuiCond_FirstUseEver, ImVec2(1, 0));
+    ImGui::SetNextWindowSize(ImVec2(380, std::min(vp->WorkSize.y - 20, 640.0f)),
+                             ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowBgAlpha(0.85f);
+    if (!ImGui::Begin("Lucerna controls")) {
+        ImGui::End();
+        return;
+    }
+    ImGui::PushItemWidth(170);
+    if (ImGui::CollapsingHeader("render", ImGuiTreeNodeFlags_DefaultOpen)) renderSection(s, ui);
+    if (ImGui::CollapsingHeader("shadows", ImGuiTreeNodeFlags_DefaultOpen)) shadowSection(s);
+    if (ImGui::CollapsingHeader("lights", ImGuiTreeNodeFlags_DefaultOpen)) lightsSection(s, ui);
+    if (ImGui::CollapsingHeader("fog")) fogSection(s);
+    if (ImGui::CollapsingHeader("camera", ImGuiTreeNodeFlags_DefaultOpen)) cameraSection(s, ui);
+    ImGui::PopItemWidth();
+    ImGui::Separator();
+    if (ImGui::Button("screenshot (F12)")) ui.requestScreenshot = true;
+    if (!ui.lastSaved.empty()) ImGui::TextWrapped("%s", ui.lastSaved.c_str());
+    if (!ui.error.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 110, 90, 255));
+        ImGui::TextWrapped("%s", ui.error.c_str());
+        ImGui::PopStyleColor();
+    }
+    ImGui::TextDisabled("Tab hides the panels, Esc quits");
+    ImGui::End();
+}
+
+void drawStats(const ViewerState& s, const OverlayInfo& info) {
+    const ImGuiViewport* vp = ImGui::GetMainViewport();
+    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + 10, vp->WorkPos.y + 10), ImGuiCond_Always);
+    ImGui::SetNextWindowBgAlpha(0.6f);
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
+                                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
+                                   ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoMove;
+    if (!ImGui::Begin("stats", nullptr, flags)) {
+        ImGui::End();
+        return;
+    }
+    const FrameHistory& h = *info.history;
+    const double loopMs = h.smoothedLoopMs();
+    ImGui::Text("%.1f fps   frame %.1f ms   render %.1f ms", loopMs > 0 ? 1000.0 / loopMs : 0.0,
+                loopMs, h.smoothedRenderMs());
+
+    // The passes of each frame of the last seconds, stacked, newest on the right; lines at 30
+    // and 60 frames per second.
+    const float width = 320, height = 70;
+    const ImVec2 p0 = ImGui::GetCursorScreenPos();
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    dl->AddRectFilled(p0, ImVec2(p0.x + width, p0.y + height), IM_COL32(0, 0, 0, 120));
+    double top = 1000.0 / 30.0;
+    for (const FrameSample& f : h.samples()) top = std::max(top, f.renderMs);
+    top = std::ceil(top / 10.0) * 10.0;
+    const auto yOf = [&](double ms) { return p0.y + height - float(ms / top) * height; };
+    const size_t n = h.samples().size();
+    const float barW = n ? std::max(1.0f, width / float(std::max<size_t>(n, 60))) : 1.0f;
+    float x = p0.x + width - barW * float(n);
+    for (const FrameSample& f : h.samples()) {
+        double acc = 0;
+        for (const auto& [name, ms] : f.passes) {
+            dl->AddRectFilled(ImVec2(x, yOf(acc + ms)), ImVec2(x + barW, yOf(acc)), passColor(name));
+            acc += ms;
+        }
+        x += barW;
+    }
+    for (double fps : {30.0, 60.0}) {
+        const float y = yOf(1000.0 / fps);
+        dl->AddLine(ImVec2(p0.x, y), ImVec2(p0.x + width, y), IM_COL32(255, 255, 255, 90));
+    }
+    ImGui::Dummy(ImVec2(width, height));
+    ImGui::TextDisabled("passes, last %.0f s (top %.0f ms; lines 30, 60 fps)", FrameHistory::kSeconds,
+                        top);
+    if (info.stats) {
+        const FrameStats& st = *info.stats;
+        int column = 0;
+        for (const auto& [name, ms] : st.passes) {
+            if (column++ % 2) ImGui::SameLine(170);
+            ImGui::ColorButton(name.c_str(), ImGui::ColorConvertU32ToFloat4(passColor(name)),
+                               ImGuiColorEditFlags_NoTooltip, ImVec2(10, 10));
+            ImGui::SameLine();
+            ImGui::Text("%s %.1f ms", name.c_str(), ms);
+        }
+        ImGui::Separator();
+        ImGui::Text("triangles %zu in, %zu drawn   fragments %zu", st.trianglesIn,
+                    st.trianglesRasterized, st.fragments);
+        ImGui::Text("lights %zu", s.scene().lights.size());
+        if (!st.lightListCell.empty()) {
+            ImGui::SameLine();
+            ImGui::Text("  per %s: mean %.1f, max %u", st.lightListCell.c_str(), st.lightsPerCellMean,
+                        st.lightsPerCellMax);
+        }
+        ImGui::Text("%dx%d in %dx%d window   %d threads   %s", s.settings.width, s.settings.height,
+                    info.windowWidth, info.windowHeight, st.threads, simd::targetName());
+        ImGui::Text("%s, %s, %s shadows", toString(s.settings.pipeline),
+                    toString(s.settings.shading), toString(s.settings.shadows));
+    }
+    ImGui::End();
+}
+
+}  // namespace lucerna::viewer

@@ -1,0 +1,379 @@
+// The viewer's window and loop (SDL2): events to the camera and the panels, the Renderer's
+// frame encoded into a streaming texture (the same bytes its PNG would hold), the texture
+// scaled to the window, Dear ImGui on top, screenshots read back from the renderer.
+#include "viewer.h"
+
+#include <SDL.h>
+#include <imgui.h>
+#include <imgui_impl_sdl.h>
+#include <imgui_impl_sdlrenderer.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "controls.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/timer.h"
+#include "io/image_io.h"
+#include "simd/simd.h"
+
+namespace lucerna::viewer {
+
+namespace {
+
+struct SdlDeleter {
+    void operator()(SDL_Window* w) const { SDL_DestroyWindow(w); }
+    void operator()(SDL_Renderer* r) const { SDL_DestroyRenderer(r); }
+    void operator()(SDL_Texture* t) const { SDL_DestroyTexture(t); }
+};
+template <class T>
+using SdlPtr = std::unique_ptr<T, SdlDeleter>;
+
+// SDL and Dear ImGui set up and torn down in order.
+struct Session {
+    Session() {
+        if (SDL_Init(SDL_INIT_VIDEO) != 0)
+            fail("cannot start SDL's video: {} (no display? run under xvfb-run, or set "
+                 "SDL_VIDEODRIVER=dummy)",
+                 SDL_GetError());
+    }
+    ~Session() {
+        if (imgui) {
+            ImGui_ImplSDLRenderer_Shutdown();
+            ImGui_ImplSDL2_Shutdown();
+            ImGui::DestroyContext();
+        }
+        renderer.reset();
+        window.reset();
+        SDL_Quit();
+    }
+    SdlPtr<SDL_Window> window;
+    SdlPtr<SDL_Renderer> renderer;
+    bool imgui = false;
+};
+
+std::string withoutPng(const std::string& path) {
+    const std::string ext = ".png";
+    if (path.size() > ext.size() && path.compare(path.size() - ext.size(), ext.size(), ext) == 0)
+        return path.substr(0, path.size() - ext.size());
+    return path;
+}
+
+// The renderer's output as shown (the scene and the panels), read back as 8-bit RGBA.
+void writeWindow(SDL_Renderer* r, const std::string& path) {
+    int w = 0, h = 0;
+    if (SDL_GetRendererOutputSize(r, &w, &h) != 0 || w <= 0 || h <= 0)
+        fail("{}: cannot read the window's size: {}", path, SDL_GetError());
+    std::vector<uint8_t> bytes(size_t(w) * size_t(h) * 4);
+    if (SDL_RenderReadPixels(r, nullptr, SDL_PIXELFORMAT_RGBA32, bytes.data(), w * 4) != 0)
+        fail("{}: cannot read the window back: {}", path, SDL_GetError());
+    Image image(w, h);
+    for (size_t i = 0; i < image.pixels().size(); ++i)
+        image.pixels()[i] = {bytes[4 * i] / 255.0f, bytes[4 * i + 1] / 255.0f,
+                             bytes[4 * i + 2] / 255.0f, 1.0f};
+    writePng(path, image, Encoding::Linear);  // the bytes as they are
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+double percentile(std::vector<double> v, double q) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+// The run's figures for `--stats json`; the first frame (caches, page faults) is left out.
+struct RunStats {
+    std::vector<double> loopMs, renderMs, displayMs, uploadMs, uiMs, presentMs;
+    std::map<std::string, std::vector<double>> passMs;
+    std::vector<std::string> passOrder;
+    void add(double loop, double render, const FrameStats& s) {
+        loopMs.push_back(loop);
+        renderMs.push_back(render);
+        displayMs.push_back(std::max(0.0, loop - render));
+        for (const auto& [name, ms] : s.passes) {
+            auto [it, added] = passMs.try_emplace(name);
+            if (added) passOrder.push_back(name);
+            it->second.push_back(ms);
+        }
+    }
+};
+
+// The texture's rows from the frame, in parallel (encode8: the bytes writePng would write).
+void upload(SDL_Texture* texture, const Frame& frame, const ThreadPool& pool) {
+    void* pixels = nullptr;
+    int pitch = 0;
+    if (SDL_LockTexture(texture, nullptr, &pixels, &pitch) != 0)
+        fail("cannot lock the frame's texture: {}", SDL_GetError());
+    const int w = frame.image.width();
+    pool.parallelFor(frame.image.height(), 16, [&](int64_t y0, int64_t y1) {
+        for (int64_t y = y0; y < y1; ++y)
+            encode8(&frame.image.at(0, int(y)), size_t(w), frame.encoding,
+                    static_cast<uint8_t*>(pixels) + y * pitch);
+    });
+    SDL_UnlockTexture(texture);
+}
+
+}  // namespace
+
+int runViewer(ViewerOptions o) {
+    // The CLI's fog distance becomes the scene's, which the panel edits.
+    if (o.settings.fogDistance) {
+        o.scene.scene.fog.distance = *o.settings.fogDistance;
+        o.settings.fogDistance.reset();
+    }
+    const bool headless = o.frames > 0;
+    ViewerState state(std::move(o.scene), o.source, o.settings);
+    state.generated = o.generated;
+    state.animation = o.animation;
+    state.camera.mode = o.orbit ? CameraControl::Mode::Orbit : CameraControl::Mode::Fly;
+    UiState ui;
+    ui.showUi = o.showUi;
+    ui.followWindow = o.followWindow;
+    ui.renderScale = std::clamp(o.renderScale, 0.05f, 1.0f);
+    ui.sceneCamera = o.settings.camera >= 0 ? o.settings.camera : state.scene().activeCamera;
+    state.prepareFrame().validate();  // bad options fail before a window opens
+
+    Session sdl;
+    const int winW = o.windowWidth > 0 ? o.windowWidth : o.settings.width;
+    const int winH = o.windowHeight > 0 ? o.windowHeight : o.settings.height;
+    sdl.window.reset(SDL_CreateWindow(fmt::format("Lucerna: {}", o.source).c_str(),
+                                      SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, winW, winH,
+                                      SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI));
+    if (!sdl.window) fail("cannot open a {}x{} window: {}", winW, winH, SDL_GetError());
+    SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "linear");
+    sdl.renderer.reset(SDL_CreateRenderer(sdl.window.get(), -1, o.vsync ? SDL_RENDERER_PRESENTVSYNC : 0));
+    if (!sdl.renderer) fail("cannot create an SDL renderer: {}", SDL_GetError());
+    SDL_Renderer* sr = sdl.renderer.get();
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the working folder
+    ImGui::StyleColorsDark();
+    ImGui_ImplSDL2_InitForSDLRenderer(sdl.window.get());
+    ImGui_ImplSDLRenderer_Init(sr);
+    sdl.imgui = true;
+
+    auto renderer = std::make_unique<Renderer>(o.settings.threads);
+    int rendererThreads = o.settings.threads;
+    auto encodePool = std::make_unique<ThreadPool>(o.settings.threads);
+    SdlPtr<SDL_Texture> texture;
+    int texW = 0, texH = 0;
+    Frame frame;
+    bool haveFrame = false;
+    FrameHistory history;
+    RunStats run;
+    // Headless: the camera swings ±20° about its target, back at the start on the last frame.
+    const CameraControl scriptStart = state.camera;
+    int screenshots = 0;
+    const Timer clock;
+    double last = 0;
+    bool running = true;
+    for (int i = 0; running && (!headless || i < o.frames); ++i) {
+        const double now = clock.elapsedMs() / 1000.0;
+        const double loopMs = i == 0 ? 0.0 : (now - last) * 1000.0;
+        const float dt = headless ? 1.0f / 60.0f : float(std::min(now - last, 0.25));
+        last = now;
+
+        // Events: the panels first, the camera gets what they do not want.
+        ImGuiIO& io = ImGui::GetIO();
+        CameraInput input;
+        input.dt = dt;
+        SDL_Event e;
+        while (SDL_PollEvent(&e)) {
+            ImGui_ImplSDL2_ProcessEvent(&e);
+            if (e.type == SDL_QUIT) running = false;
+            if (e.type == SDL_WINDOWEVENT && e.window.event == SDL_WINDOWEVENT_CLOSE) running = false;
+            if (e.type == SDL_KEYDOWN && !e.key.repeat) {
+                const SDL_Keycode k = e.key.keysym.sym;
+                if (k == SDLK_F12) ui.requestScreenshot = true;
+                if (!io.WantCaptureKeyboard) {
+                    if (k == SDLK_ESCAPE) running = false;
+                    if (k == SDLK_TAB) ui.showUi = !ui.showUi;
+                    if (k == SDLK_f) ui.requestFrameScene = true;
+                }
+            }
+            if (e.type == SDL_MOUSEMOTION && !io.WantCaptureMouse) {
+                const bool leftDrag = e.motion.state & SDL_BUTTON_LMASK;
+                const bool rightDrag = e.motion.state & SDL_BUTTON_RMASK;
+                if (rightDrag || (leftDrag && state.camera.mode == CameraControl::Mode::Fly))
+                    input.lookDx += float(e.motion.xrel), input.lookDy += float(e.motion.yrel);
+                else if (leftDrag)
+                    input.orbitDx += float(e.motion.xrel), input.orbitDy += float(e.motion.yrel);
+            }
+            if (e.type == SDL_MOUSEWHEEL && !io.WantCaptureMouse) input.wheel += e.wheel.preciseY;
+        }
+        if (!io.WantCaptureKeyboard) {
+            const Uint8* keys = SDL_GetKeyboardState(nullptr);
+            const SDL_Keymod mods = SDL_GetModState();
+            input.forward = keys[SDL_SCANCODE_W], input.back = keys[SDL_SCANCODE_S];
+            input.left = keys[SDL_SCANCODE_A], input.right = keys[SDL_SCANCODE_D];
+            input.up = keys[SDL_SCANCODE_E] || keys[SDL_SCANCODE_SPACE];
+            input.down = keys[SDL_SCANCODE_Q];
+            input.slow = mods & KMOD_SHIFT, input.fast = mods & KMOD_CTRL;
+        }
+
+        int outW = 0, outH = 0;
+        SDL_GetRendererOutputSize(sr, &outW, &outH);
+        if (ui.requestCamera) state.useSceneCamera(ui.sceneCamera), ui.requestCamera = false;
+        if (ui.requestFrameScene) {
+            state.camera.frame(state.bounds(), float(state.settings.width) / float(state.settings.height));
+            ui.requestFrameScene = false;
+        }
+        if (headless) {
+            state.camera = scriptStart;
+            state.camera.mode = CameraControl::Mode::Orbit;
+            state.camera.turn(0.35f * std::sin(6.2831853f * float(i + 1) / float(o.frames)), 0.0f);
+        } else {
+            state.camera.update(input);
+        }
+        if (state.animation.enabled) state.time += dt;
+        if (ui.followWindow && outW > 0 && outH > 0) {
+            state.settings.width = std::max(16, int(float(outW) * ui.renderScale));
+            state.settings.height = std::max(16, int(float(outH) * ui.renderScale));
+        }
+
+        // Render (a bad combination of settings keeps the last good frame and says why).
+        const RenderSettings& rs = state.prepareFrame();
+        double renderMs = 0;
+        try {
+            rs.validate();
+            if (rs.threads != rendererThreads) {
+                renderer = std::make_unique<Renderer>(rs.threads);
+                encodePool = std::make_unique<ThreadPool>(rs.threads);
+                rendererThreads = rs.threads;
+            }
+            const Timer renderTimer;
+            renderer->render(state.scene(), rs, frame);
+            renderMs = renderTimer.elapsedMs();
+            haveFrame = true;
+            ui.error.clear();
+        } catch (const Error& err) {
+            if (headless) throw;
+            ui.error = err.what();
+        }
+        const Timer uploadTimer;
+        if (haveFrame) {
+            if (!texture || texW != frame.image.width() || texH != frame.image.height()) {
+                texW = frame.image.width(), texH = frame.image.height();
+                texture.reset(SDL_CreateTexture(sr, SDL_PIXELFORMAT_RGBA32,
+                                                SDL_TEXTUREACCESS_STREAMING, texW, texH));
+                if (!texture) fail("cannot create a {}x{} texture: {}", texW, texH, SDL_GetError());
+            }
+            upload(texture.get(), frame, *encodePool);
+        }
+        const double uploadMs = uploadTimer.elapsedMs();
+        const Timer uiTimer;
+
+        ImGui_ImplSDLRenderer_NewFrame();
+        ImGui_ImplSDL2_NewFrame();
+        ImGui::NewFrame();
+        if (ui.showUi) {
+            drawControls(state, ui);
+            drawStats(state, OverlayInfo{haveFrame ? &frame.stats : nullptr, &history, outW, outH});
+        }
+        ImGui::Render();
+        SDL_SetRenderDrawColor(sr, 0, 0, 0, 255);
+        SDL_RenderClear(sr);
+        if (texture && outW > 0 && outH > 0) {
+            // Scaled to the window, aspect kept (letterboxed).
+            const float scale = std::min(float(outW) / float(texW), float(outH) / float(texH));
+            const int w = std::max(1, int(std::lround(float(texW) * scale)));
+            const int h = std::max(1, int(std::lround(float(texH) * scale)));
+            const SDL_Rect dst{(outW - w) / 2, (outH - h) / 2, w, h};
+            SDL_RenderCopy(sr, texture.get(), nullptr, &dst);
+        }
+        ImGui_ImplSDLRenderer_RenderDrawData(ImGui::GetDrawData());
+        const double uiMs = uiTimer.elapsedMs();
+
+        const bool lastFrame = headless && i + 1 == o.frames;
+        if (haveFrame && (ui.requestScreenshot || (lastFrame && !o.screenshot.empty()))) {
+            std::string path = lastFrame && !o.screenshot.empty()
+                                   ? o.screenshot
+                                   : fmt::format("{}/lucerna-{:04d}.png", o.screenshotDir, ++screenshots);
+            try {
+                const std::string base = withoutPng(path);
+                writeImage(base + ".frame.png", frame.image, frame.encoding);
+                saveSavedView(base + ".json", state.savedView());
+                writeWindow(sr, path);
+                ui.lastSaved = "wrote " + path + " (+ .frame.png, .json)";
+            } catch (const Error& err) {
+                if (headless) throw;
+                ui.lastSaved = err.what();
+            }
+            ui.requestScreenshot = false;
+        }
+        const Timer presentTimer;
+        SDL_RenderPresent(sr);
+        const double presentMs = presentTimer.elapsedMs();
+
+        history.add(FrameSample{now, loopMs, renderMs, haveFrame ? frame.stats.passes
+                                                                 : std::vector<std::pair<std::string, double>>{}});
+        if (i > 0 && haveFrame) {
+            run.add(loopMs, renderMs, frame.stats);
+            run.uploadMs.push_back(uploadMs), run.uiMs.push_back(uiMs), run.presentMs.push_back(presentMs);
+        }
+    }
+
+    if (o.statsJson) {
+        nlohmann::ordered_json j;
+        j["scene"] = o.source;
+        j["frames"] = history.samples().empty() ? 0 : int(run.loopMs.size()) + 1;
+        j["measured_frames"] = run.loopMs.size();
+        j["width"] = state.settings.width;
+        j["height"] = state.settings.height;
+        int outW = 0, outH = 0;
+        SDL_GetRendererOutputSize(sr, &outW, &outH);
+        j["window_width"] = outW;
+        j["window_height"] = outH;
+        SDL_RendererInfo info{};
+        SDL_GetRendererInfo(sr, &info);
+        j["sdl_video_driver"] = SDL_GetCurrentVideoDriver() ? SDL_GetCurrentVideoDriver() : "";
+        j["sdl_renderer"] = info.name ? info.name : "";
+        j["pipeline"] = toString(state.settings.pipeline);
+        j["shading"] = toString(state.settings.shading);
+        j["shadows"] = toString(state.settings.shadows);
+        j["view"] = toString(state.settings.view);
+        j["lights"] = state.scene().lights.size();
+        const double loopMedian = median(run.loopMs);
+        j["fps_median"] = loopMedian > 0 ? 1000.0 / loopMedian : 0.0;
+        double total = 0;
+        for (double ms : run.loopMs) total += ms;
+        j["fps_mean"] = total > 0 ? 1000.0 * double(run.loopMs.size()) / total : 0.0;
+        j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run.loopMs, 0.9)},
+                         {"min", percentile(run.loopMs, 0)}, {"max", percentile(run.loopMs, 1)}};
+        j["render_ms"] = {{"median", median(run.renderMs)}, {"p90", percentile(run.renderMs, 0.9)}};
+        // The rest of a loop: the texture upload (encoding included), the panels (ImGui and
+        // drawing the texture and the panels), the present; medians.
+        j["display_ms"] = {{"median", median(run.displayMs)}, {"upload", median(run.uploadMs)},
+                           {"ui_and_draw", median(run.uiMs)}, {"present", median(run.presentMs)}};
+        nlohmann::ordered_json passes = nlohmann::ordered_json::object();
+        for (const std::string& name : run.passOrder) passes[name] = median(run.passMs[name]);
+        j["passes_median_ms"] = passes;
+        if (haveFrame) {
+            const FrameStats& s = frame.stats;
+            j["triangles_in"] = s.trianglesIn;
+            j["triangles_rasterized"] = s.trianglesRasterized;
+            if (!s.lightListCell.empty())
+                j["light_lists"] = {{"cell", s.lightListCell}, {"cells", s.lightListCells},
+                                    {"mean_lights", s.lightsPerCellMean},
+                                    {"max_lights", s.lightsPerCellMax}};
+            j["threads"] = s.threads;
+        }
+        j["simd"] = simd::targetName();
+        fmt::print("{}\n", j.dump());
+    }
+    return 0;
+}
+
+}  // namespace lucerna::viewer

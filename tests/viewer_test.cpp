@@ -1,0 +1,371 @@
+// The viewer: its camera control and state without a window, and `lucerna view` run headless
+// (SDL's dummy video driver, and a real X server under xvfb-run): the screenshot shows the
+// scene and the overlay, and `lucerna render --settings` reproduces its frame exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+
+#include "camera_control.h"
+#include "core/error.h"
+#include "io/image_io.h"
+#include "io/scene_loader.h"
+#include "io/settings_json.h"
+#include "render/renderer.h"
+#include "viewer_state.h"
+
+using namespace lucerna;
+using namespace lucerna::viewer;
+
+namespace {
+
+constexpr float kHalfTurn = 3.14159265f;
+
+Camera lookingDownMinusZ() {
+    Camera c;
+    c.eye = {0, 1, 5};
+    c.target = {0, 1, 0};
+    c.up = {0, 1, 0};
+    return c;
+}
+
+void expectNear(Vec3f a, Vec3f b, float tol, const char* what) {
+    EXPECT_NEAR(a.x, b.x, tol) << what;
+    EXPECT_NEAR(a.y, b.y, tol) << what;
+    EXPECT_NEAR(a.z, b.z, tol) << what;
+}
+
+const Bounds3f kBox{{-2, 0, -2}, {2, 2, 2}};
+
+}  // namespace
+
+TEST(CameraControl, ResetKeepsThePlacement) {
+    CameraControl c;
+    c.reset(lookingDownMinusZ(), kBox);
+    const Camera cam = c.camera();
+    expectNear(cam.eye, {0, 1, 5}, 1e-5f, "eye");
+    expectNear(cam.target, {0, 1, 0}, 1e-4f, "target");
+    EXPECT_NEAR(c.focus, 5.0f, 1e-5f);
+}
+
+TEST(CameraControl, FlyMovesAlongTheViewAndSideways) {
+    CameraControl c;
+    c.reset(lookingDownMinusZ(), kBox);
+    c.mode = CameraControl::Mode::Fly;
+    c.speed = 2;
+    CameraInput in;
+    in.dt = 0.5f;
+    in.forward = true;
+    c.update(in);
+    expectNear(c.camera().eye, {0, 1, 4}, 1e-5f, "W: 2 u/s × 0.5 s forward (−z)");
+    in.forward = false;
+    in.right = true;
+    c.update(in);
+    expectNear(c.camera().eye, {1, 1, 4}, 1e-5f, "D: right is +x");
+    in.right = false;
+    in.up = true;
+    in.fast = true;  // Ctrl ×4
+    c.update(in);
+    expectNear(c.camera().eye, {1, 5, 4}, 1e-5f, "E with Ctrl: up ×4");
+    in.up = false, in.fast = false;
+    in.down = true, in.slow = true;  // Shift ÷4
+    c.update(in);
+    expectNear(c.camera().eye, {1, 4.75f, 4}, 1e-5f, "Q with Shift: down ÷4");
+    // The view direction did not change.
+    expectNear(normalize(c.camera().target - c.camera().eye), {0, 0, -1}, 1e-5f, "direction");
+}
+
+TEST(CameraControl, FlyLookTurnsTheViewAboutTheEye) {
+    CameraControl c;
+    c.reset(lookingDownMinusZ(), kBox);
+    c.mode = CameraControl::Mode::Fly;
+    CameraInput in;
+    in.lookDx = (kHalfTurn / 2) / CameraControl::kRadiansPerPixel;  // a quarter turn to the right
+    c.update(in);
+    expectNear(c.camera().eye, {0, 1, 5}, 1e-5f, "eye stays");
+    expectNear(normalize(c.camera().target - c.camera().eye), {1, 0, 0}, 1e-4f, "now looks +x");
+    in = {};
+    in.lookDy = -10000;  // drag far up: pitch stops at 89°
+    c.update(in);
+    const Vec3f d = normalize(c.camera().target - c.camera().eye);
+    EXPECT_NEAR(std::asin(d.y), CameraControl::kMaxPitch, 1e-4f);
+    EXPECT_GT(length(cross(d, c.camera().up)), 0.01f) << "never parallel to up";
+}
+
+TEST(CameraControl, OrbitTurnsAboutTheTargetAndDollies) {
+    CameraControl c;
+    c.reset(lookingDownMinusZ(), kBox);
+    c.mode = CameraControl::Mode::Orbit;
+    CameraInput in;
+    in.orbitDx = (kHalfTurn / 2) / CameraControl::kRadiansPerPixel;  // carry the eye a quarter right
+    c.update(in);
+    expectNear(c.camera().target, {0, 1, 0}, 1e-4f, "target stays");
+    expectNear(c.camera().eye, {5, 1, 0}, 1e-4f, "eye went round to +x");
+    in = {};
+    in.wheel = 2;  // two notches in: 0.85² of the distance
+    c.update(in);
+    EXPECT_NEAR(length(c.camera().eye - c.camera().target), 5 * 0.85f * 0.85f, 1e-4f);
+    expectNear(c.camera().target, {0, 1, 0}, 1e-4f, "dolly keeps the target");
+}
+
+TEST(CameraControl, FlyWheelScalesTheSpeed) {
+    CameraControl c;
+    c.reset(lookingDownMinusZ(), kBox);
+    c.mode = CameraControl::Mode::Fly;
+    const float before = c.speed;
+    CameraInput in;
+    in.wheel = 1;
+    c.update(in);
+    EXPECT_NEAR(c.speed, before * 1.25f, 1e-5f);
+}
+
+TEST(CameraControl, FrameFitsTheBoundsInTheView) {
+    CameraControl c;
+    Camera cam = lookingDownMinusZ();
+    c.reset(cam, kBox);
+    const Bounds3f b{{10, 10, 10}, {12, 13, 14}};
+    c.frame(b, 16.0f / 9.0f);
+    const Camera f = c.camera();
+    expectNear(f.target, b.center(), 1e-4f, "target at the centre");
+    // Every corner lies inside the view frustum.
+    const Mat4f clip = f.clipFromWorld(16.0f / 9.0f);
+    for (int i = 0; i < 8; ++i) {
+        const Vec4f p = clip * Vec4f{b.corner(i).x, b.corner(i).y, b.corner(i).z, 1};
+        ASSERT_GT(p.w, 0);
+        EXPECT_LE(std::abs(p.x / p.w), 1.0f) << "corner " << i;
+        EXPECT_LE(std::abs(p.y / p.w), 1.0f) << "corner " << i;
+    }
+}
+
+TEST(CameraControl, AnyUpVector) {
+    Camera cam;  // z up, the eye beside the target
+    cam.up = {0, 0, 1};
+    cam.eye = {5, 0, 1};
+    cam.target = {0, 0, 1};
+    CameraControl c;
+    c.reset(cam, kBox);
+    expectNear(c.camera().eye, cam.eye, 1e-5f, "eye");
+    expectNear(c.camera().target, cam.target, 1e-4f, "target");
+    CameraInput in;
+    in.dt = 1;
+    in.up = true;
+    c.speed = 1;
+    c.update(in);
+    expectNear(c.camera().eye, {5, 0, 2}, 1e-5f, "up moves along +z");
+}
+
+namespace {
+
+ViewerState atriumState(int lights) {
+    LoadedScene loaded = loadScene("builtin:atrium");
+    RenderSettings s;
+    s.width = 160, s.height = 90;
+    s.threads = 2;
+    s.pipeline = PipelineKind::ForwardPlus;
+    ViewerState state(std::move(loaded), "builtin:atrium", s);
+    state.generated.enabled = lights > 0;
+    state.generated.count = lights;
+    return state;
+}
+
+}  // namespace
+
+TEST(ViewerState, GeneratedLightsReplaceOrJoinTheScenesOwn) {
+    ViewerState s = atriumState(64);
+    const size_t own = loadScene("builtin:atrium").scene.lights.size();
+    s.prepareFrame();
+    EXPECT_EQ(s.scene().lights.size(), 64u);
+    EXPECT_EQ(s.lightCount(), 64);
+    s.generated.replaceSceneLights = false;
+    s.prepareFrame();
+    EXPECT_EQ(s.scene().lights.size(), 64u + own);
+    s.generated.count = 16;  // changed parameters regenerate
+    s.prepareFrame();
+    EXPECT_EQ(s.scene().lights.size(), 16u + own);
+    s.generated.enabled = false;
+    s.prepareFrame();
+    EXPECT_EQ(s.scene().lights.size(), own);
+}
+
+TEST(ViewerState, AnimationIsSeededAndMovesEveryPositionedLight) {
+    ViewerState a = atriumState(32), b = atriumState(32);
+    for (ViewerState* s : {&a, &b}) s->animation.enabled = true, s->time = 0;
+    a.prepareFrame();
+    const std::vector<Light> still = a.scene().lights;
+    a.time = b.time = 1.5;
+    a.prepareFrame();
+    b.prepareFrame();
+    ASSERT_EQ(a.scene().lights.size(), still.size());
+    const Vec3f centre = a.bounds().center();
+    for (size_t i = 0; i < still.size(); ++i) {
+        const Vec3f p0 = std::get<PointLight>(still[i].shape).position;
+        const Vec3f p1 = std::get<PointLight>(a.scene().lights[i].shape).position;
+        EXPECT_EQ(p1, std::get<PointLight>(b.scene().lights[i].shape).position) << "seeded";
+        EXPECT_GT(length(p1 - p0), 1e-3f) << "light " << i << " moved";
+        // Orbits about the vertical through the centre: height and radius are kept.
+        EXPECT_NEAR(p1.y, p0.y, 1e-4f);
+        const float r0 = std::hypot(p0.x - centre.x, p0.z - centre.z);
+        EXPECT_NEAR(std::hypot(p1.x - centre.x, p1.z - centre.z), r0, 1e-3f * (1 + r0));
+    }
+}
+
+TEST(ViewerState, EditsReachTheFrame) {
+    ViewerState s = atriumState(0);
+    ASSERT_GT(s.lightCount(), 0);
+    s.light(0).intensity = 3.5f;
+    s.fog().mode = Fog::Mode::Linear;
+    s.prepareFrame();
+    EXPECT_EQ(s.scene().lights[0].intensity, 3.5f);
+    EXPECT_EQ(s.scene().fog.mode, Fog::Mode::Linear);
+}
+
+// What a screenshot's JSON records renders, through `applySavedView` on a freshly loaded
+// scene, the very same image: moved camera, generated and animated lights, edited light, fog.
+TEST(ViewerState, SavedViewReproducesTheFrameExactly) {
+    ViewerState s = atriumState(48);
+    s.settings.shadows = ShadowTechnique::Map;
+    s.settings.shadowOptions.mapSize = 256;
+    s.animation.enabled = true;
+    s.time = 0.7;
+    CameraInput in;
+    in.orbitDx = 80, in.orbitDy = -20, in.wheel = 1;
+    s.camera.update(in);
+    s.prepareFrame();  // generates the lights
+    s.light(3).intensity = 4;
+    s.fog().mode = Fog::Mode::Exponential;
+    s.fog().density = 0.03f;
+    const RenderSettings& rs = s.prepareFrame();
+    Renderer renderer(2);
+    const Frame shown = renderer.render(s.scene(), rs);
+
+    const std::string json = savedViewToJson(s.savedView());
+    const SavedView back = parseSavedViewJson(json, "view.json");
+    LoadedScene fresh = loadScene(back.scene);
+    RenderSettings settings;
+    applySavedView(back, fresh.scene, settings);
+    const Frame again = Renderer(2).render(fresh.scene, settings);
+    ASSERT_EQ(again.image.width(), shown.image.width());
+    ASSERT_EQ(again.image.height(), shown.image.height());
+    size_t differ = 0;
+    for (size_t i = 0; i < shown.image.pixels().size(); ++i)
+        for (int c = 0; c < 4; ++c) differ += shown.image.pixels()[i][c] != again.image.pixels()[i][c];
+    EXPECT_EQ(differ, 0u);
+    // And it is not the unedited scene's image.
+    LoadedScene plain = loadScene("builtin:atrium");
+    RenderSettings ps = settings;
+    ps.camera = -1;
+    const Frame other = Renderer(2).render(plain.scene, ps);
+    size_t changed = 0;
+    for (size_t i = 0; i < other.image.pixels().size(); ++i) changed += other.image.pixels()[i].x != shown.image.pixels()[i].x;
+    EXPECT_GT(changed, other.image.pixels().size() / 10);
+}
+
+// ---------------------------------------------------------------------------------------------
+// `lucerna view` itself, headless.
+
+#ifdef LUCERNA_CLI
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& command) {
+    const int status = std::system((command + " > " + LUCERNA_TEST_OUTPUT "/viewer_cmd.log 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string readText(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::string text;
+    char buffer[4096];
+    while (f.read(buffer, sizeof buffer) || f.gcount() > 0) text.append(buffer, size_t(f.gcount()));
+    return text;
+}
+
+// Runs `lucerna view` under `prefix` (an environment or xvfb-run) and checks its screenshot.
+void checkHeadlessRun(const std::string& prefix, const std::string& name) {
+    const fs::path dir = fs::path(LUCERNA_TEST_OUTPUT) / ("viewer_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string shot = (dir / "shot.png").string();
+    // 960×540: the window is the render size, so the texture is shown 1:1.
+    const std::string cmd = prefix + " " LUCERNA_CLI " view builtin:demo --size 960x540 --threads 2 "
+                            "--frames 6 --animate --shadows map --shadow-map-size 512 "
+                            "--screenshot " + shot + " --stats json > " + (dir / "stats.json").string();
+    ASSERT_EQ(std::system(cmd.c_str()) == 0 ? 0 : 1, 0) << cmd << "\n" << readText((dir / "stats.json").string());
+    const std::string stats = readText((dir / "stats.json").string());
+    EXPECT_NE(stats.find("\"fps_median\""), std::string::npos) << stats;
+    EXPECT_NE(stats.find("\"passes_median_ms\""), std::string::npos) << stats;
+
+    const Image window = readImage(shot, false);
+    const Image frame = readImage((dir / "shot.frame.png").string(), false);
+    ASSERT_EQ(window.width(), 960);
+    ASSERT_EQ(window.height(), 540);
+    ASSERT_EQ(frame.width(), 960);
+    ASSERT_EQ(frame.height(), 540);
+    const Image frameBytes = readImage((dir / "shot.frame.png").string(), /*srgb=*/false);
+
+    // The scene: the frame has many colours (not a blank image), and the window shows it where
+    // no panel covers it (the bottom-left corner: the stats overlay is at the top left, the
+    // controls at the right), pixel for pixel.
+    std::set<uint32_t> colours;
+    for (const Vec4f& p : frameBytes.pixels())
+        colours.insert(uint32_t(p.x * 255 + 0.5f) | uint32_t(p.y * 255 + 0.5f) << 8 | uint32_t(p.z * 255 + 0.5f) << 16);
+    EXPECT_GT(colours.size(), 500u);
+    size_t same = 0, total = 0;
+    for (int y = 440; y < 540; ++y)
+        for (int x = 0; x < 300; ++x, ++total) {
+            const Vec4f a = window.at(x, y), b = frameBytes.at(x, y);
+            same += std::abs(a.x - b.x) <= 1.5f / 255 && std::abs(a.y - b.y) <= 1.5f / 255 &&
+                    std::abs(a.z - b.z) <= 1.5f / 255;
+        }
+    EXPECT_GE(same, total * 999 / 1000) << "the scene is shown where no panel covers it";
+
+    // The overlay: where the stats window is (top left) the window differs from the frame, with
+    // light text on a darkened background.
+    size_t darker = 0, text = 0, region = 0;
+    for (int y = 12; y < 40; ++y)
+        for (int x = 12; x < 300; ++x, ++region) {
+            const Vec4f a = window.at(x, y), b = frameBytes.at(x, y);
+            const float la = a.x + a.y + a.z, lb = b.x + b.y + b.z;
+            darker += la < lb - 0.02f;
+            text += la > 2.4f && la > lb + 0.3f;
+        }
+    EXPECT_GT(darker, region / 4) << "the overlay's background";
+    EXPECT_GT(text, 40u) << "the overlay's text";
+
+    // `lucerna render --settings` reproduces the frame exactly.
+    const std::string again = (dir / "again.png").string();
+    ASSERT_EQ(run(LUCERNA_CLI " render --settings " + (dir / "shot.json").string() + " -o " + again), 0)
+        << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+    const Image re = readImage(again, false);
+    ASSERT_EQ(re.width(), 960);
+    ASSERT_EQ(re.height(), 540);
+    size_t differ = 0;
+    for (size_t i = 0; i < re.pixels().size(); ++i) differ += !(re.pixels()[i] == frameBytes.pixels()[i]);
+    EXPECT_EQ(differ, 0u) << "render --settings differs from the viewer's frame";
+}
+
+}  // namespace
+
+TEST(ViewerHeadless, DummyVideoDriverScreenshot) { checkHeadlessRun("SDL_VIDEODRIVER=dummy", "dummy"); }
+
+TEST(ViewerHeadless, XvfbScreenshot) {
+#ifdef LUCERNA_XVFB_RUN
+    checkHeadlessRun(LUCERNA_XVFB_RUN " -a -s '-screen 0 1280x800x24'", "xvfb");
+#else
+    GTEST_SKIP() << "xvfb-run not found at configure time (apt-get install xvfb)";
+#endif
+}
+
+TEST(ViewerHeadless, BadOptionsFailBeforeAWindowOpens) {
+    EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --pipeline deferred "
+                  "--shading gouraud"), 2);
+    EXPECT_NE(readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log").find("shading phong"), std::string::npos);
+    EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --light-range 3,1"), 2);
+    EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames -1"), 2);
+}
+#endif
