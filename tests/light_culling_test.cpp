@@ -406,13 +406,6 @@ TEST(LightCullingExact, OrthographicRandomScenes) {
 }
 
 TEST(LightCullingExact, AtriumThroughItsOwnCamera) {
-#ifdef __SANITIZE_ADDRESS__
-    // Known issue, not a culling bug: at -O1 the rasterizer's perspective-correct barycentrics
-    // of long near-clipped triangles put a few shaded points ~2 px off their pixel's ray (the
-    // deferred pipeline's note), so a point can fall outside the tile whose depth range was
-    // measured. The release build runs this test; the raster precision fix is open work.
-    GTEST_SKIP() << "near-clip interpolation precision at -O1 (see the comment)";
-#endif
     // The benchmark hall: floors that run from behind the eye into the distance (clipped at the
     // near plane), columns and arches in front of far walls; generated lights of small and large
     // range and spots inside the hall.

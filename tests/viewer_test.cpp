@@ -272,8 +272,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The display stack's own allocations are not Lucerna's leaks (ASan builds).
+const std::string kLsan = "LSAN_OPTIONS=suppressions=" LUCERNA_TEST_DATA "/../lsan_viewer.supp ";
+
 int run(const std::string& command) {
-    const int status = std::system((command + " > " + LUCERNA_TEST_OUTPUT "/viewer_cmd.log 2>&1").c_str());
+    const int status =
+        std::system((kLsan + command + " > " + LUCERNA_TEST_OUTPUT "/viewer_cmd.log 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -292,7 +296,7 @@ void checkHeadlessRun(const std::string& prefix, const std::string& name) {
     fs::create_directories(dir);
     const std::string shot = (dir / "shot.png").string();
     // 960×540: the window is the render size, so the texture is shown 1:1.
-    const std::string cmd = prefix + " " LUCERNA_CLI " view builtin:demo --size 960x540 --threads 2 "
+    const std::string cmd = kLsan + prefix + " " LUCERNA_CLI " view builtin:demo --size 960x540 --threads 2 "
                             "--frames 6 --animate --shadows map --shadow-map-size 512 "
                             "--screenshot " + shot + " --stats json > " + (dir / "stats.json").string();
     ASSERT_EQ(std::system(cmd.c_str()) == 0 ? 0 : 1, 0) << cmd << "\n" << readText((dir / "stats.json").string());

@@ -66,6 +66,8 @@ nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& sett
     j["passes"] = passes;
     j["triangles_in"] = s.trianglesIn;
     j["triangles_rasterized"] = s.trianglesRasterized;
+    j["objects_culled"] = s.objectsCulled;
+    j["triangles_culled"] = s.trianglesCulled;
     j["pixels"] = s.pixels;
     j["fragments"] = s.fragments;
     j["non_finite_values"] = s.nonFiniteValues;
@@ -221,7 +223,8 @@ struct ViewOptions {
     int frames = 0, lights = 0;
     uint64_t lightSeed = 2012;
     float lightIntensity = 1.0f, scale = 1.0f, animateSpeed = 0.5f;
-    bool keepSceneLights = false, animate = false, fly = false, noUi = false, vsync = false,
+    std::string panels = "all";
+    bool keepSceneLights = false, animate = false, fly = false, vsync = false,
          followWindow = false;
 };
 
@@ -267,7 +270,9 @@ int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
     o.followWindow = vo.followWindow;
     o.renderScale = vo.scale;
     o.orbit = !vo.fly;
-    o.showUi = !vo.noUi;
+    o.panels = vo.panels == "all" ? viewer::UiState::Panels::All
+               : vo.panels == "stats" ? viewer::UiState::Panels::Stats
+                                      : viewer::UiState::Panels::None;
     o.vsync = vo.vsync;
     o.frames = vo.frames;
     o.screenshot = vo.screenshot;
@@ -372,7 +377,9 @@ int main(int argc, char** argv) {
     view->add_flag("--animate", vo.animate, "lights orbit the scene's centre (seeded speeds)");
     view->add_option("--animate-speed", vo.animateSpeed, "fastest light's angular speed, rad/s");
     view->add_flag("--fly", vo.fly, "start in fly mode (default: orbit)");
-    view->add_flag("--no-ui", vo.noUi, "start with the panels hidden (Tab shows them)");
+    view->add_option("--panels", vo.panels, "what is drawn over the frame: all (controls and "
+                                            "stats, default), stats or none (Tab cycles)")
+        ->check(CLI::IsMember({"all", "stats", "none"}));
     view->add_flag("--vsync", vo.vsync, "wait for the display's refresh");
     view->add_option("--frames", vo.frames, "headless: run N frames (scripted camera) and exit");
     view->add_option("--screenshot", vo.screenshot,

@@ -28,7 +28,7 @@ add_library(lucerna_viewer_core STATIC camera_control.cpp viewer_state.cpp)
 target_include_directories(lucerna_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lucerna_viewer_core PUBLIC lucerna_render lucerna_io PRIVATE lucerna_options)
 
-add_library(lucerna_viewer STATIC viewer.cpp controls.cpp)
+add_library(lucerna_viewer STATIC viewer.cpp controls.cpp frame_worker.cpp)
 target_include_directories(lucerna_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lucerna_viewer PUBLIC lucerna_viewer_core
                       PRIVATE lucerna_imgui_sdlrenderer lucerna_options nlohmann_json::nlohmann_json)

@@ -37,7 +37,9 @@ private:
 };
 
 struct UiState {
-    bool showUi = true;
+    // What is drawn over the frame: the controls and the stats, the stats alone, or nothing
+    // (Tab cycles through them).
+    enum class Panels { All, Stats, None } panels = Panels::All;
     int selectedLight = 0;
     int sceneCamera = 0;
     bool followWindow = false;  // render size = window size × renderScale

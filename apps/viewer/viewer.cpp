@@ -13,11 +13,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "controls.h"
+#include "frame_worker.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/timer.h"
@@ -94,13 +96,12 @@ double percentile(std::vector<double> v, double q) {
 
 // The run's figures for `--stats json`; the first frame (caches, page faults) is left out.
 struct RunStats {
-    std::vector<double> loopMs, renderMs, displayMs, uploadMs, uiMs, presentMs;
+    std::vector<double> loopMs, renderMs, uploadMs, uiMs, presentMs;
     std::map<std::string, std::vector<double>> passMs;
     std::vector<std::string> passOrder;
     void add(double loop, double render, const FrameStats& s) {
         loopMs.push_back(loop);
         renderMs.push_back(render);
-        displayMs.push_back(std::max(0.0, loop - render));
         for (const auto& [name, ms] : s.passes) {
             auto [it, added] = passMs.try_emplace(name);
             if (added) passOrder.push_back(name);
@@ -138,7 +139,7 @@ int runViewer(ViewerOptions o) {
     state.animation = o.animation;
     state.camera.mode = o.orbit ? CameraControl::Mode::Orbit : CameraControl::Mode::Fly;
     UiState ui;
-    ui.showUi = o.showUi;
+    ui.panels = o.panels;
     ui.followWindow = o.followWindow;
     ui.renderScale = std::clamp(o.renderScale, 0.05f, 1.0f);
     ui.sceneCamera = o.settings.camera >= 0 ? o.settings.camera : state.scene().activeCamera;
@@ -152,6 +153,11 @@ int runViewer(ViewerOptions o) {
                                       SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI));
     if (!sdl.window) fail("cannot open a {}x{} window: {}", winW, winH, SDL_GetError());
     SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "linear");
+    // SDL's software renderer unless SDL_RENDER_DRIVER says otherwise: on machines without a
+    // GPU the OpenGL one runs on Mesa's llvmpipe, which took ~18 ms a frame to present the
+    // texture and the panels under Xvfb against ~5 ms.
+    SDL_SetHintWithPriority(SDL_HINT_RENDER_DRIVER, "software", SDL_HINT_DEFAULT);
+    SDL_SetHint(SDL_HINT_RENDER_BATCHING, "1");  // off by default once a driver is named
     sdl.renderer.reset(SDL_CreateRenderer(sdl.window.get(), -1, o.vsync ? SDL_RENDERER_PRESENTVSYNC : 0));
     if (!sdl.renderer) fail("cannot create an SDL renderer: {}", SDL_GetError());
     SDL_Renderer* sr = sdl.renderer.get();
@@ -164,13 +170,14 @@ int runViewer(ViewerOptions o) {
     ImGui_ImplSDLRenderer_Init(sr);
     sdl.imgui = true;
 
-    auto renderer = std::make_unique<Renderer>(o.settings.threads);
-    int rendererThreads = o.settings.threads;
+    FrameWorker worker(state.scene());
     auto encodePool = std::make_unique<ThreadPool>(o.settings.threads);
+    int encodeThreads = o.settings.threads;
     SdlPtr<SDL_Texture> texture;
     int texW = 0, texH = 0;
-    Frame frame;
-    bool haveFrame = false;
+    const Frame* shown = nullptr;  // the worker's last finished frame, on screen now
+    bool fresh = false;            // not uploaded yet
+    double shownRenderMs = 0;
     FrameHistory history;
     RunStats run;
     // Headless: the camera swings ±20° about its target, back at the start on the last frame.
@@ -179,7 +186,10 @@ int runViewer(ViewerOptions o) {
     const Timer clock;
     double last = 0;
     bool running = true;
-    for (int i = 0; running && (!headless || i < o.frames); ++i) {
+    // Iteration i submits frame i, shows frame i − 1 while it renders, then waits for it; the
+    // headless run's extra last iteration only shows (and screenshots) frame N − 1.
+    const int iterations = headless ? o.frames + 1 : std::numeric_limits<int>::max();
+    for (int i = 0; running && i < iterations; ++i) {
         const double now = clock.elapsedMs() / 1000.0;
         const double loopMs = i == 0 ? 0.0 : (now - last) * 1000.0;
         const float dt = headless ? 1.0f / 60.0f : float(std::min(now - last, 0.25));
@@ -199,7 +209,7 @@ int runViewer(ViewerOptions o) {
                 if (k == SDLK_F12) ui.requestScreenshot = true;
                 if (!io.WantCaptureKeyboard) {
                     if (k == SDLK_ESCAPE) running = false;
-                    if (k == SDLK_TAB) ui.showUi = !ui.showUi;
+                    if (k == SDLK_TAB) ui.panels = UiState::Panels((int(ui.panels) + 1) % 3);
                     if (k == SDLK_f) ui.requestFrameScene = true;
                 }
             }
@@ -243,27 +253,26 @@ int runViewer(ViewerOptions o) {
             state.settings.height = std::max(16, int(float(outH) * ui.renderScale));
         }
 
-        // Render (a bad combination of settings keeps the last good frame and says why).
-        const RenderSettings& rs = state.prepareFrame();
-        double renderMs = 0;
-        try {
-            rs.validate();
-            if (rs.threads != rendererThreads) {
-                renderer = std::make_unique<Renderer>(rs.threads);
-                encodePool = std::make_unique<ThreadPool>(rs.threads);
-                rendererThreads = rs.threads;
+        // Frame i starts (a bad combination of settings keeps the last good frame, says why).
+        bool submitted = false;
+        if (!headless || i < o.frames) {
+            const RenderSettings& rs = state.prepareFrame();
+            try {
+                rs.validate();
+                worker.submit(state.savedView());
+                submitted = true;
+                ui.error.clear();
+            } catch (const Error& err) {
+                if (headless) throw;
+                ui.error = err.what();
             }
-            const Timer renderTimer;
-            renderer->render(state.scene(), rs, frame);
-            renderMs = renderTimer.elapsedMs();
-            haveFrame = true;
-            ui.error.clear();
-        } catch (const Error& err) {
-            if (headless) throw;
-            ui.error = err.what();
+            if (rs.threads != encodeThreads)
+                encodePool = std::make_unique<ThreadPool>(rs.threads), encodeThreads = rs.threads;
         }
+        // Frame i − 1 is shown meanwhile.
         const Timer uploadTimer;
-        if (haveFrame) {
+        if (shown && fresh) {
+            const Frame& frame = *shown;
             if (!texture || texW != frame.image.width() || texH != frame.image.height()) {
                 texW = frame.image.width(), texH = frame.image.height();
                 texture.reset(SDL_CreateTexture(sr, SDL_PIXELFORMAT_RGBA32,
@@ -271,6 +280,7 @@ int runViewer(ViewerOptions o) {
                 if (!texture) fail("cannot create a {}x{} texture: {}", texW, texH, SDL_GetError());
             }
             upload(texture.get(), frame, *encodePool);
+            fresh = false;
         }
         const double uploadMs = uploadTimer.elapsedMs();
         const Timer uiTimer;
@@ -278,10 +288,9 @@ int runViewer(ViewerOptions o) {
         ImGui_ImplSDLRenderer_NewFrame();
         ImGui_ImplSDL2_NewFrame();
         ImGui::NewFrame();
-        if (ui.showUi) {
-            drawControls(state, ui);
-            drawStats(state, OverlayInfo{haveFrame ? &frame.stats : nullptr, &history, outW, outH});
-        }
+        if (ui.panels == UiState::Panels::All) drawControls(state, ui);
+        if (ui.panels != UiState::Panels::None)
+            drawStats(state, OverlayInfo{shown ? &shown->stats : nullptr, &history, outW, outH});
         ImGui::Render();
         SDL_SetRenderDrawColor(sr, 0, 0, 0, 255);
         SDL_RenderClear(sr);
@@ -296,15 +305,15 @@ int runViewer(ViewerOptions o) {
         ImGui_ImplSDLRenderer_RenderDrawData(ImGui::GetDrawData());
         const double uiMs = uiTimer.elapsedMs();
 
-        const bool lastFrame = headless && i + 1 == o.frames;
-        if (haveFrame && (ui.requestScreenshot || (lastFrame && !o.screenshot.empty()))) {
+        const bool lastFrame = headless && i == o.frames;
+        if (shown && (ui.requestScreenshot || (lastFrame && !o.screenshot.empty()))) {
             std::string path = lastFrame && !o.screenshot.empty()
                                    ? o.screenshot
                                    : fmt::format("{}/lucerna-{:04d}.png", o.screenshotDir, ++screenshots);
             try {
                 const std::string base = withoutPng(path);
-                writeImage(base + ".frame.png", frame.image, frame.encoding);
-                saveSavedView(base + ".json", state.savedView());
+                writeImage(base + ".frame.png", shown->image, shown->encoding);
+                saveSavedView(base + ".json", worker.frameView());
                 writeWindow(sr, path);
                 ui.lastSaved = "wrote " + path + " (+ .frame.png, .json)";
             } catch (const Error& err) {
@@ -317,10 +326,22 @@ int runViewer(ViewerOptions o) {
         SDL_RenderPresent(sr);
         const double presentMs = presentTimer.elapsedMs();
 
-        history.add(FrameSample{now, loopMs, renderMs, haveFrame ? frame.stats.passes
-                                                                 : std::vector<std::pair<std::string, double>>{}});
-        if (i > 0 && haveFrame) {
-            run.add(loopMs, renderMs, frame.stats);
+        // Frame i is done.
+        if (submitted) {
+            try {
+                shown = &worker.wait(shownRenderMs);
+                fresh = true;
+            } catch (const Error& err) {
+                if (headless) throw;
+                ui.error = err.what();
+            }
+        }
+        if (!shown) continue;
+        history.add(FrameSample{now, loopMs, shownRenderMs, shown->stats.passes});
+        // Statistics from the third iteration: the first shows nothing, the second frame built
+        // the caches.
+        if (i >= 2) {
+            run.add(loopMs, shownRenderMs, shown->stats);
             run.uploadMs.push_back(uploadMs), run.uiMs.push_back(uiMs), run.presentMs.push_back(presentMs);
         }
     }
@@ -328,7 +349,7 @@ int runViewer(ViewerOptions o) {
     if (o.statsJson) {
         nlohmann::ordered_json j;
         j["scene"] = o.source;
-        j["frames"] = history.samples().empty() ? 0 : int(run.loopMs.size()) + 1;
+        j["frames"] = headless ? o.frames : int(run.loopMs.size()) + 2;
         j["measured_frames"] = run.loopMs.size();
         j["width"] = state.settings.width;
         j["height"] = state.settings.height;
@@ -353,15 +374,16 @@ int runViewer(ViewerOptions o) {
         j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run.loopMs, 0.9)},
                          {"min", percentile(run.loopMs, 0)}, {"max", percentile(run.loopMs, 1)}};
         j["render_ms"] = {{"median", median(run.renderMs)}, {"p90", percentile(run.renderMs, 0.9)}};
-        // The rest of a loop: the texture upload (encoding included), the panels (ImGui and
-        // drawing the texture and the panels), the present; medians.
-        j["display_ms"] = {{"median", median(run.displayMs)}, {"upload", median(run.uploadMs)},
+        // Showing the previous frame while the next renders (medians): the texture upload
+        // (encoding included), the panels (ImGui, drawing the texture and the panels), the
+        // present.
+        j["display_ms"] = {{"upload", median(run.uploadMs)},
                            {"ui_and_draw", median(run.uiMs)}, {"present", median(run.presentMs)}};
         nlohmann::ordered_json passes = nlohmann::ordered_json::object();
         for (const std::string& name : run.passOrder) passes[name] = median(run.passMs[name]);
         j["passes_median_ms"] = passes;
-        if (haveFrame) {
-            const FrameStats& s = frame.stats;
+        if (shown) {
+            const FrameStats& s = shown->stats;
             j["triangles_in"] = s.trianglesIn;
             j["triangles_rasterized"] = s.trianglesRasterized;
             if (!s.lightListCell.empty())

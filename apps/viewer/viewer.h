@@ -7,6 +7,7 @@
 #include <string>
 
 #include "io/scene_loader.h"
+#include "controls.h"
 #include "viewer_state.h"
 
 namespace lucerna::viewer {
@@ -22,7 +23,7 @@ struct ViewerOptions {
     bool followWindow = false;
     float renderScale = 1.0f;
     bool orbit = true;   // start in orbit mode (false: fly)
-    bool showUi = true;  // the controls and the stats overlay (Tab toggles)
+    UiState::Panels panels = UiState::Panels::All;  // Tab cycles all → stats → none
     bool vsync = false;
     // Headless: > 0 runs this many frames (camera swinging ±20° about its target, animation
     // at 60 steps per second) and exits.

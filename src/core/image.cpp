@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <cstdlib>
+#include <limits>
 #include <cmath>
 
 namespace lucerna {
@@ -32,16 +34,18 @@ namespace {
 
 // thresholds[b] is the linear value from which sRGB encoding rounds to byte b + 1. Encoding
 // looks up the byte at the start of the value's bucket (the float's exponent and top 8
-// mantissa bits: a bucket spans at most one threshold, the sRGB curve being flat enough at
-// that resolution) and steps past the thresholds the value reaches: exact, with no pow and
-// no search (the binary search it replaces cost ~60 ns a pixel in branch misses).
+// mantissa bits) and steps past the threshold the value reaches. A bucket spans at most one
+// threshold (the curve is flat enough at that resolution: at most 0.9 of a byte per bucket,
+// checked when the table is built), so one branch-free step is exact; no pow, no search (the
+// binary search it replaces cost ~60 ns a pixel in branch misses).
 struct SrgbTable {
     static constexpr uint32_t kLowBits = 113u << 23;  // 2^-14: below it every value is byte 0
     static constexpr size_t kBuckets = 14 * 256;      // exponents 2^-14 .. 2^-1
-    std::array<float, 255> thresholds;
+    std::array<float, 256> thresholds;  // [255] = +∞: nothing rounds past 255
     std::array<uint8_t, kBuckets> start;
     SrgbTable() {
         for (int b = 0; b < 255; ++b) thresholds[b] = srgbToLinear((float(b) + 0.5f) / 255.0f);
+        thresholds[255] = std::numeric_limits<float>::infinity();
         for (size_t k = 0; k < kBuckets; ++k) {
             const uint32_t bits = kLowBits + uint32_t(k << 15);
             float v;
@@ -49,6 +53,8 @@ struct SrgbTable {
             start[k] = uint8_t(std::upper_bound(thresholds.begin(), thresholds.end(), v) -
                                thresholds.begin());
         }
+        for (size_t k = 0; k + 1 < kBuckets; ++k)
+            if (start[k + 1] > start[k] + 1) std::abort();  // a bucket spans two thresholds
     }
     uint8_t encode(float v) const {
         if (!(v > 0)) return 0;  // NaN and negatives map to 0
@@ -57,7 +63,7 @@ struct SrgbTable {
         std::memcpy(&bits, &v, sizeof bits);
         if (bits < kLowBits) return 0;  // thresholds[0] ≈ 1.5e-4 > 2^-14
         unsigned b = start[(bits - kLowBits) >> 15];
-        while (b < 255 && v >= thresholds[b]) ++b;
+        b += v >= thresholds[b];
         return uint8_t(b);
     }
 };

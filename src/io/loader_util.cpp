@@ -8,6 +8,8 @@
 #include <fstream>
 #include <system_error>
 
+#include <fmt/format.h>
+
 #include "core/error.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
@@ -109,6 +111,13 @@ std::string joinNames(const std::vector<std::string>& names) {
         out += n;
     }
     return out;
+}
+
+std::string Range::describe() const {
+    if (lo == -kInf && hi == kInf) return "a finite number";
+    if (hi == kInf) return fmt::format("a number {} {}", loOpen ? ">" : ">=", lo);
+    if (lo == -kInf) return fmt::format("a number {} {}", hiOpen ? "<" : "<=", hi);
+    return fmt::format("a number in {}{}, {}{}", loOpen ? "(" : "[", lo, hi, hiOpen ? ")" : "]");
 }
 
 }  // namespace lucerna::loader

@@ -11,18 +11,12 @@
 // A missing key keeps the value already in the target (the model's default).
 #include "io/settings_json.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <bit>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -32,6 +26,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/image_io.h"
 #include "io/loader_util.h"
 #include "shading/fog.h"
 
@@ -298,25 +293,10 @@ void printJson(const Json& v, int indent, std::string& out) {
 // ---------------------------------------------------------------------------------------------
 // Reading.
 
-// A numeric constraint and its wording for "expected ..." messages.
-struct Range {
-    double lo = -kInf, hi = kInf;
-    bool loOpen = false, hiOpen = false;
-
-    bool contains(double v) const {
-        return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
-    }
-    std::string describe() const {
-        if (lo == -kInf && hi == kInf) return "a finite number";
-        if (hi == kInf) return fmt::format("a number {} {}", loOpen ? ">" : ">=", lo);
-        if (lo == -kInf) return fmt::format("a number {} {}", hiOpen ? "<" : "<=", hi);
-        return fmt::format("a number in {}{}, {}{}", loOpen ? "(" : "[", lo, hi,
-                           hiOpen ? ")" : "]");
-    }
-};
-constexpr Range kAnyNumber{};
-constexpr Range kPositive{0, kInf, true, false};
-constexpr Range kNonNegative{0, kInf, false, false};
+using loader::Range;
+using loader::kAnyNumber;
+using loader::kNonNegative;
+using loader::kPositive;
 constexpr Range kDegrees{0, 180, false, false};
 
 // "a string \"abc\"", "an integer (3)", "an array of 2 elements", ... for "got ..." messages.
@@ -790,50 +770,7 @@ void saveSavedView(const std::string& path, const SavedView& view) {
         fail("{}: {}", path, e.what());
     }
 
-    // A new file beside the target (same folder, so rename() is atomic), mode 0666 less the
-    // umask like any new file. The name is unique per process and call; O_EXCL never reuses
-    // someone else's.
-    static std::atomic<unsigned> counter{0};
-    std::string tmp;
-    int fd = -1;
-    for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-        tmp = fmt::format("{}.tmp-{}-{}", path, long(::getpid()), counter++);
-        fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd < 0 && errno != EEXIST) break;
-    }
-    if (fd < 0)
-        fail("{}: cannot create a temporary file beside it ({}): {}", path, tmp,
-             std::strerror(errno));
-
-    // On any failure: the temporary file goes, the target is untouched.
-    auto abandon = [&](const char* what) {
-        const int error = errno;
-        if (fd >= 0) ::close(fd);
-        ::unlink(tmp.c_str());
-        fail("{}: {}: {}", path, what, std::strerror(error));
-    };
-    for (size_t done = 0; done < text.size();) {
-        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            if (n == 0) errno = EIO;
-            abandon("cannot write");
-        }
-        done += size_t(n);
-    }
-    if (::fsync(fd) != 0) abandon("cannot flush to disk");
-    const int closed = ::close(fd);
-    fd = -1;
-    if (closed != 0) abandon("cannot write");
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) abandon("cannot replace it with the new file");
-
-    // Make the rename itself durable; a failure here leaves a complete file either way.
-    std::filesystem::path folder = std::filesystem::path(path).parent_path();
-    if (folder.empty()) folder = ".";
-    if (const int dirFd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dirFd >= 0) {
-        (void)::fsync(dirFd);
-        ::close(dirFd);
-    }
+    writeFileAtomic(path, text);  // temporary file beside it, fsync, rename
 }
 
 void applySavedView(const SavedView& view, Scene& scene, RenderSettings& settings) {

@@ -65,25 +65,10 @@ const char* typeName(const toml::node& node) {
     }
 }
 
-// A numeric constraint and its wording for "expected ..." messages.
-struct Range {
-    double lo = -kInf, hi = kInf;
-    bool loOpen = false, hiOpen = false;
-
-    bool contains(double v) const {
-        return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
-    }
-    std::string describe() const {
-        if (lo == -kInf && hi == kInf) return "a finite number";
-        if (hi == kInf) return fmt::format("a number {} {}", loOpen ? ">" : ">=", lo);
-        if (lo == -kInf) return fmt::format("a number {} {}", hiOpen ? "<" : "<=", hi);
-        return fmt::format("a number in {}{}, {}{}", loOpen ? "(" : "[", lo, hi,
-                           hiOpen ? ")" : "]");
-    }
-};
-constexpr Range kAnyNumber{};
-constexpr Range kPositive{0, kInf, true, false};
-constexpr Range kNonNegative{0, kInf, false, false};
+using loader::Range;
+using loader::kAnyNumber;
+using loader::kNonNegative;
+using loader::kPositive;
 constexpr Range kUnit{0, 1, false, false};
 
 template <class E>

@@ -239,6 +239,23 @@ Vec3f izbHeat(uint32_t count) {
     return kStops[i] * (1.0f - t) + kStops[i + 1] * t;
 }
 
+// True when every corner of `b` lies outside the same plane of the clip volume
+// (−w ≤ x, y, z ≤ w): nothing of it can be seen. Conservative: a box beside a corner of the
+// frustum, outside no single plane, is kept.
+bool outsideViewVolume(const Mat4f& clipFromWorld, const Bounds3f& b) {
+    if (b.empty()) return true;
+    unsigned all = 0x3f;  // bit k: every corner so far is outside plane k
+    for (int c = 0; c < 8 && all; ++c) {
+        const Vec3f p = b.corner(c);
+        const Vec4f q = clipFromWorld * Vec4f{p.x, p.y, p.z, 1.0f};
+        const unsigned out = unsigned(q.x < -q.w) | unsigned(q.x > q.w) << 1 |
+                             unsigned(q.y < -q.w) << 2 | unsigned(q.y > q.w) << 3 |
+                             unsigned(q.z < -q.w) << 4 | unsigned(q.z > q.w) << 5;
+        all &= out;
+    }
+    return all != 0;
+}
+
 // Orders transparent draws far to near by the view depth of their world bounds' centre, the
 // classic painter's sort per object (triangles inside one object keep mesh order). Ties keep
 // scene order, so the result is deterministic.
@@ -398,11 +415,18 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         const Mesh& mesh = scene.meshes[size_t(o.mesh)];
         const Material& material = scene.materials[size_t(o.material)];
         ObjectVertices& ov = r.vertices[i];
+        ov.objectBounds = mesh.bounds();
+        ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
+        // View-frustum culling per object: one wholly outside a plane of the view volume draws
+        // nothing, so it skips the vertex stage and triangle set-up (the image is the same).
+        if (outsideViewVolume(clipFromWorld, ov.worldBounds)) {
+            ++stats.objectsCulled;
+            stats.trianglesCulled += mesh.triangleCount();
+            continue;
+        }
         raster::transformToClip(r.pool, clipFromWorld * o.worldFromObject, mesh.positions,
                                 ov.clip);
         const size_t nv = mesh.positions.size();
-        ov.objectBounds = mesh.bounds();
-        ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
         const bool split = pipelines::hasMaps(material);  // see lit_program.h
         if (shaded || settings.view == DebugView::Normal || shadowView) {
             const Mat4f nm = normalMatrix(o.worldFromObject);

@@ -1,0 +1,88 @@
+#include "frame_worker.h"
+
+#include "core/error.h"
+#include "core/timer.h"
+
+namespace lucerna::viewer {
+
+FrameWorker::FrameWorker(const Scene& scene) : scene_(scene) {
+    thread_ = std::thread([this] { loop(); });
+}
+
+FrameWorker::~FrameWorker() {
+    {
+        std::lock_guard lock(mutex_);
+        quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+}
+
+void FrameWorker::submit(const SavedView& view) {
+    {
+        std::lock_guard lock(mutex_);
+        if (hasJob_) fail("FrameWorker::submit: the previous frame was not waited for");
+        pending_ = view;
+        hasJob_ = true;
+        done_ = false;
+    }
+    cv_.notify_all();
+}
+
+const Frame& FrameWorker::wait(double& renderMs) {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return done_; });
+    hasJob_ = false;
+    done_ = false;
+    if (error_) {
+        std::exception_ptr e = error_;
+        error_ = nullptr;
+        std::rethrow_exception(e);
+    }
+    renderMs = renderMs_;
+    shownView_ = std::move(renderingView_);
+    back_ ^= 1;  // the frame just rendered is shown; the next renders into the other one
+    return frames_[back_ ^ 1];
+}
+
+void FrameWorker::loop() {
+    for (;;) {
+        {
+            std::unique_lock lock(mutex_);
+            cv_.wait(lock, [&] { return quit_ || (hasJob_ && !done_); });
+            if (quit_) return;
+            renderingView_ = std::move(pending_);
+        }
+        std::exception_ptr error;
+        double ms = 0;
+        try {
+            const SavedView& v = renderingView_;
+            if (v.lights) scene_.lights = *v.lights;
+            if (v.fog) scene_.fog = *v.fog;
+            if (v.ambient) scene_.ambient = *v.ambient;
+            RenderSettings settings = v.settings;
+            if (v.camera) {
+                scene_.cameras.back() = *v.camera;  // the viewer's own slot
+                settings.camera = int(scene_.cameras.size()) - 1;
+            }
+            if (!renderer_ || threads_ != settings.threads) {
+                renderer_ = std::make_unique<Renderer>(settings.threads);
+                threads_ = settings.threads;
+            }
+            const Timer timer;
+            renderer_->render(scene_, settings, frames_[back_]);
+            ms = timer.elapsedMs();
+        } catch (...) {
+            error = std::current_exception();
+        }
+        {
+            std::lock_guard lock(mutex_);
+            error_ = error;
+            renderMs_ = ms;
+            done_ = true;
+        }
+        cv_.notify_all();
+    }
+}
+
+}  // namespace lucerna::viewer

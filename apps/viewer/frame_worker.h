@@ -1,0 +1,50 @@
+// Renders the viewer's frames on a thread of its own, so the window shows frame N − 1 (texture
+// upload, panels, present) while frame N renders: one frame of latency buys the display's
+// time back on a machine with an idle core between the render's parallel passes.
+#pragma once
+
+#include <condition_variable>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "io/settings_json.h"
+#include "render/renderer.h"
+
+namespace lucerna::viewer {
+
+class FrameWorker {
+public:
+    // Copies `scene` once (meshes, materials, textures); each frame brings only what the viewer
+    // changes: lights, camera, fog, ambient, settings.
+    explicit FrameWorker(const Scene& scene);
+    ~FrameWorker();
+    FrameWorker(const FrameWorker&) = delete;
+    FrameWorker& operator=(const FrameWorker&) = delete;
+
+    // Starts rendering `view` (its lights, camera, fog and ambient set; settings validated).
+    // The previous frame must have been waited for.
+    void submit(const SavedView& view);
+    // Waits for the frame the last submit started and returns it with the view it shows;
+    // both stay valid until the next submit. Rethrows the render's Error.
+    const Frame& wait(double& renderMs);
+    const SavedView& frameView() const { return shownView_; }
+
+private:
+    void loop();
+    Scene scene_;
+    std::unique_ptr<Renderer> renderer_;
+    int threads_ = -1;
+    Frame frames_[2];
+    int back_ = 0;  // the frame being rendered; the other one is shown
+    SavedView pending_, shownView_, renderingView_;
+    double renderMs_ = 0;
+    std::exception_ptr error_;
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    bool hasJob_ = false, done_ = false, quit_ = false;
+    std::thread thread_;
+};
+
+}  // namespace lucerna::viewer
