@@ -6,6 +6,7 @@
 namespace lucerna::viewer {
 
 FrameWorker::FrameWorker(const Scene& scene) : scene_(scene) {
+    for (Frame& f : frames_) f.wantRgba8 = true;  // the texture's bytes, made in the resolve
     thread_ = std::thread([this] { loop(); });
 }
 

@@ -21,7 +21,6 @@
 #include "controls.h"
 #include "frame_worker.h"
 #include "core/error.h"
-#include "core/parallel.h"
 #include "core/timer.h"
 #include "io/image_io.h"
 #include "simd/simd.h"
@@ -110,18 +109,17 @@ struct RunStats {
     }
 };
 
-// The texture's rows from the frame, in parallel (encode8: the bytes writePng would write).
-void upload(SDL_Texture* texture, const Frame& frame, const ThreadPool& pool) {
+// The texture's rows: the frame's 8-bit bytes, which the renderer encoded in its resolve
+// (encode8: the bytes writePng writes).
+void upload(SDL_Texture* texture, const Frame& frame) {
     void* pixels = nullptr;
     int pitch = 0;
     if (SDL_LockTexture(texture, nullptr, &pixels, &pitch) != 0)
         fail("cannot lock the frame's texture: {}", SDL_GetError());
-    const int w = frame.image.width();
-    pool.parallelFor(frame.image.height(), 16, [&](int64_t y0, int64_t y1) {
-        for (int64_t y = y0; y < y1; ++y)
-            encode8(&frame.image.at(0, int(y)), size_t(w), frame.encoding,
-                    static_cast<uint8_t*>(pixels) + y * pitch);
-    });
+    const size_t row = size_t(frame.image.width()) * 4;
+    for (int y = 0; y < frame.image.height(); ++y)
+        std::memcpy(static_cast<uint8_t*>(pixels) + size_t(y) * size_t(pitch),
+                    frame.rgba8.data() + size_t(y) * row, row);
     SDL_UnlockTexture(texture);
 }
 
@@ -171,8 +169,6 @@ int runViewer(ViewerOptions o) {
     sdl.imgui = true;
 
     FrameWorker worker(state.scene());
-    auto encodePool = std::make_unique<ThreadPool>(o.settings.threads);
-    int encodeThreads = o.settings.threads;
     SdlPtr<SDL_Texture> texture;
     int texW = 0, texH = 0;
     const Frame* shown = nullptr;  // the worker's last finished frame, on screen now
@@ -266,8 +262,6 @@ int runViewer(ViewerOptions o) {
                 if (headless) throw;
                 ui.error = err.what();
             }
-            if (rs.threads != encodeThreads)
-                encodePool = std::make_unique<ThreadPool>(rs.threads), encodeThreads = rs.threads;
         }
         // Frame i − 1 is shown meanwhile.
         const Timer uploadTimer;
@@ -279,7 +273,7 @@ int runViewer(ViewerOptions o) {
                                                 SDL_TEXTUREACCESS_STREAMING, texW, texH));
                 if (!texture) fail("cannot create a {}x{} texture: {}", texW, texH, SDL_GetError());
             }
-            upload(texture.get(), frame, *encodePool);
+            upload(texture.get(), frame);
             fresh = false;
         }
         const double uploadMs = uploadTimer.elapsedMs();

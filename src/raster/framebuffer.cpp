@@ -87,10 +87,28 @@ Image Framebuffer::resolveColor(const ThreadPool& pool) const {
 }
 
 void Framebuffer::resolveColor(const ThreadPool& pool, Image& image) const {
+    resolveColor(pool, image, nullptr);
+}
+
+void Framebuffer::resolveColor(const ThreadPool& pool, Image& image,
+                               const std::function<void(int, int, int)>& rows) const {
     if (image.width() != width_ || image.height() != height_) image = Image(width_, height_);
-    forEachPixel(pool, width_, height_, tilesX_, tilesY_, [&](int tile, int x, int y, int o) {
-        image.at(x, y) = {color(tile, 0)[o], color(tile, 1)[o], color(tile, 2)[o],
-                          color(tile, 3)[o]};
+    pool.parallelFor(tileCount(), 4, [&](int64_t begin, int64_t end) {
+        for (int64_t t = begin; t < end; ++t) {
+            const int tile = int(t);
+            const int x0 = (tile % tilesX_) * kTileSize, y0 = (tile / tilesX_) * kTileSize;
+            const int w = std::min(kTileSize, width_ - x0), h = std::min(kTileSize, height_ - y0);
+            const float *r = color(tile, 0), *g = color(tile, 1), *b = color(tile, 2),
+                        *a = color(tile, 3);
+            for (int y = 0; y < h; ++y) {
+                Vec4f* row = &image.at(x0, y0 + y);
+                for (int x = 0; x < w; ++x) {
+                    const int o = tileOffset(x, y);  // 4×4 blocks of 2×2 quads (block.h)
+                    row[x] = {r[o], g[o], b[o], a[o]};
+                }
+                if (rows) rows(y0 + y, x0, w);
+            }
+        }
     });
 }
 

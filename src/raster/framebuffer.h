@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/aligned.h"
@@ -57,6 +58,11 @@ public:
     // over tiles.
     Image resolveColor(const ThreadPool& pool) const;
     void resolveColor(const ThreadPool& pool, Image& out) const;  // reuses out's storage
+    // The same, then rows(y, x0, count) for each row segment of each tile just written (in
+    // parallel over tiles, while the tile is in cache): the renderer tone maps and encodes
+    // there instead of in passes of its own.
+    void resolveColor(const ThreadPool& pool, Image& out,
+                      const std::function<void(int y, int x0, int count)>& rows) const;
     std::vector<float> resolveDepth(const ThreadPool& pool) const;
     Image resolveColor() const;
 

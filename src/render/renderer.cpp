@@ -620,9 +620,30 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
 
     // Resolve: debug views become display values, stored unencoded (Encoding::Linear).
     Timer resolveTimer;
-    fb.resolveColor(r.pool, frame.image);
     frame.encoding = colored ? settings.encoding : Encoding::Linear;
     Image& img = frame.image;
+    const int width = settings.width;
+    if (frame.wantRgba8) frame.rgba8.resize(size_t(width) * size_t(settings.height) * 4);
+    const auto encodeRow = [&](int y, int x0, int count) {
+        encode8(&img.at(x0, y), size_t(count), frame.encoding,
+                frame.rgba8.data() + (size_t(y) * size_t(width) + size_t(x0)) * 4);
+    };
+    std::atomic<size_t> nonFinite{0};
+    if (colored) {
+        // Exposure and tone curve (linear RGB, before the output encoding) and the image's
+        // contract, per row segment of each tile as it is resolved, while it is in cache.
+        const float exposure = shading::exposureScale(settings.exposure);
+        fb.resolveColor(r.pool, img, [&](int y, int x0, int count) {
+            if (const size_t bad = toneMapRow(settings.toneMap, &img.at(x0, y), count, exposure))
+                nonFinite += bad;
+            if (frame.wantRgba8) encodeRow(y, x0, count);
+        });
+        stats.nonFiniteValues = nonFinite;
+        stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
+        stats.frameMs = frameTimer.elapsedMs();
+        return;
+    }
+    fb.resolveColor(r.pool, frame.image);
     // Depth view: linear eye depth, normalised over the covered pixels (nearest white,
     // farthest dark); the range needs one pass over the depths first.
     std::vector<float> depth;
@@ -657,18 +678,11 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         if (const auto* izb = dynamic_cast<const shadows::IrregularZBuffer*>(r.screenTechnique.get()))
             cells = izb->cellCounts(shadowLight);
     const float span = hi > lo ? hi - lo : 1.0f;
-    const float exposure = shading::exposureScale(settings.exposure);
     // One pass maps every pixel to its view's output and enforces the contract: never NaN or
     // infinity in the image, whatever the scene holds.
-    std::atomic<size_t> nonFinite{0};
     r.pool.parallelFor(img.height(), 16, [&](int64_t rowBegin, int64_t rowEnd) {
         size_t bad = 0;
         for (int64_t y = rowBegin; y < rowEnd; ++y) {
-            if (colored) {
-                // Exposure and tone curve, in linear RGB before the output encoding.
-                bad += toneMapRow(settings.toneMap, &img.at(0, int(y)), img.width(), exposure);
-                continue;
-            }
             for (int x = 0; x < img.width(); ++x) {
                 Vec4f& p = img.at(x, int(y));
                 if (settings.view == DebugView::Depth) {
@@ -704,6 +718,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                 for (int c = 0; c < 4; ++c)
                     if (!std::isfinite(p[c])) p[c] = 0.0f, ++bad;
             }
+            if (frame.wantRgba8) encodeRow(int(y), 0, img.width());
         }
         nonFinite += bad;
     });

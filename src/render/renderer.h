@@ -3,6 +3,7 @@
 // scene state, so any scene can be rendered with any settings in any order.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -46,6 +47,11 @@ struct Frame {
     // terms, albedo: isColorView); Linear for the other debug views, whose values are already display values (a normal is n·0.5 + 0.5 as is).
     Encoding encoding = Encoding::Srgb;
     FrameStats stats;
+    // Set by the caller: also encode the image to 8-bit RGBA, width × height × 4 bytes from the
+    // top row (encode8 with `encoding`: the bytes its PNG holds), fused with the resolve (the
+    // viewer's texture).
+    bool wantRgba8 = false;
+    std::vector<uint8_t> rgba8;
 };
 
 // The colour of the overdraw view for a fragment count (0: black, 1: blue, 2: green, 3:
