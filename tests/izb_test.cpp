@@ -24,35 +24,14 @@ namespace {
 constexpr int kWidth = 320, kHeight = 240;
 
 Scene floorScene() {
-    Scene s;
-    s.ambient = Color3f(0.05f);
-    s.addMaterial(Material{});
-    s.addObject(s.addMesh(makePlane(10.0f, 1)), 0, Mat4f{}, "floor");
+    Scene s = screen_fixture::shadowFloor(0.05f);
     s.cameras.push_back(screen_fixture::perspectiveCamera({3.0f, 4.0f, 5.0f}, {0, 0.3f, 0}));
     return s;
 }
-
-Scene boxOnPlane() {
-    Scene s = floorScene();
-    s.addObject(s.addMesh(makeBox({1, 1, 1})), 0, translate({0, 0.5f, 0}), "box");
-    return s;
-}
-
-Scene spheresOverPlane() {
-    Scene s = floorScene();
-    const int sphere = s.addMesh(makeSphere(0.5f, 48, 24));
-    s.addObject(sphere, 0, translate({-0.8f, 1.0f, -0.3f}), "a");
-    s.addObject(sphere, 0, translate({0.7f, 1.6f, 0.6f}) * scale({0.8f, 0.8f, 0.8f}), "b");
-    return s;
-}
-
+Scene boxOnPlane() { return screen_fixture::withBox(floorScene()); }
+Scene spheresOverPlane() { return screen_fixture::withSpheres(floorScene(), 48, 24); }
 // A torus tilted towards the light shadows its own inner side and the floor.
-Scene torusOnPlane() {
-    Scene s = floorScene();
-    s.addObject(s.addMesh(makeTorus(0.8f, 0.3f, 48, 24)), 0,
-                translate({0, 0.9f, 0}) * rotate(60.0f, normalize(Vec3f{1, 0, 0.3f})), "torus");
-    return s;
-}
+Scene torusOnPlane() { return screen_fixture::withTorus(floorScene(), 0.9f, 60.0f); }
 
 struct MaskCase {
     const char* name;

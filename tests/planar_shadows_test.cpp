@@ -16,13 +16,7 @@ namespace {
 constexpr int kSize = 256;
 constexpr double kMaxMismatch = 0.0005;
 
-Scene floorScene() {
-    Scene s;
-    s.ambient = Color3f(0.0f);
-    s.addMaterial(Material{});
-    s.addObject(s.addMesh(makePlane(10.0f, 4)), 0, Mat4f{}, "floor");
-    return s;
-}
+Scene floorScene() { return shadowFloor(0.0f, 4); }
 
 // Samples restricted to the floor (y = 0, normal up): the only receiver.
 shadows::CameraSamples floorOnly(const shadows::CameraSamples& s) {

@@ -1,5 +1,5 @@
-// Test fixture of the screen-space shadow techniques (shadow volumes, planar shadows): the
-// camera pass (renderCameraSamples, built as the renderer builds its draws), the ray-traced
+// Test fixture of the shadow techniques (shadow maps, IZB, shadow volumes, planar shadows):
+// the scenes and lights they share, the camera pass (renderCameraSamples, built as the renderer builds its draws), the ray-traced
 // hard mask at the same samples (the ground truth), the comparison "differ only on exact edges"
 // and PNG output of the masks to LUCERNA_TEST_OUTPUT.
 #pragma once
@@ -32,6 +32,35 @@ inline Camera perspectiveCamera(Vec3f eye, Vec3f target, float fov = 50.0f) {
     c.zNear = 0.05f;
     c.zFar = 100.0f;
     return c;
+}
+
+// A floor of size × size at y = 0 (`subdivisions` quads a side), one default material, ambient
+// sA; with*() add casters to it.
+inline Scene shadowFloor(float ambient = 0.0f, int subdivisions = 1, float size = 10.0f) {
+    Scene s;
+    s.ambient = Color3f(ambient);
+    s.addMaterial(Material{});
+    s.addObject(s.addMesh(makePlane(size, subdivisions)), 0, Mat4f{}, "floor");
+    return s;
+}
+// A unit box standing at the origin.
+inline Scene withBox(Scene s) {
+    s.addObject(s.addMesh(makeBox({1, 1, 1})), 0, translate({0, 0.5f, 0}), "box");
+    return s;
+}
+// Two spheres over the floor at different heights (their shadows overlap for oblique light).
+inline Scene withSpheres(Scene s, int slices = 64, int stacks = 32) {
+    const int sphere = s.addMesh(makeSphere(0.5f, slices, stacks));
+    s.addObject(sphere, 0, translate({-0.8f, 1.0f, -0.3f}), "a");
+    s.addObject(sphere, 0, translate({0.7f, 1.6f, 0.6f}) * scale({0.8f, 0.8f, 0.8f}), "b");
+    return s;
+}
+// A torus at `height`, tilted by `tiltDeg` about (1, 0, 0.3): its rim shadows its own inner
+// side and the floor through the hole.
+inline Scene withTorus(Scene s, float height, float tiltDeg) {
+    s.addObject(s.addMesh(makeTorus(0.8f, 0.3f, 48, 24)), 0,
+                translate({0, height, 0}) * rotate(tiltDeg, normalize(Vec3f{1, 0, 0.3f})), "torus");
+    return s;
 }
 
 inline Light directional(Vec3f dir) {

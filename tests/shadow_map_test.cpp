@@ -10,10 +10,17 @@
 #include <vector>
 
 #include "render/renderer.h"
+#include "screen_shadow_fixture.h"
 #include "scene/primitives.h"
 #include "shadows/shadow_map.h"
 
 using namespace lucerna;
+using screen_fixture::directional;
+using screen_fixture::point;
+using screen_fixture::shadowFloor;
+using screen_fixture::spot;
+using screen_fixture::withBox;
+using screen_fixture::withSpheres;
 using simd::FloatL;
 using simd::MaskL;
 
@@ -36,48 +43,12 @@ Camera topDown(float height) {
 }
 
 Scene baseScene(float planeSize = 10.0f) {
-    Scene s;
-    s.ambient = Color3f(0.0f);
-    s.addMaterial(Material{});
-    s.addObject(s.addMesh(makePlane(planeSize, 1)), 0, Mat4f{}, "floor");
+    Scene s = shadowFloor(0.0f, 1, planeSize);
     s.cameras.push_back(topDown(4.0f));
     return s;
 }
-
-Scene boxOnPlane() {
-    Scene s = baseScene();
-    s.addObject(s.addMesh(makeBox({1, 1, 1})), 0, translate({0, 0.5f, 0}), "box");
-    return s;
-}
-
-Scene spheresOverPlane() {
-    Scene s = baseScene();
-    const int sphere = s.addMesh(makeSphere(0.5f, 64, 32));
-    s.addObject(sphere, 0, translate({-0.8f, 1.0f, -0.3f}), "a");
-    s.addObject(sphere, 0, translate({0.7f, 1.6f, 0.6f}) * scale({0.8f, 0.8f, 0.8f}), "b");
-    return s;
-}
-
-Light directional(Vec3f dir) {
-    Light l;
-    l.shape = DirectionalLight{normalize(dir)};
-    return l;
-}
-Light spot(Vec3f pos, Vec3f target, float outer) {
-    Light l;
-    SpotLight sp;
-    sp.position = pos;
-    sp.direction = normalize(target - pos);
-    sp.outerDeg = outer;
-    sp.innerDeg = outer * 0.8f;
-    l.shape = sp;
-    return l;
-}
-Light point(Vec3f pos) {
-    Light l;
-    l.shape = PointLight{pos};
-    return l;
-}
+Scene boxOnPlane() { return withBox(baseScene()); }
+Scene spheresOverPlane() { return withSpheres(baseScene()); }
 Light area(Vec3f pos, float half, int samples) {
     Light l;
     AreaLight a;

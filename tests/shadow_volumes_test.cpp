@@ -18,35 +18,10 @@ constexpr int kSize = 256;
 // At most 0.05% of the covered pixels differ, each within one pixel of a mask edge.
 constexpr double kMaxMismatch = 0.0005;
 
-Scene floorScene() {
-    Scene s;
-    s.ambient = Color3f(0.0f);
-    s.addMaterial(Material{});
-    s.addObject(s.addMesh(makePlane(10.0f, 1)), 0, Mat4f{}, "floor");
-    return s;
-}
-
-Scene boxOnPlane() {
-    Scene s = floorScene();
-    s.addObject(s.addMesh(makeBox({1, 1, 1})), 0, translate({0, 0.5f, 0}), "box");
-    return s;
-}
-
-Scene spheresOverPlane() {
-    Scene s = floorScene();
-    const int sphere = s.addMesh(makeSphere(0.5f, 64, 32));
-    s.addObject(sphere, 0, translate({-0.8f, 1.0f, -0.3f}), "a");
-    s.addObject(sphere, 0, translate({0.7f, 1.6f, 0.6f}) * scale({0.8f, 0.8f, 0.8f}), "b");
-    return s;
-}
-
-// A tilted torus: its upper rim shadows its inner side and the floor through the hole.
-Scene selfShadowing() {
-    Scene s = floorScene();
-    s.addObject(s.addMesh(makeTorus(0.8f, 0.3f, 48, 24)), 0,
-                translate({0, 1.2f, 0}) * rotate(55.0f, {1, 0, 0.3f}), "torus");
-    return s;
-}
+Scene floorScene() { return shadowFloor(); }
+Scene boxOnPlane() { return withBox(shadowFloor()); }
+Scene spheresOverPlane() { return withSpheres(shadowFloor()); }
+Scene selfShadowing() { return withTorus(shadowFloor(), 1.2f, 55.0f); }
 
 struct Result {
     Comparison c;

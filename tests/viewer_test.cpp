@@ -365,6 +365,28 @@ TEST(ViewerHeadless, XvfbScreenshot) {
 #endif
 }
 
+// A saved view opens the viewer on its own scene, camera and lights, and its next screenshot
+// records that scene (not the default one).
+TEST(ViewerHeadless, StartsFromASavedView) {
+    const fs::path dir = fs::path(LUCERNA_TEST_OUTPUT) / "viewer_saved";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string first = (dir / "first.png").string(), second = (dir / "second.png").string();
+    ASSERT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:cube --size 160x90 --frames 2 "
+                  "--lights 8 --panels none --screenshot " + first), 0)
+        << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+    ASSERT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view --settings " + (dir / "first.json").string() +
+                  " --frames 1 --panels none --screenshot " + second), 0)
+        << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+    const SavedView a = loadSavedView((dir / "first.json").string());
+    const SavedView b = loadSavedView((dir / "second.json").string());
+    EXPECT_EQ(a.scene, "builtin:cube");
+    EXPECT_EQ(b.scene, "builtin:cube");
+    ASSERT_TRUE(a.lights && b.lights);
+    EXPECT_EQ(b.lights->size(), 8u);
+    EXPECT_EQ(b.settings.width, 160);
+}
+
 TEST(ViewerHeadless, BadOptionsFailBeforeAWindowOpens) {
     EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --pipeline deferred "
                   "--shading gouraud"), 2);

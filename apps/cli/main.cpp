@@ -99,9 +99,10 @@ struct RenderOptions {
 
 // The options of render and view, checked, with the scene they name loaded. Returns the exit
 // code of a usage error, or 0 with `settings` and `loaded` filled: the scene file's [render]
-// defaults (or a saved view), then the preset, then the explicit options.
+// defaults (or a saved view), then the preset, then the explicit options; `source` is what the
+// scene was loaded from (the saved view's scene unless one was named).
 int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* command,
-                        RenderSettings& settings, LoadedScene& loaded) {
+                        RenderSettings& settings, LoadedScene& loaded, std::string& source) {
     // Options are validated before any work, so a usage error never loads a scene.
     std::optional<std::pair<int, int>> size;
     std::optional<DebugView> view;
@@ -155,10 +156,12 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
     if (!o.settingsFile.empty()) {
         // A saved view: its scene (unless one is named), settings, camera, lights and fog.
         const SavedView saved = loadSavedView(o.settingsFile);
-        loaded = loadScene(o.sceneGiven ? o.scene : saved.scene);
+        source = o.sceneGiven ? o.scene : saved.scene;
+        loaded = loadScene(source);
         applySavedView(saved, loaded.scene, settings);
     } else {
-        loaded = loadScene(o.scene);
+        source = o.scene;
+        loaded = loadScene(source);
         loaded.render.applyTo(settings);
     }
     for (const std::string& w : loaded.warnings) fmt::print(stderr, "warning: {}\n", w);
@@ -202,7 +205,8 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
 int runRender(const RenderOptions& o, CLI::App& app) {
     RenderSettings settings;
     LoadedScene loaded;
-    if (int code = settingsFromOptions(o, app, "render", settings, loaded)) return code;
+    std::string source;
+    if (int code = settingsFromOptions(o, app, "render", settings, loaded, source)) return code;
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
     if (frame.stats.nonFiniteValues > 0)
@@ -256,8 +260,7 @@ int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
     }
     RenderSettings settings;
     LoadedScene loaded;
-    if (int code = settingsFromOptions(ro, app, "view", settings, loaded)) return code;
-    o.source = ro.scene;
+    if (int code = settingsFromOptions(ro, app, "view", settings, loaded, o.source)) return code;
     o.scene = std::move(loaded);
     o.settings = settings;
     o.generated.enabled = vo.lights > 0;

@@ -35,6 +35,16 @@ struct PassLog {
             }
         passes.emplace_back(name, ms);
     }
+    // A raster pass's time under `name`; the triangle and fragment counts are those of passes
+    // that shade (a depth pre-pass rasterizes the same triangles).
+    void record(const std::string& name, const raster::RasterStats& s, bool shades) {
+        add(name, s.setupMs + s.rasterMs);
+        if (shades) {
+            trianglesIn += s.trianglesIn;
+            trianglesRasterized += s.trianglesSetUp;
+            fragments += s.fragments;
+        }
+    }
 };
 
 struct FrameContext {
@@ -51,19 +61,12 @@ struct FrameContext {
     raster::Framebuffer& framebuffer;
     PassLog& log;
 
-    // Runs one raster pass of `draws` and logs its time under `name`. The triangle and fragment
-    // counts are those of passes that shade (a depth pre-pass rasterizes the same triangles).
+    // Runs one raster pass of `draws` and logs it under `name` (PassLog::record).
     template <raster::FragmentProgram P>
     void pass(const std::string& name, std::span<const raster::DrawCall> draws,
               const raster::PassState& state, const P& program) {
         if (draws.empty()) return;
-        const raster::RasterStats s = rasterizer.draw(pool, draws, state, program, framebuffer);
-        log.add(name, s.setupMs + s.rasterMs);
-        if constexpr (P::kShades) {
-            log.trianglesIn += s.trianglesIn;
-            log.trianglesRasterized += s.trianglesSetUp;
-            log.fragments += s.fragments;
-        }
+        log.record(name, rasterizer.draw(pool, draws, state, program, framebuffer), P::kShades);
     }
 };
 
@@ -74,23 +77,18 @@ template <raster::FragmentProgram P>
 void prepass(FrameContext& frame, const std::string& name, std::span<const raster::DrawCall> draws,
              const raster::PassState& state, const P& program) {
     if (draws.empty()) return;
-    const raster::RasterStats s =
-        frame.rasterizer.drawRetained(frame.pool, draws, state, program, frame.framebuffer);
-    frame.log.add(name, s.setupMs + s.rasterMs);
+    frame.log.record(
+        name, frame.rasterizer.drawRetained(frame.pool, draws, state, program, frame.framebuffer),
+        false);
 }
 template <raster::FragmentProgram P>
 void passAgain(FrameContext& frame, const std::string& name,
                std::span<const raster::DrawCall> draws, const raster::PassState& state,
                const P& program) {
     if (draws.empty()) return;
-    const raster::RasterStats s =
-        frame.rasterizer.redraw(frame.pool, draws, state, program, frame.framebuffer);
-    frame.log.add(name, s.setupMs + s.rasterMs);
-    if constexpr (P::kShades) {
-        frame.log.trianglesIn += s.trianglesIn;
-        frame.log.trianglesRasterized += s.trianglesSetUp;
-        frame.log.fragments += s.fragments;
-    }
+    frame.log.record(name,
+                     frame.rasterizer.redraw(frame.pool, draws, state, program, frame.framebuffer),
+                     P::kShades);
 }
 
 // The state of the transparent pass in every pipeline: blended over what is behind, depth-tested
