@@ -425,3 +425,41 @@ TEST(Shading, DoubleSidedSurfacesAreLitOnTheSideSeenInEveryMode) {
     const Color3f expected = scene.ambient * mA + mD * cosTheta;
     expectUniformInEveryMode(scene, expected);
 }
+
+// The 8-bit bytes the resolve encodes for the viewer are the image's encode8 (what its PNG
+// holds), for colour views in sRGB and linear and for a debug view.
+TEST(Renderer, FusedEightBitOutputEqualsTheImagesEncoding) {
+    Renderer r(2);
+    const Scene scene = makeBuiltinScene("demo");
+    for (auto [view, encoding] : {std::pair{DebugView::Shaded, Encoding::Srgb},
+                                  {DebugView::Shaded, Encoding::Linear},
+                                  {DebugView::Depth, Encoding::Srgb}}) {
+        RenderSettings s = small(view, 150, 70);  // partial tiles on both axes
+        s.encoding = encoding;
+        Frame f;
+        f.wantRgba8 = true;
+        r.render(scene, s, f);
+        EXPECT_EQ(f.rgba8, encode8(f.image, f.encoding)) << toString(view);
+    }
+}
+
+// An object wholly outside the view volume is skipped before the vertex stage, and the image
+// is the same as without it.
+TEST(Renderer, ObjectsOutsideTheViewAreCulledWithoutChangingTheImage) {
+    Renderer r(2);
+    Scene scene = makeBuiltinScene("demo");
+    const Frame before = r.render(scene, small());
+    EXPECT_EQ(before.stats.objectsCulled, 0u);
+    const Camera& cam = scene.cameras[size_t(scene.activeCamera)];
+    const Vec3f behind = cam.eye + normalize(cam.eye - cam.target) * 3.0f;
+    const int mesh = scene.addMesh(makeSphere(0.5f, 16, 8));
+    scene.addObject(mesh, 0, translate(behind), "behind the camera");
+    const Frame after = r.render(scene, small());
+    EXPECT_EQ(after.stats.objectsCulled, 1u);
+    EXPECT_EQ(after.stats.trianglesCulled, scene.meshes[size_t(mesh)].triangleCount());
+    EXPECT_EQ(after.stats.trianglesIn, before.stats.trianglesIn);
+    size_t differ = 0;
+    for (size_t i = 0; i < before.image.pixels().size(); ++i)
+        differ += !(before.image.pixels()[i] == after.image.pixels()[i]);
+    EXPECT_EQ(differ, 0u);
+}
