@@ -387,6 +387,18 @@ TEST(ViewerHeadless, StartsFromASavedView) {
     EXPECT_EQ(b.settings.width, 160);
 }
 
+// The interactive loop (frames rendered asynchronously, panels at ~60 Hz) runs until the
+// window is closed: SIGTERM becomes SDL_QUIT, and the run's statistics are still printed.
+TEST(ViewerInteractive, RunsUntilQuitAndReports) {
+    const int rc = run("SDL_VIDEODRIVER=dummy timeout -s TERM 3 " LUCERNA_CLI
+                       " view builtin:demo --size 320x180 --threads 2 --animate --stats json");
+    EXPECT_EQ(rc, 124) << "timeout's code: the viewer ran until it was told to quit";
+    const std::string stats = readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+    const size_t at = stats.find("\"frames\":");
+    ASSERT_NE(at, std::string::npos) << stats;
+    EXPECT_GT(std::atoi(stats.c_str() + at + 9), 5) << stats;
+}
+
 TEST(ViewerHeadless, BadOptionsFailBeforeAWindowOpens) {
     EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --pipeline deferred "
                   "--shading gouraud"), 2);

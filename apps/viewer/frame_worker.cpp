@@ -1,5 +1,7 @@
 #include "frame_worker.h"
 
+#include <chrono>
+
 #include "core/error.h"
 #include "core/timer.h"
 
@@ -28,6 +30,22 @@ void FrameWorker::submit(const SavedView& view) {
         done_ = false;
     }
     cv_.notify_all();
+}
+
+bool FrameWorker::busy() const {
+    std::lock_guard lock(mutex_);
+    return hasJob_;
+}
+
+bool FrameWorker::ready() const {
+    std::lock_guard lock(mutex_);
+    return hasJob_ && done_;
+}
+
+bool FrameWorker::waitReady(double ms) const {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, std::chrono::duration<double, std::milli>(ms),
+                        [&] { return hasJob_ && done_; });
 }
 
 const Frame& FrameWorker::wait(double& renderMs) {

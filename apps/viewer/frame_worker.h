@@ -26,6 +26,9 @@ public:
     // Starts rendering `view` (its lights, camera, fog and ambient set; settings validated).
     // The previous frame must have been waited for.
     void submit(const SavedView& view);
+    bool busy() const;   // a frame was submitted and not waited for yet
+    bool ready() const;  // ... and it is finished: wait() returns at once
+    bool waitReady(double ms) const;  // ready(), waiting up to `ms` for it
     // Waits for the frame the last submit started and returns it with the view it shows;
     // both stay valid until the next submit. Rethrows the render's Error.
     const Frame& wait(double& renderMs);
@@ -41,8 +44,8 @@ private:
     SavedView pending_, shownView_, renderingView_;
     double renderMs_ = 0;
     std::exception_ptr error_;
-    std::mutex mutex_;
-    std::condition_variable cv_;
+    mutable std::mutex mutex_;
+    mutable std::condition_variable cv_;
     bool hasJob_ = false, done_ = false, quit_ = false;
     std::thread thread_;
 };

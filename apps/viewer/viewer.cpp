@@ -182,12 +182,16 @@ int runViewer(ViewerOptions o) {
     const Timer clock;
     double last = 0;
     bool running = true;
-    // Iteration i submits frame i, shows frame i − 1 while it renders, then waits for it; the
-    // headless run's extra last iteration only shows (and screenshots) frame N − 1.
+    // Headless, in lockstep: iteration i submits frame i, shows frame i − 1 while it renders,
+    // then waits for it; the extra last iteration only shows (and screenshots) frame N − 1.
+    // Interactive: a frame is submitted whenever the worker is free and shown when it is done,
+    // while the panels and the camera run at up to ~60 Hz, so a slow frame (thousands of large
+    // lights) never freezes the controls.
     const int iterations = headless ? o.frames + 1 : std::numeric_limits<int>::max();
+    int arrived = 0;          // frames finished so far
+    double lastArrival = 0;   // when the last one finished (s)
     for (int i = 0; running && i < iterations; ++i) {
         const double now = clock.elapsedMs() / 1000.0;
-        const double loopMs = i == 0 ? 0.0 : (now - last) * 1000.0;
         const float dt = headless ? 1.0f / 60.0f : float(std::min(now - last, 0.25));
         last = now;
 
@@ -249,20 +253,23 @@ int runViewer(ViewerOptions o) {
             state.settings.height = std::max(16, int(float(outH) * ui.renderScale));
         }
 
-        // Frame i starts (a bad combination of settings keeps the last good frame, says why).
-        bool submitted = false;
-        if (!headless || i < o.frames) {
+        // Starts a frame from the state as it is now (a bad combination of settings keeps the
+        // last good frame on screen and says why).
+        const auto submit = [&] {
             const RenderSettings& rs = state.prepareFrame();
             try {
                 rs.validate();
                 worker.submit(state.savedView());
-                submitted = true;
                 ui.error.clear();
+                return true;
             } catch (const Error& err) {
                 if (headless) throw;
                 ui.error = err.what();
+                return false;
             }
-        }
+        };
+        bool submitted = false;
+        if (headless ? i < o.frames : !worker.busy()) submitted = submit();
         // Frame i − 1 is shown meanwhile.
         const Timer uploadTimer;
         if (shown && fresh) {
@@ -320,22 +327,30 @@ int runViewer(ViewerOptions o) {
         SDL_RenderPresent(sr);
         const double presentMs = presentTimer.elapsedMs();
 
-        // Frame i is done.
-        if (submitted) {
+        // Frame i is done (headless); interactive: the panels wait out the rest of ~16 ms for
+        // the frame in flight rather than take the render's cores, and the next frame starts
+        // as soon as one is collected.
+        const double budgetMs = 16.0 - (clock.elapsedMs() - now * 1000.0);
+        bool done = false;
+        if (headless ? submitted : worker.waitReady(std::max(budgetMs, 0.0))) {
             try {
                 shown = &worker.wait(shownRenderMs);
-                fresh = true;
+                fresh = done = true;
             } catch (const Error& err) {
                 if (headless) throw;
                 ui.error = err.what();
             }
+            if (!headless) submit();
         }
-        if (!shown) continue;
-        history.add(FrameSample{now, loopMs, shownRenderMs, shown->stats.passes});
-        // Statistics from the third iteration: the first shows nothing, the second frame built
-        // the caches.
-        if (i >= 2) {
-            run.add(loopMs, shownRenderMs, shown->stats);
+        if (!done) continue;
+        const double t = clock.elapsedMs() / 1000.0;
+        const double intervalMs = arrived == 0 ? shownRenderMs : (t - lastArrival) * 1000.0;
+        lastArrival = t;
+        history.add(FrameSample{t, intervalMs, shownRenderMs, shown->stats.passes});
+        // Statistics from the third frame: the first built the caches, the second's interval
+        // holds the first's start-up.
+        if (++arrived >= 3) {
+            run.add(intervalMs, shownRenderMs, shown->stats);
             run.uploadMs.push_back(uploadMs), run.uiMs.push_back(uiMs), run.presentMs.push_back(presentMs);
         }
     }
@@ -343,7 +358,7 @@ int runViewer(ViewerOptions o) {
     if (o.statsJson) {
         nlohmann::ordered_json j;
         j["scene"] = o.source;
-        j["frames"] = headless ? o.frames : int(run.loopMs.size()) + 2;
+        j["frames"] = arrived;
         j["measured_frames"] = run.loopMs.size();
         j["width"] = state.settings.width;
         j["height"] = state.settings.height;
