@@ -16,10 +16,20 @@
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
 #include "render/renderer.h"
+#include "viewer.h"
 #include "viewer_state.h"
+
+#include <SDL.h>
 
 using namespace lucerna;
 using namespace lucerna::viewer;
+
+// LeakSanitizer (ASan builds) in this process: the display stack keeps allocations for the
+// process's lifetime (tests/lsan_viewer.supp says the same for the `lucerna view` children).
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:libX11.so\nleak:libxcb.so\nleak:libSDL2\nleak:libdbus\nleak:libGLX\n"
+           "leak:libGL.so\nleak:libEGL\nleak:libgallium\nleak:swrast_dri\nleak:libLLVM\n";
+}
 
 namespace {
 
@@ -397,6 +407,61 @@ TEST(ViewerInteractive, RunsUntilQuitAndReports) {
     const size_t at = stats.find("\"frames\":");
     ASSERT_NE(at, std::string::npos) << stats;
     EXPECT_GT(std::atoi(stats.c_str() + at + 9), 5) << stats;
+}
+
+// The window driven by events, as a user drives it: a left drag orbits the camera (away from
+// the panels), F12 writes a numbered screenshot of what is shown, closing the window ends the
+// loop. Runs in-process under SDL's dummy driver.
+TEST(ViewerInteractive, EventsOrbitScreenshotAndQuit) {
+    const fs::path dir = fs::path(LUCERNA_TEST_OUTPUT) / "viewer_events";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    ViewerOptions o;
+    o.source = "builtin:demo";
+    o.scene = loadScene(o.source);
+    o.settings.width = 960, o.settings.height = 540;  // room beside the panels
+    o.settings.threads = 2;
+    o.screenshotDir = dir.string();
+    const Camera start = o.scene.scene.cameras[size_t(o.scene.scene.activeCamera)];
+    bool screenshotPushed = false;
+    o.script = [&](int i) {
+        SDL_Event e{};
+        if (i < 5) {  // a drag of 5 × 40 px to the right with the left button held
+            e.type = SDL_MOUSEMOTION;
+            e.motion.state = SDL_BUTTON_LMASK;
+            e.motion.x = 20, e.motion.y = 520, e.motion.xrel = 40;  // bottom left: no panel
+            SDL_PushEvent(&e);
+        } else if (i >= 30 && !screenshotPushed) {
+            e.type = SDL_KEYDOWN;
+            e.key.keysym.sym = SDLK_F12;
+            e.key.keysym.scancode = SDL_SCANCODE_F12;
+            SDL_PushEvent(&e);
+            screenshotPushed = true;
+        } else if (fs::exists(dir / "lucerna-0001.json") || i > 2000) {
+            e.type = SDL_QUIT;
+            SDL_PushEvent(&e);
+        }
+    };
+    EXPECT_EQ(runViewer(std::move(o)), 0);
+    ASSERT_TRUE(fs::exists(dir / "lucerna-0001.png"));
+    ASSERT_TRUE(fs::exists(dir / "lucerna-0001.frame.png"));
+    const SavedView v = loadSavedView((dir / "lucerna-0001.json").string());
+    ASSERT_TRUE(v.camera.has_value());
+    // Orbited: the same target and distance, the eye carried 200 px × 0.005 rad = 1 rad round.
+    expectNear(v.camera->target, start.target, 1e-3f, "target");
+    EXPECT_NEAR(length(v.camera->eye - v.camera->target), length(start.eye - start.target), 1e-3f);
+    const Vec3f a = normalize(start.eye - start.target), b = normalize(v.camera->eye - v.camera->target);
+    const float flatA = std::hypot(a.x, a.z), flatB = std::hypot(b.x, b.z);
+    const float turned = std::acos(std::clamp((a.x * b.x + a.z * b.z) / (flatA * flatB), -1.0f, 1.0f));
+    EXPECT_NEAR(turned, 200 * CameraControl::kRadiansPerPixel, 1e-3f);
+    // The frame written is the one the JSON describes.
+    LoadedScene again = loadScene(v.scene);
+    RenderSettings settings;
+    applySavedView(v, again.scene, settings);
+    const Frame f = Renderer(2).render(again.scene, settings);
+    const Image shot = readImage((dir / "lucerna-0001.frame.png").string(), false);
+    EXPECT_EQ(encode8(f.image, f.encoding), encode8(shot, Encoding::Linear));
 }
 
 TEST(ViewerHeadless, BadOptionsFailBeforeAWindowOpens) {

@@ -1,7 +1,7 @@
 # The interactive viewer (`lucerna view`): SDL2 shows the renderer's frame through a streaming
 # texture, Dear ImGui draws the controls and the stats overlay. The only GUI dependency of the
 # project; without SDL2 or Dear ImGui the CLI is built without `view` and says so.
-find_package(SDL2 CONFIG QUIET)
+find_package(SDL2 CONFIG QUIET GLOBAL)  # GLOBAL: the tests link it too
 pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
 # Debian's libimgui-dev compiles the SDL2 platform backend into libimgui.a but ships the
 # SDL_Renderer backend only as source, in its documentation folder.
