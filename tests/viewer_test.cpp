@@ -122,6 +122,17 @@ TEST(CameraControl, OrbitTurnsAboutTheTargetAndDollies) {
     expectNear(c.camera().target, {0, 1, 0}, 1e-4f, "dolly keeps the target");
 }
 
+TEST(CameraControl, OrbitModeLooksAboutTheEyeWithTheRightButton) {
+    CameraControl c;
+    c.reset(lookingDownMinusZ(), kBox);
+    c.mode = CameraControl::Mode::Orbit;
+    CameraInput in;
+    in.lookDx = (kHalfTurn / 2) / CameraControl::kRadiansPerPixel;
+    c.update(in);
+    expectNear(c.camera().eye, {0, 1, 5}, 1e-5f, "eye stays");
+    expectNear(normalize(c.camera().target - c.camera().eye), {1, 0, 0}, 1e-4f, "now looks +x");
+}
+
 TEST(CameraControl, FlyWheelScalesTheSpeed) {
     CameraControl c;
     c.reset(lookingDownMinusZ(), kBox);

@@ -28,20 +28,23 @@ Vec3f CameraControl::forwardDir() const {
     return a_ * (c * std::cos(yaw_)) + b_ * (c * std::sin(yaw_)) + up_ * std::sin(pitch_);
 }
 
-void CameraControl::turn(float yaw, float pitch) {
+void CameraControl::turn(float yaw, float pitch) { rotate(yaw, pitch, mode == Mode::Orbit); }
+
+void CameraControl::rotate(float yaw, float pitch, bool aboutTarget) {
     const Vec3f target = eye_ + forwardDir() * focus;
     yaw_ = std::remainder(yaw_ + yaw, 6.2831853f);
     pitch_ = std::clamp(pitch_ + pitch, -kMaxPitch, kMaxPitch);
-    if (mode == Mode::Orbit) eye_ = target - forwardDir() * focus;
+    if (aboutTarget) eye_ = target - forwardDir() * focus;
 }
 
 void CameraControl::update(const CameraInput& in) {
     const float scale = (in.slow ? 0.25f : 1.0f) * (in.fast ? 4.0f : 1.0f);
     // Yaw grows towards b_ = up × a_, which is the screen's left (right is forward × up).
+    // Looking (right drag) turns the view about the eye in both modes: dragging right turns it
+    // right, dragging up looks up.
+    if (in.lookDx != 0 || in.lookDy != 0)
+        rotate(-in.lookDx * kRadiansPerPixel, -in.lookDy * kRadiansPerPixel, false);
     if (mode == Mode::Fly) {
-        // Dragging right turns the view right, dragging up looks up.
-        if (in.lookDx != 0 || in.lookDy != 0)
-            turn(-in.lookDx * kRadiansPerPixel, -in.lookDy * kRadiansPerPixel);
         if (in.wheel != 0) speed = std::clamp(speed * std::pow(1.25f, in.wheel), 1e-4f, 1e5f);
     } else {
         // Dragging right carries the eye right around the target (the view turns left to keep

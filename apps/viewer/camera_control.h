@@ -49,6 +49,7 @@ public:
 
 private:
     Vec3f forwardDir() const;
+    void rotate(float yaw, float pitch, bool aboutTarget);
     Camera base_;
     Vec3f eye_{0, 0, 5};
     Vec3f up_{0, 1, 0}, a_{1, 0, 0}, b_{0, 0, 1};  // up and two axes across it (yaw 0, 90°)
