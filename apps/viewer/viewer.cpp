@@ -195,7 +195,7 @@ int runViewer(ViewerOptions o) {
         const float dt = headless ? 1.0f / 60.0f : float(std::min(now - last, 0.25));
         last = now;
 
-        if (o.script) o.script(i);
+        if (o.script) o.script(i, arrived);
         // Events: the panels first, the camera gets what they do not want.
         ImGuiIO& io = ImGui::GetIO();
         CameraInput input;

@@ -35,9 +35,10 @@ struct ViewerOptions {
     std::string screenshot;
     std::string screenshotDir = ".";  // where F12 writes lucerna-NNNN.png
     bool statsJson = false;           // print the run's statistics as JSON on exit
-    // Called at the start of every loop iteration with its index, before the events are read:
-    // a script can push SDL events (keys, mouse, SDL_QUIT) to drive the window (the tests do).
-    std::function<void(int iteration)> script;
+    // Called at the start of every loop iteration with its index and the number of frames
+    // shown so far, before the events are read: a script can push SDL events (keys, mouse,
+    // SDL_QUIT) to drive the window (the tests do).
+    std::function<void(int iteration, int framesShown)> script;
 };
 
 // Runs the window until closed (or `frames` frames). Throws Error when no window can be
