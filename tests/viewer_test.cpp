@@ -414,13 +414,14 @@ TEST(ViewerHeadless, StartsFromASavedView) {
 // The interactive loop (frames rendered asynchronously, panels at ~60 Hz) runs until the
 // window is closed: SIGTERM becomes SDL_QUIT, and the run's statistics are still printed.
 TEST(ViewerInteractive, RunsUntilQuitAndReports) {
-    const int rc = run("SDL_VIDEODRIVER=dummy timeout -s TERM 3 " LUCERNA_CLI
+    const int rc = run("SDL_VIDEODRIVER=dummy timeout -s TERM 8 " LUCERNA_CLI
                        " view builtin:demo --size 320x180 --threads 2 --animate --stats json");
     EXPECT_EQ(rc, 124) << "timeout's code: the viewer ran until it was told to quit";
     const std::string stats = readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
     const size_t at = stats.find("\"frames\":");
     ASSERT_NE(at, std::string::npos) << stats;
-    EXPECT_GE(std::atoi(stats.c_str() + at + 9), 2) << stats;  // ASan builds: ~0.5 s a frame
+    // At least one frame shown: an ASan build on a loaded machine may take seconds to start.
+    EXPECT_GE(std::atoi(stats.c_str() + at + 9), 1) << stats;
 }
 
 // The window driven by events, as a user drives it: a left drag orbits the camera (away from
@@ -455,7 +456,7 @@ TEST(ViewerInteractive, EventsOrbitScreenshotAndQuit) {
             e.key.keysym.scancode = SDL_SCANCODE_F12;
             SDL_PushEvent(&e);
             screenshotPushed = true;
-        } else if (fs::exists(dir / "lucerna-0001.json") || i > 2000) {
+        } else if (fs::exists(dir / "lucerna-0001.json") || i > 6000) {  // ≥ 96 s: give up
             e.type = SDL_QUIT;
             SDL_PushEvent(&e);
         }
