@@ -61,7 +61,6 @@ void ViewerState::regenerate() {
     spec.intensity = generated.intensity;
     generatedLights_ = generateLights(spec);
     madeFrom_ = generated;
-    generatedOnce_ = true;
 }
 
 std::vector<Light> ViewerState::animatedLights() const {
@@ -99,7 +98,7 @@ std::vector<Light> ViewerState::animatedLights() const {
 }
 
 const RenderSettings& ViewerState::prepareFrame() {
-    if (generated.enabled && (!generatedOnce_ || !(generated == madeFrom_))) regenerate();
+    if (generated.enabled && madeFrom_ != generated) regenerate();
     scene_.lights = animatedLights();
     scene_.cameras[size_t(sceneCameras_)] = camera.camera();
     frameSettings_ = settings;

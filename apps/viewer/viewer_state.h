@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,8 +80,7 @@ private:
     int sceneCameras_ = 0;
     Bounds3f bounds_, lightBounds_;
     std::vector<Light> sceneLights_, generatedLights_;
-    GeneratedLights madeFrom_;  // what generatedLights_ was made from
-    bool generatedOnce_ = false;
+    std::optional<GeneratedLights> madeFrom_;  // what generatedLights_ was made from, if any
     RenderSettings frameSettings_;
 };
 
