@@ -1,7 +1,8 @@
 // Properties of the raster core: fill rule, closed meshes, clipping, guard band, perspective-
-// correct interpolation, depth and stencil, determinism across thread counts.
+// correct interpolation, depth and stencil, determinism across thread counts, packed shading.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 
 #include "core/rng.h"
@@ -562,4 +563,153 @@ TEST(Viewport, OddSizesNeverWriteOutsideAndPartialTilesResolve) {
         ASSERT_EQ(img.width(), w);
         for (const Vec4f& p : img.pixels()) ASSERT_EQ(p.x, 1.0f);
     }
+}
+
+namespace {
+
+// Packed shading test programs: the interpolated vertex position, the depth and the draw, per
+// lane; `Packing` accepts packed calls (and counts those with several triangles).
+template <bool Packing>
+struct PositionProgram {
+    static constexpr bool kShades = true;
+    const std::vector<Vec3f>* positions;
+    const std::vector<uint32_t>* indices;
+    std::atomic<int>* multiRunCalls;
+    bool packs(uint32_t) const { return Packing; }
+    // Out of line: inlined at two sites, GCC may contract the sums differently at each.
+    [[gnu::noinline]] FloatL interpolate(const Fragments& f, const TriangleSetup& t, int c) const {
+        const uint32_t* i = indices->data() + 3 * t.primitiveId;
+        return f.b0 * (*positions)[i[0]][c] + f.b1 * (*positions)[i[1]][c] +
+               f.b2 * (*positions)[i[2]][c];
+    }
+    void shade(const Fragments& f, ColorL& out) const {
+        const auto at = [&](const TriangleSetup& t, int c) { return interpolate(f, t, c); };
+        FloatL x = at(*f.triangle, 0), y = at(*f.triangle, 1);
+        for (const TriangleRun& r : f.runs) {
+            EXPECT_EQ(r.triangle->drawId, f.triangle->drawId);
+            EXPECT_EQ(r.triangle->frontFacing, f.triangle->frontFacing);
+            EXPECT_TRUE(simd::none(r.lanes && !f.active));
+            simd::stdx::where(r.lanes, x) = at(*r.triangle, 0);
+            simd::stdx::where(r.lanes, y) = at(*r.triangle, 1);
+        }
+        if (!f.runs.empty()) {
+            EXPECT_TRUE(Packing);
+            ++*multiRunCalls;
+        }
+        out = {x, y, f.depth, FloatL(float(f.triangle->drawId) + (f.frontFacing ? 0.5f : 0.0f))};
+    }
+};
+
+struct PackedScene {
+    std::vector<Vec3f> positions;
+    std::vector<uint32_t> indices;
+    ClipVertices clip;
+    std::vector<DrawCall> draws;
+};
+
+// Small random triangles in front of the camera, facing either way, some crossing the near
+// plane (clipped: the homogeneous barycentrics), in three draws.
+PackedScene packedScene(const ThreadPool& pool, int w, int h) {
+    PackedScene s;
+    Rng rng(5);
+    for (int i = 0; i < 9000; ++i) {
+        const Vec3f c{rng.uniform(-4, 4), rng.uniform(-3, 3), rng.uniform(-12, -0.2f)};
+        for (int k = 0; k < 3; ++k) {
+            s.indices.push_back(uint32_t(s.positions.size()));
+            s.positions.push_back(c + Vec3f{rng.uniform(-0.4f, 0.4f), rng.uniform(-0.4f, 0.4f),
+                                            rng.uniform(-0.4f, 0.4f)});
+        }
+    }
+    transformToClip(pool, perspective(60, float(w) / h, 0.5f, 50), s.positions, s.clip);
+    const std::span<const uint32_t> all(s.indices);
+    for (uint32_t d = 0; d < 3; ++d)
+        s.draws.push_back({&s.clip, all.subspan(d * 9000, 9000), CullMode::None, d});
+    return s;
+}
+
+}  // namespace
+
+TEST(Packed, ShadesTheVisibleFragmentsAsDrawnShadingWould) {
+    // Depth test Less with writes, no pre-pass: packed shading keeps each pixel's last passing
+    // fragment and shades it alone; colour, depth and fragment counts equal shading as drawn
+    // with the same program, bit for bit, whether it packs several triangles per call or not.
+    const int w = 301, h = 203;
+    ThreadPool pool(2);
+    const PackedScene s = packedScene(pool, w, h);
+    std::atomic<int> multi{0};
+    const auto render = [&](bool packed, auto program) {
+        Framebuffer fb(w, h);
+        fb.clearColor({0, 0, 0, 0});
+        fb.clearDepth(1);
+        PassState st;
+        st.packFragments = packed;
+        Rasterizer r;
+        const RasterStats stats = r.draw(pool, s.draws, st, program, fb);
+        std::vector<float> values;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const Vec4f p = fb.pixel(x, y);
+                values.insert(values.end(), {p.x, p.y, p.z, p.w, fb.depthAt(x, y)});
+            }
+        return std::pair(values, stats.fragments);
+    };
+    const PositionProgram<true> packing{&s.positions, &s.indices, &multi};
+    const PositionProgram<false> single{&s.positions, &s.indices, &multi};
+    const auto [drawn, drawnFragments] = render(false, packing);
+    EXPECT_EQ(multi.load(), 0);  // as drawn: one triangle per call
+    const auto [drawnSingle, drawnSingleFragments] = render(false, single);
+    const auto [grouped, groupedFragments] = render(true, single);
+    EXPECT_EQ(multi.load(), 0);  // a program that does not pack: one triangle per call
+    const auto [packed, packedFragments] = render(true, packing);
+    EXPECT_GT(multi.load(), 500);  // the scene does pack several triangles per call
+    EXPECT_GT(drawnFragments, size_t(w * h / 2));
+    EXPECT_EQ(packedFragments, drawnFragments);
+    EXPECT_EQ(groupedFragments, drawnFragments);
+    size_t covered = 0;
+    for (size_t i = 0; i < drawn.size(); ++i) {
+        ASSERT_EQ(packed[i], drawn[i]) << "value " << i % 5 << " of pixel " << i / 5;
+        ASSERT_EQ(grouped[i], drawnSingle[i]) << "value " << i % 5 << " of pixel " << i / 5;
+        if (i % 5 == 4 && drawn[i] < 1) ++covered;
+    }
+    EXPECT_GT(covered, size_t(w * h / 2));
+}
+
+TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
+    // The same triangles drawn twice (two draws): after a depth pre-pass both pass an Equal
+    // test at every pixel, and shading as drawn leaves the second draw's colour; so must the
+    // packed pass. With blending the flag is ignored: an additive pass counts both.
+    const int w = 160, h = 120;
+    ThreadPool pool(2);
+    PackedScene s = packedScene(pool, w, h);
+    const std::span<const uint32_t> first(s.indices.data(), 9000 * 3);
+    s.draws = {DrawCall{&s.clip, first, CullMode::None, 0}, DrawCall{&s.clip, first, CullMode::None, 1}};
+    std::atomic<int> multi{0};
+    const PositionProgram<true> program{&s.positions, &s.indices, &multi};
+    PassState equal;
+    equal.depthFunc = CompareFunc::Equal;
+    equal.depthWrite = false;
+    equal.packFragments = true;
+    Framebuffer fb(w, h);
+    fb.clearColor({0, 0, 0, 0});
+    fb.clearDepth(1);
+    Rasterizer r;
+    r.drawRetained(pool, s.draws, PassState{}, DepthOnlyProgram{}, fb);
+    const RasterStats st = r.redraw(pool, s.draws, equal, program, fb);
+    size_t covered = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if (fb.depthAt(x, y) < 1) {
+                ++covered;
+                ASSERT_GE(fb.pixel(x, y).w, 1.0f) << x << ", " << y;  // draw 1's
+            }
+    EXPECT_GT(covered, size_t(w * h / 2));
+    EXPECT_EQ(st.fragments, 2 * covered);
+
+    PassState additive = countState();
+    additive.packFragments = true;
+    fb.clearColor({0, 0, 0, 0});
+    r.redraw(pool, s.draws, additive, CountProgram{}, fb);
+    const Framebuffer counted = countCoverage(pool, s.draws, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) ASSERT_EQ(fb.pixel(x, y).x, counted.pixel(x, y).x);
 }

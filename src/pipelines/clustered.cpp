@@ -225,6 +225,7 @@ void ClusteredPipeline::render(FrameContext& frame) {
         prepass(frame, "depth prepass", frame.opaque, state, raster::DepthOnlyProgram{});
         state.depthFunc = raster::CompareFunc::Equal;
         state.depthWrite = false;
+        state.packFragments = true;  // one fragment per pixel: shaded in full packs
     }
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());

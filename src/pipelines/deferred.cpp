@@ -6,6 +6,9 @@
 //  1. Geometry pass ("gbuffer"): the opaque objects in scene order, early z, writing the
 //     G-buffer (gbuffer.h: world position, world normal, mD, mS and h, mA when a light needs it)
 //     and, into the frame's colour, E = mE + sA⊗mA, the part of the equation no light adds to.
+//     The pass runs packed (PassState::packFragments): per 64×64 tile the depth test runs for
+//     every triangle first, then only each pixel's last passing fragment writes the G-buffer,
+//     several small triangles to a pack; the G-buffer holds what writing as drawn would leave.
 //  2. Light volumes ("culling"): per light a screen rectangle and a view-depth interval that
 //     contain every point it reaches (lightVolume: the tangent planes of the sphere of its
 //     range, or of the smaller sphere around a spot's cone; the whole viewport for lights that
@@ -205,7 +208,9 @@ void DeferredPipeline::render(FrameContext& frame) {
     frame.log.memory.emplace_back("gbuffer", gbuffer_.memoryBytes());
 
     const GBufferProgram program{frame.view, &frame.shading, &gbuffer_, fb.tilesX()};
-    frame.pass("gbuffer", frame.opaque, raster::PassState{}, program);
+    raster::PassState state;
+    state.packFragments = true;
+    frame.pass("gbuffer", frame.opaque, state, program);
     if (isPipelineView(frame.settings.view)) {
         gbufferView(frame);
         return;

@@ -86,6 +86,7 @@ void ForwardPipeline::render(FrameContext& frame) {
         prepass(frame, "depth prepass", opaque, state, raster::DepthOnlyProgram{});
         state.depthFunc = raster::CompareFunc::Equal;
         state.depthWrite = false;
+        state.packFragments = true;  // one fragment per pixel: shaded in full packs
     }
     const ObjectLightLists lights{&lists_};
     withLitProgram(frame, lights, [&](const auto& program) {

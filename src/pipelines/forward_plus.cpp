@@ -17,7 +17,8 @@
 //                  span; the order makes the sums those of forward);
 //   lighting       the opaque objects again with depth test EQUAL and no depth writes, each
 //                  fragment shading with its tile's list (TileLightLists): every visible pixel
-//                  is shaded once;
+//                  is shaded once, in packed calls (PassState::packFragments: the lanes of
+//                  several small triangles in one 16-lane pack);
 //   transparent    the transparent objects, far to near, blended, with the transparent lists.
 // A tile with no covered pixel gets an empty opaque list. Directional and infinite-range lights
 // are in every list. The opaque list of a tile spans [min, max] of its depths; the transparent
@@ -109,6 +110,7 @@ void ForwardPlusPipeline::render(FrameContext& frame) {
     raster::PassState lit;
     lit.depthFunc = raster::CompareFunc::Equal;
     lit.depthWrite = false;
+    lit.packFragments = true;  // one fragment per pixel: shaded in full packs
     const TileLightLists opaque = selector(0);
     withLitProgram(frame, opaque, [&](const auto& program) {
         passAgain(frame, "lighting", frame.opaque, lit, program);

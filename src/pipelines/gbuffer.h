@@ -144,6 +144,10 @@ struct GBufferProgram {
     GBuffer* gbuffer;
     int tilesX;  // the frame buffer's tiles per row
 
+    // Packed calls (several triangles of a draw in one pack) without texture maps, which need
+    // the quads' derivatives.
+    bool packs(uint32_t drawId) const { return !hasMaps(view.material(drawId)); }
+
     LUCERNA_FLATTEN void shade(const Fragments& f, ColorL& out) const {
         using shading::broadcast;
         // The pack's G-buffer lines (first touched this frame, most of them): fetch them while
@@ -186,12 +190,8 @@ struct GBufferProgram {
         put(specular.x), put(specular.y), put(specular.z), put(FloatL(m.shininess));
         if (gbuffer->has(GChannel::AmbientR)) put(ambient.x), put(ambient.y), put(ambient.z);
         if (gbuffer->has(GChannel::GeometricX)) {
-            // The triangle's face normal, as forward shading hands it to the shadow techniques.
-            const std::vector<Vec3f>& positions = view.data(f).positions;
-            const uint32_t* idx = view.triangle(f);
-            const Vec3f a = positions[idx[0]], b = positions[idx[1]], c = positions[idx[2]];
-            const Vec3f ng = cross(b - a, c - a);
-            put(FloatL(ng.x)), put(FloatL(ng.y)), put(FloatL(ng.z));
+            const Vec3L ng = view.faceNormal(f);
+            put(ng.x), put(ng.y), put(ng.z);
         }
 
         // E: the part of the equation no light contributes to (the selected terms of it).

@@ -117,6 +117,12 @@ struct LitProgram {
     const ShadingContext* ctx;
     const Lights* lights;  // per-pixel shading only; Gouraud and flat were lit per vertex
 
+    // Packed calls (several triangles of a draw in one pack): per-pixel shading without
+    // texture maps, which need the quads' derivatives.
+    bool packs(uint32_t drawId) const {
+        return kMode == ShadingMode::Phong && !hasMaps(view.material(drawId));
+    }
+
     void shade(const Fragments& f, ColorL& out) const {
         using shading::broadcast;
         const Material& m = view.material(f);
@@ -144,10 +150,7 @@ struct LitProgram {
             c = {FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
             if (ctx->shadows) {
                 // Shadows need the triangle's geometric normal (normal offsets, slope bias).
-                const uint32_t* idx = view.triangle(f);
-                const Vec3f a = data.positions[idx[0]], b = data.positions[idx[1]],
-                            e = data.positions[idx[2]];
-                const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, e - a));
+                const Vec3L ng = view.faceNormal(f);
                 lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
                                        const simd::MaskL& mask) {
                     const shadows::PackShadow shadow{

@@ -52,31 +52,72 @@ struct ObjectVertices {
     return {v.x * inv, v.y * inv, v.z * inv};
 }
 
+[[gnu::always_inline]] inline Vec3L select(const simd::MaskL& m, const Vec3L& a, const Vec3L& b) {
+    return {simd::select(m, a.x, b.x), simd::select(m, a.y, b.y), simd::select(m, a.z, b.z)};
+}
+
+// Reads of the fragments' triangles work on packed calls too (Fragments::runs: each run's
+// triangle for its lanes), except triangle(), which is the first run's.
 struct SceneView {
     const Scene* scene;
     const std::vector<ObjectVertices>* vertices;
 
     const Object& object(const Fragments& f) const { return scene->objects[f.triangle->drawId]; }
-    const Material& material(const Fragments& f) const {
-        return scene->materials[size_t(object(f).material)];
+    const Material& material(const Fragments& f) const { return material(f.triangle->drawId); }
+    const Material& material(uint32_t drawId) const {
+        return scene->materials[size_t(scene->objects[drawId].material)];
     }
     const Bounds3f& worldBounds(uint32_t drawId) const { return (*vertices)[drawId].worldBounds; }
     const Mesh& mesh(const Fragments& f) const { return scene->meshes[size_t(object(f).mesh)]; }
     const ObjectVertices& data(const Fragments& f) const {
         return (*vertices)[f.triangle->drawId];
     }
-    const uint32_t* triangle(const Fragments& f) const {
-        return scene->meshes[size_t(object(f).mesh)].indices.data() +
-               3 * size_t(f.triangle->primitiveId);
+    const uint32_t* triangle(const Fragments& f) const { return indices(f, *f.triangle); }
+    const uint32_t* indices(const Fragments& f, const raster::TriangleSetup& t) const {
+        return scene->meshes[size_t(object(f).mesh)].indices.data() + 3 * size_t(t.primitiveId);
     }
     // An interpolated per-vertex attribute of the fragment's triangle.
     [[gnu::always_inline]] Vec3L attribute(const Fragments& f, const std::vector<Vec3f>& a) const {
         const uint32_t* idx = triangle(f);
-        return interpolate(f, a[idx[0]], a[idx[1]], a[idx[2]]);
+        Vec3L v = interpolate(f, a[idx[0]], a[idx[1]], a[idx[2]]);
+        if (f.runs.size() > 1) otherRuns(f, a, v);
+        return v;
     }
     [[gnu::always_inline]] FloatL attribute(const Fragments& f, const std::vector<float>& a) const {
         const uint32_t* idx = triangle(f);
-        return f.b0 * a[idx[0]] + f.b1 * a[idx[1]] + f.b2 * a[idx[2]];
+        FloatL v = f.b0 * a[idx[0]] + f.b1 * a[idx[1]] + f.b2 * a[idx[2]];
+        if (f.runs.size() > 1) otherRuns(f, a, v);
+        return v;
+    }
+    // Packed calls: the lanes of the runs after the first (out of line, flattened: the common
+    // call has one triangle, and GCC would leave the simd operators here as calls otherwise).
+    [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f, const std::vector<Vec3f>& a,
+                                                     Vec3L& v) const {
+        for (size_t r = 1; r < f.runs.size(); ++r) {
+            const uint32_t* idx = indices(f, *f.runs[r].triangle);
+            v = select(f.runs[r].lanes, interpolate(f, a[idx[0]], a[idx[1]], a[idx[2]]), v);
+        }
+    }
+    [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f, const std::vector<float>& a,
+                                                     FloatL& v) const {
+        for (size_t r = 1; r < f.runs.size(); ++r) {
+            const uint32_t* idx = indices(f, *f.runs[r].triangle);
+            v = simd::select(f.runs[r].lanes,
+                             f.b0 * a[idx[0]] + f.b1 * a[idx[1]] + f.b2 * a[idx[2]], v);
+        }
+    }
+    // The triangle's face normal (not normalised: the cross product of its world-space edges),
+    // as forward shading hands it to the shadow techniques.
+    Vec3L faceNormal(const Fragments& f) const {
+        const std::vector<Vec3f>& p = data(f).positions;
+        const auto of = [&](const raster::TriangleSetup& t) {
+            const uint32_t* idx = indices(f, t);
+            return shading::broadcast<FloatL>(cross(p[idx[1]] - p[idx[0]], p[idx[2]] - p[idx[0]]));
+        };
+        Vec3L n = of(*f.triangle);
+        for (size_t r = 1; r < f.runs.size(); ++r)
+            n = select(f.runs[r].lanes, of(*f.runs[r].triangle), n);
+        return n;
     }
     // The interpolated, renormalised world normal, flipped to face the viewer on back faces.
     [[gnu::always_inline]] Vec3L normal(const Fragments& f) const {

@@ -38,6 +38,16 @@ struct PassState {
     StencilState stencil;
     bool colorWrite = true;
     BlendMode blend = BlendMode::None;
+    // Packed shading (rasterizer.h, rasterizeTilePacked): each tile's triangles are all
+    // rasterized first, keeping at each pixel the last fragment to pass depth and stencil;
+    // then those fragments alone are shaded, block by block, the lanes of several triangles
+    // of one draw in one call of the program where it accepts them (FragmentProgram::packs).
+    // The result is that of shading as drawn whenever the last passing fragment alone decides
+    // a pixel: no blending (the flag is ignored with blending). Meant for passes that shade
+    // each pixel once anyway — after a depth pre-pass, with depth test Equal — whose small
+    // triangles would otherwise leave most of each 16-lane pack empty (GPUs pack the quads of
+    // several triangles into one warp for the same reason).
+    bool packFragments = false;
 };
 
 }  // namespace lucerna::raster

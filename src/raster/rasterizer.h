@@ -12,6 +12,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <span>
 
 #include "core/parallel.h"
@@ -30,15 +31,28 @@ struct ColorL {
     FloatL r, g, b, a;
 };
 
-// The fragments of one triangle in one 4×4 block, as a fragment program sees them.
+// The lanes of one triangle in a packed call (PassState::packFragments).
+struct TriangleRun {
+    const TriangleSetup* triangle;
+    MaskL lanes;
+};
+
+// The fragments of one triangle in one 4×4 block, as a fragment program sees them; or, in a
+// packed call, the fragments of several triangles of one draw and facing in one block.
 struct Fragments {
-    const TriangleSetup* triangle = nullptr;
+    const TriangleSetup* triangle = nullptr;  // packed: the first run's
+    // Packed calls only: the lanes of each triangle, disjoint, together covering `active`.
+    // Empty: every lane is `triangle`'s.
+    std::span<const TriangleRun> runs;
     int x = 0, y = 0;   // pixel coordinates of the block's top-left pixel
     MaskL coverage;     // lanes inside the triangle and the viewport
     MaskL active;       // covered lanes that passed depth and stencil: those written
     FloatL depth;       // window depth in [0, 1]
     // Perspective-correct barycentrics over the draw's original triangle (clipping undone),
     // valid in every lane, also the helper lanes of partly covered quads (for derivatives).
+    // Packed: each lane's over its own triangle; lanes outside `active` hold the first run's,
+    // and quads may mix triangles, so ddx/ddy mean nothing there (a program that needs
+    // derivatives does not accept packed calls).
     FloatL b0, b1, b2;
     bool frontFacing = true;
     // Pixel centre coordinates of the lanes.
@@ -56,11 +70,20 @@ inline FloatL ddy(const FloatL& v) {
     return FloatL([&](auto i) { return v[(int(i) & ~3) | 2] - v[int(i) & ~3]; });
 }
 
+// A program may also define `bool packs(uint32_t drawId) const`: true when it shades the
+// draw's fragments correctly from packed calls (Fragments::runs), as packed passes give them.
 template <class P>
 concept FragmentProgram = requires(const P& p, const Fragments& f, ColorL& c) {
     { P::kShades } -> std::convertible_to<bool>;
     p.shade(f, c);
 };
+
+template <class P>
+bool packsDraw(const P& program, uint32_t drawId) {
+    if constexpr (requires { { program.packs(drawId) } -> std::convertible_to<bool>; })
+        return program.packs(drawId);
+    return false;
+}
 
 // A program that writes nothing but depth and stencil.
 struct DepthOnlyProgram {
@@ -168,14 +191,70 @@ template <bool kStencil>
     }
 }
 
+// The first half of a packed pass (rasterizeTilePacked): a walk that shades nothing but
+// records, per pixel, the triangle of the last fragment to pass.
+struct VisibilityRecorder {
+    static constexpr bool kShades = false;
+    static constexpr bool kRecords = true;
+    int32_t* shown;  // the tile's pixels in block layout: a triangle reference, or −1
+    int32_t ref;     // this triangle's: batch << 16 | index of its set-up in the batch
+    void shade(const Fragments&, ColorL&) const {}
+};
+template <class P>
+inline constexpr bool kRecords = requires { requires P::kRecords; };
+
 // Per triangle, per tile: the values that are constant over the walk.
 struct TriangleInTile {
     const TriangleSetup* t;
     const ClipBarycentrics* clip;  // nullptr when not clipped
     int32_t edgeAtOrigin[3];       // E at the tile's top-left pixel, clamped to ±2^30
     IntL laneStep[3];              // A·laneX + B·laneY
-    FloatL zLane, l1Lane, l2Lane;  // plane steps across the block's lanes
+    FloatL zLane;                  // the depth plane's steps across the block's lanes
 };
+
+// Depth at the centre of pixel (ox, oy) of the triangle's plane; block (bx, by) of the tile
+// adds its offset and the lanes' steps (blockDepth). Shared by the walk and packed shading,
+// so both compute the same depths.
+[[gnu::always_inline]] inline float depthAtOrigin(const TriangleSetup& t, int ox, int oy) {
+    return t.z0 + t.zdx * (float(ox) + 0.5f - t.x0) + t.zdy * (float(oy) + 0.5f - t.y0);
+}
+[[gnu::always_inline]] inline FloatL blockDepth(float zOrigin, float zdx, float zdy,
+                                                const FloatL& zLane, int bx, int by) {
+    return (zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize)) + zLane;
+}
+
+// Perspective-correct barycentrics over the original triangle of the block whose top-left
+// pixel is (px, py), in all 16 lanes. Out of line, so that shading as drawn and packed shading
+// get the same bits (inlined, GCC contracts the sums into FMAs differently in each).
+[[gnu::noinline]] LUCERNA_FLATTEN inline void blockBarycentrics(const TriangleSetup& t,
+                                                                const ClipBarycentrics* clip,
+                                                                int px, int py, Fragments& f) {
+    if (clip) {
+        // Clipped: the original triangle's homogeneous planes (ClipBarycentrics), at the block's
+        // top-left pixel centre in double, then small lane steps in float.
+        const ClipBarycentrics& h = *clip;
+        const double cx = double(px) + 0.5, cy = double(py) + 0.5;
+        FloatL u[3];
+        for (int k = 0; k < 3; ++k)
+            u[k] = float(h.a[k] * cx + h.b[k] * cy + h.c[k]) +
+                   (float(h.a[k]) * laneXf() + float(h.b[k]) * laneYf());
+        const FloatL inv = 1.0f / (u[0] + u[1] + u[2]);
+        f.b0 = u[0] * inv;
+        f.b1 = u[1] * inv;
+        f.b2 = u[2] * inv;
+    } else {
+        // Perspective-correct barycentrics: interpolate λ_k/w_k linearly on screen, renormalise.
+        float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
+        FloatL l1 = (t.l1dx * fx + t.l1dy * fy) + (t.l1dx * laneXf() + t.l1dy * laneYf());
+        FloatL l2 = (t.l2dx * fx + t.l2dy * fy) + (t.l2dx * laneXf() + t.l2dy * laneYf());
+        FloatL q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
+        FloatL inv = 1.0f / (q0 + q1 + q2);
+        FloatL b1 = q1 * inv, b2 = q2 * inv;
+        f.b0 = 1.0f - b1 - b2;
+        f.b1 = b1;
+        f.b2 = b2;
+    }
+}
 
 template <class P>
 inline void shadeBlock(const TriangleInTile& tt, const PassState& st, const P& program, int px,
@@ -190,31 +269,7 @@ inline void shadeBlock(const TriangleInTile& tt, const PassState& st, const P& p
     f.active = active;
     f.depth = z;
     f.frontFacing = t.frontFacing != 0;
-    if (tt.clip) {
-        // Clipped: the original triangle's homogeneous planes (ClipBarycentrics), at the block's
-        // top-left pixel centre in double, then small lane steps in float.
-        const ClipBarycentrics& h = *tt.clip;
-        const double cx = double(px) + 0.5, cy = double(py) + 0.5;
-        FloatL u[3];
-        for (int k = 0; k < 3; ++k)
-            u[k] = float(h.a[k] * cx + h.b[k] * cy + h.c[k]) +
-                   (float(h.a[k]) * laneXf() + float(h.b[k]) * laneYf());
-        const FloatL inv = 1.0f / (u[0] + u[1] + u[2]);
-        f.b0 = u[0] * inv;
-        f.b1 = u[1] * inv;
-        f.b2 = u[2] * inv;
-    } else {
-        // Perspective-correct barycentrics: interpolate λ_k/w_k linearly on screen, renormalise.
-        float fx = float(px) + 0.5f - t.x0, fy = float(py) + 0.5f - t.y0;
-        FloatL l1 = (t.l1dx * fx + t.l1dy * fy) + tt.l1Lane;
-        FloatL l2 = (t.l2dx * fx + t.l2dy * fy) + tt.l2Lane;
-        FloatL q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
-        FloatL inv = 1.0f / (q0 + q1 + q2);
-        FloatL b1 = q1 * inv, b2 = q2 * inv;
-        f.b0 = 1.0f - b1 - b2;
-        f.b1 = b1;
-        f.b2 = b2;
-    }
+    blockBarycentrics(t, tt.clip, px, py, f);
     ColorL c;
     program.shade(f, c);
     if (st.colorWrite)
@@ -237,8 +292,7 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
     const IntL step0 = tt.laneStep[0], step1 = tt.laneStep[1], step2 = tt.laneStep[2];
     const FloatL zLane = tt.zLane;
     const float zdx = t.zdx, zdy = t.zdy;
-    // Depth at the centre of pixel (ox, oy); blocks add their offset.
-    const float zOrigin = t.z0 + zdx * (float(ox) + 0.5f - t.x0) + zdy * (float(oy) + 0.5f - t.y0);
+    const float zOrigin = depthAtOrigin(t, ox, oy);
     const bool frontFacing = t.frontFacing != 0;
     const int width = fb.width(), height = fb.height();
     float* depthTile = fb.depth(tile);
@@ -266,11 +320,16 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
                 if (simd::none(coverage)) continue;
 
             const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
-            const FloatL z =
-                (zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize)) + zLane;
+            const FloatL z = blockDepth(zOrigin, zdx, zdy, zLane, bx, by);
             const MaskL active = depthStencil<kStencil>(st, frontFacing, coverage, z,
                                                         depthTile + offset, stencilTile + offset);
             fragments += size_t(simd::popcount(active));
+            if constexpr (kRecords<P>) {
+                // Packed pass: the lanes now show this triangle.
+                IntL shown = simd::loadInt(program.shown + offset);
+                simd::stdx::where(simd::toIntMask(active), shown) = IntL(program.ref);
+                simd::storeInt(shown, program.shown + offset);
+            }
             if constexpr (P::kShades) {
                 if (simd::none(active)) continue;
                 shadeBlock(tt, st, program, px, py, coverage, z, active, fb, tile, offset);
@@ -303,10 +362,6 @@ size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* c
         tt.laneStep[e] = IntL(t.edgeA[e]) * laneXs() + IntL(t.edgeB[e]) * laneYs();
     }
     tt.zLane = t.zdx * laneXf() + t.zdy * laneYf();
-    if constexpr (P::kShades) {
-        tt.l1Lane = t.l1dx * laneXf() + t.l1dy * laneYf();
-        tt.l2Lane = t.l2dx * laneXf() + t.l2dy * laneYf();
-    }
     // The triangle's bounding box inside this tile, in blocks.
     const int x0 = std::max<int>(t.minX, ox) - ox, x1 = std::min<int>(t.maxX, ox + kTileSize - 1) - ox;
     const int y0 = std::max<int>(t.minY, oy) - oy, y1 = std::min<int>(t.maxY, oy + kTileSize - 1) - oy;
@@ -340,6 +395,142 @@ size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* c
     return fragments;
 }
 
+// Packed shading (PassState::packFragments) of one tile, for P = the pass's program: the
+// tile's triangles through a VisibilityRecorder walk (depth, stencil, the last passing
+// triangle per pixel), then each block's shown fragments in groups: the lanes of one triangle,
+// or, where P packs the draw, of all the block's triangles of that draw and facing. The group's
+// barycentrics and depths are those the walk would have handed P (packedFragments).
+inline constexpr int kPackedBatchBits = 16;  // a reference: batch << 16 | set-up index
+
+struct PackedRun {
+    const TriangleSetup* triangle;
+    const ClipBarycentrics* clip;
+    uint32_t lanes;
+};
+
+// The Fragments of a packed group in block (bx, by) of the tile at (ox, oy): every lane gets
+// the first run's barycentrics, the other runs' lanes then their own (the function the walk's
+// shading uses: the same bits). Depths: `depthBlock`, the block's depth buffer, where it holds
+// the passing fragments' depths (a pass that writes depth, or tests Equal); otherwise each
+// run's plane, as the walk computes it (possibly rounded differently: GCC may contract the
+// sums into FMAs differently here).
+LUCERNA_FLATTEN inline void packedFragments(std::span<const PackedRun> runs, int ox, int oy,
+                                            int bx, int by, uint32_t group,
+                                            const float* depthBlock, TriangleRun* triangles,
+                                            Fragments& f) {
+    const int px = ox + bx * kBlockSize, py = oy + by * kBlockSize;
+    const TriangleSetup& t0 = *runs[0].triangle;
+    f.triangle = &t0;
+    f.x = px;
+    f.y = py;
+    f.coverage = f.active = simd::maskFromBits(group);
+    f.frontFacing = t0.frontFacing != 0;
+    if (depthBlock) f.depth = simd::load(depthBlock);
+    for (size_t r = 0; r < runs.size(); ++r) {
+        const TriangleSetup& t = *runs[r].triangle;
+        FloatL z;
+        if (!depthBlock)
+            z = blockDepth(depthAtOrigin(t, ox, oy), t.zdx, t.zdy,
+                           t.zdx * laneXf() + t.zdy * laneYf(), bx, by);
+        if (r == 0) {
+            blockBarycentrics(t, runs[r].clip, px, py, f);
+            if (!depthBlock) f.depth = z;
+        } else {
+            Fragments g;
+            blockBarycentrics(t, runs[r].clip, px, py, g);
+            const MaskL m = simd::maskFromBits(runs[r].lanes);
+            simd::stdx::where(m, f.b0) = g.b0;
+            simd::stdx::where(m, f.b1) = g.b1;
+            simd::stdx::where(m, f.b2) = g.b2;
+            if (!depthBlock) simd::stdx::where(m, f.depth) = z;
+        }
+    }
+    if (runs.size() > 1) {
+        for (size_t r = 0; r < runs.size(); ++r)
+            triangles[r] = {runs[r].triangle, simd::maskFromBits(runs[r].lanes)};
+        f.runs = std::span<const TriangleRun>(triangles, runs.size());
+    }
+}
+
+template <class P>
+size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
+                     Framebuffer& fb);
+
+template <class P>
+size_t rasterizeTilePacked(const BinnedGeometry& geo, int tile, const PassState& st,
+                           const P& program, Framebuffer& fb) {
+    const int ox = (tile % geo.tilesX) * kTileSize, oy = (tile / geo.tilesX) * kTileSize;
+    alignas(64) static thread_local int32_t shown[kPixelsPerTile];
+    std::fill(std::begin(shown), std::end(shown), -1);
+    size_t fragments = rasterizeTile(geo, tile, st, VisibilityRecorder{shown, 0}, fb);
+    const bool depthKept = st.depthWrite || st.depthFunc == CompareFunc::Equal;
+
+    const auto setupOf = [&](int32_t ref) -> const TriangleSetup& {
+        return geo.batches[size_t(ref) >> kPackedBatchBits]
+            .setups[size_t(ref) & ((1u << kPackedBatchBits) - 1)];
+    };
+    const auto clipOf = [&](int32_t ref, const TriangleSetup& t) -> const ClipBarycentrics* {
+        if (t.clipIndex == kNotClipped) return nullptr;
+        return &geo.batches[size_t(ref) >> kPackedBatchBits].clipBarycentrics[t.clipIndex];
+    };
+    for (int block = 0; block < kBlocksPerTileSide * kBlocksPerTileSide; ++block) {
+        const int offset = block * simd::kLanes;
+        const int32_t* refs = shown + offset;
+        uint32_t todo = 0;
+        for (int lane = 0; lane < simd::kLanes; ++lane) todo |= uint32_t(refs[lane] >= 0) << lane;
+        if (!todo) continue;
+        const int bx = block % kBlocksPerTileSide, by = block / kBlocksPerTileSide;
+        while (todo) {
+            // The group of the first lane left: its triangle's lanes, and with a packing
+            // program every other triangle's of the same draw and facing.
+            const int32_t first = refs[std::countr_zero(todo)];
+            const TriangleSetup& t0 = setupOf(first);
+            const bool pack = packsDraw(program, t0.drawId);
+            PackedRun runs[simd::kLanes];
+            int runCount = 0;
+            uint32_t group = 0;
+            for (uint32_t scan = todo; scan;) {
+                const int32_t ref = refs[std::countr_zero(scan)];
+                uint32_t lanes = 0;
+                for (int lane = 0; lane < simd::kLanes; ++lane)
+                    lanes |= uint32_t(refs[lane] == ref) << lane;
+                scan &= ~lanes;
+                const TriangleSetup& t = setupOf(ref);
+                if (ref != first &&
+                    !(pack && t.drawId == t0.drawId && t.frontFacing == t0.frontFacing))
+                    continue;
+                runs[runCount++] = {&t, clipOf(ref, t), lanes};
+                group |= lanes;
+                if (!pack) break;
+            }
+            todo &= ~group;
+
+            TriangleRun triangles[simd::kLanes];
+            Fragments f;
+            packedFragments(std::span<const PackedRun>(runs, size_t(runCount)), ox, oy, bx, by,
+                            group, depthKept ? fb.depth(tile) + offset : nullptr, triangles, f);
+            ColorL c;
+            program.shade(f, c);
+            if (st.colorWrite)
+                blendAndWrite(BlendMode::None, f.active, c, fb.color(tile, 0) + offset,
+                              fb.color(tile, 1) + offset, fb.color(tile, 2) + offset,
+                              fb.color(tile, 3) + offset);
+        }
+    }
+    return fragments;
+}
+
+// Whether a pass over `geo` can run packed: the flag, a shading program, no blending, and
+// every set-up addressable by a reference.
+template <class P>
+bool runsPacked(const BinnedGeometry& geo, const PassState& st) {
+    if (!st.packFragments || st.blend != BlendMode::None) return false;
+    if (geo.batchCount >= (size_t(1) << (31 - kPackedBatchBits))) return false;
+    for (size_t b = 0; b < geo.batchCount; ++b)
+        if (geo.batches[b].setups.size() > (size_t(1) << kPackedBatchBits)) return false;
+    return true;
+}
+
 template <class P>
 size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
                      Framebuffer& fb) {
@@ -369,10 +560,18 @@ size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, c
                 __builtin_prefetch(next);
                 __builtin_prefetch(next + 64);
             }
-            const TriangleSetup& t = batch.setups[batch.binTriangles[i]];
+            const uint32_t index = batch.binTriangles[i];
+            const TriangleSetup& t = batch.setups[index];
             const ClipBarycentrics* clip =
                 t.clipIndex == kNotClipped ? nullptr : &batch.clipBarycentrics[t.clipIndex];
-            fragments += rasterizeTriangleInTile(t, clip, st, program, fb, tile, ox, oy);
+            if constexpr (kRecords<P>)
+                fragments += rasterizeTriangleInTile(
+                    t, clip, st,
+                    VisibilityRecorder{program.shown,
+                                       int32_t(b << kPackedBatchBits | size_t(index))},
+                    fb, tile, ox, oy);
+            else
+                fragments += rasterizeTriangleInTile(t, clip, st, program, fb, tile, ox, oy);
         }
     }
     return fragments;
@@ -411,11 +610,7 @@ public:
             stats.trianglesSetUp += g.trianglesSetUp;
 
             Timer rasterTimer;
-            pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-                for (int64_t tile = begin; tile < end; ++tile)
-                    tileFragments_[size_t(tile)] +=
-                        detail::rasterizeTile(binned_, int(tile), state, program, fb);
-            });
+            rasterizeTiles(pool, state, program, fb);
             stats.rasterMs += rasterTimer.elapsedMs();
             if (total == 0) break;
         }
@@ -470,13 +665,29 @@ private:
         stats.trianglesIn = g.trianglesIn;
         stats.trianglesSetUp = g.trianglesSetUp;
         Timer rasterTimer;
+        rasterizeTiles(pool, state, program, fb);
+        stats.rasterMs = rasterTimer.elapsedMs();
+        for (size_t f : tileFragments_) stats.fragments += f;
+    }
+
+    // The raster stage over the binned geometry, tiles in parallel.
+    template <FragmentProgram P>
+    void rasterizeTiles(const ThreadPool& pool, const PassState& state, const P& program,
+                        Framebuffer& fb) {
+        if constexpr (P::kShades)
+            if (detail::runsPacked<P>(binned_, state)) {
+                pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+                    for (int64_t tile = begin; tile < end; ++tile)
+                        tileFragments_[size_t(tile)] +=
+                            detail::rasterizeTilePacked(binned_, int(tile), state, program, fb);
+                });
+                return;
+            }
         pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
             for (int64_t tile = begin; tile < end; ++tile)
                 tileFragments_[size_t(tile)] +=
                     detail::rasterizeTile(binned_, int(tile), state, program, fb);
         });
-        stats.rasterMs = rasterTimer.elapsedMs();
-        for (size_t f : tileFragments_) stats.fragments += f;
     }
 
     // What the kept geometry was set up from.

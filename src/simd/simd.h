@@ -19,6 +19,15 @@
 
 #include <immintrin.h>  // only for FloatH's max/min and the estimate wrappers below
 
+// [[gnu::flatten]] for the SIMD hot paths (GCC 12's fixed_size simd is built of small lambdas
+// its inliner gives up on in big functions; see src/shading/fast_math.h). Sanitizer builds go
+// without it: flattened, illumination.cpp takes over 20 minutes to compile under ASan.
+#if defined(__SANITIZE_ADDRESS__)
+#define LUCERNA_FLATTEN
+#else
+#define LUCERNA_FLATTEN [[gnu::flatten]]
+#endif
+
 namespace lucerna::simd {
 
 namespace stdx = std::experimental;
@@ -119,12 +128,12 @@ inline uint32_t bitsFromMask(const MaskL& m) {
     return stdx::reduce(v, std::bit_or<>());
 }
 
-inline FloatL select(const MaskL& m, const FloatL& a, const FloatL& b) {
+[[gnu::always_inline]] inline FloatL select(const MaskL& m, const FloatL& a, const FloatL& b) {
     FloatL r = b;
     stdx::where(m, r) = a;
     return r;
 }
-inline IntL select(const IntMaskL& m, const IntL& a, const IntL& b) {
+[[gnu::always_inline]] inline IntL select(const IntMaskL& m, const IntL& a, const IntL& b) {
     IntL r = b;
     stdx::where(m, r) = a;
     return r;
