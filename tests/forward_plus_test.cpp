@@ -430,6 +430,27 @@ TEST(Tiled, ThreadCountNeverChangesAPixel) {
     }
 }
 
+TEST(Tiled, RasterizingTwiceGivesTheSameImage) {
+    // The lighting pass shades the fragments the pre-pass kept, or (rasterizeTwice) rasterizes
+    // the objects again with depth EQUAL: the same image, bit for bit, in both tiled pipelines
+    // and in forward with its pre-pass, textured and transparent objects included.
+    Scene scene = atriumWith(1.0f, 2.0f, 64, 1.0f, 5);
+    addTransparentObjects(scene);
+    const Scene demo = makeBuiltinScene("demo");
+    for (const Scene* sc : {static_cast<const Scene*>(&scene), &demo})
+        for (PipelineKind kind : {PipelineKind::ForwardPlus, PipelineKind::Clustered,
+                                  PipelineKind::Forward}) {
+            RenderSettings s = settingsFor(kind, 250, 141);
+            s.forward.depthPrepass = true;
+            Renderer r(2);
+            const Image kept = r.render(*sc, s).image;
+            s.rasterizeTwice = true;
+            const Image twice = r.render(*sc, s).image;
+            EXPECT_TRUE(kept.pixels() == twice.pixels()) << toString(kind);
+            EXPECT_GT(unsaturated(kept), 0.3f) << toString(kind);
+        }
+}
+
 TEST(Tiled, SecondFrameEqualsTheFirst) {
     // Buffers kept from frame to frame (lists, the clustered light cache) change nothing.
     const Scene a = atriumWith(1.0f, 2.0f, 64, 1.0f, 5);

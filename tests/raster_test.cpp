@@ -713,3 +713,66 @@ TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) ASSERT_EQ(fb.pixel(x, y).x, counted.pixel(x, y).x);
 }
+
+TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
+    // prepassVisible (depth test LessEqual) then shadeVisible: the image and fragment count of
+    // a pre-pass and an Equal redraw, shaded as drawn, bit for bit; the scene draws its
+    // triangles twice, so every covered pixel is an exact depth tie the second draw must win.
+    const int w = 250, h = 170;
+    ThreadPool pool(2);
+    PackedScene s = packedScene(pool, w, h);
+    s.draws.push_back({&s.clip, s.draws[1].indices, CullMode::None, 3});
+    std::atomic<int> multi{0};
+    const PositionProgram<true> program{&s.positions, &s.indices, &multi};
+    PassState lequal;
+    lequal.depthFunc = CompareFunc::LessEqual;
+    PassState equal;
+    equal.depthFunc = CompareFunc::Equal;
+    equal.depthWrite = false;
+    const auto image = [&](const Framebuffer& fb) {
+        std::vector<float> v;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const Vec4f p = fb.pixel(x, y);
+                v.insert(v.end(), {p.x, p.y, p.z, p.w, fb.depthAt(x, y)});
+            }
+        return v;
+    };
+    const auto fresh = [&] {
+        Framebuffer fb(w, h);
+        fb.clearColor({0, 0, 0, 0});
+        fb.clearDepth(1);
+        return fb;
+    };
+    Framebuffer twice = fresh();
+    Rasterizer r;
+    r.drawRetained(pool, s.draws, lequal, DepthOnlyProgram{}, twice);
+    const RasterStats again = r.redraw(pool, s.draws, equal, program, twice);
+
+    Framebuffer kept = fresh();
+    const RasterStats pre = r.prepassVisible(pool, s.draws, lequal, kept);
+    EXPECT_GT(r.visibilityBytes(), size_t(w * h * 4) - 1);
+    const RasterStats shaded = r.shadeVisible(pool, s.draws, program, kept);
+    EXPECT_GT(multi.load(), 500);
+    EXPECT_GT(pre.fragments, size_t(w * h / 2));
+    EXPECT_EQ(shaded.setupMs, 0.0);
+    EXPECT_EQ(shaded.trianglesSetUp, again.trianglesSetUp);
+    size_t covered = 0;
+    const std::vector<float> a = image(twice), b = image(kept);
+    for (size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(b[i], a[i]) << "value " << i % 5 << " of pixel " << i / 5;
+        if (i % 5 == 4 && a[i] < 1) ++covered;
+        if (i % 5 == 3) ASSERT_GE(std::abs(b[i] - 1.25f), 0.5f) << "draw 1 at a tie, pixel " << i / 5;
+    }
+    // One fragment per covered pixel, whereas the Equal redraw passed both tied ones.
+    EXPECT_EQ(shaded.fragments, covered);
+    EXPECT_GT(again.fragments, shaded.fragments);
+
+    // Other draws: a plain redraw (set up again) with the same image.
+    const std::vector<DrawCall> other = s.draws;
+    Framebuffer viaDraw = fresh();
+    r.prepassVisible(pool, s.draws, lequal, viaDraw);
+    EXPECT_GT(r.shadeVisible(pool, other, program, viaDraw).setupMs, 0.0);
+    const std::vector<float> c = image(viaDraw);
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(c[i], a[i]) << i;
+}

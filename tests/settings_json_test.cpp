@@ -66,6 +66,7 @@ void expectSameSettings(const RenderSettings& a, const RenderSettings& b) {
     EXPECT_EQ(a.camera, b.camera);
     EXPECT_EQ(a.shadows, b.shadows);
     EXPECT_EQ(a.pipeline, b.pipeline);
+    EXPECT_EQ(a.rasterizeTwice, b.rasterizeTwice);
     EXPECT_EQ(a.forward.cullLightsPerObject, b.forward.cullLightsPerObject);
     EXPECT_EQ(a.forward.sortFrontToBack, b.forward.sortFrontToBack);
     EXPECT_EQ(a.forward.depthPrepass, b.forward.depthPrepass);
@@ -186,6 +187,7 @@ SavedView everyFieldSet() {
     s.camera = 2;
     s.shadows = ShadowTechnique::RayTraced;
     s.pipeline = PipelineKind::Forward;
+    s.rasterizeTwice = true;
     s.forward = {false, true, true};
     ShadowOptions& o = s.shadowOptions;
     o.mapSize = 777;

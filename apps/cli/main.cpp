@@ -89,6 +89,7 @@ struct RenderOptions {
     std::string size, view, encoding, stats, shading, specular, toneMap, fogDistance, preset,
         textureFilter, pipeline, shadows, shadowBias, softShadows;
     bool depthPrepass = false, frontToBack = false, allLights = false, noPcss = false;
+    bool rasterizeTwice = false;
     std::optional<int> shadowMapSize, pcf, areaSamples, shadowLight, multiMapSize;
     std::optional<float> exposure;
     int threads = 0;
@@ -175,6 +176,7 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
     if (textureFilter) settings.textureFilter = *textureFilter;
     if (pipeline) settings.pipeline = *pipeline;
     if (o.depthPrepass) settings.forward.depthPrepass = true;
+    if (o.rasterizeTwice) settings.rasterizeTwice = true;
     if (o.frontToBack) settings.forward.sortFrontToBack = true;
     if (o.allLights) settings.forward.cullLightsPerObject = false;
     if (o.exposure) settings.exposure = *o.exposure;
@@ -312,7 +314,9 @@ void addRenderOptions(CLI::App* cmd, RenderOptions& ro) {
     cmd->add_option("--tonemap", ro.toneMap, "tone curve: clamp (default), reinhard, aces");
     cmd->add_option("--pipeline", ro.pipeline,
                     "forward (default), deferred, forward-plus or clustered");
-    cmd->add_flag("--depth-prepass", ro.depthPrepass, "forward: depth pass first, shade with EQUAL");
+    cmd->add_flag("--depth-prepass", ro.depthPrepass, "forward: depth pass first, then shade the visible fragments");
+    cmd->add_flag("--rasterize-twice", ro.rasterizeTwice,
+                  "with a depth pre-pass (forward-plus, clustered, forward --depth-prepass): rasterize again with depth EQUAL to shade, instead of shading the fragments the pre-pass kept");
     cmd->add_flag("--front-to-back", ro.frontToBack, "forward: draw opaque objects nearest first");
     cmd->add_flag("--all-lights", ro.allLights,
                   "forward: every fragment evaluates every light (no per-object light culling)");

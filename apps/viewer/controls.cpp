@@ -91,6 +91,9 @@ void renderSection(ViewerState& s, UiState& ui) {
         ImGui::Checkbox("clamp vertex colours", &r.clampVertexColors);
         if (r.shading == ShadingMode::Gouraud) ImGui::Checkbox("fog per vertex", &r.vertexFog);
     }
+    if (r.pipeline == PipelineKind::ForwardPlus || r.pipeline == PipelineKind::Clustered ||
+        (r.pipeline == PipelineKind::Forward && r.forward.depthPrepass))
+        ImGui::Checkbox("rasterize twice", &r.rasterizeTwice);
     if (r.pipeline == PipelineKind::Forward) {
         ImGui::Checkbox("depth pre-pass", &r.forward.depthPrepass);
         ImGui::Checkbox("front to back", &r.forward.sortFrontToBack);

@@ -152,6 +152,7 @@ public:
         j["encoding"] = nameOf(kEncodingNames, s.encoding);
         j["camera"] = s.camera;
         j["pipeline"] = toString(s.pipeline);
+        j["rasterize_twice"] = s.rasterizeTwice;
         j["forward"] = Json::object({{"cull_lights_per_object", s.forward.cullLightsPerObject},
                                      {"sort_front_to_back", s.forward.sortFrontToBack},
                                      {"depth_prepass", s.forward.depthPrepass}});
@@ -524,6 +525,7 @@ void readSettings(Reader& r, RenderSettings& s) {
     r.choice("encoding", s.encoding, parseEncoding, "encoding");
     r.integer("camera", s.camera, -1, kMaxInt);
     r.choice("pipeline", s.pipeline, parsePipeline, "pipeline");
+    r.boolean("rasterize_twice", s.rasterizeTwice);
     if (auto f = r.object("forward")) {
         f->boolean("cull_lights_per_object", s.forward.cullLightsPerObject);
         f->boolean("sort_front_to_back", s.forward.sortFrontToBack);

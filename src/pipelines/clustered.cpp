@@ -27,7 +27,9 @@
 //              background); their frusta; light assignment (LightAssigner, light_culling.h: the
 //              light's screen rectangle, 64×64 groups of 2×2 tiles, then tiles; per cluster the
 //              depth interval, containment, the side planes, the box, the cone) into index lists;
-//   lighting   the opaque objects with depth test EQUAL: per 4×4 pack the lanes are grouped by
+//   lighting   the visible fragments (shadeVisible, frame.h: those the pre-pass kept, or with
+//              --rasterize-twice the opaque objects again with depth test EQUAL; without the
+//              pre-pass the opaque objects shaded as drawn): per 4×4 pack the lanes are grouped by
 //              slice (one slice nearly always, two or three at silhouettes) and the kernel runs
 //              once per cluster present, with those lanes;
 //   transparent  the transparent objects with the same clusters (a cluster's list holds every
@@ -220,13 +222,7 @@ void ClusteredPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     const bool withPrepass = options.depthPrepass || heatmap;
-    raster::PassState state;
-    if (withPrepass) {
-        prepass(frame, "depth prepass", frame.opaque, state, raster::DepthOnlyProgram{});
-        state.depthFunc = raster::CompareFunc::Equal;
-        state.depthWrite = false;
-        state.packFragments = true;  // one fragment per pixel: shaded in full packs
-    }
+    if (withPrepass) depthPrepass(frame, "depth prepass", frame.opaque);
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
     cull(frame.pool, frame.shading.lights, view, withPrepass ? &fb : nullptr,
@@ -248,9 +244,9 @@ void ClusteredPipeline::render(FrameContext& frame) {
     const ClusterLightLists lights{this};
     withLitProgram(frame, lights, [&](const auto& program) {
         if (withPrepass)
-            passAgain(frame, "lighting", frame.opaque, state, program);
+            shadeVisible(frame, "lighting", frame.opaque, program);
         else
-            frame.pass("lighting", frame.opaque, state, program);
+            frame.pass("lighting", frame.opaque, raster::PassState{}, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);
     });
     frame.log.memory.emplace_back("light lists", listBytes());

@@ -13,8 +13,10 @@
 // overdraw × lights per pixel. Two classic remedies, both options:
 //  - `sortFrontToBack`: opaque objects drawn in order of the view depth of their bounds'
 //    centre, nearest first, so early z rejects more of what lies behind;
-//  - `depthPrepass`: a depth-only pass first, then the shading pass with depth test EQUAL and no
-//    depth writes: every pixel is shaded exactly once, for the price of rasterizing twice.
+//  - `depthPrepass`: a depth-only pass first, then the shading pass of the visible fragments
+//    only (depthPrepass/shadeVisible in frame.h): every pixel is shaded exactly once, for the
+//    price of a depth pass (and of rasterizing twice, with depth test EQUAL and no depth
+//    writes, with RenderSettings::rasterizeTwice, as a GPU runs it).
 // Transparent objects come last, sorted far to near, blended (FrameContext::transparent).
 //
 // Cost: the shading pass runs the kernel for (fragments that pass early z) × (lights of the
@@ -81,19 +83,13 @@ void ForwardPipeline::render(FrameContext& frame) {
         opaque = sorted_;
     }
 
-    raster::PassState state;
-    if (opt.depthPrepass) {
-        prepass(frame, "depth prepass", opaque, state, raster::DepthOnlyProgram{});
-        state.depthFunc = raster::CompareFunc::Equal;
-        state.depthWrite = false;
-        state.packFragments = true;  // one fragment per pixel: shaded in full packs
-    }
+    if (opt.depthPrepass) depthPrepass(frame, "depth prepass", opaque);
     const ObjectLightLists lights{&lists_};
     withLitProgram(frame, lights, [&](const auto& program) {
         if (opt.depthPrepass)
-            passAgain(frame, "lighting", opaque, state, program);
+            shadeVisible(frame, "lighting", opaque, program);
         else
-            frame.pass("lighting", opaque, state, program);
+            frame.pass("lighting", opaque, raster::PassState{}, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);
     });
 }

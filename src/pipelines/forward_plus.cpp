@@ -15,10 +15,13 @@
 //                  against the box's sphere), then each list copied out as a contiguous array
 //                  of PreparedLight in the order of ShadingContext::lights (the kernel reads a
 //                  span; the order makes the sums those of forward);
-//   lighting       the opaque objects again with depth test EQUAL and no depth writes, each
-//                  fragment shading with its tile's list (TileLightLists): every visible pixel
-//                  is shaded once, in packed calls (PassState::packFragments: the lanes of
-//                  several small triangles in one 16-lane pack);
+//   lighting       each pixel's visible fragment shading with its tile's list
+//                  (TileLightLists): every visible pixel is shaded once, in packed calls
+//                  (PassState::packFragments: the lanes of several small triangles in one
+//                  16-lane pack). The pre-pass kept which triangle each pixel shows, so the
+//                  triangles are not walked again (frame.h, shadeVisible); with
+//                  --rasterize-twice the opaque objects are rasterized again with depth test
+//                  EQUAL and no depth writes, as a GPU runs it, for the same image;
 //   transparent    the transparent objects, far to near, blended, with the transparent lists.
 // A tile with no covered pixel gets an empty opaque list. Directional and infinite-range lights
 // are in every list. The opaque list of a tile spans [min, max] of its depths; the transparent
@@ -28,10 +31,10 @@
 // Debug view `light-heatmap`: the opaque list's length per tile, heatmapColor() (log ramp black
 // → blue → green → yellow → red → white, white at kHeatmapMax = 256 lights or more).
 //
-// Cost: two raster passes over one set-up of the geometry (the pre-pass keeps its binned
-// triangles for the lighting pass: prepass/passAgain in frame.h); culling about (lights ×
-// tiles each covers) cheap tests; the shading is (visible pixels) × (lights of the tile), the lights beyond reach of a 4×4 pack
-// skipped per group of four by the kernel's range test. Memory: 4 bytes per (tile, light) pair
+// Cost: one raster pass (two with --rasterize-twice) over one set-up of the geometry; culling
+// about (lights × tiles each covers) cheap tests; the shading is (visible pixels) × (lights of
+// the tile), the lights beyond reach of a 4×4 pack skipped per group of four by the kernel's
+// range test. Memory: 4 bytes per (tile, light) pair
 // for the indices plus sizeof(PreparedLight) (128 bytes) per pair for the copies, 3,600 tiles at
 // 1280×720 (FrameStats::memory "light lists").
 //
@@ -87,7 +90,7 @@ void ForwardPlusPipeline::cull(const ThreadPool& pool,
 
 void ForwardPlusPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
-    prepass(frame, "depth prepass", frame.opaque, raster::PassState{}, raster::DepthOnlyProgram{});
+    depthPrepass(frame, "depth prepass", frame.opaque);
 
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     Timer cullTimer;
@@ -107,13 +110,9 @@ void ForwardPlusPipeline::render(FrameContext& frame) {
         return;
     }
 
-    raster::PassState lit;
-    lit.depthFunc = raster::CompareFunc::Equal;
-    lit.depthWrite = false;
-    lit.packFragments = true;  // one fragment per pixel: shaded in full packs
     const TileLightLists opaque = selector(0);
     withLitProgram(frame, opaque, [&](const auto& program) {
-        passAgain(frame, "lighting", frame.opaque, lit, program);
+        shadeVisible(frame, "lighting", frame.opaque, program);
     });
     if (!frame.transparent.empty()) {
         const TileLightLists transparent = selector(1);

@@ -70,24 +70,43 @@ struct FrameContext {
     }
 };
 
-// (FrameContext continued) A depth pre-pass and the shading pass over the same draws:
-// `prepass` keeps the pass's set-up geometry, `passAgain` rasterizes it again (the triangles
-// are set up once; the same fragments, so depth-EQUAL finds exactly the pre-pass's depths).
-template <raster::FragmentProgram P>
-void prepass(FrameContext& frame, const std::string& name, std::span<const raster::DrawCall> draws,
-             const raster::PassState& state, const P& program) {
+// (FrameContext continued) A depth pre-pass and then the shading pass of the fragments it
+// found visible, over the same draws (Forward+, clustered, forward's --depth-prepass). The
+// pre-pass sets the triangles up once and keeps them (the shading pass sets up nothing). By
+// default it also keeps, per pixel, the triangle its depth came from, and the shading pass
+// shades those (Rasterizer::prepassVisible, shadeVisible: no second walk over the triangles);
+// with RenderSettings::rasterizeTwice the shading pass rasterizes the objects again with depth
+// test Equal, as a GPU runs Forward+. The same image either way: the pre-pass tests LessEqual,
+// so at exact depth ties it keeps the last drawn fragment, the one Equal leaves.
+inline raster::PassState prepassState() {
+    raster::PassState s;
+    s.depthFunc = raster::CompareFunc::LessEqual;
+    return s;
+}
+inline void depthPrepass(FrameContext& frame, const std::string& name,
+                         std::span<const raster::DrawCall> draws) {
     if (draws.empty()) return;
-    frame.log.record(
-        name, frame.rasterizer.drawRetained(frame.pool, draws, state, program, frame.framebuffer),
-        false);
+    raster::Rasterizer& r = frame.rasterizer;
+    frame.log.record(name,
+                     frame.settings.rasterizeTwice
+                         ? r.drawRetained(frame.pool, draws, prepassState(),
+                                          raster::DepthOnlyProgram{}, frame.framebuffer)
+                         : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer),
+                     false);
 }
 template <raster::FragmentProgram P>
-void passAgain(FrameContext& frame, const std::string& name,
-               std::span<const raster::DrawCall> draws, const raster::PassState& state,
-               const P& program) {
+void shadeVisible(FrameContext& frame, const std::string& name,
+                  std::span<const raster::DrawCall> draws, const P& program) {
     if (draws.empty()) return;
+    raster::Rasterizer& r = frame.rasterizer;
+    raster::PassState equal;
+    equal.depthFunc = raster::CompareFunc::Equal;
+    equal.depthWrite = false;
+    equal.packFragments = true;  // one fragment per pixel: shaded in full packs
     frame.log.record(name,
-                     frame.rasterizer.redraw(frame.pool, draws, state, program, frame.framebuffer),
+                     frame.settings.rasterizeTwice
+                         ? r.redraw(frame.pool, draws, equal, program, frame.framebuffer)
+                         : r.shadeVisible(frame.pool, draws, program, frame.framebuffer),
                      P::kShades);
 }
 

@@ -456,15 +456,13 @@ template <class P>
 size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
                      Framebuffer& fb);
 
+// The packed shading of one tile's shown fragments (`shown`: the tile's triangle references,
+// −1 for none), as rasterizeTilePacked describes; returns their count. depthKept: the depth
+// buffer holds each shown fragment's depth.
 template <class P>
-size_t rasterizeTilePacked(const BinnedGeometry& geo, int tile, const PassState& st,
-                           const P& program, Framebuffer& fb) {
+size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
+                  Framebuffer& fb, const int32_t* shown, bool depthKept) {
     const int ox = (tile % geo.tilesX) * kTileSize, oy = (tile / geo.tilesX) * kTileSize;
-    alignas(64) static thread_local int32_t shown[kPixelsPerTile];
-    std::fill(std::begin(shown), std::end(shown), -1);
-    size_t fragments = rasterizeTile(geo, tile, st, VisibilityRecorder{shown, 0}, fb);
-    const bool depthKept = st.depthWrite || st.depthFunc == CompareFunc::Equal;
-
     const auto setupOf = [&](int32_t ref) -> const TriangleSetup& {
         return geo.batches[size_t(ref) >> kPackedBatchBits]
             .setups[size_t(ref) & ((1u << kPackedBatchBits) - 1)];
@@ -473,12 +471,14 @@ size_t rasterizeTilePacked(const BinnedGeometry& geo, int tile, const PassState&
         if (t.clipIndex == kNotClipped) return nullptr;
         return &geo.batches[size_t(ref) >> kPackedBatchBits].clipBarycentrics[t.clipIndex];
     };
+    size_t fragments = 0;
     for (int block = 0; block < kBlocksPerTileSide * kBlocksPerTileSide; ++block) {
         const int offset = block * simd::kLanes;
         const int32_t* refs = shown + offset;
         uint32_t todo = 0;
         for (int lane = 0; lane < simd::kLanes; ++lane) todo |= uint32_t(refs[lane] >= 0) << lane;
         if (!todo) continue;
+        fragments += size_t(std::popcount(todo));
         const int bx = block % kBlocksPerTileSide, by = block / kBlocksPerTileSide;
         while (todo) {
             // The group of the first lane left: its triangle's lanes, and with a packing
@@ -520,15 +520,29 @@ size_t rasterizeTilePacked(const BinnedGeometry& geo, int tile, const PassState&
     return fragments;
 }
 
-// Whether a pass over `geo` can run packed: the flag, a shading program, no blending, and
-// every set-up addressable by a reference.
 template <class P>
-bool runsPacked(const BinnedGeometry& geo, const PassState& st) {
-    if (!st.packFragments || st.blend != BlendMode::None) return false;
+size_t rasterizeTilePacked(const BinnedGeometry& geo, int tile, const PassState& st,
+                           const P& program, Framebuffer& fb) {
+    alignas(64) static thread_local int32_t shown[kPixelsPerTile];
+    std::fill(std::begin(shown), std::end(shown), -1);
+    const size_t fragments = rasterizeTile(geo, tile, st, VisibilityRecorder{shown, 0}, fb);
+    shadeShown(geo, tile, st, program, fb, shown,
+               st.depthWrite || st.depthFunc == CompareFunc::Equal);
+    return fragments;
+}
+
+// Whether every set-up of `geo` is addressable by a packed reference.
+inline bool referencesFit(const BinnedGeometry& geo) {
     if (geo.batchCount >= (size_t(1) << (31 - kPackedBatchBits))) return false;
     for (size_t b = 0; b < geo.batchCount; ++b)
         if (geo.batches[b].setups.size() > (size_t(1) << kPackedBatchBits)) return false;
     return true;
+}
+
+// Whether a pass over `geo` can run packed: the flag, a shading program, no blending, and
+// every set-up addressable by a reference.
+inline bool runsPacked(const BinnedGeometry& geo, const PassState& st) {
+    return st.packFragments && st.blend == BlendMode::None && referencesFit(geo);
 }
 
 template <class P>
@@ -643,16 +657,87 @@ public:
     template <FragmentProgram P>
     RasterStats redraw(const ThreadPool& pool, std::span<const DrawCall> draws,
                        const PassState& state, const P& program, Framebuffer& fb) {
-        const Retained want{draws.data(), draws.size(), fb.width(), fb.height()};
+        const Retained want{draws.data(), draws.size(), fb.width(), fb.height(), retained_.visible};
         if (!(retained_ == want) || draws.empty()) return draw(pool, draws, state, program, fb);
         RasterStats stats;
         rasterizeRetained(pool, state, program, fb, stats);
         return stats;
     }
 
+    // A depth pre-pass (depth and stencil only) that keeps its geometry like drawRetained and,
+    // per pixel, the triangle of the last fragment to pass. With depth test LessEqual that is
+    // the last drawn of the pixel's nearest fragments: the fragment a redraw with depth test
+    // Equal would leave there. shadeVisible() then shades those without walking the triangles
+    // again. Memory: 4 bytes per pixel (3.7 MB at 1280×720), kept with the geometry.
+    RasterStats prepassVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
+                               const PassState& state, Framebuffer& fb) {
+        retained_ = {};
+        RasterStats stats;
+        Timer setupTimer;
+        projectVertices(pool, draws, fb.width(), fb.height(), binned_);
+        setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
+        stats.setupMs = setupTimer.elapsedMs();
+        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        if (!detail::referencesFit(binned_)) {
+            rasterizeRetained(pool, state, DepthOnlyProgram{}, fb, stats);
+            return stats;
+        }
+        const GeometryStats g = binned_.stats();
+        stats.trianglesIn = g.trianglesIn;
+        stats.trianglesSetUp = g.trianglesSetUp;
+        Timer rasterTimer;
+        shown_.resize(size_t(fb.tileCount()) * kPixelsPerTile);
+        tileFragments_.assign(size_t(fb.tileCount()), 0);
+        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            for (int64_t tile = begin; tile < end; ++tile) {
+                int32_t* shown = shown_.data() + size_t(tile) * kPixelsPerTile;
+                std::fill(shown, shown + kPixelsPerTile, -1);
+                tileFragments_[size_t(tile)] = detail::rasterizeTile(
+                    binned_, int(tile), state, detail::VisibilityRecorder{shown, 0}, fb);
+            }
+        });
+        stats.rasterMs = rasterTimer.elapsedMs();
+        for (size_t f : tileFragments_) stats.fragments += f;
+        retained_.visible = true;
+        return stats;
+    }
+
+    // Shades with `program` each pixel's fragment kept by the last prepassVisible of these same
+    // draws (into the same frame buffer, its depth unchanged since), in packed calls
+    // (PassState::packFragments): what redraw() with depth test Equal, no depth writes and
+    // packing gives, without walking a triangle. Otherwise it is that redraw.
+    template <FragmentProgram P>
+    RasterStats shadeVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
+                             const P& program, Framebuffer& fb) {
+        PassState state;
+        state.depthFunc = CompareFunc::Equal;
+        state.depthWrite = false;
+        state.packFragments = true;
+        Retained want{draws.data(), draws.size(), fb.width(), fb.height(), true};
+        if (!(retained_ == want) || draws.empty()) return redraw(pool, draws, state, program, fb);
+        RasterStats stats;
+        const GeometryStats g = binned_.stats();
+        stats.trianglesIn = g.trianglesIn;
+        stats.trianglesSetUp = g.trianglesSetUp;
+        Timer rasterTimer;
+        tileFragments_.assign(size_t(fb.tileCount()), 0);
+        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            for (int64_t tile = begin; tile < end; ++tile)
+                tileFragments_[size_t(tile)] = detail::shadeShown(
+                    binned_, int(tile), state, program, fb,
+                    shown_.data() + size_t(tile) * kPixelsPerTile, true);
+        });
+        stats.rasterMs = rasterTimer.elapsedMs();
+        for (size_t f : tileFragments_) stats.fragments += f;
+        return stats;
+    }
+
     // Drops the kept geometry (the renderer calls it at the start of each frame: the draws of
     // a new frame may sit at the same addresses with new vertices).
     void forgetRetained() { retained_ = {}; }
+
+    // Bytes held for the kept visibility (prepassVisible).
+    size_t visibilityBytes() const { return shown_.capacity() * sizeof(int32_t); }
 
     const BinnedGeometry& binned() const { return binned_; }
 
@@ -675,7 +760,7 @@ private:
     void rasterizeTiles(const ThreadPool& pool, const PassState& state, const P& program,
                         Framebuffer& fb) {
         if constexpr (P::kShades)
-            if (detail::runsPacked<P>(binned_, state)) {
+            if (detail::runsPacked(binned_, state)) {
                 pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
                     for (int64_t tile = begin; tile < end; ++tile)
                         tileFragments_[size_t(tile)] +=
@@ -695,9 +780,11 @@ private:
         const DrawCall* draws = nullptr;
         size_t count = 0;
         int width = 0, height = 0;
+        bool visible = false;  // prepassVisible kept the shown triangles in shown_
         bool operator==(const Retained&) const = default;
     };
     BinnedGeometry binned_;
+    AlignedVector<int32_t> shown_;  // prepassVisible: per pixel, tile by tile
     Retained retained_;
     std::vector<size_t> tileFragments_;
 };

@@ -127,17 +127,28 @@ inline Vec3f idColor(uint32_t drawId, uint32_t primitiveId) {
 
 // The resolve of colour views for one row: exposure and tone curve per channel, and the image
 // contract (a non-finite value becomes 0 and is counted). The curve is a template parameter so
-// the loop has no switch and inlines the curve (it ran as a call per channel before).
+// the loop has no switch and inlines the curve (it ran as a call per channel before). Four
+// RGBA pixels per pack of 16 lanes; the alpha lanes pass through the curve unchanged.
 template <ToneMap Op>
-[[gnu::flatten]] size_t toneMapRow(Vec4f* pixels, int count, float exposure) {
-    size_t bad = 0;
-    for (int i = 0; i < count; ++i) {
-        Vec4f& p = pixels[i];
-        for (int c = 0; c < 4; ++c) {
-            float v = c < 3 ? shading::toneMap(Op, p[c], exposure) : p[c];
-            if (!std::isfinite(v)) v = 0.0f, ++bad;
-            p[c] = v;
-        }
+LUCERNA_FLATTEN size_t toneMapRow(Vec4f* pixels, int count, float exposure) {
+    static_assert(sizeof(Vec4f) == 4 * sizeof(float));
+    float* v = &pixels[0].x;
+    const size_t n = size_t(count) * 4;
+    size_t bad = 0, i = 0;
+    const FloatL e(exposure);
+    const simd::MaskL alpha = FloatL([](auto lane) { return float(int(lane) % 4); }) == 3.0f;
+    for (; i + simd::kLanes <= n; i += simd::kLanes) {
+        const FloatL x = simd::loadUnaligned(v + i);
+        FloatL y = simd::select(alpha, x, shading::toneMap(Op, x, e));
+        const simd::MaskL nonFinite = !(simd::stdx::abs(y) <= FloatL(3.4028235e38f));
+        bad += size_t(simd::popcount(nonFinite));
+        simd::stdx::where(nonFinite, y) = FloatL(0.0f);
+        simd::storeUnaligned(y, v + i);
+    }
+    for (; i < n; ++i) {
+        float y = i % 4 == 3 ? v[i] : shading::toneMap(Op, v[i], exposure);
+        if (!std::isfinite(y)) y = 0.0f, ++bad;
+        v[i] = y;
     }
     return bad;
 }

@@ -173,6 +173,10 @@ struct RenderSettings {
     ShadowOptions shadowOptions;
 
     PipelineKind pipeline = PipelineKind::Forward;
+    // Pipelines with a depth pre-pass (Forward+, clustered, forward's depthPrepass): false, the
+    // shading pass shades the fragments the pre-pass kept per pixel; true, it rasterizes the
+    // objects again with depth test EQUAL, as a GPU does (the same image, slower).
+    bool rasterizeTwice = false;
     struct ForwardOptions {
         bool cullLightsPerObject = true;  // only the lights whose range touches the object
         bool sortFrontToBack = false;     // opaque objects nearest first (less overdraw)
