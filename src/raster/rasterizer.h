@@ -475,8 +475,13 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
     for (int block = 0; block < kBlocksPerTileSide * kBlocksPerTileSide; ++block) {
         const int offset = block * simd::kLanes;
         const int32_t* refs = shown + offset;
-        uint32_t todo = 0;
-        for (int lane = 0; lane < simd::kLanes; ++lane) todo |= uint32_t(refs[lane] >= 0) << lane;
+        if (block + 2 < kBlocksPerTileSide * kBlocksPerTileSide) {
+            // The set-ups are scattered over the batches: fetch those of a block ahead (its
+            // first and last lanes' triangles; most blocks show one to four).
+            for (const int32_t ahead : {refs[2 * simd::kLanes], refs[3 * simd::kLanes - 1]})
+                if (ahead >= 0) simd::prefetch(&setupOf(ahead));
+        }
+        uint32_t todo = ((1u << simd::kLanes) - 1) & ~simd::equalBits(refs, -1);
         if (!todo) continue;
         fragments += size_t(std::popcount(todo));
         const int bx = block % kBlocksPerTileSide, by = block / kBlocksPerTileSide;
@@ -491,9 +496,7 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
             uint32_t group = 0;
             for (uint32_t scan = todo; scan;) {
                 const int32_t ref = refs[std::countr_zero(scan)];
-                uint32_t lanes = 0;
-                for (int lane = 0; lane < simd::kLanes; ++lane)
-                    lanes |= uint32_t(refs[lane] == ref) << lane;
+                const uint32_t lanes = simd::equalBits(refs, ref);
                 scan &= ~lanes;
                 const TriangleSetup& t = setupOf(ref);
                 if (ref != first &&

@@ -116,6 +116,25 @@ inline bool none(const MaskL& m) { return stdx::none_of(m); }
 inline bool all(const MaskL& m) { return stdx::all_of(m); }
 inline int popcount(const MaskL& m) { return stdx::popcount(m); }
 
+// Bit i set where p[i] == v, for the kLanes values at p (64-byte aligned): one compare per
+// register (the raster's packed shading groups a block's lanes by triangle with it).
+inline uint32_t equalBits(const int32_t* p, int32_t v) {
+#if defined(__AVX512F__)
+    return _mm512_cmpeq_epi32_mask(_mm512_load_si512(p), _mm512_set1_epi32(v));
+#elif defined(__AVX2__)
+    const __m256i x = _mm256_set1_epi32(v);
+    const auto half = [&](int k) {
+        const __m256i e = _mm256_cmpeq_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(p) + k), x);
+        return uint32_t(_mm256_movemask_ps(_mm256_castsi256_ps(e)));
+    };
+    return half(0) | half(1) << 8;
+#else
+    uint32_t bits = 0;
+    for (int i = 0; i < kLanes; ++i) bits |= uint32_t(p[i] == v) << i;
+    return bits;
+#endif
+}
+
 // Lane i set in the result where bit i of `bits` is set.
 inline MaskL maskFromBits(uint32_t bits) {
     const UIntL lane([](auto i) { return uint32_t(1) << int(i); });
