@@ -50,8 +50,28 @@ struct Result {
     size_t fragments = 0;
 };
 
-Color3f pipelineColor(PipelineKind k) {
-    switch (k) {
+// A pipeline as the sweep runs it: its name in --pipelines and the output, and its settings.
+// "forward-all-lights" is forward with --all-lights (every light for every fragment).
+struct Variant {
+    std::string name;
+    PipelineKind kind;
+    bool allLights = false;
+};
+
+Variant parseVariant(const std::string& name) {
+    if (name == "forward-all-lights") return {name, PipelineKind::Forward, true};
+    try {
+        return {name, parsePipeline(name)};
+    } catch (const Error&) {
+        fail("--pipelines: unknown pipeline '{}', expected forward, deferred, forward-plus, "
+             "clustered or forward-all-lights",
+             name);
+    }
+}
+
+Color3f pipelineColor(const Variant& v) {
+    if (v.allLights) return {0.55f, 0.55f, 0.55f};
+    switch (v.kind) {
         case PipelineKind::Forward: return {0.85f, 0.2f, 0.15f};
         case PipelineKind::Deferred: return {0.15f, 0.4f, 0.85f};
         case PipelineKind::ForwardPlus: return {0.1f, 0.65f, 0.25f};
@@ -74,12 +94,12 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
         else if (r == "large") ranges.push_back({"large", 35.0f, 40.0f});
         else fail("--ranges: unknown range '{}', expected small or large", r);
     }
-    std::vector<PipelineKind> kinds;
+    std::vector<Variant> variants;
     for (const std::string& p : o.pipelines.empty()
                                     ? std::vector<std::string>{"forward", "deferred",
                                                                "forward-plus", "clustered"}
                                     : o.pipelines)
-        kinds.push_back(parsePipeline(p));
+        variants.push_back(parseVariant(p));
     if (o.frames < 1) fail("--frames must be >= 1, got {}", o.frames);
     const int threads = o.threads.empty() ? 0 : o.threads.front();
 
@@ -88,10 +108,10 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
     Renderer renderer(threads);
     std::vector<Result> results;
 
-    fmt::print("{:<13} {:>6} {:>7} {:>10}  passes (median ms)\n", "pipeline", "range", "lights",
+    fmt::print("{:<18} {:>6} {:>7} {:>10}  passes (median ms)\n", "pipeline", "range", "lights",
                "frame ms");
     for (const RangeSpec& range : ranges)
-        for (PipelineKind kind : kinds) {
+        for (const Variant& variant : variants) {
             bool overBudget = false;
             for (int n : counts) {
                 if (overBudget) break;
@@ -107,7 +127,8 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                 RenderSettings settings;
                 settings.width = width;
                 settings.height = height;
-                settings.pipeline = kind;
+                settings.pipeline = variant.kind;
+                settings.forward.cullLightsPerObject = !variant.allLights;
                 settings.shading = ShadingMode::Phong;
 
                 std::vector<double> frameMs;
@@ -127,7 +148,7 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                     if (f == 1 && last.frameMs > o.budgetMs) break;  // one frame says enough
                 }
                 Result r;
-                r.pipeline = toString(kind);
+                r.pipeline = variant.name;
                 r.range = range.name;
                 r.lights = n;
                 r.threads = last.threads;
@@ -138,7 +159,7 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                 r.fragments = last.fragments;
                 std::string passText;
                 for (const auto& [name, ms] : r.passes) passText += fmt::format(" {} {:.2f}", name, ms);
-                fmt::print("{:<13} {:>6} {:>7} {:>10.2f} {}\n", r.pipeline, r.range, n, r.medianMs,
+                fmt::print("{:<18} {:>6} {:>7} {:>10.2f} {}\n", r.pipeline, r.range, n, r.medianMs,
                            passText);
                 std::fflush(stdout);
                 results.push_back(r);
@@ -193,10 +214,10 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
     for (const RangeSpec& range : ranges) {
         chart::Panel panel;
         panel.title = fmt::format("range {:g}-{:g} ({})", range.lo, range.hi, range.name);
-        for (PipelineKind kind : kinds) {
+        for (const Variant& variant : variants) {
             chart::Series s;
-            s.name = toString(kind);
-            s.color = pipelineColor(kind);
+            s.name = variant.name;
+            s.color = pipelineColor(variant);
             for (const Result& r : results)
                 if (r.range == range.name && r.pipeline == s.name)
                     s.points.emplace_back(double(r.lights), std::max(r.medianMs, 1e-3));

@@ -408,7 +408,7 @@ int main(int argc, char** argv) {
         ->delimiter(',');
     bench->add_option("--ranges", bo.ranges, "pipelines: small (1-2), large (35-40) (default both)")
         ->delimiter(',');
-    bench->add_option("--pipelines", bo.pipelines, "pipelines to compare (default: all)")
+    bench->add_option("--pipelines", bo.pipelines, "pipelines to compare (default: forward,deferred,forward-plus,clustered; also forward-all-lights)")
         ->delimiter(',');
     bench->add_option("--out", bo.out, "pipelines: write pipelines.csv/.json/.svg/.png here");
     bench->add_option("--techniques", bo.techniques, "shadows: map, raytraced, izb (default: map, raytraced)")

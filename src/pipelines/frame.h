@@ -93,6 +93,8 @@ inline void depthPrepass(FrameContext& frame, const std::string& name,
                                           raster::DepthOnlyProgram{}, frame.framebuffer)
                          : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer),
                      false);
+    if (!frame.settings.rasterizeTwice)
+        frame.log.memory.emplace_back("visibility", r.visibilityBytes());
 }
 template <raster::FragmentProgram P>
 void shadeVisible(FrameContext& frame, const std::string& name,

@@ -671,7 +671,7 @@ public:
     // per pixel, the triangle of the last fragment to pass. With depth test LessEqual that is
     // the last drawn of the pixel's nearest fragments: the fragment a redraw with depth test
     // Equal would leave there. shadeVisible() then shades those without walking the triangles
-    // again. Memory: 4 bytes per pixel (3.7 MB at 1280×720), kept with the geometry.
+    // again. Memory: 4 bytes per pixel of the padded tiles (3.9 MB at 1280×720), kept.
     RasterStats prepassVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
                                const PassState& state, Framebuffer& fb) {
         retained_ = {};
