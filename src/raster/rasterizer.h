@@ -643,13 +643,7 @@ public:
     template <FragmentProgram P>
     RasterStats drawRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
                              const PassState& state, const P& program, Framebuffer& fb) {
-        retained_ = {};
-        RasterStats stats;
-        Timer setupTimer;
-        projectVertices(pool, draws, fb.width(), fb.height(), binned_);
-        setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
-        stats.setupMs = setupTimer.elapsedMs();
-        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        RasterStats stats = setUpRetained(pool, draws, fb);
         rasterizeRetained(pool, state, program, fb, stats);
         return stats;
     }
@@ -674,13 +668,7 @@ public:
     // again. Memory: 4 bytes per pixel of the padded tiles (3.9 MB at 1280×720), kept.
     RasterStats prepassVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
                                const PassState& state, Framebuffer& fb) {
-        retained_ = {};
-        RasterStats stats;
-        Timer setupTimer;
-        projectVertices(pool, draws, fb.width(), fb.height(), binned_);
-        setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
-        stats.setupMs = setupTimer.elapsedMs();
-        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        RasterStats stats = setUpRetained(pool, draws, fb);
         if (!detail::referencesFit(binned_)) {
             rasterizeRetained(pool, state, DepthOnlyProgram{}, fb, stats);
             return stats;
@@ -745,6 +733,19 @@ public:
     const BinnedGeometry& binned() const { return binned_; }
 
 private:
+    // The geometry stage of the whole pass in one wave, kept (drawRetained, prepassVisible).
+    RasterStats setUpRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
+                              const Framebuffer& fb) {
+        retained_ = {};
+        RasterStats stats;
+        Timer setupTimer;
+        projectVertices(pool, draws, fb.width(), fb.height(), binned_);
+        setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
+        stats.setupMs = setupTimer.elapsedMs();
+        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        return stats;
+    }
+
     template <FragmentProgram P>
     void rasterizeRetained(const ThreadPool& pool, const PassState& state, const P& program,
                            Framebuffer& fb, RasterStats& stats) {
