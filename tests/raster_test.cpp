@@ -762,7 +762,9 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     for (size_t i = 0; i < a.size(); ++i) {
         ASSERT_EQ(b[i], a[i]) << "value " << i % 5 << " of pixel " << i / 5;
         if (i % 5 == 4 && a[i] < 1) ++covered;
-        if (i % 5 == 3) ASSERT_GE(std::abs(b[i] - 1.25f), 0.5f) << "draw 1 at a tie, pixel " << i / 5;
+        if (i % 5 == 3) {
+            ASSERT_GE(std::abs(b[i] - 1.25f), 0.5f) << "draw 1 at a tie, pixel " << i / 5;
+        }
     }
     // One fragment per covered pixel, whereas the Equal redraw passed both tied ones.
     EXPECT_EQ(shaded.fragments, covered);

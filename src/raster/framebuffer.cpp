@@ -45,9 +45,11 @@ float Framebuffer::depthAt(int x, int y) const { return depth_[offset(x, y)]; }
 uint8_t Framebuffer::stencilAt(int x, int y) const { return stencil_[offset(x, y)]; }
 
 void Framebuffer::clear(const ThreadPool& pool, Vec4f c, float d, uint8_t s) {
+    // Colour (three quarters of the bytes) with streaming stores: a frame's passes overwrite
+    // most of it before it is read, and the depth and stencil the first pass reads stay cached.
     pool.parallelFor(tileCount(), 8, [&](int64_t begin, int64_t end) {
         for (int64_t t = begin; t < end; ++t) {
-            for (int ch = 0; ch < 4; ++ch) std::fill_n(color(int(t), ch), kPixelsPerTile, c[ch]);
+            for (int ch = 0; ch < 4; ++ch) simd::streamFill(color(int(t), ch), kPixelsPerTile, c[ch]);
             std::fill_n(depth(int(t)), kPixelsPerTile, d);
             std::fill_n(stencil(int(t)), kPixelsPerTile, s);
         }

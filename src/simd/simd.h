@@ -11,6 +11,7 @@
 // the free conversions, and the estimate and exponent tools below exist for FloatH too.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -132,6 +133,19 @@ inline uint32_t equalBits(const int32_t* p, int32_t v) {
     uint32_t bits = 0;
     for (int i = 0; i < kLanes; ++i) bits |= uint32_t(p[i] == v) << i;
     return bits;
+#endif
+}
+
+// p[0, n) = v with non-temporal stores where the target has them (p 32-byte aligned, n a
+// multiple of 8): for large buffers that are overwritten before they are read again, so the
+// fill neither reads the lines first nor evicts what the caches hold. Ends with a store fence.
+inline void streamFill(float* p, size_t n, float v) {
+#if defined(__AVX__)
+    const __m256 x = _mm256_set1_ps(v);
+    for (size_t i = 0; i < n; i += 8) _mm256_stream_ps(p + i, x);
+    _mm_sfence();
+#else
+    std::fill_n(p, n, v);
 #endif
 }
 
