@@ -2,8 +2,11 @@
 // correct interpolation, depth and stencil, determinism across thread counts, packed shading.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
+#include <mutex>
 
 #include "core/rng.h"
 #include "raster/rasterizer.h"
@@ -777,4 +780,48 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     EXPECT_GT(r.shadeVisible(pool, other, program, viaDraw).setupMs, 0.0);
     const std::vector<float> c = image(viaDraw);
     for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(c[i], a[i]) << i;
+}
+
+TEST(Resolve, EveryPixelAndItsFilteredValuesReachTheImage) {
+    // The resolve transposes the tiles' blocks into RGBA rows (whole blocks four pixels at a
+    // time, partial blocks pixel by pixel) and applies a tile filter first: every pixel of odd
+    // sizes must come out as Framebuffer::pixel reads it, filtered.
+    ThreadPool pool(2);
+    for (auto [w, h] : {std::pair{1, 1}, {6, 3}, {64, 64}, {131, 70}, {256, 9}}) {
+        Framebuffer fb(w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const int tile = (y / kTileSize) * fb.tilesX() + x / kTileSize;
+                const int o = tileOffset(x % kTileSize, y % kTileSize);
+                for (int c = 0; c < 4; ++c) fb.color(tile, c)[o] = float(c * 100000 + y * 300 + x);
+            }
+        Image plain, filtered;
+        fb.resolveColor(pool, plain);
+        const Framebuffer::TileFilter doubled = [&](const float* const src[4],
+                                                    float* const dst[4], int count) {
+            EXPECT_EQ(count % (kTileSize * kBlockSize), 0);  // whole block rows
+            EXPECT_GT(count, 0);
+            EXPECT_LE(count, kPixelsPerTile);
+            for (int c = 0; c < 4; ++c)
+                for (int i = 0; i < count; ++i) dst[c][i] = 2.0f * src[c][i] + float(c);
+        };
+        std::vector<int> rowsSeen(size_t(h), 0);
+        std::mutex m;
+        fb.resolveColor(pool, filtered, doubled, [&](int y, int x0, int count) {
+            std::lock_guard lock(m);
+            rowsSeen[size_t(y)] += count;
+            EXPECT_EQ(filtered.at(x0 + count - 1, y).x, 2.0f * fb.pixel(x0 + count - 1, y).x);
+        });
+        for (int y = 0; y < h; ++y) {
+            EXPECT_EQ(rowsSeen[size_t(y)], w) << "row " << y;
+            for (int x = 0; x < w; ++x) {
+                const Vec4f p = fb.pixel(x, y);
+                ASSERT_EQ(p.x, float(y * 300 + x));
+                for (int c = 0; c < 4; ++c) {
+                    ASSERT_EQ(plain.at(x, y)[c], p[c]) << w << "x" << h << " " << x << "," << y;
+                    ASSERT_EQ(filtered.at(x, y)[c], 2.0f * p[c] + float(c)) << x << "," << y;
+                }
+            }
+        }
+    }
 }

@@ -92,25 +92,96 @@ void Framebuffer::resolveColor(const ThreadPool& pool, Image& image) const {
     resolveColor(pool, image, nullptr);
 }
 
+namespace {
+
+// One block's 16 pixels (lanes in block order, planes r, g, b, a) to the image's RGBA rows:
+// `rows[y]` is the block's row y; w × h of its 4 × 4 pixels are inside the image. Full blocks
+// with AVX: a 4 × 8 transpose per half (two quads, two rows), stored 32 bytes at a time,
+// non-temporal with `stream` (rows 32-byte aligned).
+void writeBlock(const float* const plane[4], Vec4f* const rows[4], int w, int h, bool stream) {
+#if defined(__AVX__)
+    if (w == kBlockSize && h == kBlockSize) {
+        for (int half = 0; half < 2; ++half) {
+            const __m256 r = _mm256_load_ps(plane[0] + 8 * half), g = _mm256_load_ps(plane[1] + 8 * half),
+                         b = _mm256_load_ps(plane[2] + 8 * half), a = _mm256_load_ps(plane[3] + 8 * half);
+            // Lanes 0..7 of the half are pixels (0,0) (1,0) (0,1) (1,1) (2,0) (3,0) (2,1) (3,1).
+            const __m256 rg0 = _mm256_unpacklo_ps(r, g), rg1 = _mm256_unpackhi_ps(r, g);
+            const __m256 ba0 = _mm256_unpacklo_ps(b, a), ba1 = _mm256_unpackhi_ps(b, a);
+            const __m256 p04 = _mm256_shuffle_ps(rg0, ba0, 0x44), p15 = _mm256_shuffle_ps(rg0, ba0, 0xEE);
+            const __m256 p26 = _mm256_shuffle_ps(rg1, ba1, 0x44), p37 = _mm256_shuffle_ps(rg1, ba1, 0xEE);
+            float* top = &rows[2 * half]->x;
+            float* bottom = &rows[2 * half + 1]->x;
+            const __m256 out[4] = {_mm256_permute2f128_ps(p04, p15, 0x20),
+                                   _mm256_permute2f128_ps(p04, p15, 0x31),
+                                   _mm256_permute2f128_ps(p26, p37, 0x20),
+                                   _mm256_permute2f128_ps(p26, p37, 0x31)};
+            if (stream) {
+                _mm256_stream_ps(top, out[0]);
+                _mm256_stream_ps(top + 8, out[1]);
+                _mm256_stream_ps(bottom, out[2]);
+                _mm256_stream_ps(bottom + 8, out[3]);
+            } else {
+                _mm256_storeu_ps(top, out[0]);
+                _mm256_storeu_ps(top + 8, out[1]);
+                _mm256_storeu_ps(bottom, out[2]);
+                _mm256_storeu_ps(bottom + 8, out[3]);
+            }
+        }
+        return;
+    }
+#endif
+    (void)stream;
+    for (int lane = 0; lane < simd::kLanes; ++lane) {
+        const int x = laneX(lane), y = laneY(lane);
+        if (x < w && y < h)
+            rows[y][x] = {plane[0][lane], plane[1][lane], plane[2][lane], plane[3][lane]};
+    }
+}
+
+}  // namespace
+
 void Framebuffer::resolveColor(const ThreadPool& pool, Image& image,
                                const std::function<void(int, int, int)>& rows) const {
+    resolveColor(pool, image, nullptr, rows);
+}
+
+void Framebuffer::resolveColor(const ThreadPool& pool, Image& image, const TileFilter& filter,
+                               const std::function<void(int, int, int)>& rows) const {
     if (image.width() != width_ || image.height() != height_) image = Image(width_, height_);
+    // Without a row callback nothing reads the image soon: its lines are written around the
+    // caches (when every row starts 32-byte aligned).
+    const bool stream = !rows && (size_t(width_) * sizeof(Vec4f)) % 32 == 0 &&
+                        reinterpret_cast<uintptr_t>(image.pixels().data()) % 32 == 0;
     pool.parallelFor(tileCount(), 4, [&](int64_t begin, int64_t end) {
+        alignas(64) static thread_local float filtered[4][kPixelsPerTile];
         for (int64_t t = begin; t < end; ++t) {
             const int tile = int(t);
             const int x0 = (tile % tilesX_) * kTileSize, y0 = (tile / tilesX_) * kTileSize;
             const int w = std::min(kTileSize, width_ - x0), h = std::min(kTileSize, height_ - y0);
-            const float *r = color(tile, 0), *g = color(tile, 1), *b = color(tile, 2),
-                        *a = color(tile, 3);
-            for (int y = 0; y < h; ++y) {
-                Vec4f* row = &image.at(x0, y0 + y);
-                for (int x = 0; x < w; ++x) {
-                    const int o = tileOffset(x, y);  // 4×4 blocks of 2×2 quads (block.h)
-                    row[x] = {r[o], g[o], b[o], a[o]};
+            const float* src[4] = {color(tile, 0), color(tile, 1), color(tile, 2), color(tile, 3)};
+            if (filter) {
+                float* dst[4] = {filtered[0], filtered[1], filtered[2], filtered[3]};
+                const int blockRows = (h + kBlockSize - 1) / kBlockSize;
+                filter(src, dst, blockRows * kBlocksPerTileSide * simd::kLanes);
+                for (int c = 0; c < 4; ++c) src[c] = filtered[c];
+            }
+            for (int by = 0; by < h; by += kBlockSize) {
+                const int bh = std::min(kBlockSize, h - by);
+                for (int bx = 0; bx < w; bx += kBlockSize) {
+                    const int o = tileOffset(bx, by);
+                    const float* plane[4] = {src[0] + o, src[1] + o, src[2] + o, src[3] + o};
+                    Vec4f* dstRows[4];
+                    for (int y = 0; y < kBlockSize; ++y)
+                        dstRows[y] = &image.at(x0 + bx, y0 + by + std::min(y, bh - 1));
+                    writeBlock(plane, dstRows, std::min(kBlockSize, w - bx), bh, stream);
                 }
-                if (rows) rows(y0 + y, x0, w);
+                if (rows)
+                    for (int y = by; y < by + bh; ++y) rows(y0 + y, x0, w);
             }
         }
+#if defined(__AVX__)
+        if (stream) _mm_sfence();  // this thread's streaming stores before the join
+#endif
     });
 }
 

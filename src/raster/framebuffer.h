@@ -63,6 +63,14 @@ public:
     // there instead of in passes of its own.
     void resolveColor(const ThreadPool& pool, Image& out,
                       const std::function<void(int y, int x0, int count)>& rows) const;
+    // The same with a filter on the colour values: filter(src, dst, count) maps the first
+    // `count` values of a tile's four planes (block layout: the block rows that hold image
+    // pixels) to the values resolved, into four planes of the same layout (the renderer's tone
+    // map, in SIMD packs). Null: the values as they are.
+    using TileFilter =
+        std::function<void(const float* const src[4], float* const dst[4], int count)>;
+    void resolveColor(const ThreadPool& pool, Image& out, const TileFilter& filter,
+                      const std::function<void(int y, int x0, int count)>& rows) const;
     std::vector<float> resolveDepth(const ThreadPool& pool) const;
     Image resolveColor() const;
 

@@ -125,41 +125,36 @@ inline Vec3f idColor(uint32_t drawId, uint32_t primitiveId) {
     return {channel(0), channel(8), channel(16)};
 }
 
-// The resolve of colour views for one row: exposure and tone curve per channel, and the image
-// contract (a non-finite value becomes 0 and is counted). The curve is a template parameter so
-// the loop has no switch and inlines the curve (it ran as a call per channel before). Four
-// RGBA pixels per pack of 16 lanes; the alpha lanes pass through the curve unchanged.
+// The resolve of colour views for one tile (Framebuffer::TileFilter): exposure and tone curve
+// per channel, and the image contract (a non-finite value becomes 0 and is counted). The curve
+// is a template parameter so the loop has no switch and inlines it; alpha passes unchanged.
 template <ToneMap Op>
-LUCERNA_FLATTEN size_t toneMapRow(Vec4f* pixels, int count, float exposure) {
-    static_assert(sizeof(Vec4f) == 4 * sizeof(float));
-    float* v = &pixels[0].x;
-    const size_t n = size_t(count) * 4;
-    size_t bad = 0, i = 0;
+LUCERNA_FLATTEN size_t toneMapTile(const float* const src[4], float* const dst[4], int count,
+                                   float exposure) {
+    size_t bad = 0;
     const FloatL e(exposure);
-    const simd::MaskL alpha = FloatL([](auto lane) { return float(int(lane) % 4); }) == 3.0f;
-    for (; i + simd::kLanes <= n; i += simd::kLanes) {
-        const FloatL x = simd::loadUnaligned(v + i);
-        FloatL y = simd::select(alpha, x, shading::toneMap(Op, x, e));
+    const auto finite = [&](FloatL y) {
         const simd::MaskL nonFinite = !(simd::stdx::abs(y) <= FloatL(3.4028235e38f));
         bad += size_t(simd::popcount(nonFinite));
         simd::stdx::where(nonFinite, y) = FloatL(0.0f);
-        simd::storeUnaligned(y, v + i);
-    }
-    for (; i < n; ++i) {
-        float y = i % 4 == 3 ? v[i] : shading::toneMap(Op, v[i], exposure);
-        if (!std::isfinite(y)) y = 0.0f, ++bad;
-        v[i] = y;
+        return y;
+    };
+    for (int i = 0; i < count; i += simd::kLanes) {
+        for (int c = 0; c < 3; ++c)
+            simd::store(finite(shading::toneMap(Op, simd::load(src[c] + i), e)), dst[c] + i);
+        simd::store(finite(simd::load(src[3] + i)), dst[3] + i);
     }
     return bad;
 }
 
-size_t toneMapRow(ToneMap op, Vec4f* pixels, int count, float exposure) {
+size_t toneMapTile(ToneMap op, const float* const src[4], float* const dst[4], int count,
+                   float exposure) {
     switch (op) {
-        case ToneMap::Clamp: return toneMapRow<ToneMap::Clamp>(pixels, count, exposure);
-        case ToneMap::Reinhard: return toneMapRow<ToneMap::Reinhard>(pixels, count, exposure);
-        case ToneMap::Aces: return toneMapRow<ToneMap::Aces>(pixels, count, exposure);
+        case ToneMap::Clamp: return toneMapTile<ToneMap::Clamp>(src, dst, count, exposure);
+        case ToneMap::Reinhard: return toneMapTile<ToneMap::Reinhard>(src, dst, count, exposure);
+        case ToneMap::Aces: return toneMapTile<ToneMap::Aces>(src, dst, count, exposure);
     }
-    return toneMapRow<ToneMap::Clamp>(pixels, count, exposure);
+    return toneMapTile<ToneMap::Clamp>(src, dst, count, exposure);
 }
 
 // The shadow-mask view: the visibility of one light (all its prepared samples averaged) per
@@ -642,13 +637,15 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     std::atomic<size_t> nonFinite{0};
     if (colored) {
         // Exposure and tone curve (linear RGB, before the output encoding) and the image's
-        // contract, per row segment of each tile as it is resolved, while it is in cache.
+        // contract, on each tile's planes as it is resolved; the viewer's 8-bit rows are encoded
+        // right after, while they are in cache.
         const float exposure = shading::exposureScale(settings.exposure);
-        fb.resolveColor(r.pool, img, [&](int y, int x0, int count) {
-            if (const size_t bad = toneMapRow(settings.toneMap, &img.at(x0, y), count, exposure))
+        const auto toneMapped = [&](const float* const src[4], float* const dst[4], int count) {
+            if (const size_t bad = toneMapTile(settings.toneMap, src, dst, count, exposure))
                 nonFinite += bad;
-            if (frame.wantRgba8) encodeRow(y, x0, count);
-        });
+        };
+        fb.resolveColor(r.pool, img, toneMapped,
+                        frame.wantRgba8 ? std::function<void(int, int, int)>(encodeRow) : nullptr);
         stats.nonFiniteValues = nonFinite;
         stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
         stats.frameMs = frameTimer.elapsedMs();
