@@ -782,6 +782,59 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(c[i], a[i]) << i;
 }
 
+namespace {
+
+// Shades nothing but, unlike DepthOnlyProgram, runs the shading pass's block code.
+struct NoColorProgram {
+    static constexpr bool kShades = true;
+    void shade(const Fragments&, ColorL& out) const {
+        out = {FloatL(0.0f), FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
+    }
+};
+
+}  // namespace
+
+TEST(Depth, DepthOnlyPassesMatchShadingPassesForEveryCompareFunction) {
+    // Depth-only passes (pre-passes, shadow maps) run their blocks in native registers where
+    // the machine has them; the depths and fragment counts they leave must be the shading
+    // pass's, bit for bit, for every compare function, with and without depth writes, at a size
+    // with partial blocks (the generic block there). Every draw goes twice: exact ties.
+    const int w = 203, h = 101;
+    ThreadPool pool(2);
+    const PackedScene s = packedScene(pool, w, h);
+    std::vector<DrawCall> twice = s.draws;
+    twice.insert(twice.end(), s.draws.begin(), s.draws.end());
+    for (CompareFunc func : {CompareFunc::Never, CompareFunc::Less, CompareFunc::LessEqual,
+                             CompareFunc::Equal, CompareFunc::Greater, CompareFunc::GreaterEqual,
+                             CompareFunc::NotEqual, CompareFunc::Always})
+        for (bool write : {true, false}) {
+            PassState st;
+            st.depthFunc = func;
+            st.depthWrite = write;
+            st.colorWrite = false;
+            const auto run = [&](auto program) {
+                Framebuffer fb(w, h);
+                fb.clear(pool, {0, 0, 0, 0}, 0.9f);  // some fragments behind, some in front
+                Rasterizer r;
+                const RasterStats stats = r.draw(pool, twice, st, program, fb);
+                std::vector<float> depth = fb.resolveDepth(pool);
+                return std::pair(depth, stats.fragments);
+            };
+            const auto [depthOnly, depthOnlyFragments] = run(DepthOnlyProgram{});
+            const auto [shaded, shadedFragments] = run(NoColorProgram{});
+            EXPECT_EQ(depthOnlyFragments, shadedFragments) << int(func) << " " << write;
+            ASSERT_EQ(depthOnly.size(), shaded.size());
+            EXPECT_EQ(std::memcmp(depthOnly.data(), shaded.data(), depthOnly.size() * sizeof(float)),
+                      0)
+                << int(func) << " " << write;
+            if (func == CompareFunc::Less && write) {
+                EXPECT_GT(std::count_if(depthOnly.begin(), depthOnly.end(),
+                                        [](float d) { return d < 0.9f; }),
+                          w * h / 4);  // the scene covers the frame: the test sees real work
+            }
+        }
+}
+
 TEST(Resolve, EveryPixelAndItsFilteredValuesReachTheImage) {
     // The resolve transposes the tiles' blocks into RGBA rows (whole blocks four pixels at a
     // time, partial blocks pixel by pixel) and applies a tile filter first: every pixel of odd

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <optional>
 #include <span>
 
 #include "core/parallel.h"
@@ -174,6 +175,70 @@ template <bool kStencil>
     return pass;
 }
 
+// The block of a pass that shades nothing and has no stencil (depth pre-passes, shadow maps),
+// on AVX2's native registers: GCC 12's fixed_size<16> keeps masks as bitsets there, and the
+// generic block rebuilt a vector mask from bits for every select (a vmovmskps, a broadcast and
+// a compare per half: a quarter of the pre-pass walk's time, perf). Same lanes, same depths.
+#if defined(__AVX2__) && !defined(__AVX512F__)
+struct NativeLanes {
+    __m256i step[3][2];  // the edges' lane steps, per half
+    __m256 zLane[2];     // the depth plane's lane steps, per half
+    NativeLanes(const IntL (&steps)[3], const FloatL& z) {
+        alignas(64) int32_t si[simd::kLanes];
+        alignas(64) float zf[simd::kLanes];
+        for (int e = 0; e < 3; ++e) {
+            simd::storeInt(steps[e], si);
+            for (int h = 0; h < 2; ++h)
+                step[e][h] = _mm256_load_si256(reinterpret_cast<const __m256i*>(si + 8 * h));
+        }
+        simd::store(z, zf);
+        for (int h = 0; h < 2; ++h) zLane[h] = _mm256_load_ps(zf + 8 * h);
+    }
+};
+[[gnu::always_inline]] inline __m256 compareNative(CompareFunc func, __m256 a, __m256 b) {
+    switch (func) {  // as the simd operators: ordered compares, != unordered
+        case CompareFunc::Never: return _mm256_setzero_ps();
+        case CompareFunc::Less: return _mm256_cmp_ps(a, b, _CMP_LT_OQ);
+        case CompareFunc::LessEqual: return _mm256_cmp_ps(a, b, _CMP_LE_OQ);
+        case CompareFunc::Equal: return _mm256_cmp_ps(a, b, _CMP_EQ_OQ);
+        case CompareFunc::Greater: return _mm256_cmp_ps(a, b, _CMP_GT_OQ);
+        case CompareFunc::GreaterEqual: return _mm256_cmp_ps(a, b, _CMP_GE_OQ);
+        case CompareFunc::NotEqual: return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ);
+        case CompareFunc::Always: break;
+    }
+    return _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+}
+// Covered (edge values e, all lanes when `full`), depth-tested lanes of the block, written to
+// depth (depthWrite) and, with `shown`, recorded as triangle `ref`; returns them as bits.
+[[gnu::always_inline]] inline uint32_t depthOnlyBlock(const NativeLanes& l, CompareFunc func,
+                                                      bool depthWrite, const int32_t (&e)[3],
+                                                      bool full, float zBlock, float* depth,
+                                                      int32_t* shown, int32_t ref) {
+    uint32_t bits = 0;
+    for (int h = 0; h < 2; ++h) {
+        __m256 pass = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+        if (!full) {
+            const __m256i c = _mm256_or_si256(
+                _mm256_or_si256(_mm256_add_epi32(_mm256_set1_epi32(e[0]), l.step[0][h]),
+                                _mm256_add_epi32(_mm256_set1_epi32(e[1]), l.step[1][h])),
+                _mm256_add_epi32(_mm256_set1_epi32(e[2]), l.step[2][h]));
+            pass = _mm256_castsi256_ps(_mm256_cmpgt_epi32(c, _mm256_set1_epi32(-1)));
+        }
+        const __m256 d = _mm256_load_ps(depth + 8 * h);
+        const __m256 z = _mm256_add_ps(_mm256_set1_ps(zBlock), l.zLane[h]);
+        pass = _mm256_and_ps(pass, compareNative(func, z, d));
+        if (depthWrite) _mm256_store_ps(depth + 8 * h, _mm256_blendv_ps(d, z, pass));
+        if (shown) {
+            __m256i* s = reinterpret_cast<__m256i*>(shown + 8 * h);
+            _mm256_store_si256(s, _mm256_blendv_epi8(_mm256_load_si256(s), _mm256_set1_epi32(ref),
+                                                     _mm256_castps_si256(pass)));
+        }
+        bits |= uint32_t(_mm256_movemask_ps(pass)) << (8 * h);
+    }
+    return bits;
+}
+#endif
+
 [[gnu::always_inline]] inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
                           float* g, float* b, float* a) {
     float* planes[4] = {r, g, b, a};
@@ -298,6 +363,11 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
     float* depthTile = fb.depth(tile);
     uint8_t* stencilTile = fb.stencil(tile);
     size_t fragments = 0;
+#if defined(__AVX2__) && !defined(__AVX512F__)
+    constexpr bool kNative = !P::kShades && !kStencil;
+    std::optional<NativeLanes> native;
+    if constexpr (kNative) native.emplace(tt.laneStep, zLane);
+#endif
     for (int by = by0; by <= by1; ++by) {
         const int py = oy + by * kBlockSize;
         int32_t e0 = tt.edgeAtOrigin[0] + b0 * (by * kBlockSize) + a0 * (bx0 * kBlockSize);
@@ -307,6 +377,22 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
         for (int bx = bx0; bx <= bx1;
              ++bx, e0 += a0 * kBlockSize, e1 += a1 * kBlockSize, e2 += a2 * kBlockSize) {
             const int px = ox + bx * kBlockSize;
+#if defined(__AVX2__) && !defined(__AVX512F__)
+            if constexpr (kNative) {
+                if (!rowOutside && px + kBlockSize <= width) {
+                    const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
+                    const float zBlock =
+                        zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize);
+                    int32_t* shown = nullptr;
+                    int32_t ref = 0;
+                    if constexpr (kRecords<P>) shown = program.shown + offset, ref = program.ref;
+                    fragments += size_t(std::popcount(
+                        depthOnlyBlock(*native, st.depthFunc, st.depthWrite, {e0, e1, e2}, full,
+                                       zBlock, depthTile + offset, shown, ref)));
+                    continue;
+                }
+            }
+#endif
             MaskL coverage(true);
             if (!full)
                 coverage = simd::toMask(((IntL(e0) + step0) | (IntL(e1) + step1) |
