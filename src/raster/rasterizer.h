@@ -759,22 +759,15 @@ public:
             rasterizeRetained(pool, state, DepthOnlyProgram{}, fb, stats);
             return stats;
         }
-        const GeometryStats g = binned_.stats();
-        stats.trianglesIn = g.trianglesIn;
-        stats.trianglesSetUp = g.trianglesSetUp;
-        Timer rasterTimer;
         shown_.resize(size_t(fb.tileCount()) * kPixelsPerTile);
-        tileFragments_.assign(size_t(fb.tileCount()), 0);
-        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-            for (int64_t tile = begin; tile < end; ++tile) {
+        overRetained(fb, stats, [&] {
+            forEachTile(pool, fb, [&](int tile) {
                 int32_t* shown = shown_.data() + size_t(tile) * kPixelsPerTile;
                 std::fill(shown, shown + kPixelsPerTile, -1);
-                tileFragments_[size_t(tile)] = detail::rasterizeTile(
-                    binned_, int(tile), state, detail::VisibilityRecorder{shown, 0}, fb);
-            }
+                return detail::rasterizeTile(binned_, tile, state,
+                                             detail::VisibilityRecorder{shown, 0}, fb);
+            });
         });
-        stats.rasterMs = rasterTimer.elapsedMs();
-        for (size_t f : tileFragments_) stats.fragments += f;
         retained_.visible = true;
         return stats;
     }
@@ -793,19 +786,12 @@ public:
         Retained want{draws.data(), draws.size(), fb.width(), fb.height(), true};
         if (!(retained_ == want) || draws.empty()) return redraw(pool, draws, state, program, fb);
         RasterStats stats;
-        const GeometryStats g = binned_.stats();
-        stats.trianglesIn = g.trianglesIn;
-        stats.trianglesSetUp = g.trianglesSetUp;
-        Timer rasterTimer;
-        tileFragments_.assign(size_t(fb.tileCount()), 0);
-        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-            for (int64_t tile = begin; tile < end; ++tile)
-                tileFragments_[size_t(tile)] = detail::shadeShown(
-                    binned_, int(tile), state, program, fb,
-                    shown_.data() + size_t(tile) * kPixelsPerTile, true);
+        overRetained(fb, stats, [&] {
+            forEachTile(pool, fb, [&](int tile) {
+                return detail::shadeShown(binned_, tile, state, program, fb,
+                                          shown_.data() + size_t(tile) * kPixelsPerTile, true);
+            });
         });
-        stats.rasterMs = rasterTimer.elapsedMs();
-        for (size_t f : tileFragments_) stats.fragments += f;
         return stats;
     }
 
@@ -835,14 +821,30 @@ private:
     template <FragmentProgram P>
     void rasterizeRetained(const ThreadPool& pool, const PassState& state, const P& program,
                            Framebuffer& fb, RasterStats& stats) {
-        tileFragments_.assign(size_t(fb.tileCount()), 0);
+        overRetained(fb, stats, [&] { rasterizeTiles(pool, state, program, fb); });
+    }
+
+    // A pass over the kept geometry: `run` rasterizes its tiles (forEachTile); the stats get
+    // the triangle counts, the raster time and the fragments.
+    template <class Run>
+    void overRetained(const Framebuffer& fb, RasterStats& stats, const Run& run) {
         const GeometryStats g = binned_.stats();
         stats.trianglesIn = g.trianglesIn;
         stats.trianglesSetUp = g.trianglesSetUp;
+        tileFragments_.assign(size_t(fb.tileCount()), 0);
         Timer rasterTimer;
-        rasterizeTiles(pool, state, program, fb);
+        run();
         stats.rasterMs = rasterTimer.elapsedMs();
         for (size_t f : tileFragments_) stats.fragments += f;
+    }
+
+    // tileFn(tile) for every tile, in parallel; its fragment counts add to tileFragments_.
+    template <class TileFn>
+    void forEachTile(const ThreadPool& pool, const Framebuffer& fb, const TileFn& tileFn) {
+        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            for (int64_t tile = begin; tile < end; ++tile)
+                tileFragments_[size_t(tile)] += tileFn(int(tile));
+        });
     }
 
     // The raster stage over the binned geometry, tiles in parallel.
@@ -850,19 +852,12 @@ private:
     void rasterizeTiles(const ThreadPool& pool, const PassState& state, const P& program,
                         Framebuffer& fb) {
         if constexpr (P::kShades)
-            if (detail::runsPacked(binned_, state)) {
-                pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-                    for (int64_t tile = begin; tile < end; ++tile)
-                        tileFragments_[size_t(tile)] +=
-                            detail::rasterizeTilePacked(binned_, int(tile), state, program, fb);
+            if (detail::runsPacked(binned_, state))
+                return forEachTile(pool, fb, [&](int tile) {
+                    return detail::rasterizeTilePacked(binned_, tile, state, program, fb);
                 });
-                return;
-            }
-        pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-            for (int64_t tile = begin; tile < end; ++tile)
-                tileFragments_[size_t(tile)] +=
-                    detail::rasterizeTile(binned_, int(tile), state, program, fb);
-        });
+        forEachTile(pool, fb,
+                    [&](int tile) { return detail::rasterizeTile(binned_, tile, state, program, fb); });
     }
 
     // What the kept geometry was set up from.
