@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -349,6 +350,45 @@ TEST(TiledEqualsForward, TermViewsAndAlbedo) {
                            DebugView::Emission, DebugView::Albedo})
         expectTiledMatchForward(scene, toString(view),
                                 settingsFor(PipelineKind::Forward, 320, 180, view));
+}
+
+TEST(Tiled, PixelsNoLightReachesGetTheKernelsBitsWithoutIt) {
+    // Where a tile's or cluster's list is empty, the lighting pass writes mE + sA⊗mA without
+    // the surface point or the kernel (LitProgram::reached). Those pixels must hold the bits the
+    // kernel gives when every light adds an exact 0: forward evaluating every light. One small
+    // light lights a corner of the stage; the box glows (emission); with and without fog.
+    Scene scene = stage();
+    scene.materials[2].emission = {0.05f, 0.02f, 0.0f};
+    scene.lights.push_back(pointLight({2.5f, 0.3f, 1.5f}, {1.0f, 0.9f, 0.8f}, 3.0f, 1.2f));
+    for (const bool fogged : {false, true}) {
+        scene.fog.mode = fogged ? Fog::Mode::Linear : Fog::Mode::None;
+        scene.fog.start = 1.0f;
+        scene.fog.end = 12.0f;
+        Renderer r(2);
+        RenderSettings s = settingsFor(PipelineKind::Forward);
+        s.forward.cullLightsPerObject = false;
+        const Image all = r.render(scene, s).image;
+        for (PipelineKind kind : kTiled) {
+            s.pipeline = kind;
+            const Image tiled = r.render(scene, s).image;
+            size_t same = 0, lit = 0;
+            for (int y = 0; y < tiled.height(); ++y)
+                for (int x = 0; x < tiled.width(); ++x) {
+                    const Vec4f a = all.at(x, y), b = tiled.at(x, y);
+                    if (std::memcmp(&a, &b, sizeof(Vec4f)) == 0) ++same;
+                    for (int c = 0; c < 3; ++c) ASSERT_LE(std::abs(a[c] - b[c]), kTolerance);
+                    if (b.x > 0.1f) ++lit;
+                }
+            const size_t pixels = size_t(tiled.width()) * size_t(tiled.height());
+            EXPECT_GT(same, pixels * 9 / 10) << toString(kind) << (fogged ? " fog" : "");
+            EXPECT_GT(lit, 100u) << "the light reaches some pixels";
+        }
+        // A known answer far from the light: the floor's ambient, sA⊗mA = 0.03 × 0.6.
+        const Vec4f floor = all.at(40, 170);
+        if (!fogged) {
+            EXPECT_NEAR(floor.x, 0.03f * 0.6f, 1e-6f);
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -123,6 +123,15 @@ struct LitProgram {
         return kMode == ShadingMode::Phong && !hasMaps(view.material(drawId));
     }
 
+    // Whether some light of the selector's lists reaches some lane of f.
+    bool reached(const Fragments& f) const {
+        bool any = false;
+        lights->forEach(f, [&](std::span<const shading::PreparedLight> group, const simd::MaskL&) {
+            any = any || !group.empty();
+        });
+        return any;
+    }
+
     void shade(const Fragments& f, ColorL& out) const {
         using shading::broadcast;
         const Material& m = view.material(f);
@@ -138,6 +147,27 @@ struct LitProgram {
         Vec3L c;
         FloatL fog(1.0f);
         if constexpr (kMode == ShadingMode::Phong) {
+            if (!reached(f)) {
+                // No light reaches these lanes (a tile or cluster with an empty list, an object
+                // no light's range touches): every light sum is 0, so I = mE + sA⊗mA, the bits
+                // the kernel gives, without the surface point, its normal or the kernel.
+                const Vec3L zero{FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
+                Vec3L ambient = broadcast<FloatL>(m.ambient);
+                Vec3L emission = broadcast<FloatL>(m.emission);
+                if (textured) {
+                    ambient = ambient * maps.diffuse;
+                    emission = emission * maps.emission;
+                }
+                ambient = ambient * broadcast<FloatL>(ctx->sceneAmbient);
+                c = zero + ctx->selected(shading::ShadeTerms<FloatL>{
+                               select(f.active, ambient, zero), zero, zero,
+                               select(f.active, emission, zero)});
+                if (ctx->fogged())
+                    c = shading::applyFog(ctx->fogFactor(view.attribute(f, data.positions)), c,
+                                          broadcast<FloatL>(ctx->fog.color));
+                out = {c.x, c.y, c.z, alpha};
+                return;
+            }
             const Vec3L p = view.attribute(f, data.positions);
             shading::SurfaceT<FloatL> s = surface(m, p, view.normal(f), *ctx);
             if (textured) {
