@@ -209,7 +209,10 @@ private:
         maxY = std::min(maxY, vp_.height - 1);
         if (minX > maxX || minY > maxY) return false;
 
-        TriangleSetup& t = batch_.setups.emplace_back();
+        // Built in a local and appended whole: emplace_back() would value-initialise the 120
+        // bytes first (a rep stos per triangle, a fifth of the set-up's time, perf), and every
+        // field is written below.
+        TriangleSetup t;
         const int64_t sign = front ? -1 : 1;
         for (int e = 0; e < 3; ++e) {
             // Edge e runs from vertex e+1 to e+2: E(p) = cross(b − a, p − a), positive inside
@@ -248,6 +251,7 @@ private:
         t.primitiveId = primitiveId;
         t.clipIndex = clipIndex;
         t.frontFacing = front ? 1 : 0;
+        batch_.setups.push_back(t);
         ++batch_.trianglesSetUp;
 
         auto index = uint32_t(batch_.setups.size() - 1);
@@ -268,6 +272,7 @@ private:
 void projectPack(const ClipVertices& cv, size_t base, const Viewport& vp, ScreenVertices& sv) {
     const size_t n = cv.size();
     auto lane = [&](const AlignedVector<float>& a) {
+        if (base + simd::kLanes <= n) return simd::load(a.data() + base);  // whole pack
         return FloatL([&](auto i) { return a[std::min(base + size_t(i), n - 1)]; });
     };
     const FloatL x = lane(cv.x), y = lane(cv.y), z = lane(cv.z), w = lane(cv.w);
