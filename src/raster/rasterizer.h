@@ -567,10 +567,16 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
             for (const int32_t ahead : {refs[2 * simd::kLanes], refs[3 * simd::kLanes - 1]})
                 if (ahead >= 0) simd::prefetch(&setupOf(ahead));
         }
-        uint32_t todo = ((1u << simd::kLanes) - 1) & ~simd::equalBits(refs, -1);
-        if (!todo) continue;
-        fragments += size_t(std::popcount(todo));
+        const uint32_t shownLanes = ((1u << simd::kLanes) - 1) & ~simd::equalBits(refs, -1);
+        if (!shownLanes) continue;
+        fragments += size_t(std::popcount(shownLanes));
         const int bx = block % kBlocksPerTileSide, by = block / kBlocksPerTileSide;
+        // The block's colour, group by group in registers, then written once: a block every
+        // lane of which is shown is stored whole (no read of the cleared colour it replaces,
+        // which the clear's streaming stores left in memory), others merge with the buffer.
+        ColorL color;
+        bool firstGroup = true;
+        uint32_t todo = shownLanes;
         while (todo) {
             // The group of the first lane left: its triangle's lanes, and with a packing
             // program every other triangle's of the same draw and facing.
@@ -600,10 +606,27 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
                             group, depthKept ? fb.depth(tile) + offset : nullptr, triangles, f);
             ColorL c;
             program.shade(f, c);
-            if (st.colorWrite)
-                blendAndWrite(BlendMode::None, f.active, c, fb.color(tile, 0) + offset,
-                              fb.color(tile, 1) + offset, fb.color(tile, 2) + offset,
-                              fb.color(tile, 3) + offset);
+            if (firstGroup) {
+                color = c;
+                firstGroup = false;
+            } else {
+                simd::stdx::where(f.active, color.r) = c.r;
+                simd::stdx::where(f.active, color.g) = c.g;
+                simd::stdx::where(f.active, color.b) = c.b;
+                simd::stdx::where(f.active, color.a) = c.a;
+            }
+        }
+        if (!st.colorWrite) continue;
+        float* planes[4] = {fb.color(tile, 0) + offset, fb.color(tile, 1) + offset,
+                            fb.color(tile, 2) + offset, fb.color(tile, 3) + offset};
+        if (shownLanes == (1u << simd::kLanes) - 1) {
+            simd::store(color.r, planes[0]);
+            simd::store(color.g, planes[1]);
+            simd::store(color.b, planes[2]);
+            simd::store(color.a, planes[3]);
+        } else {
+            blendAndWrite(BlendMode::None, simd::maskFromBits(shownLanes), color, planes[0],
+                          planes[1], planes[2], planes[3]);
         }
     }
     return fragments;
