@@ -115,16 +115,12 @@ void writeBlock(const float* const plane[4], Vec4f* const rows[4], int w, int h,
                                    _mm256_permute2f128_ps(p04, p15, 0x31),
                                    _mm256_permute2f128_ps(p26, p37, 0x20),
                                    _mm256_permute2f128_ps(p26, p37, 0x31)};
-            if (stream) {
-                _mm256_stream_ps(top, out[0]);
-                _mm256_stream_ps(top + 8, out[1]);
-                _mm256_stream_ps(bottom, out[2]);
-                _mm256_stream_ps(bottom + 8, out[3]);
-            } else {
-                _mm256_storeu_ps(top, out[0]);
-                _mm256_storeu_ps(top + 8, out[1]);
-                _mm256_storeu_ps(bottom, out[2]);
-                _mm256_storeu_ps(bottom + 8, out[3]);
+            float* const to[4] = {top, top + 8, bottom, bottom + 8};
+            for (int k = 0; k < 4; ++k) {
+                if (stream)
+                    _mm256_stream_ps(to[k], out[k]);
+                else
+                    _mm256_storeu_ps(to[k], out[k]);
             }
         }
         return;

@@ -278,14 +278,18 @@ struct TriangleInTile {
 };
 
 // Depth at the centre of pixel (ox, oy) of the triangle's plane; block (bx, by) of the tile
-// adds its offset and the lanes' steps (blockDepth). Shared by the walk and packed shading,
-// so both compute the same depths.
+// adds its offset (blockCornerDepth) and the lanes' steps (blockDepth). Shared by the walk, its
+// native depth-only block and packed shading, so all compute the same depths.
 [[gnu::always_inline]] inline float depthAtOrigin(const TriangleSetup& t, int ox, int oy) {
     return t.z0 + t.zdx * (float(ox) + 0.5f - t.x0) + t.zdy * (float(oy) + 0.5f - t.y0);
 }
+[[gnu::always_inline]] inline float blockCornerDepth(float zOrigin, float zdx, float zdy, int bx,
+                                                     int by) {
+    return zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize);
+}
 [[gnu::always_inline]] inline FloatL blockDepth(float zOrigin, float zdx, float zdy,
                                                 const FloatL& zLane, int bx, int by) {
-    return (zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize)) + zLane;
+    return blockCornerDepth(zOrigin, zdx, zdy, bx, by) + zLane;
 }
 
 // Perspective-correct barycentrics over the original triangle of the block whose top-left
@@ -381,8 +385,7 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
             if constexpr (kNative) {
                 if (!rowOutside && px + kBlockSize <= width) {
                     const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
-                    const float zBlock =
-                        zOrigin + zdx * float(bx * kBlockSize) + zdy * float(by * kBlockSize);
+                    const float zBlock = blockCornerDepth(zOrigin, zdx, zdy, bx, by);
                     int32_t* shown = nullptr;
                     int32_t ref = 0;
                     if constexpr (kRecords<P>) shown = program.shown + offset, ref = program.ref;
