@@ -262,6 +262,51 @@ bool outsideViewVolume(const Mat4f& clipFromWorld, const Bounds3f& b) {
     return all != 0;
 }
 
+// One object's share of the vertex stage: its vertices are [begin, end) of the frame's.
+struct VertexJob {
+    size_t object;
+    Mat4f clipFromObject, normalMatrix;
+    size_t begin, end;
+};
+
+// Clip-space positions of every job's vertices, and with `world` their world-space positions
+// and unit normals, in one parallel loop over the frame's vertices (chunks may span objects).
+void transformVertices(const ThreadPool& pool, const Scene& scene, std::span<const VertexJob> jobs,
+                       bool world, std::vector<ObjectVertices>& out) {
+    if (jobs.empty()) return;
+    pool.parallelFor(int64_t(jobs.back().end), 1 << 12, [&](int64_t begin, int64_t end) {
+        auto job = std::upper_bound(jobs.begin(), jobs.end(), size_t(begin),
+                                    [](size_t v, const VertexJob& j) { return v < j.end; });
+        for (; job != jobs.end() && job->begin < size_t(end); ++job) {
+            const Object& o = scene.objects[job->object];
+            const Mesh& mesh = scene.meshes[size_t(o.mesh)];
+            ObjectVertices& ov = out[job->object];
+            const size_t b = std::max(job->begin, size_t(begin)) - job->begin;
+            const size_t e = std::min(job->end, size_t(end)) - job->begin;
+            const Mat4f& m = job->clipFromObject;
+            const Vec3f* p = mesh.positions.data();
+            float* __restrict ox = ov.clip.x.data();
+            float* __restrict oy = ov.clip.y.data();
+            float* __restrict oz = ov.clip.z.data();
+            float* __restrict ow = ov.clip.w.data();
+            for (size_t v = b; v < e; ++v) {  // the expressions of raster::transformToClip
+                const Vec3f q = p[v];
+                ox[v] = m.m[0][0] * q.x + m.m[0][1] * q.y + m.m[0][2] * q.z + m.m[0][3];
+                oy[v] = m.m[1][0] * q.x + m.m[1][1] * q.y + m.m[1][2] * q.z + m.m[1][3];
+                oz[v] = m.m[2][0] * q.x + m.m[2][1] * q.y + m.m[2][2] * q.z + m.m[2][3];
+                ow[v] = m.m[3][0] * q.x + m.m[3][1] * q.y + m.m[3][2] * q.z + m.m[3][3];
+            }
+            if (!world) continue;
+            const bool hasNormals = mesh.normals.size() == mesh.positions.size();
+            for (size_t v = b; v < e; ++v) {
+                ov.normals[v] = normalize(
+                    job->normalMatrix.vector(hasNormals ? mesh.normals[v] : Vec3f{0, 0, 1}));
+                ov.positions[v] = o.worldFromObject.point(p[v]);
+            }
+        }
+    });
+}
+
 // Orders transparent draws far to near by the view depth of their world bounds' centre, the
 // classic painter's sort per object (triangles inside one object keep mesh order). Ties keep
 // scene order, so the result is deterministic.
@@ -416,10 +461,13 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     r.vertices.resize(scene.objects.size());
     r.draws.clear();
     r.transparentDraws.clear();
+    // First the objects the view volume keeps, then their vertices in one parallel loop (a
+    // scene of many small objects would run serially object by object otherwise).
+    const bool worldVertices = shaded || settings.view == DebugView::Normal || shadowView;
+    std::vector<VertexJob> jobs;
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         const Mesh& mesh = scene.meshes[size_t(o.mesh)];
-        const Material& material = scene.materials[size_t(o.material)];
         ObjectVertices& ov = r.vertices[i];
         ov.objectBounds = mesh.bounds();
         ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
@@ -430,23 +478,25 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
             stats.trianglesCulled += mesh.triangleCount();
             continue;
         }
-        raster::transformToClip(r.pool, clipFromWorld * o.worldFromObject, mesh.positions,
-                                ov.clip);
         const size_t nv = mesh.positions.size();
-        const bool split = pipelines::hasMaps(material);  // see lit_program.h
-        if (shaded || settings.view == DebugView::Normal || shadowView) {
-            const Mat4f nm = normalMatrix(o.worldFromObject);
+        ov.clip.resize(nv);
+        if (worldVertices) {
             ov.normals.resize(nv);
             ov.positions.resize(nv);
-            const bool hasNormals = mesh.normals.size() == nv;
-            r.pool.parallelFor(int64_t(nv), 1 << 14, [&](int64_t b, int64_t e) {
-                for (int64_t v = b; v < e; ++v) {
-                    ov.normals[size_t(v)] = normalize(
-                        nm.vector(hasNormals ? mesh.normals[size_t(v)] : Vec3f{0, 0, 1}));
-                    ov.positions[size_t(v)] = o.worldFromObject.point(mesh.positions[size_t(v)]);
-                }
-            });
         }
+        jobs.push_back({i, clipFromWorld * o.worldFromObject, normalMatrix(o.worldFromObject),
+                        jobs.empty() ? 0 : jobs.back().end, 0});
+        jobs.back().end = jobs.back().begin + nv;
+    }
+    transformVertices(r.pool, scene, jobs, worldVertices, r.vertices);
+    for (const VertexJob& job : jobs) {
+        const size_t i = job.object;
+        const Object& o = scene.objects[i];
+        const Mesh& mesh = scene.meshes[size_t(o.mesh)];
+        const Material& material = scene.materials[size_t(o.material)];
+        ObjectVertices& ov = r.vertices[i];
+        const size_t nv = mesh.positions.size();
+        const bool split = pipelines::hasMaps(material);  // see lit_program.h
         // OpenGL clamps lit colours to [0, 1] before interpolation (GL 2.1 §2.14.6).
         const auto clampLit = [&](std::vector<Color3f>& colors) {
             if (settings.clampVertexColors)
