@@ -123,6 +123,17 @@ struct LitProgram {
         return kMode == ShadingMode::Phong && !hasMaps(view.material(drawId));
     }
 
+    // Packed shading, a block ahead: the attributes shade() interpolates for triangle t.
+    void prefetch(const raster::TriangleSetup& t) const {
+        if constexpr (kMode == ShadingMode::Phong) {
+            const ObjectVertices& data = (*view.vertices)[t.drawId];
+            for (const uint32_t v : t.vertices) {
+                simd::prefetch(&data.positions[v]);
+                simd::prefetch(&data.normals[v]);
+            }
+        }
+    }
+
     // Whether some light of the selector's lists reaches some lane of f.
     bool reached(const Fragments& f) const {
         bool any = false;
@@ -130,6 +141,57 @@ struct LitProgram {
             any = any || !group.empty();
         });
         return any;
+    }
+
+    // The per-pixel path in pieces, each out of line and flattened (LUCERNA_FLATTEN): left to
+    // itself, GCC 12 kept many of the fixed_size simd operators in shade() as calls (perf).
+    //
+    // No light reaches these lanes (a tile or cluster with an empty list, an object no light's
+    // range touches): every light sum is 0, so I = mE + sA⊗mA, the bits the kernel gives,
+    // without the surface point, its normal or the kernel.
+    [[gnu::noinline]] LUCERNA_FLATTEN void unlit(const Fragments& f, const Material& m,
+                                                 const MapFactors& maps, bool textured,
+                                                 Vec3L& c) const {
+        using shading::broadcast;
+        const Vec3L zero{FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
+        Vec3L ambient = broadcast<FloatL>(m.ambient);
+        Vec3L emission = broadcast<FloatL>(m.emission);
+        if (textured) {
+            ambient = ambient * maps.diffuse;
+            emission = emission * maps.emission;
+        }
+        ambient = ambient * broadcast<FloatL>(ctx->sceneAmbient);
+        c = zero + ctx->selected(shading::ShadeTerms<FloatL>{select(f.active, ambient, zero), zero,
+                                                             zero, select(f.active, emission, zero)});
+        if (ctx->fogged())
+            c = shading::applyFog(ctx->fogFactor(view.attribute(f, view.data(f).positions)), c,
+                                  broadcast<FloatL>(ctx->fog.color));
+    }
+    // The surface point of each lane: interpolated position and normal, the material, its maps.
+    // (Returned by value, built in place: assigned through a reference, the 1.4 KB went
+    // through a memcpy.)
+    [[gnu::noinline]] LUCERNA_FLATTEN shading::SurfaceT<FloatL> phongSurface(
+        const Fragments& f, const Material& m, const ObjectVertices& data, const MapFactors& maps,
+        bool textured) const {
+        shading::SurfaceT<FloatL> s =
+            surface(m, view.attribute(f, data.positions), view.normal(f), *ctx);
+        if (textured) {
+            s.ambient = s.ambient * maps.diffuse;
+            s.diffuse = s.diffuse * maps.diffuse;
+            s.specular = s.specular * maps.specular;
+            s.emission = s.emission * maps.emission;
+        }
+        return s;
+    }
+    // The sums of the selector's lights (each lane is in exactly one group, so its ambient and
+    // emission count once).
+    [[gnu::noinline]] LUCERNA_FLATTEN void unshadowedSum(const Fragments& f,
+                                                         const shading::SurfaceT<FloatL>& s,
+                                                         Vec3L& c) const {
+        lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
+                               const simd::MaskL& mask) {
+            c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask));
+        });
     }
 
     void shade(const Fragments& f, ColorL& out) const {
@@ -148,35 +210,12 @@ struct LitProgram {
         FloatL fog(1.0f);
         if constexpr (kMode == ShadingMode::Phong) {
             if (!reached(f)) {
-                // No light reaches these lanes (a tile or cluster with an empty list, an object
-                // no light's range touches): every light sum is 0, so I = mE + sA⊗mA, the bits
-                // the kernel gives, without the surface point, its normal or the kernel.
-                const Vec3L zero{FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
-                Vec3L ambient = broadcast<FloatL>(m.ambient);
-                Vec3L emission = broadcast<FloatL>(m.emission);
-                if (textured) {
-                    ambient = ambient * maps.diffuse;
-                    emission = emission * maps.emission;
-                }
-                ambient = ambient * broadcast<FloatL>(ctx->sceneAmbient);
-                c = zero + ctx->selected(shading::ShadeTerms<FloatL>{
-                               select(f.active, ambient, zero), zero, zero,
-                               select(f.active, emission, zero)});
-                if (ctx->fogged())
-                    c = shading::applyFog(ctx->fogFactor(view.attribute(f, data.positions)), c,
-                                          broadcast<FloatL>(ctx->fog.color));
+                unlit(f, m, maps, textured, c);
                 out = {c.x, c.y, c.z, alpha};
                 return;
             }
-            const Vec3L p = view.attribute(f, data.positions);
-            shading::SurfaceT<FloatL> s = surface(m, p, view.normal(f), *ctx);
-            if (textured) {
-                s.ambient = s.ambient * maps.diffuse;
-                s.diffuse = s.diffuse * maps.diffuse;
-                s.specular = s.specular * maps.specular;
-                s.emission = s.emission * maps.emission;
-            }
-            // Each lane is in exactly one group, so its ambient and emission count once.
+            const shading::SurfaceT<FloatL> s = phongSurface(f, m, data, maps, textured);
+            const Vec3L& p = s.position;
             c = {FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
             if (ctx->shadows) {
                 // Shadows need the triangle's geometric normal (normal offsets, slope bias).
@@ -194,11 +233,7 @@ struct LitProgram {
                                                          shadow));
                 });
             } else {
-                lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
-                                       const simd::MaskL& mask) {
-                    c = c + ctx->selected(
-                                shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask));
-                });
+                unshadowedSum(f, s, c);
             }
             if (ctx->fogged()) fog = ctx->fogFactor(p);
         } else {

@@ -72,10 +72,7 @@ struct SceneView {
     const ObjectVertices& data(const Fragments& f) const {
         return (*vertices)[f.triangle->drawId];
     }
-    const uint32_t* triangle(const Fragments& f) const { return indices(f, *f.triangle); }
-    const uint32_t* indices(const Fragments& f, const raster::TriangleSetup& t) const {
-        return scene->meshes[size_t(object(f).mesh)].indices.data() + 3 * size_t(t.primitiveId);
-    }
+    const uint32_t* triangle(const Fragments& f) const { return f.triangle->vertices; }
     // An interpolated per-vertex attribute of the fragment's triangle.
     [[gnu::always_inline]] Vec3L attribute(const Fragments& f, const std::vector<Vec3f>& a) const {
         const uint32_t* idx = triangle(f);
@@ -94,14 +91,14 @@ struct SceneView {
     [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f, const std::vector<Vec3f>& a,
                                                      Vec3L& v) const {
         for (size_t r = 1; r < f.runs.size(); ++r) {
-            const uint32_t* idx = indices(f, *f.runs[r].triangle);
+            const uint32_t* idx = f.runs[r].triangle->vertices;
             v = select(f.runs[r].lanes, interpolate(f, a[idx[0]], a[idx[1]], a[idx[2]]), v);
         }
     }
     [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f, const std::vector<float>& a,
                                                      FloatL& v) const {
         for (size_t r = 1; r < f.runs.size(); ++r) {
-            const uint32_t* idx = indices(f, *f.runs[r].triangle);
+            const uint32_t* idx = f.runs[r].triangle->vertices;
             v = simd::select(f.runs[r].lanes,
                              f.b0 * a[idx[0]] + f.b1 * a[idx[1]] + f.b2 * a[idx[2]], v);
         }
@@ -111,7 +108,7 @@ struct SceneView {
     Vec3L faceNormal(const Fragments& f) const {
         const std::vector<Vec3f>& p = data(f).positions;
         const auto of = [&](const raster::TriangleSetup& t) {
-            const uint32_t* idx = indices(f, t);
+            const uint32_t* idx = t.vertices;
             return shading::broadcast<FloatL>(cross(p[idx[1]] - p[idx[0]], p[idx[2]] - p[idx[0]]));
         };
         Vec3L n = of(*f.triangle);

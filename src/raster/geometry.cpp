@@ -94,7 +94,7 @@ public:
             ScreenVertex v[3];
             for (int k = 0; k < 3; ++k)
                 v[k] = {sv.x[idx[k]], sv.y[idx[k]], sv.z[idx[k]], sv.invW[idx[k]]};
-            setup(v, cull, drawId, primitiveId, kNotClipped);
+            setup(v, cull, drawId, primitiveId, idx, kNotClipped);
             return;
         }
         // Near, far or the guard band cut the triangle: clip it in homogeneous space.
@@ -105,7 +105,7 @@ public:
             s[k] = {sv.x[idx[k]], sv.y[idx[k]], sv.z[idx[k]], sv.invW[idx[k]]};
         }
         clipAndSetup(p, s, uint32_t((o0 | o1 | o2) & kOutsideGuard) >> 8, cull, drawId,
-                     primitiveId);
+                     primitiveId, idx);
     }
 
 private:
@@ -113,7 +113,7 @@ private:
     // vertices that survive keep their projected screen data, so the edges they share with
     // unclipped neighbours are bit-identical (no cracks).
     void clipAndSetup(const Vec4f v[3], const ScreenVertex screen[3], uint32_t planes,
-                      CullMode cull, uint32_t drawId, uint32_t primitiveId) {
+                      CullMode cull, uint32_t drawId, uint32_t primitiveId, const uint32_t idx[3]) {
         ClipVertex polygon[2][12];
         int count = 3;
         for (int k = 0; k < 3; ++k) polygon[0][k] = {v[k], k};
@@ -179,7 +179,7 @@ private:
         for (int i = 1; i + 1 < count; ++i) {
             ScreenVertex tri[3] = {projected[0], projected[i], projected[i + 1]};
             auto clipIndex = uint32_t(batch_.clipBarycentrics.size());
-            if (setup(tri, cull, drawId, primitiveId, clipIndex))
+            if (setup(tri, cull, drawId, primitiveId, idx, clipIndex))
                 batch_.clipBarycentrics.push_back(homogeneous);
         }
     }
@@ -187,7 +187,7 @@ private:
     // Culls and sets up one projected triangle inside the guard band; bins it. Returns false
     // when it covers no pixel centre or is culled.
     bool setup(const ScreenVertex v[3], CullMode cull, uint32_t drawId, uint32_t primitiveId,
-               uint32_t clipIndex) {
+               const uint32_t idx[3], uint32_t clipIndex) {
         const int32_t X[3] = {v[0].x, v[1].x, v[2].x}, Y[3] = {v[0].y, v[1].y, v[2].y};
         const int64_t area2 = int64_t(X[1] - X[0]) * (Y[2] - Y[0]) -
                               int64_t(Y[1] - Y[0]) * (X[2] - X[0]);
@@ -209,7 +209,7 @@ private:
         maxY = std::min(maxY, vp_.height - 1);
         if (minX > maxX || minY > maxY) return false;
 
-        // Built in a local and appended whole: emplace_back() would value-initialise the 120
+        // Built in a local and appended whole: emplace_back() would value-initialise the 136
         // bytes first (a rep stos per triangle, a fifth of the set-up's time, perf), and every
         // field is written below.
         TriangleSetup t;
@@ -249,6 +249,7 @@ private:
         for (int k = 0; k < 3; ++k) t.invW[k] = v[k].invW;
         t.drawId = drawId;
         t.primitiveId = primitiveId;
+        for (int k = 0; k < 3; ++k) t.vertices[k] = idx[k];
         t.clipIndex = clipIndex;
         t.frontFacing = front ? 1 : 0;
         batch_.setups.push_back(t);

@@ -55,6 +55,8 @@ struct TriangleSetup {
     float invW[3];           // 1/w of the (possibly clipped) vertices
     uint32_t drawId;         // DrawCall::drawId
     uint32_t primitiveId;    // triangle index within the draw call
+    uint32_t vertices[3];    // its vertex indices (DrawCall::indices[3·primitiveId + k]): the
+                             // shading reads the attributes without the index buffer
     uint32_t clipIndex;      // kNotClipped, or an index into Batch::clipBarycentrics
     uint32_t frontFacing;    // 1 when counter-clockwise on screen (the front side is seen)
 };

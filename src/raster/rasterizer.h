@@ -484,6 +484,11 @@ size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* c
     return fragments;
 }
 
+// A program may define `void prefetch(const TriangleSetup&) const`: packed shading calls it for
+// the triangles of the next block, to fetch what shade() will read for them.
+template <class P>
+concept PrefetchingProgram = requires(const P& p, const TriangleSetup& t) { p.prefetch(t); };
+
 // Packed shading (PassState::packFragments) of one tile, for P = the pass's program: the
 // tile's triangles through a VisibilityRecorder walk (depth, stencil, the last passing
 // triangle per pixel), then each block's shown fragments in groups: the lanes of one triangle,
@@ -502,11 +507,14 @@ struct PackedRun {
 // shading uses: the same bits). Depths: `depthBlock`, the block's depth buffer, where it holds
 // the passing fragments' depths (a pass that writes depth, or tests Equal); otherwise each
 // run's plane, as the walk computes it (possibly rounded differently: GCC may contract the
-// sums into FMAs differently here).
-LUCERNA_FLATTEN inline void packedFragments(std::span<const PackedRun> runs, int ox, int oy,
-                                            int bx, int by, uint32_t group,
-                                            const float* depthBlock, TriangleRun* triangles,
-                                            Fragments& f) {
+// sums into FMAs differently here). Out of line: inlined into shadeShown, the flattening no
+// longer applies and GCC left the simd operators as calls (perf).
+[[gnu::noinline]] LUCERNA_FLATTEN inline void packedFragments(std::span<const PackedRun> runs,
+                                                              int ox, int oy, int bx, int by,
+                                                              uint32_t group,
+                                                              const float* depthBlock,
+                                                              TriangleRun* triangles,
+                                                              Fragments& f) {
     const int px = ox + bx * kBlockSize, py = oy + by * kBlockSize;
     const TriangleSetup& t0 = *runs[0].triangle;
     f.triangle = &t0;
@@ -566,9 +574,13 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
         const int32_t* refs = shown + offset;
         if (block + 2 < kBlocksPerTileSide * kBlocksPerTileSide) {
             // The set-ups are scattered over the batches: fetch those of a block ahead (its
-            // first and last lanes' triangles; most blocks show one to four).
+            // first and last lanes' triangles; most blocks show one to four), and, once they
+            // are in cache, what the program will read through them (its vertex attributes).
             for (const int32_t ahead : {refs[2 * simd::kLanes], refs[3 * simd::kLanes - 1]})
                 if (ahead >= 0) simd::prefetch(&setupOf(ahead));
+            if constexpr (PrefetchingProgram<P>)
+                for (const int32_t next : {refs[simd::kLanes], refs[2 * simd::kLanes - 1]})
+                    if (next >= 0) program.prefetch(setupOf(next));
         }
         const uint32_t shownLanes = ((1u << simd::kLanes) - 1) & ~simd::equalBits(refs, -1);
         if (!shownLanes) continue;
@@ -608,9 +620,8 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
             packedFragments(std::span<const PackedRun>(runs, size_t(runCount)), ox, oy, bx, by,
                             group, depthKept ? fb.depth(tile) + offset : nullptr, triangles, f);
             ColorL c;
-            program.shade(f, c);
+            program.shade(f, firstGroup ? color : c);
             if (firstGroup) {
-                color = c;
                 firstGroup = false;
             } else {
                 simd::stdx::where(f.active, color.r) = c.r;
@@ -750,7 +761,7 @@ public:
     // Like draw, but the whole pass is set up in one wave and its binned geometry is kept, so
     // that redraw() rasterizes the same draws again without the geometry stage: a depth
     // pre-pass and then a shading pass over the same objects (Forward+, clustered, forward's
-    // --depth-prepass) set up each triangle once. Costs about 120 bytes per set-up triangle
+    // --depth-prepass) set up each triangle once. Costs about 136 bytes per set-up triangle
     // held until the next draw (25 MB for the 205,704-triangle atrium).
     template <FragmentProgram P>
     RasterStats drawRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
