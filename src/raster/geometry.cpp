@@ -344,20 +344,30 @@ void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, in
     out.tilesY = (height + kTileSize - 1) / kTileSize;
     if (out.screen.size() < draws.size()) out.screen.resize(draws.size());
     const Viewport vp(width, height);
+    // The draws' packs end to end (packEnd[d]: the end of draw d's), projected in one parallel
+    // loop: per draw, a scene of many small objects would run serially.
+    std::vector<size_t> packEnd(draws.size());
+    size_t total = 0;
     for (size_t d = 0; d < draws.size(); ++d) {
-        const ClipVertices& cv = *draws[d].vertices;
-        ScreenVertices& sv = out.screen[d];
-        const size_t packs = (cv.size() + simd::kLanes - 1) / simd::kLanes;
+        const size_t packs = (draws[d].vertices->size() + simd::kLanes - 1) / simd::kLanes;
         const size_t padded = packs * simd::kLanes;
+        ScreenVertices& sv = out.screen[d];
         sv.x.resize(padded);
         sv.y.resize(padded);
         sv.z.resize(padded);
         sv.invW.resize(padded);
         sv.outcode.resize(padded);
-        pool.parallelFor(int64_t(packs), 1024, [&](int64_t begin, int64_t end) {
-            for (int64_t p = begin; p < end; ++p) projectPack(cv, size_t(p) * simd::kLanes, vp, sv);
-        });
+        packEnd[d] = total += packs;
     }
+    pool.parallelFor(int64_t(total), 256, [&](int64_t begin, int64_t end) {
+        size_t d = size_t(std::upper_bound(packEnd.begin(), packEnd.end(), size_t(begin)) -
+                          packEnd.begin());
+        for (size_t p = size_t(begin); p < size_t(end); ++p) {
+            while (p >= packEnd[d]) ++d;
+            const size_t first = d == 0 ? 0 : packEnd[d - 1];
+            projectPack(*draws[d].vertices, (p - first) * simd::kLanes, vp, out.screen[d]);
+        }
+    });
 }
 
 void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
