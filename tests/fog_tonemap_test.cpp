@@ -16,6 +16,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/aligned.h"
 #include "core/rng.h"
 #include "shading/fog.h"
 #include "shading/tonemap.h"
@@ -397,6 +398,43 @@ TEST(ToneMap, NeverNaN) {
         EXPECT_EQ(toneMap(op, kInf, 1.0f), 1.0f) << toString(op);
         EXPECT_EQ(toneMap(op, -3.0f, 1.0f), 0.0f) << toString(op);
     }
+}
+
+TEST(ToneMap, PlanesAreTheCurvesAndNonFiniteValuesBecomeZeroAndAreCounted) {
+    // A tile's four planes (toneMapPlanes, the resolve's filter): colours through the curve,
+    // alpha unchanged; a NaN or inf anywhere in alpha becomes 0 and is counted, in the first
+    // pack, the last, or none at all; colour planes never hold one (the curves sanitise).
+    constexpr int kCount = 4 * kLanes;
+    Rng rng(5);
+    for (ToneMap op : {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces})
+        for (int bad : {-1, 0, 7, kCount - 1}) {
+            // simd::load and store want aligned lanes.
+            AlignedVector<float> in[4] = {AlignedVector<float>(kCount), AlignedVector<float>(kCount),
+                                          AlignedVector<float>(kCount), AlignedVector<float>(kCount)};
+            AlignedVector<float> out[4] = {in[0], in[1], in[2], in[3]};
+            for (int c = 0; c < 4; ++c) {
+                for (float& v : in[c]) v = rng.uniform(0.0f, 3.0f);
+                std::fill(out[c].begin(), out[c].end(), -1.0f);
+            }
+            in[0][5] = kNaN;  // sanitised by the curve: 0, not counted
+            in[1][6] = kInf;
+            if (bad >= 0) {
+                in[3][size_t(bad)] = bad % 2 ? kNaN : kInf;
+                in[3][0] = -kInf;
+            }
+            const float* src[4] = {in[0].data(), in[1].data(), in[2].data(), in[3].data()};
+            float* dst[4] = {out[0].data(), out[1].data(), out[2].data(), out[3].data()};
+            const float exposure = exposureScale(0.5f);
+            const size_t counted = toneMapPlanes(op, src, dst, kCount, exposure);
+            EXPECT_EQ(counted, bad < 0 ? 0u : bad == 0 ? 1u : 2u) << toString(op) << " " << bad;
+            for (int i = 0; i < kCount; ++i) {
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_EQ(out[c][size_t(i)], toneMap(op, in[c][size_t(i)], exposure))
+                        << toString(op) << " plane " << c << " value " << i;
+                const float a = in[3][size_t(i)];
+                ASSERT_EQ(out[3][size_t(i)], std::isfinite(a) ? a : 0.0f) << "alpha " << i;
+            }
+        }
 }
 
 TEST(ToneMap, Names) {

@@ -125,38 +125,6 @@ inline Vec3f idColor(uint32_t drawId, uint32_t primitiveId) {
     return {channel(0), channel(8), channel(16)};
 }
 
-// The resolve of colour views for one tile (Framebuffer::TileFilter): exposure and tone curve
-// per channel, and the image contract (a non-finite value becomes 0 and is counted). The curve
-// is a template parameter so the loop has no switch and inlines it; alpha passes unchanged.
-template <ToneMap Op>
-LUCERNA_FLATTEN size_t toneMapTile(const float* const src[4], float* const dst[4], int count,
-                                   float exposure) {
-    size_t bad = 0;
-    const FloatL e(exposure);
-    const auto finite = [&](FloatL y) {
-        const simd::MaskL nonFinite = !(simd::stdx::abs(y) <= FloatL(3.4028235e38f));
-        bad += size_t(simd::popcount(nonFinite));
-        simd::stdx::where(nonFinite, y) = FloatL(0.0f);
-        return y;
-    };
-    for (int i = 0; i < count; i += simd::kLanes) {
-        for (int c = 0; c < 3; ++c)
-            simd::store(finite(shading::toneMap(Op, simd::load(src[c] + i), e)), dst[c] + i);
-        simd::store(finite(simd::load(src[3] + i)), dst[3] + i);
-    }
-    return bad;
-}
-
-size_t toneMapTile(ToneMap op, const float* const src[4], float* const dst[4], int count,
-                   float exposure) {
-    switch (op) {
-        case ToneMap::Clamp: return toneMapTile<ToneMap::Clamp>(src, dst, count, exposure);
-        case ToneMap::Reinhard: return toneMapTile<ToneMap::Reinhard>(src, dst, count, exposure);
-        case ToneMap::Aces: return toneMapTile<ToneMap::Aces>(src, dst, count, exposure);
-    }
-    return toneMapTile<ToneMap::Clamp>(src, dst, count, exposure);
-}
-
 // The shadow-mask view: the visibility of one light (all its prepared samples averaged) per
 // pixel, from the frame's shadow technique, with the triangle's geometric normal.
 struct ShadowMaskProgram {
@@ -691,7 +659,8 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         // right after, while they are in cache.
         const float exposure = shading::exposureScale(settings.exposure);
         const auto toneMapped = [&](const float* const src[4], float* const dst[4], int count) {
-            if (const size_t bad = toneMapTile(settings.toneMap, src, dst, count, exposure))
+            if (const size_t bad =
+                    shading::toneMapPlanes(settings.toneMap, src, dst, count, exposure))
                 nonFinite += bad;
         };
         fb.resolveColor(r.pool, img, toneMapped,

@@ -97,6 +97,49 @@ inline Color3f toneMap(ToneMap op, Color3f c, float exposure) {
     return {toneMap(op, c.x, exposure), toneMap(op, c.y, exposure), toneMap(op, c.z, exposure)};
 }
 
+// The resolve of a tile's colour planes (Framebuffer::TileFilter): dst[c] = the curve of
+// src[c] · exposure for the colour planes c < 3, alpha (c = 3) as it is; `count` a multiple of
+// the lane count. The image contract: a value that is not finite becomes 0 and is counted (the
+// return value). The curves sanitise their input, so in practice only alpha can hold one.
+// The values are stored as they come, with (y − y) summed on the side: 0 for finite y, NaN
+// otherwise, so the sum says whether the planes hold any; only then are they filtered again
+// with the counting (its masks are bitsets with AVX2: a conversion per pack, a third of the
+// resolve's time when done for every pack).
+template <ToneMap Op>
+LUCERNA_FLATTEN size_t toneMapPlanes(const float* const src[4], float* const dst[4], int count,
+                                     float exposure) {
+    using simd::FloatL;
+    const FloatL e(exposure);
+    FloatL poison(0.0f);
+    for (int i = 0; i < count; i += simd::kLanes)
+        for (int c = 0; c < 4; ++c) {
+            const FloatL x = simd::load(src[c] + i);
+            const FloatL y = c < 3 ? toneMap(Op, x, e) : x;
+            poison += y - y;
+            simd::store(y, dst[c] + i);
+        }
+    if (simd::all(poison == poison)) return 0;
+    size_t bad = 0;
+    for (int i = 0; i < count; i += simd::kLanes)
+        for (int c = 0; c < 4; ++c) {
+            FloatL y = simd::load(dst[c] + i);
+            const simd::MaskL nonFinite = !(simd::stdx::abs(y) <= FloatL(3.4028235e38f));
+            bad += size_t(simd::popcount(nonFinite));
+            simd::stdx::where(nonFinite, y) = FloatL(0.0f);
+            simd::store(y, dst[c] + i);
+        }
+    return bad;
+}
+inline size_t toneMapPlanes(ToneMap op, const float* const src[4], float* const dst[4], int count,
+                            float exposure) {
+    switch (op) {
+        case ToneMap::Clamp: return toneMapPlanes<ToneMap::Clamp>(src, dst, count, exposure);
+        case ToneMap::Reinhard: return toneMapPlanes<ToneMap::Reinhard>(src, dst, count, exposure);
+        case ToneMap::Aces: return toneMapPlanes<ToneMap::Aces>(src, dst, count, exposure);
+    }
+    return toneMapPlanes<ToneMap::Clamp>(src, dst, count, exposure);
+}
+
 // The enum and its names ("clamp|reinhard|aces") live with the render settings, one layer down.
 using lucerna::parseToneMap;
 using lucerna::toString;
