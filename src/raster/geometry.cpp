@@ -209,10 +209,9 @@ private:
         maxY = std::min(maxY, vp_.height - 1);
         if (minX > maxX || minY > maxY) return false;
 
-        // Built in a local and appended whole: emplace_back() would value-initialise the 136
-        // bytes first (a rep stos per triangle, a fifth of the set-up's time, perf), and every
-        // field is written below.
-        TriangleSetup t;
+        // Written in place (TriangleSetup's constructor leaves it uninitialised): every field
+        // is set below.
+        TriangleSetup& t = batch_.setups.emplace_back();
         const int64_t sign = front ? -1 : 1;
         for (int e = 0; e < 3; ++e) {
             // Edge e runs from vertex e+1 to e+2: E(p) = cross(b − a, p − a), positive inside
@@ -252,7 +251,6 @@ private:
         for (int k = 0; k < 3; ++k) t.vertices[k] = idx[k];
         t.clipIndex = clipIndex;
         t.frontFacing = front ? 1 : 0;
-        batch_.setups.push_back(t);
         ++batch_.trianglesSetUp;
 
         auto index = uint32_t(batch_.setups.size() - 1);

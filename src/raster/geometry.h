@@ -39,8 +39,12 @@ inline constexpr int kGuardBand = 8000;  // pixels beyond each viewport side bef
 inline constexpr int kBatchSize = 4096;  // triangles per geometry batch
 inline constexpr uint32_t kNotClipped = 0xffffffffu;
 
-// One triangle ready for the raster stage (112 bytes).
+// One triangle ready for the raster stage (136 bytes).
 struct TriangleSetup {
+    // Left uninitialised: the set-up writes every field in place in its batch's array
+    // (value-initialising first cost a rep stos per triangle, building a local and copying it a
+    // memcpy call).
+    TriangleSetup() {}
     // Coverage: E_e(i, j) = edgeA[e]·i + edgeB[e]·j + edgeC[e] ≥ 0 at pixel (i, j) for the
     // three edges, with the fill rule's bias folded into edgeC. Edge e is opposite vertex e.
     int32_t edgeA[3], edgeB[3];
