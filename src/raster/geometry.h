@@ -14,6 +14,7 @@
 // are clipped, as are those crossing the near or far plane.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -39,18 +40,14 @@ inline constexpr int kGuardBand = 8000;  // pixels beyond each viewport side bef
 inline constexpr int kBatchSize = 4096;  // triangles per geometry batch
 inline constexpr uint32_t kNotClipped = 0xffffffffu;
 
-// One triangle ready for the raster stage (136 bytes).
+// One triangle ready for the raster stage (136 bytes). What the shading reads comes first, in
+// 76 bytes (at most two cache lines, the two that packed shading prefetches: shadingEnd), then
+// what only the walk reads.
 struct TriangleSetup {
     // Left uninitialised: the set-up writes every field in place in its batch's array
     // (value-initialising first cost a rep stos per triangle, building a local and copying it a
     // memcpy call).
     TriangleSetup() {}
-    // Coverage: E_e(i, j) = edgeA[e]·i + edgeB[e]·j + edgeC[e] ≥ 0 at pixel (i, j) for the
-    // three edges, with the fill rule's bias folded into edgeC. Edge e is opposite vertex e.
-    int32_t edgeA[3], edgeB[3];
-    int64_t edgeC[3];
-    // Inclusive pixel bounding box, clamped to the viewport.
-    int16_t minX, minY, maxX, maxY;
     // Interpolation in float, relative to vertex 0 at (x0, y0) pixels: screen-space
     // barycentrics λ1 = l1dx·dx + l1dy·dy, λ2 likewise; window depth z = z0 + zdx·dx + zdy·dy.
     float x0, y0;
@@ -63,7 +60,17 @@ struct TriangleSetup {
                              // shading reads the attributes without the index buffer
     uint32_t clipIndex;      // kNotClipped, or an index into Batch::clipBarycentrics
     uint32_t frontFacing;    // 1 when counter-clockwise on screen (the front side is seen)
+    // Inclusive pixel bounding box, clamped to the viewport.
+    int16_t minX, minY, maxX, maxY;
+    // Coverage: E_e(i, j) = edgeA[e]·i + edgeB[e]·j + edgeC[e] ≥ 0 at pixel (i, j) for the
+    // three edges, with the fill rule's bias folded into edgeC. Edge e is opposite vertex e.
+    int32_t edgeA[3], edgeB[3];
+    int64_t edgeC[3];
+
+    // The last byte of the shading's fields.
+    const void* shadingEnd() const { return reinterpret_cast<const char*>(&frontFacing) + 3; }
 };
+static_assert(offsetof(TriangleSetup, frontFacing) + 4 == 76);
 
 // For a triangle made by clipping: perspective-correct barycentrics over the ORIGINAL triangle,
 // by homogeneous rasterization (M. Olano, T. Greer, "Triangle Scan Conversion using 2D

@@ -577,7 +577,11 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
             // first and last lanes' triangles; most blocks show one to four), and, once they
             // are in cache, what the program will read through them (its vertex attributes).
             for (const int32_t ahead : {refs[2 * simd::kLanes], refs[3 * simd::kLanes - 1]})
-                if (ahead >= 0) simd::prefetch(&setupOf(ahead));
+                if (ahead >= 0) {
+                    const TriangleSetup& t = setupOf(ahead);
+                    simd::prefetch(&t);
+                    simd::prefetch(t.shadingEnd());
+                }
             if constexpr (PrefetchingProgram<P>)
                 for (const int32_t next : {refs[simd::kLanes], refs[2 * simd::kLanes - 1]})
                     if (next >= 0) program.prefetch(setupOf(next));
