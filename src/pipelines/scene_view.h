@@ -46,10 +46,35 @@ struct ObjectVertices {
             f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
 }
 
+// v/|v|, 0 for v = 0: 1/|v| from the 1/√x estimate and one Newton step (shading::lanes::rsqrt, ~2 ulp;
+// a square root and a division cost ~15 cycles per 8 lanes on Zen 3, and the shading does two
+// normalisations per pack). With AVX2 on the pack's two native halves, where the compare and
+// select stay vector masks.
+template <class F>
+[[gnu::always_inline]] inline void normalizeLanes(F& x, F& y, F& z) {
+    const F len2 = x * x + y * y + z * z;
+    F inv = shading::lanes::rsqrt(len2);
+    simd::stdx::where(!(len2 > F(0.0f)), inv) = F(0.0f);
+    x *= inv;
+    y *= inv;
+    z *= inv;
+}
 [[gnu::always_inline]] inline Vec3L normalizeL(const Vec3L& v) {
-    FloatL len2 = v.x * v.x + v.y * v.y + v.z * v.z;
-    FloatL inv = simd::select(len2 > 0.0f, 1.0f / simd::sqrt(len2), FloatL(0.0f));
-    return {v.x * inv, v.y * inv, v.z * inv};
+    if constexpr (simd::kSplitKernels) {
+        Vec3L out;
+        for (int i = 0; i < simd::kParts; ++i) {
+            simd::FloatH x = simd::part(v.x, i), y = simd::part(v.y, i), z = simd::part(v.z, i);
+            normalizeLanes(x, y, z);
+            simd::setPart(out.x, i, x);
+            simd::setPart(out.y, i, y);
+            simd::setPart(out.z, i, z);
+        }
+        return out;
+    } else {
+        Vec3L out = v;
+        normalizeLanes(out.x, out.y, out.z);
+        return out;
+    }
 }
 
 [[gnu::always_inline]] inline Vec3L select(const simd::MaskL& m, const Vec3L& a, const Vec3L& b) {
