@@ -317,7 +317,7 @@ struct TriangleInTile {
         FloatL l1 = (t.l1dx * fx + t.l1dy * fy) + (t.l1dx * laneXf() + t.l1dy * laneYf());
         FloatL l2 = (t.l2dx * fx + t.l2dy * fy) + (t.l2dx * laneXf() + t.l2dy * laneYf());
         FloatL q0 = (1.0f - l1 - l2) * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
-        FloatL inv = 1.0f / (q0 + q1 + q2);
+        FloatL inv = simd::reciprocalNewton(q0 + q1 + q2);
         FloatL b1 = q1 * inv, b2 = q2 * inv;
         f.b0 = 1.0f - b1 - b2;
         f.b1 = b1;

@@ -320,6 +320,23 @@ inline V reciprocalEstimate(const V& x) {
 #endif
 }
 
+// 1/x for a whole pack in any build: the estimate and one Newton step (~2e-7 relative, within
+// a few ulp), with AVX2 on the pack's two native halves (reciprocalEstimate of a FloatL there is
+// a division). For the raster's per-block 1/x, where a division costs ~5 cycles per 8 lanes.
+inline FloatL reciprocalNewton(const FloatL& x) {
+    const auto newton = [](const auto& v) {
+        const auto r = reciprocalEstimate(v);
+        return r + r * (decltype(r)(1.0f) - v * r);
+    };
+    if constexpr (kSplitKernels) {
+        FloatL out;
+        for (int i = 0; i < kParts; ++i) setPart(out, i, newton(part(x, i)));
+        return out;
+    } else {
+        return newton(x);
+    }
+}
+
 // 1/√x with relative error ≤ 2^−14 (AVX-512 vrsqrt14ps), ≤ 1.5·2^−12 for FloatH with AVX2
 // (vrsqrtps); other builds return 1/√x. One Newton step r' = r·(1.5 − ½x·r²) turns ε into
 // about 1.5ε².
