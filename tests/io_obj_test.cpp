@@ -176,8 +176,9 @@ TEST(ObjLoader, BadNumbersAndTruncatedLinesNameTheLine) {
     EXPECT_THAT(msg, HasSubstr("inf.obj:2: 'v' coordinate 2 is '1e999'"));
     msg = loadError("short.obj", "v 0 0 0\nv 1 0\n");
     EXPECT_THAT(msg, HasSubstr("short.obj:2: 'v' needs 3 coordinates, got 2"));
-    msg = loadError("normal.obj", "vn 0 0 nan\n");
-    EXPECT_THAT(msg, HasSubstr("normal.obj:1: 'vn' coordinate 3 is 'nan'"));
+    // Each test's files have names of their own: ctest runs the tests in parallel.
+    msg = loadError("nan_normal.obj", "vn 0 0 nan\n");
+    EXPECT_THAT(msg, HasSubstr("nan_normal.obj:1: 'vn' coordinate 3 is 'nan'"));
     msg = loadError("text.obj", "v 0 zero 0\n");
     EXPECT_THAT(msg, HasSubstr("text.obj:1: 'v' coordinate 2 is 'zero', expected a number"));
     msg = loadError("face.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n");
