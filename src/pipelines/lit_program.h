@@ -17,6 +17,7 @@
 // frequency, with the maps and without fog; albedo shows mD ⊗ diffuse map, unlit.
 #pragma once
 
+#include <algorithm>
 #include <span>
 
 #include "pipelines/material_maps.h"
@@ -123,14 +124,17 @@ struct LitProgram {
         return kMode == ShadingMode::Phong && !hasMaps(view.material(drawId));
     }
 
-    // Packed shading, a block ahead: the attributes shade() interpolates for triangle t.
+    // Packed shading, a block ahead: the attributes shade() interpolates for triangle t (only
+    // where the frame has them: the albedo view makes no world-space vertices).
     void prefetch(const raster::TriangleSetup& t) const {
         if constexpr (kMode == ShadingMode::Phong) {
             const ObjectVertices& data = (*view.vertices)[t.drawId];
-            for (const uint32_t v : t.vertices) {
-                simd::prefetch(&data.positions[v]);
-                simd::prefetch(&data.normals[v]);
-            }
+            const size_t n = std::min(data.positions.size(), data.normals.size());
+            for (const uint32_t v : t.vertices)
+                if (v < n) {
+                    simd::prefetch(data.positions.data() + v);
+                    simd::prefetch(data.normals.data() + v);
+                }
         }
     }
 
