@@ -138,11 +138,31 @@ struct LitProgram {
         }
     }
 
-    // Whether some light of the selector's lists reaches some lane of f.
-    bool reached(const Fragments& f) const {
+    // Whether some light of the selector's lists can reach some lane of f at the lanes' points
+    // p: the kernel's range test d² < range² per light (with a relative margin far above its
+    // rounding, so that "no" is certain), stopping at the first light that passes. Where no
+    // light passes, the kernel would skip every group and sum 0 for each light: the unlit
+    // path gives the same bits for much less. With small ranges this is ~40% of the packs of
+    // tiles with lights (1024 small lights on the atrium). Lists longer than kPretestLights
+    // (forward's per-object lists) go to the kernel, whose early-outs do the same test.
+    static constexpr size_t kPretestLights = 32;
+    [[gnu::noinline]] LUCERNA_FLATTEN bool reaches(const Fragments& f, const Vec3L& p) const {
         bool any = false;
-        lights->forEach(f, [&](std::span<const shading::PreparedLight> group, const simd::MaskL&) {
-            any = any || !group.empty();
+        lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
+                               const simd::MaskL& mask) {
+            if (any || group.empty()) return;
+            if (group.size() > kPretestLights) {
+                any = true;
+                return;
+            }
+            for (const shading::PreparedLight& light : group) {
+                const Vec3L L = shading::broadcast<FloatL>(light.position) - p * FloatL(light.w);
+                const FloatL d2 = L.x * L.x + L.y * L.y + L.z * L.z;
+                if (simd::any(mask && d2 < FloatL(light.range2 * (1.0f + 1e-5f)))) {
+                    any = true;
+                    return;
+                }
+            }
         });
         return any;
     }
@@ -151,11 +171,12 @@ struct LitProgram {
     // itself, GCC 12 kept many of the fixed_size simd operators in shade() as calls (perf).
     //
     // No light reaches these lanes (a tile or cluster with an empty list, an object no light's
-    // range touches): every light sum is 0, so I = mE + sA⊗mA, the bits the kernel gives,
-    // without the surface point, its normal or the kernel.
+    // range touches, points beyond the range of every listed light): every light sum is 0, so
+    // I = mE + sA⊗mA, the bits the kernel gives, without the normal, the view vector or the
+    // kernel.
     [[gnu::noinline]] LUCERNA_FLATTEN void unlit(const Fragments& f, const Material& m,
                                                  const MapFactors& maps, bool textured,
-                                                 Vec3L& c) const {
+                                                 const Vec3L& p, Vec3L& c) const {
         using shading::broadcast;
         const Vec3L zero{FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
         Vec3L ambient = broadcast<FloatL>(m.ambient);
@@ -168,17 +189,16 @@ struct LitProgram {
         c = zero + ctx->selected(shading::ShadeTerms<FloatL>{select(f.active, ambient, zero), zero,
                                                              zero, select(f.active, emission, zero)});
         if (ctx->fogged())
-            c = shading::applyFog(ctx->fogFactor(view.attribute(f, view.data(f).positions)), c,
-                                  broadcast<FloatL>(ctx->fog.color));
+            c = shading::applyFog(ctx->fogFactor(p), c, broadcast<FloatL>(ctx->fog.color));
     }
-    // The surface point of each lane: interpolated position and normal, the material, its maps.
+    // The surface point of each lane at its interpolated position p: the interpolated normal,
+    // the material, its maps.
     // (Returned by value, built in place: assigned through a reference, the 1.4 KB went
     // through a memcpy.)
     [[gnu::noinline]] LUCERNA_FLATTEN shading::SurfaceT<FloatL> phongSurface(
-        const Fragments& f, const Material& m, const ObjectVertices& data, const MapFactors& maps,
+        const Fragments& f, const Material& m, const Vec3L& p, const MapFactors& maps,
         bool textured) const {
-        shading::SurfaceT<FloatL> s =
-            surface(m, view.attribute(f, data.positions), view.normal(f), *ctx);
+        shading::SurfaceT<FloatL> s = surface(m, p, view.normal(f), *ctx);
         if (textured) {
             s.ambient = s.ambient * maps.diffuse;
             s.diffuse = s.diffuse * maps.diffuse;
@@ -213,13 +233,13 @@ struct LitProgram {
         Vec3L c;
         FloatL fog(1.0f);
         if constexpr (kMode == ShadingMode::Phong) {
-            if (!reached(f)) {
-                unlit(f, m, maps, textured, c);
+            const Vec3L p = view.attribute(f, data.positions);
+            if (!reaches(f, p)) {
+                unlit(f, m, maps, textured, p, c);
                 out = {c.x, c.y, c.z, alpha};
                 return;
             }
-            const shading::SurfaceT<FloatL> s = phongSurface(f, m, data, maps, textured);
-            const Vec3L& p = s.position;
+            const shading::SurfaceT<FloatL> s = phongSurface(f, m, p, maps, textured);
             c = {FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
             if (ctx->shadows) {
                 // Shadows need the triangle's geometric normal (normal offsets, slope bias).
