@@ -26,4 +26,9 @@ struct ClipVertices {
 void transformToClip(const ThreadPool& pool, const Mat4f& clipFromObject,
                      std::span<const Vec3f> positions, ClipVertices& out);
 
+// The same for the vertices [begin, end) only, on the calling thread, into `out` already sized
+// (the renderer's vertex stage runs one parallel loop over the vertices of all its objects).
+void transformToClipRange(const Mat4f& clipFromObject, std::span<const Vec3f> positions,
+                          size_t begin, size_t end, ClipVertices& out);
+
 }  // namespace lucerna::raster

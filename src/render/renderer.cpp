@@ -251,25 +251,13 @@ void transformVertices(const ThreadPool& pool, const Scene& scene, std::span<con
             ObjectVertices& ov = out[job->object];
             const size_t b = std::max(job->begin, size_t(begin)) - job->begin;
             const size_t e = std::min(job->end, size_t(end)) - job->begin;
-            const Mat4f& m = job->clipFromObject;
-            const Vec3f* p = mesh.positions.data();
-            float* __restrict ox = ov.clip.x.data();
-            float* __restrict oy = ov.clip.y.data();
-            float* __restrict oz = ov.clip.z.data();
-            float* __restrict ow = ov.clip.w.data();
-            for (size_t v = b; v < e; ++v) {  // the expressions of raster::transformToClip
-                const Vec3f q = p[v];
-                ox[v] = m.m[0][0] * q.x + m.m[0][1] * q.y + m.m[0][2] * q.z + m.m[0][3];
-                oy[v] = m.m[1][0] * q.x + m.m[1][1] * q.y + m.m[1][2] * q.z + m.m[1][3];
-                oz[v] = m.m[2][0] * q.x + m.m[2][1] * q.y + m.m[2][2] * q.z + m.m[2][3];
-                ow[v] = m.m[3][0] * q.x + m.m[3][1] * q.y + m.m[3][2] * q.z + m.m[3][3];
-            }
+            raster::transformToClipRange(job->clipFromObject, mesh.positions, b, e, ov.clip);
             if (!world) continue;
             const bool hasNormals = mesh.normals.size() == mesh.positions.size();
             for (size_t v = b; v < e; ++v) {
                 ov.normals[v] = normalize(
                     job->normalMatrix.vector(hasNormals ? mesh.normals[v] : Vec3f{0, 0, 1}));
-                ov.positions[v] = o.worldFromObject.point(p[v]);
+                ov.positions[v] = o.worldFromObject.point(mesh.positions[v]);
             }
         }
     });
