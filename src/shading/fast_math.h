@@ -170,9 +170,7 @@ inline float reciprocal(float x) {
 }
 template <class Abi>
 inline FloatOf<Abi> reciprocal(const FloatOf<Abi>& x) {
-    using F = FloatOf<Abi>;
-    const F r = simd::reciprocalEstimate(x);
-    return r + r * (F(1.0f) - x * r);  // Newton: the error ε becomes ε²
+    return simd::refinedReciprocal(x);
 }
 inline float rsqrt(float x) {
     return 1.0f / std::sqrt(x);

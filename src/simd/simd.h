@@ -320,20 +320,24 @@ inline V reciprocalEstimate(const V& x) {
 #endif
 }
 
+// The estimate and one Newton step on V as it is (for FloatL with AVX2 that is a division and
+// the step).
+template <LaneFloat V>
+inline V refinedReciprocal(const V& x) {
+    const V r = reciprocalEstimate(x);
+    return r + r * (V(1.0f) - x * r);  // Newton: the error ε becomes ε²
+}
+
 // 1/x for a whole pack in any build: the estimate and one Newton step (~2e-7 relative, within
 // a few ulp), with AVX2 on the pack's two native halves (reciprocalEstimate of a FloatL there is
 // a division). For the raster's per-block 1/x, where a division costs ~5 cycles per 8 lanes.
 inline FloatL reciprocalNewton(const FloatL& x) {
-    const auto newton = [](const auto& v) {
-        const auto r = reciprocalEstimate(v);
-        return r + r * (decltype(r)(1.0f) - v * r);
-    };
     if constexpr (kSplitKernels) {
         FloatL out;
-        for (int i = 0; i < kParts; ++i) setPart(out, i, newton(part(x, i)));
+        for (int i = 0; i < kParts; ++i) setPart(out, i, refinedReciprocal(part(x, i)));
         return out;
     } else {
-        return newton(x);
+        return refinedReciprocal(x);
     }
 }
 
