@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <span>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -266,13 +267,11 @@ void transformVertices(const ThreadPool& pool, const Scene& scene, std::span<con
 // Orders transparent draws far to near by the view depth of their world bounds' centre, the
 // classic painter's sort per object (triangles inside one object keep mesh order). Ties keep
 // scene order, so the result is deterministic.
-void sortBackToFront(const Scene& scene, const Camera& camera,
+void sortBackToFront(std::span<const ObjectVertices> vertices, const Camera& camera,
                      std::vector<raster::DrawCall>& draws) {
     const Mat4f viewFromWorld = camera.viewFromWorld();
     auto depth = [&](const raster::DrawCall& d) {
-        const Object& o = scene.objects[d.drawId];
-        Bounds3f b = transformBounds(o.worldFromObject, scene.meshes[size_t(o.mesh)].bounds());
-        return -viewFromWorld.point(b.center()).z;
+        return -viewFromWorld.point(vertices[d.drawId].worldBounds.center()).z;
     };
     std::stable_sort(draws.begin(), draws.end(), [&](const auto& a, const auto& b) {
         return depth(a) > depth(b);
@@ -420,13 +419,19 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     // First the objects the view volume keeps, then their vertices in one parallel loop (a
     // scene of many small objects would run serially object by object otherwise).
     const bool worldVertices = shaded || settings.view == DebugView::Normal || shadowView;
+    r.pool.parallelFor(int64_t(scene.objects.size()), 1, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+            const Object& o = scene.objects[size_t(i)];
+            ObjectVertices& ov = r.vertices[size_t(i)];
+            ov.objectBounds = scene.meshes[size_t(o.mesh)].bounds();
+            ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
+        }
+    });
     std::vector<VertexJob> jobs;
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
         const Mesh& mesh = scene.meshes[size_t(o.mesh)];
         ObjectVertices& ov = r.vertices[i];
-        ov.objectBounds = mesh.bounds();
-        ov.worldBounds = transformBounds(o.worldFromObject, ov.objectBounds);
         // View-frustum culling per object: one wholly outside a plane of the view volume draws
         // nothing, so it skips the vertex stage and triangle set-up (the image is the same).
         if (outsideViewVolume(clipFromWorld, ov.worldBounds)) {
@@ -512,7 +517,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
         else
             r.draws.push_back(draw);
     }
-    sortBackToFront(scene, camera, r.transparentDraws);
+    sortBackToFront(r.vertices, camera, r.transparentDraws);
     stats.passes.emplace_back("vertex", vertexTimer.elapsedMs());
 
     // Screen-space shadows: the camera samples of the opaque draws, then a mask per light.
