@@ -138,6 +138,22 @@ struct LitProgram {
         }
     }
 
+    // Whether the selector lists some light for some lane of f.
+    bool reached(const Fragments& f) const {
+        bool any = false;
+        lights->forEach(f, [&](std::span<const shading::PreparedLight> group, const simd::MaskL&) {
+            any = any || !group.empty();
+        });
+        return any;
+    }
+    // Packed shading: shade() reads no attribute of the lanes where it shows the albedo of a
+    // material without maps, or takes the unlit path without fog for want of listed lights
+    // (a third of the packs at 1024 small lights on the atrium, nearly all with one light).
+    bool needsBarycentrics(const Fragments& f) const {
+        if (kMode != ShadingMode::Phong || hasMaps(view.material(f))) return true;
+        if (ctx->view == DebugView::Albedo) return false;
+        return ctx->fogged() || reached(f);
+    }
     // Whether some light of the selector's lists can reach some lane of f at the lanes' points
     // p: the kernel's range test d² < range² per light (with a relative margin far above its
     // rounding, so that "no" is certain), stopping at the first light that passes. Where no
@@ -233,8 +249,10 @@ struct LitProgram {
         Vec3L c;
         FloatL fog(1.0f);
         if constexpr (kMode == ShadingMode::Phong) {
-            const Vec3L p = view.attribute(f, data.positions);
-            if (!reaches(f, p)) {
+            // Without a listed light the points are needed for fog only (needsBarycentrics).
+            const bool listed = reached(f);
+            const Vec3L p = listed || ctx->fogged() ? view.attribute(f, data.positions) : Vec3L{};
+            if (!listed || !reaches(f, p)) {
                 unlit(f, m, maps, textured, p, c);
                 out = {c.x, c.y, c.z, alpha};
                 return;

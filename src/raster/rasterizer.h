@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <concepts>
 #include <optional>
 #include <span>
 
@@ -502,13 +503,12 @@ struct PackedRun {
     uint32_t lanes;
 };
 
-// The Fragments of a packed group in block (bx, by) of the tile at (ox, oy): every lane gets
-// the first run's barycentrics, the other runs' lanes then their own (the function the walk's
-// shading uses: the same bits). Depths: `depthBlock`, the block's depth buffer, where it holds
-// the passing fragments' depths (a pass that writes depth, or tests Equal); otherwise each
-// run's plane, as the walk computes it (possibly rounded differently: GCC may contract the
-// sums into FMAs differently here). Out of line: inlined into shadeShown, the flattening no
-// longer applies and GCC left the simd operators as calls (perf).
+// The Fragments of a packed group in block (bx, by) of the tile at (ox, oy), all but the
+// barycentrics (packedBarycentrics). Depths: `depthBlock`, the block's depth buffer, where it
+// holds the passing fragments' depths (a pass that writes depth, or tests Equal); otherwise
+// each run's plane, as the walk computes it (possibly rounded differently: GCC may contract
+// the sums into FMAs differently here). Out of line, as packedBarycentrics: inlined into
+// shadeShown, the flattening no longer applies and GCC left the simd operators as calls (perf).
 [[gnu::noinline]] LUCERNA_FLATTEN inline void packedFragments(std::span<const PackedRun> runs,
                                                               int ox, int oy, int bx, int by,
                                                               uint32_t group,
@@ -522,32 +522,46 @@ struct PackedRun {
     f.y = py;
     f.coverage = f.active = simd::maskFromBits(group);
     f.frontFacing = t0.frontFacing != 0;
-    if (depthBlock) f.depth = simd::load(depthBlock);
-    for (size_t r = 0; r < runs.size(); ++r) {
-        const TriangleSetup& t = *runs[r].triangle;
-        FloatL z;
-        if (!depthBlock)
-            z = blockDepth(depthAtOrigin(t, ox, oy), t.zdx, t.zdy,
-                           t.zdx * laneXf() + t.zdy * laneYf(), bx, by);
-        if (r == 0) {
-            blockBarycentrics(t, runs[r].clip, px, py, f);
-            if (!depthBlock) f.depth = z;
-        } else {
-            Fragments g;
-            blockBarycentrics(t, runs[r].clip, px, py, g);
-            const MaskL m = simd::maskFromBits(runs[r].lanes);
-            simd::stdx::where(m, f.b0) = g.b0;
-            simd::stdx::where(m, f.b1) = g.b1;
-            simd::stdx::where(m, f.b2) = g.b2;
-            if (!depthBlock) simd::stdx::where(m, f.depth) = z;
+    if (depthBlock) {
+        f.depth = simd::load(depthBlock);
+    } else {
+        for (size_t r = 0; r < runs.size(); ++r) {
+            const TriangleSetup& t = *runs[r].triangle;
+            const FloatL z = blockDepth(depthAtOrigin(t, ox, oy), t.zdx, t.zdy,
+                                        t.zdx * laneXf() + t.zdy * laneYf(), bx, by);
+            if (r == 0) f.depth = z;
+            else simd::stdx::where(simd::maskFromBits(runs[r].lanes), f.depth) = z;
         }
     }
+    f.b0 = f.b1 = f.b2 = FloatL(0.0f);
     if (runs.size() > 1) {
         for (size_t r = 0; r < runs.size(); ++r)
             triangles[r] = {runs[r].triangle, simd::maskFromBits(runs[r].lanes)};
         f.runs = std::span<const TriangleRun>(triangles, runs.size());
     }
 }
+// The group's barycentrics: every lane gets the first run's, the other runs' lanes then their
+// own (the function the walk's shading uses: the same bits).
+[[gnu::noinline]] LUCERNA_FLATTEN inline void packedBarycentrics(std::span<const PackedRun> runs,
+                                                                 Fragments& f) {
+    blockBarycentrics(*runs[0].triangle, runs[0].clip, f.x, f.y, f);
+    for (size_t r = 1; r < runs.size(); ++r) {
+        Fragments g;
+        blockBarycentrics(*runs[r].triangle, runs[r].clip, f.x, f.y, g);
+        const MaskL m = simd::maskFromBits(runs[r].lanes);
+        simd::stdx::where(m, f.b0) = g.b0;
+        simd::stdx::where(m, f.b1) = g.b1;
+        simd::stdx::where(m, f.b2) = g.b2;
+    }
+}
+
+// A program may define `bool needsBarycentrics(const Fragments&) const`: packed shading asks
+// it before interpolating (f has all but b0, b1, b2, which are 0), and where it answers false
+// (a colour that depends on no attribute, such as the unlit path of a tile without lights)
+// shade() gets them as 0.
+template <class P>
+concept BarycentricsOptional =
+    requires(const P& p, const Fragments& f) { { p.needsBarycentrics(f) } -> std::same_as<bool>; };
 
 template <class P>
 size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
@@ -621,8 +635,12 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
 
             TriangleRun triangles[simd::kLanes];
             Fragments f;
-            packedFragments(std::span<const PackedRun>(runs, size_t(runCount)), ox, oy, bx, by,
-                            group, depthKept ? fb.depth(tile) + offset : nullptr, triangles, f);
+            const std::span<const PackedRun> groupRuns(runs, size_t(runCount));
+            packedFragments(groupRuns, ox, oy, bx, by, group,
+                            depthKept ? fb.depth(tile) + offset : nullptr, triangles, f);
+            bool interpolate = true;
+            if constexpr (BarycentricsOptional<P>) interpolate = program.needsBarycentrics(f);
+            if (interpolate) packedBarycentrics(groupRuns, f);
             ColorL c;
             program.shade(f, firstGroup ? color : c);
             if (firstGroup) {
