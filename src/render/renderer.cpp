@@ -238,6 +238,47 @@ struct VertexJob {
     size_t begin, end;
 };
 
+// World-space positions and unit normals of vertices [b, e) of one object (normals (0, 0, 1)
+// where the mesh has none), FloatH::size() vertices at a time, the last group padded: every
+// vertex gets the same arithmetic wherever the parallel loop cuts the range (the scalar
+// division and square root per vertex were the vertex stage's cost).
+void worldVertices(const Mat4f& w, const Mat4f& nm, const Mesh& mesh, size_t b, size_t e,
+                   ObjectVertices& ov) {
+    using simd::FloatH;
+    constexpr size_t kW = FloatH::size();
+    const bool hasNormals = mesh.normals.size() == mesh.positions.size();
+    for (size_t v = b; v < e; v += kW) {
+        const size_t n = std::min(kW, e - v);
+        const auto at = [&](const std::vector<Vec3f>& a, size_t i) { return a[v + std::min(i, n - 1)]; };
+        const FloatH px([&](auto i) { return at(mesh.positions, i).x; }),
+            py([&](auto i) { return at(mesh.positions, i).y; }),
+            pz([&](auto i) { return at(mesh.positions, i).z; });
+        const FloatH wx = w.m[0][0] * px + w.m[0][1] * py + w.m[0][2] * pz + w.m[0][3];
+        const FloatH wy = w.m[1][0] * px + w.m[1][1] * py + w.m[1][2] * pz + w.m[1][3];
+        const FloatH wz = w.m[2][0] * px + w.m[2][1] * py + w.m[2][2] * pz + w.m[2][3];
+        FloatH qx(0.0f), qy(0.0f), qz(1.0f);
+        if (hasNormals) {
+            qx = FloatH([&](auto i) { return at(mesh.normals, i).x; });
+            qy = FloatH([&](auto i) { return at(mesh.normals, i).y; });
+            qz = FloatH([&](auto i) { return at(mesh.normals, i).z; });
+        }
+        FloatH nx = nm.m[0][0] * qx + nm.m[0][1] * qy + nm.m[0][2] * qz;
+        FloatH ny = nm.m[1][0] * qx + nm.m[1][1] * qy + nm.m[1][2] * qz;
+        FloatH nz = nm.m[2][0] * qx + nm.m[2][1] * qy + nm.m[2][2] * qz;
+        // normalize(): the zero vector stays zero.
+        const FloatH len2 = nx * nx + ny * ny + nz * nz;
+        const FloatH inv = FloatH(1.0f) / simd::stdx::sqrt(len2);
+        const auto positive = len2 > FloatH(0.0f);
+        nx = simd::select(positive, nx * inv, FloatH(0.0f));
+        ny = simd::select(positive, ny * inv, FloatH(0.0f));
+        nz = simd::select(positive, nz * inv, FloatH(0.0f));
+        for (size_t i = 0; i < n; ++i) {
+            ov.positions[v + i] = {wx[i], wy[i], wz[i]};
+            ov.normals[v + i] = {nx[i], ny[i], nz[i]};
+        }
+    }
+}
+
 // Clip-space positions of every job's vertices, and with `world` their world-space positions
 // and unit normals, in one parallel loop over the frame's vertices (chunks may span objects).
 void transformVertices(const ThreadPool& pool, const Scene& scene, std::span<const VertexJob> jobs,
@@ -253,13 +294,7 @@ void transformVertices(const ThreadPool& pool, const Scene& scene, std::span<con
             const size_t b = std::max(job->begin, size_t(begin)) - job->begin;
             const size_t e = std::min(job->end, size_t(end)) - job->begin;
             raster::transformToClipRange(job->clipFromObject, mesh.positions, b, e, ov.clip);
-            if (!world) continue;
-            const bool hasNormals = mesh.normals.size() == mesh.positions.size();
-            for (size_t v = b; v < e; ++v) {
-                ov.normals[v] = normalize(
-                    job->normalMatrix.vector(hasNormals ? mesh.normals[v] : Vec3f{0, 0, 1}));
-                ov.positions[v] = o.worldFromObject.point(mesh.positions[v]);
-            }
+            if (world) worldVertices(o.worldFromObject, job->normalMatrix, mesh, b, e, ov);
         }
     });
 }
