@@ -154,13 +154,20 @@ struct LitProgram {
         if (ctx->view == DebugView::Albedo) return false;
         return ctx->fogged() || reached(f);
     }
-    // Whether some light of the selector's lists can reach some lane of f at the lanes' points
-    // p: the kernel's range test d² < range² per light (with a relative margin far above its
-    // rounding, so that "no" is certain), stopping at the first light that passes. Where no
-    // light passes, the kernel would skip every group and sum 0 for each light: the unlit
-    // path gives the same bits for much less. With small ranges this is ~40% of the packs of
-    // tiles with lights (1024 small lights on the atrium). Lists longer than kPretestLights
-    // (forward's per-object lists) go to the kernel, whose early-outs do the same test.
+    // Whether `light` can reach one of the lanes `mask` at the points p: the kernel's range test
+    // d² < range² (with a relative margin far above its rounding, so that "no" is certain).
+    // Where it cannot, the kernel sums exactly 0 for the light.
+    static bool canReach(const shading::PreparedLight& light, const Vec3L& p,
+                         const simd::MaskL& mask) {
+        const Vec3L L = shading::broadcast<FloatL>(light.position) - p * FloatL(light.w);
+        const FloatL d2 = L.x * L.x + L.y * L.y + L.z * L.z;
+        return simd::any(mask && d2 < FloatL(light.range2 * (1.0f + 1e-5f)));
+    }
+    // Whether some light of the selector's lists can reach some lane of f at the points p,
+    // stopping at the first that can. Where none can, the unlit path gives the kernel's bits for
+    // much less: with small ranges ~40% of the packs of tiles with lights (1024 small lights on
+    // the atrium). Lists longer than kPretestLights (forward's per-object lists) go to the
+    // kernel, whose early-outs do the same test.
     static constexpr size_t kPretestLights = 32;
     [[gnu::noinline]] LUCERNA_FLATTEN bool reaches(const Fragments& f, const Vec3L& p) const {
         bool any = false;
@@ -171,16 +178,27 @@ struct LitProgram {
                 any = true;
                 return;
             }
-            for (const shading::PreparedLight& light : group) {
-                const Vec3L L = shading::broadcast<FloatL>(light.position) - p * FloatL(light.w);
-                const FloatL d2 = L.x * L.x + L.y * L.y + L.z * L.z;
-                if (simd::any(mask && d2 < FloatL(light.range2 * (1.0f + 1e-5f)))) {
+            for (const shading::PreparedLight& light : group)
+                if (canReach(light, p, mask)) {
                     any = true;
                     return;
                 }
-            }
         });
         return any;
+    }
+    // The lights of `group` that can reach one of the lanes `mask` at p, in their order, copied
+    // to `out` (a list longer than kPretestLights is returned as it is). The kernel then forms
+    // its groups of four from lights that count: with a tile's whole list, a group was computed
+    // whenever one of its four reached a lane. The sums are the same (a light left out would
+    // have added exactly 0 to each).
+    static std::span<const shading::PreparedLight> reaching(
+        std::span<const shading::PreparedLight> group, const Vec3L& p, const simd::MaskL& mask,
+        shading::PreparedLight (&out)[kPretestLights]) {
+        if (group.size() > kPretestLights) return group;
+        size_t n = 0;
+        for (const shading::PreparedLight& light : group)
+            if (canReach(light, p, mask)) out[n++] = light;
+        return {out, n};
     }
 
     // The per-pixel path in pieces, each out of line and flattened (LUCERNA_FLATTEN): left to
@@ -228,9 +246,12 @@ struct LitProgram {
     [[gnu::noinline]] LUCERNA_FLATTEN void unshadowedSum(const Fragments& f,
                                                          const shading::SurfaceT<FloatL>& s,
                                                          Vec3L& c) const {
+        static thread_local shading::PreparedLight kept[kPretestLights];  // constructed once
         lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
                                const simd::MaskL& mask) {
-            c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask));
+            c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient,
+                                                 reaching(group, s.position, mask, kept),
+                                                 ctx->specular, mask));
         });
     }
 
