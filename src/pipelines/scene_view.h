@@ -46,9 +46,9 @@ struct ObjectVertices {
             f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
 }
 
-// v/|v|, 0 for v = 0: 1/|v| from the 1/√x estimate and one Newton step (shading::lanes::rsqrt, ~2 ulp;
-// a square root and a division cost ~15 cycles per 8 lanes on Zen 3, and the shading does two
-// normalisations per pack). With AVX2 on the pack's two native halves, where the compare and
+// v/|v|, 0 for v = 0: 1/|v| from the 1/√x estimate and one Newton step (shading::lanes::rsqrt,
+// ~2 ulp; a square root and a division cost ~15 cycles per 8 lanes on Zen 3, and the shading
+// does two normalisations per pack). With AVX2 on the pack's two native halves, where the compare and
 // select stay vector masks.
 template <class F>
 [[gnu::always_inline]] inline void normalizeLanes(F& x, F& y, F& z) {

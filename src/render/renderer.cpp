@@ -242,14 +242,16 @@ struct VertexJob {
 // where the mesh has none), FloatH::size() vertices at a time, the last group padded: every
 // vertex gets the same arithmetic wherever the parallel loop cuts the range (the scalar
 // division and square root per vertex were the vertex stage's cost).
-void worldVertices(const Mat4f& w, const Mat4f& nm, const Mesh& mesh, size_t b, size_t e,
-                   ObjectVertices& ov) {
+void worldPositionsAndNormals(const Mat4f& w, const Mat4f& nm, const Mesh& mesh, size_t b, size_t e,
+                              ObjectVertices& ov) {
     using simd::FloatH;
     constexpr size_t kW = FloatH::size();
     const bool hasNormals = mesh.normals.size() == mesh.positions.size();
     for (size_t v = b; v < e; v += kW) {
         const size_t n = std::min(kW, e - v);
-        const auto at = [&](const std::vector<Vec3f>& a, size_t i) { return a[v + std::min(i, n - 1)]; };
+        const auto at = [&](const std::vector<Vec3f>& a, size_t i) {
+            return a[v + std::min(i, n - 1)];  // the padding repeats the last vertex
+        };
         const FloatH px([&](auto i) { return at(mesh.positions, i).x; }),
             py([&](auto i) { return at(mesh.positions, i).y; }),
             pz([&](auto i) { return at(mesh.positions, i).z; });
@@ -294,7 +296,8 @@ void transformVertices(const ThreadPool& pool, const Scene& scene, std::span<con
             const size_t b = std::max(job->begin, size_t(begin)) - job->begin;
             const size_t e = std::min(job->end, size_t(end)) - job->begin;
             raster::transformToClipRange(job->clipFromObject, mesh.positions, b, e, ov.clip);
-            if (world) worldVertices(o.worldFromObject, job->normalMatrix, mesh, b, e, ov);
+            if (world)
+                worldPositionsAndNormals(o.worldFromObject, job->normalMatrix, mesh, b, e, ov);
         }
     });
 }
