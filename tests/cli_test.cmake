@@ -45,7 +45,7 @@ run(2 "WIDTHxHEIGHT" render -o ${OUT}/x.png --size 12by7)
 run(2 "each side must be" render -o ${OUT}/x.png --size 0x10)
 run(2 "unknown view 'bogus'" render -o ${OUT}/x.png --view bogus)
 run(2 "bogus" render --bogus)
-run(2 "srgb or linear" render -o ${OUT}/x.png --encoding gamma)
+run(2 "expected one of: srgb, linear" render -o ${OUT}/x.png --encoding gamma)
 
 # Runtime errors exit 1 and name the file; a failed render never touches an existing output.
 run(0 "wrote" render builtin:cube -o ${OUT}/good.png --size 32x32)
@@ -74,7 +74,7 @@ run(2 "unknown specular model 'cook'" render -o ${OUT}/x.png --specular cook)
 run(0 "\"tonemap\":\"aces\"" render builtin:cube -o ${OUT}/cube-aces.png --size 32x32 --tonemap aces --exposure 1.5 --fog-distance radial --stats json)
 run(2 "unknown tone map 'filmic'" render -o ${OUT}/x.png --tonemap filmic)
 run(2 "plane" render -o ${OUT}/x.png --fog-distance spherical)
-run(2 "exposure must be in" render builtin:cube -o ${OUT}/x.png --size 8x8 --exposure 1000)
+run(2 "--exposure: expected a number in \\[-64, 64\\], got '1000'" render builtin:cube -o ${OUT}/x.png --size 8x8 --exposure 1000)
 
 # The OpenGL preset (docs/techniques/opengl-preset.md): Gouraud + Blinn, linear PNG; explicit
 # options override it; an unknown preset is a usage error naming the valid ones.
@@ -116,3 +116,40 @@ run(0 "raytraced +0 directional" bench shadows --scene builtin:cube --size 64x36
 if(NOT EXISTS ${OUT}/shadows.json)
   message(FATAL_ERROR "bench shadows did not write its JSON")
 endif()
+
+# Every setting has a flag (scene/settings_schema.h): the fog and the generated lights too.
+run(0 "\"fog\":\\{\"mode\":\"exp2\",\"distance\":\"radial\",\"color\":\\[0.5,0.25,0.125\\],\"start\":null,\"end\":null,\"density\":0.05\\}"
+    render builtin:cube -o ${OUT}/fog.png --size 16x16 --fog exp2 --fog-density 0.05
+    --fog-distance radial --fog-color 0.5,0.25,0.125 --stats json)
+run(2 "--fog: unknown fog mode 'thick', expected one of: none, linear, exp, exp2"
+    render -o ${OUT}/x.png --fog thick)
+run(2 "--fog-density: expected a number >= 0, got '-1'" render -o ${OUT}/x.png --fog-density -1)
+run(2 "--fog-color: expected a colour R,G,B" render -o ${OUT}/x.png --fog-color 1,2)
+run(0 "\"cull_lights_per_object\":false" render builtin:cube -o ${OUT}/all.png --size 16x16
+    --all-lights --stats json)
+run(0 "\"vertex_fog\":false" render builtin:cube -o ${OUT}/nvf.png --size 16x16 --no-vertex-fog
+    --stats json)
+run(0 "\"soft_shadows\":\"hard\"" render builtin:cube -o ${OUT}/hard.png --size 16x16
+    --soft-shadows hard --stats json)
+run(2 "--pcf: expected an integer in \\[1, 31\\], got '40'" render -o ${OUT}/x.png --pcf 40)
+run(2 "--threads: expected an integer in \\[0, 1024\\]" render -o ${OUT}/x.png --threads 100000)
+run(0 "wrote" render builtin:cube -o ${OUT}/lights.png --size 32x32 --lights 64
+    --light-range large --light-seed 3)
+run(2 "--light-range: expected small" render -o ${OUT}/x.png --lights 4 --light-range huge)
+# --help lists every enum value of every setting.
+run(0 "forward-plus" render --help)
+foreach(name gbuffer-normal light-heatmap penumbra volume planar multimap exp2 radial
+        last-vertex reinhard bilinear)
+  if(NOT last_out MATCHES "${name}")
+    message(FATAL_ERROR "render --help does not list '${name}'")
+  endif()
+endforeach()
+
+# bench: each mode has its own options; one a mode ignores is an error, not dropped.
+run(0 "median" bench frame builtin:cube --size 32x32 --frames 2 --fog linear --json ${OUT}/frame.json)
+if(NOT EXISTS ${OUT}/frame.json)
+  message(FATAL_ERROR "bench frame did not write its JSON")
+endif()
+run(2 "--lights-to-test" bench raster --lights-to-test 3)
+run(2 "paint" bench paint)
+run(0 "--budget-ms" bench pipelines --help)

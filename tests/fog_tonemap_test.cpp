@@ -296,16 +296,16 @@ TEST(Fog, NeverNaNOnDegenerateInput) {
 
 TEST(Fog, Names) {
     for (const auto& [mode, name] : kFogModeNames) {
-        EXPECT_EQ(parseFogMode(name), mode);
+        EXPECT_EQ(parseEnum<Fog::Mode>(name), mode);
         EXPECT_STREQ(toString(mode), name);
     }
     for (const auto& [distance, name] : kFogDistanceNames) {
-        EXPECT_EQ(parseFogDistance(name), distance);
+        EXPECT_EQ(parseEnum<Fog::Distance>(name), distance);
         EXPECT_STREQ(toString(distance), name);
     }
-    EXPECT_EQ(test::errorOf([] { parseFogMode("fast"); }),
+    EXPECT_EQ(test::errorOf([] { parseEnum<Fog::Mode>("fast"); }),
               "unknown fog mode 'fast', expected one of: none, linear, exp, exp2");
-    EXPECT_EQ(test::errorOf([] { parseFogDistance("eye"); }),
+    EXPECT_EQ(test::errorOf([] { parseEnum<Fog::Distance>("eye"); }),
               "unknown fog distance 'eye', expected one of: plane, radial");
 }
 
@@ -441,9 +441,9 @@ TEST(ToneMap, Names) {
     for (const auto& [op, name] : {std::pair{ToneMap::Clamp, "clamp"},
                                    std::pair{ToneMap::Reinhard, "reinhard"},
                                    std::pair{ToneMap::Aces, "aces"}}) {
-        EXPECT_EQ(parseToneMap(name), op);
+        EXPECT_EQ(parseEnum<ToneMap>(name), op);
         EXPECT_STREQ(toString(op), name);
     }
-    EXPECT_EQ(test::errorOf([] { parseToneMap("filmic"); }),
+    EXPECT_EQ(test::errorOf([] { parseEnum<ToneMap>("filmic"); }),
               "unknown tone map 'filmic', expected one of: clamp, reinhard, aces");
 }

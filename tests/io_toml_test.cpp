@@ -51,10 +51,10 @@ TEST(TomlScene, FullFileLoadsEverySection) {
     expectNear(s.background, Vec3f{0.25f});
 
     // [render]
-    EXPECT_EQ(loaded.render.width, 320);
-    EXPECT_EQ(loaded.render.height, 200);
-    EXPECT_EQ(loaded.render.view, DebugView::Normal);
-    EXPECT_EQ(loaded.render.encoding, Encoding::Linear);
+    EXPECT_EQ(loaded.settings.width, 320);
+    EXPECT_EQ(loaded.settings.height, 200);
+    EXPECT_EQ(loaded.settings.view, DebugView::Normal);
+    EXPECT_EQ(loaded.settings.encoding, Encoding::Linear);
 
     // Cameras: two from the file, then the glTF mesh's two; active_camera by name.
     ASSERT_EQ(s.cameras.size(), 4u);
@@ -221,8 +221,11 @@ TEST(TomlScene, DefaultsAreTheSceneModels) {
     EXPECT_EQ(s.cameras[0].zFar, camera.zFar);
     EXPECT_TRUE(s.objects.empty());
     EXPECT_TRUE(s.lights.empty());
-    EXPECT_FALSE(loaded.render.width || loaded.render.height || loaded.render.view ||
-                 loaded.render.encoding);
+    const RenderSettings defaults;
+    EXPECT_EQ(loaded.settings.width, defaults.width);
+    EXPECT_EQ(loaded.settings.height, defaults.height);
+    EXPECT_EQ(loaded.settings.view, defaults.view);
+    EXPECT_EQ(loaded.settings.encoding, defaults.encoding);
 
     // A light with only a type gets the model's colours, intensity and attenuation.
     const Scene lit = parseTomlScene(kCamera + "[[lights]]\ntype = \"point\"\n", "l.toml").scene;
@@ -267,22 +270,25 @@ TEST(TomlScene, ActiveCameraByIndexAndRenderOverridesApply) {
         "a.toml");
     EXPECT_EQ(loaded.scene.activeCamera, 1);
     EXPECT_EQ(loaded.scene.cameras[1].name, "b");
-    RenderSettings settings;
-    settings.height = 99;
-    loaded.render.applyTo(settings);
+    const RenderSettings& settings = loaded.settings;
     EXPECT_EQ(settings.width, 64);
-    EXPECT_EQ(settings.height, 99);  // not named in the file: untouched
+    EXPECT_EQ(settings.height, RenderSettings{}.height);  // not named in the file: the default
     EXPECT_EQ(settings.view, DebugView::Shaded);
 }
 
 TEST(TomlScene, RenderTableSetsPipelineAndShadows) {
     const LoadedScene loaded = parseTomlScene(
-        "[render]\npipeline = \"forward-plus\"\nshadows = \"map\"\nshadow_map_size = 512\n"
-        "pcf = 5\nshadow_bias = [0.25, 2, 1.5]\nsoft_shadows = false\narea_samples = 8\n"
+        "[render]\npipeline = \"forward-plus\"\nshadows = \"map\"\n"
+        "fog.mode = \"exp2\"\nfog.color = [0.1, 0.2, 0.3]\n"
+        "[render.shadow_options]\nmap_size = 512\npcf = 5\n"
+        "constant_bias = 0.25\nslope_bias = 2\nnormal_bias = 1.5\nsoft_shadows = \"hard\"\n"
+        "area_samples = 8\n"
         "[[cameras]]\n",
         "a.toml");
-    RenderSettings settings;
-    loaded.render.applyTo(settings);
+    RenderSettings settings = loaded.settings;
+    EXPECT_EQ(settings.fog.mode, Fog::Mode::Exponential2);
+    EXPECT_EQ(settings.fog.color, (Color3f{0.1f, 0.2f, 0.3f}));
+    EXPECT_FALSE(settings.fog.density.has_value());
     EXPECT_EQ(settings.pipeline, PipelineKind::ForwardPlus);
     EXPECT_EQ(settings.shadows, ShadowTechnique::Map);
     EXPECT_EQ(settings.shadowOptions.mapSize, 512);
@@ -290,7 +296,7 @@ TEST(TomlScene, RenderTableSetsPipelineAndShadows) {
     EXPECT_FLOAT_EQ(settings.shadowOptions.constantBias, 0.25f);
     EXPECT_FLOAT_EQ(settings.shadowOptions.slopeBias, 2.0f);
     EXPECT_FLOAT_EQ(settings.shadowOptions.normalBias, 1.5f);
-    EXPECT_FALSE(settings.shadowOptions.soft);
+    EXPECT_EQ(settings.shadowOptions.softShadows, SoftShadows::Hard);
     EXPECT_EQ(settings.shadowOptions.areaSamples, 8);
     settings.validate();
     // Bad values name the key and what was expected.
@@ -302,11 +308,20 @@ TEST(TomlScene, RenderTableSetsPipelineAndShadows) {
         }
         return std::string();
     };
-    EXPECT_THAT(error("pcf = 4\n"), HasSubstr("bad.toml:2:7: render.pcf: expected an odd"));
-    EXPECT_THAT(error("shadows = \"soft\"\n"), HasSubstr("render.shadows:"));
+    EXPECT_THAT(error("shadow_options.pcf = 4\n"),
+                HasSubstr("bad.toml:1:1: [render]: shadow_options.pcf (--pcf): the PCF kernel "
+                          "side must be odd"));
+    EXPECT_THAT(error("shadows = \"soft\"\n"), HasSubstr("bad.toml:2:11: render.shadows:"));
     EXPECT_THAT(error("pipeline = \"tiled\"\n"), HasSubstr("render.pipeline:"));
-    EXPECT_THAT(error("shadow_map_size = 8\n"), HasSubstr("render.shadow_map_size:"));
-    EXPECT_THAT(error("shadow_bias = [1, -1, 0]\n"), HasSubstr("render.shadow_bias"));
+    EXPECT_THAT(error("shadow_options.map_size = 8\n"),
+                HasSubstr("render.shadow_options.map_size: expected an integer in [16, 16384]"));
+    EXPECT_THAT(error("[render.shadow_options]\nconstant_bias = -1\n"),
+                HasSubstr("render.shadow_options.constant_bias"));
+    EXPECT_THAT(error("fog.mode = \"thick\"\n"),
+                HasSubstr("render.fog.mode: unknown fog mode 'thick', expected one of: none, "
+                          "linear, exp, exp2"));
+    EXPECT_THAT(error("shadow_map_size = 512\n"),
+                HasSubstr("render.shadow_map_size: unknown key in the [render] table"));
 }
 
 TEST(TomlScene, SyntaxErrorReportsLineAndColumn) {

@@ -266,9 +266,9 @@ TEST(IzbSettings, Checks) {
     EXPECT_THROW(s.validate(), lucerna::Error);
     s.shadowOptions.izbGrid = 0;
     EXPECT_NO_THROW(s.validate());
-    EXPECT_EQ(parseShadowTechnique("izb"), ShadowTechnique::Izb);
+    EXPECT_EQ(parseEnum<ShadowTechnique>("izb"), ShadowTechnique::Izb);
     EXPECT_STREQ(toString(DebugView::IzbSamples), "izb-samples");
-    EXPECT_EQ(parseDebugView("shadow-error"), DebugView::ShadowError);
+    EXPECT_EQ(parseEnum<DebugView>("shadow-error"), DebugView::ShadowError);
 }
 
 // One golden per technique on the same scene (izb_box above): the shadow map (2048², one

@@ -515,7 +515,7 @@ TEST(OpenGLCompat, EachPresetSettingIsNeeded) {
         {"vertex-fog", ShadingMode::Gouraud, Fog::Mode::Linear,
          [](RenderSettings& s) { s.vertexFog = true; }},
         {"radial-fog", ShadingMode::Flat, Fog::Mode::Exponential,
-         [](RenderSettings& s) { s.fogDistance = Fog::Distance::Radial; }},
+         [](RenderSettings& s) { s.fog.distance = Fog::Distance::Radial; }},
         {"srgb", ShadingMode::Gouraud, Fog::Mode::None,
          [](RenderSettings& s) { s.encoding = Encoding::Srgb; }},
         {"exposure", ShadingMode::Gouraud, Fog::Mode::None,
@@ -544,13 +544,13 @@ TEST(OpenGLCompat, PresetSetsWhatOpenGLComputes) {
     EXPECT_EQ(s.encoding, Encoding::Linear);
     EXPECT_EQ(s.toneMap, ToneMap::Clamp);
     EXPECT_EQ(s.exposure, 0.0f);
-    ASSERT_TRUE(s.fogDistance.has_value());
-    EXPECT_EQ(*s.fogDistance, Fog::Distance::Plane);
+    ASSERT_TRUE(s.fog.distance.has_value());
+    EXPECT_EQ(*s.fog.distance, Fog::Distance::Plane);
     EXPECT_EQ(s.width, 64);  // untouched
-    EXPECT_EQ(parsePreset("opengl"), Preset::OpenGL);
+    EXPECT_EQ(parseEnum<Preset>("opengl"), Preset::OpenGL);
     EXPECT_STREQ(toString(Preset::OpenGL), "opengl");
     try {
-        parsePreset("vulkan");
+        parseEnum<Preset>("vulkan");
         ADD_FAILURE() << "expected an Error";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("none, opengl"), std::string::npos) << e.what();

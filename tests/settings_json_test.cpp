@@ -61,7 +61,7 @@ void expectSameSettings(const RenderSettings& a, const RenderSettings& b) {
     EXPECT_EQ(a.clampVertexColors, b.clampVertexColors);
     EXPECT_EQ(a.vertexFog, b.vertexFog);
     expectSame(a.exposure, b.exposure, "exposure");
-    EXPECT_EQ(a.fogDistance, b.fogDistance);
+    EXPECT_EQ(a.fog, b.fog);
     EXPECT_EQ(a.encoding, b.encoding);
     EXPECT_EQ(a.camera, b.camera);
     EXPECT_EQ(a.shadows, b.shadows);
@@ -76,8 +76,7 @@ void expectSameSettings(const RenderSettings& a, const RenderSettings& b) {
     expectSame(x.constantBias, y.constantBias, "constantBias");
     expectSame(x.slopeBias, y.slopeBias, "slopeBias");
     expectSame(x.normalBias, y.normalBias, "normalBias");
-    EXPECT_EQ(x.soft, y.soft);
-    EXPECT_EQ(x.multiMap, y.multiMap);
+    EXPECT_EQ(x.softShadows, y.softShadows);
     EXPECT_EQ(x.multiMapSize, y.multiMapSize);
     EXPECT_EQ(x.fitToView, y.fitToView);
     EXPECT_EQ(x.areaSamples, y.areaSamples);
@@ -182,7 +181,10 @@ SavedView everyFieldSet() {
     s.clampVertexColors = true;
     s.vertexFog = false;
     s.exposure = -1.3f;
-    s.fogDistance = Fog::Distance::Radial;
+    s.fog.distance = Fog::Distance::Radial;
+    s.fog.mode = Fog::Mode::Exponential;
+    s.fog.color = Color3f{0.1f, 0.2f, 0.3f};
+    s.fog.density = 0.07f;
     s.encoding = Encoding::Linear;
     s.camera = 2;
     s.shadows = ShadowTechnique::RayTraced;
@@ -195,8 +197,7 @@ SavedView everyFieldSet() {
     o.constantBias = 0.1f;
     o.slopeBias = 1e-7f;
     o.normalBias = 999.99f;
-    o.soft = false;
-    o.multiMap = true;
+    o.softShadows = SoftShadows::MultiMap;
     o.multiMapSize = 48;
     o.fitToView = false;
     o.areaSamples = 9;
@@ -409,19 +410,20 @@ TEST(SettingsJson, LayoutUsesTheCliNamesInAStableOrder) {
     v.lights = std::vector<Light>{l};
     const std::string json = savedViewToJson(v);
     // Two-space indent, the version first, the sections in the documented order.
-    EXPECT_TRUE(json.starts_with("{\n  \"lucerna_view\": 1,\n  \"scene\": \"builtin:atrium\",\n"))
+    EXPECT_TRUE(json.starts_with("{\n  \"lucerna_view\": 2,\n  \"scene\": \"builtin:atrium\",\n"))
         << json;
     const auto at = [&](const char* key) { return json.find(key); };
     EXPECT_LT(at("\"width\""), at("\"height\""));
     EXPECT_LT(at("\"height\""), at("\"threads\""));
-    EXPECT_LT(at("\"exposure\""), at("\"fog_distance\""));
+    EXPECT_LT(at("\"exposure\""), at("\"shadow_options\""));
+    EXPECT_LT(at("\"shadow_options\""), at("\"fog\""));
     EXPECT_LT(at("\"settings\""), at("\"lights\""));
     EXPECT_THAT(json, HasSubstr("\"pipeline\": \"forward-plus\""));
     EXPECT_THAT(json, HasSubstr("\"shadows\": \"map\""));
     EXPECT_THAT(json, HasSubstr("\"texture_filter\": \"trilinear\""));
     EXPECT_THAT(json, HasSubstr("\"flat_point\": \"centroid\""));
     EXPECT_THAT(json, HasSubstr("\"encoding\": \"srgb\""));
-    EXPECT_THAT(json, HasSubstr("\"fog_distance\": null"));
+    EXPECT_THAT(json, HasSubstr("\"fog\": {\n      \"mode\": null,\n      \"distance\": null"));
     EXPECT_THAT(json, HasSubstr("\"type\": \"point\""));
     EXPECT_THAT(json, HasSubstr("\"range\": null"));  // infinity
     // Readable numbers: the shortest decimal of each float, vectors on one line.
@@ -473,7 +475,7 @@ TEST(SettingsJson, RenderFromASavedViewEqualsTheOriginal) {
              s.specular = SpecularModel::Phong;
              s.toneMap = ToneMap::Reinhard;
              s.exposure = 0.37f;
-             s.fogDistance = Fog::Distance::Radial;
+             s.fog.distance = Fog::Distance::Radial;
              s.shadows = ShadowTechnique::Map;
              s.shadowOptions.mapSize = 256;
              s.shadowOptions.pcf = 3;
@@ -655,7 +657,7 @@ TEST(SettingsJson, BadEnumNamesListTheValidOnes) {
     EXPECT_THAT(parseError(R"({"settings": {"encoding": "gamma"}})"),
                 HasSubstr("settings.encoding: unknown encoding 'gamma', expected one of: srgb, "
                           "linear"));
-    EXPECT_THAT(parseError(R"({"settings": {"fog_distance": "manhattan"}})"),
+    EXPECT_THAT(parseError(R"({"settings": {"fog": {"distance": "manhattan"}}})"),
                 HasSubstr("expected one of: plane, radial"));
     EXPECT_THAT(parseError(R"({"fog": {"mode": "thick"}})"),
                 HasSubstr("fog.mode: unknown fog mode 'thick', expected one of: none, linear, "
@@ -697,14 +699,15 @@ TEST(SettingsJson, WrongTypesNameTheFieldPath) {
     EXPECT_THAT(parseError(R"({"lights": [3]})"), HasSubstr("lights[0]: expected an object"));
     EXPECT_THAT(parseError(R"({"ambient": 0.5})"), HasSubstr("ambient: expected an array of 3"));
     EXPECT_THAT(parseError(R"({"scene": 7})"), HasSubstr("scene: expected a string"));
-    EXPECT_THAT(parseError(R"({"lucerna_view": 2})"),
-                HasSubstr("lucerna_view: expected format version 1"));
+    EXPECT_THAT(parseError(R"({"lucerna_view": 1})"),
+                HasSubstr("lucerna_view: expected format version 2"));
 }
 
 TEST(SettingsJson, OutOfRangeValuesFailWithThePath) {
     // pcf = 2 passes the type and 1..31 checks; RenderSettings::validate refuses it.
     EXPECT_THAT(parseError(R"({"settings": {"shadow_options": {"pcf": 2}}})"),
-                HasSubstr("view.json: settings: PCF kernel must be odd"));
+                HasSubstr("view.json: settings: shadow_options.pcf (--pcf): the PCF kernel side "
+                          "must be odd"));
     EXPECT_THAT(parseError(R"({"settings": {"shadow_options": {"pcf": 33}}})"),
                 HasSubstr("settings.shadow_options.pcf: expected an integer in [1, 31], got 33"));
     EXPECT_THAT(parseError(R"({"settings": {"width": 0}})"),

@@ -295,7 +295,7 @@ TEST(ShadowMap, MultiMapSoftShadowsWidenWithBlockerHeightAndTrackRayTraced) {
                         "plate");
         scene.lights = {area({0, 4, 0}, 0.5f, 16)};
         RenderSettings s = settings(DebugView::ShadowMask, ShadowTechnique::Map);
-        s.shadowOptions.multiMap = true;
+        s.shadowOptions.softShadows = SoftShadows::MultiMap;
         s.shadowOptions.multiMapSize = 1024;
         const std::vector<float> maps = mask(r, scene, s);
         s.shadows = ShadowTechnique::RayTraced;
@@ -346,7 +346,7 @@ TEST(ShadowMap, PenumbraViewColoursUmbraAndPenumbra) {
     EXPECT_GT(penumbra, 1000u);
     EXPECT_GT(umbra, 200u);
     s.shadows = ShadowTechnique::Map;
-    s.shadowOptions.soft = false;
+    s.shadowOptions.softShadows = SoftShadows::Hard;
     count(s, umbra, penumbra);
     EXPECT_EQ(penumbra, 0u);
     EXPECT_GT(umbra, 1500u);

@@ -9,20 +9,17 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/statistics.h"
 #include "core/parallel.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
+#include "io/settings_json.h"
 #include "render/renderer.h"
 
 using namespace lucerna;
 
 namespace {
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double passMs(const FrameStats& s, const std::string& name) {
     for (const auto& [n, ms] : s.passes)
@@ -95,6 +92,53 @@ int benchRaster(const BenchOptions& o, int width, int height) {
 }
 
 }  // namespace
+
+int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& settings,
+               const std::string& source) {
+    Renderer renderer(settings.threads);
+    std::vector<double> frames;
+    std::vector<std::string> order;
+    std::vector<std::vector<double>> passes;
+    Frame frame;
+    FrameStats last;
+    for (int f = 0; f < o.frames + 1; ++f) {
+        renderer.render(scene, settings, frame);
+        if (f == 0) continue;  // warm-up: first-touch allocation, texture mip chains, caches
+        last = frame.stats;
+        frames.push_back(last.frameMs);
+        for (const auto& [name, ms] : last.passes) {
+            auto it = std::find(order.begin(), order.end(), name);
+            if (it == order.end()) order.push_back(name), passes.emplace_back();
+            passes[size_t(std::find(order.begin(), order.end(), name) - order.begin())]
+                .push_back(ms);
+        }
+    }
+    const double ms = median(frames);
+    fmt::print("{} {}x{}, {} threads, {} frames: median {:.2f} ms (min {:.2f}, max {:.2f})\n",
+               source, settings.width, settings.height, renderer.threadCount(), o.frames, ms,
+               percentile(frames, 0), percentile(frames, 100));
+    nlohmann::ordered_json jp = nlohmann::ordered_json::object();
+    for (size_t i = 0; i < order.size(); ++i) {
+        const double p = median(passes[i]);
+        fmt::print("  {:<16} {:>9.2f} ms\n", order[i], p);
+        jp[order[i]] = p;
+    }
+    if (!o.json.empty()) {
+        nlohmann::ordered_json j;
+        j["scene"] = source;
+        j["settings"] = nlohmann::ordered_json::parse(settingsToJson(settings));
+        j["threads"] = renderer.threadCount();
+        j["frames"] = o.frames;
+        j["median_ms"] = ms;
+        j["min_ms"] = percentile(frames, 0);
+        j["max_ms"] = percentile(frames, 100);
+        j["passes_median_ms"] = jp;
+        j["triangles_in"] = last.trianglesIn;
+        j["fragments"] = last.fragments;
+        writeFileAtomic(o.json, j.dump(2) + "\n");
+    }
+    return 0;
+}
 
 int runBench(const BenchOptions& o, int width, int height) {
     if (o.mode == "raster") return benchRaster(o, width, height);

@@ -4,6 +4,9 @@
 #include <string>
 #include <vector>
 
+#include "scene/render_settings.h"
+#include "scene/scene.h"
+
 struct BenchOptions {
     std::string mode;
     std::string size;
@@ -26,3 +29,7 @@ struct BenchOptions {
 int runBench(const BenchOptions& options, int width, int height);
 int benchPipelines(const BenchOptions& options, int width, int height);
 int benchShadows(const BenchOptions& options, int width, int height);
+// One scene as loaded, with its settings: options.frames timed frames after one warm-up; prints
+// the median frame and the median of each pass, and writes them to options.json when set.
+int benchFrame(const BenchOptions& options, const lucerna::Scene& scene,
+               const lucerna::RenderSettings& settings, const std::string& source);

@@ -20,6 +20,7 @@
 #include "bench.h"
 #include "chart.h"
 #include "core/error.h"
+#include "core/statistics.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "render/renderer.h"
@@ -30,11 +31,6 @@ using namespace lucerna;
 
 namespace {
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 struct RangeSpec {
     std::string name;
@@ -61,7 +57,7 @@ struct Variant {
 Variant parseVariant(const std::string& name) {
     if (name == "forward-all-lights") return {name, PipelineKind::Forward, true};
     try {
-        return {name, parsePipeline(name)};
+        return {name, parseEnum<PipelineKind>(name)};
     } catch (const Error&) {
         fail("--pipelines: unknown pipeline '{}', expected forward, deferred, forward-plus, "
              "clustered or forward-all-lights",

@@ -13,6 +13,7 @@
 
 #include "bench.h"
 #include "core/error.h"
+#include "core/statistics.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "render/renderer.h"
@@ -21,11 +22,6 @@ using namespace lucerna;
 
 namespace {
 
-double medianOf(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double passOf(const FrameStats& s, const std::string& name) {
     for (const auto& [n, ms] : s.passes)
@@ -45,7 +41,7 @@ int benchShadows(const BenchOptions& o, int width, int height) {
     for (const std::string& t : o.techniques.empty()
                                     ? std::vector<std::string>{"map", "raytraced"}
                                     : o.techniques)
-        techniques.push_back(parseShadowTechnique(t));
+        techniques.push_back(parseEnum<ShadowTechnique>(t));
 
     nlohmann::ordered_json results = nlohmann::ordered_json::array();
     fmt::print("{:<10} {:>5} {:<10} {:>11} {:>10} {:>10}\n", "technique", "light", "kind",
@@ -91,7 +87,7 @@ int benchShadows(const BenchOptions& o, int width, int height) {
             }
             const double mismatch = covered ? double(differ) / double(covered) : 0.0;
             fmt::print("{:<10} {:>5} {:<10} {:>11.2f} {:>10.2f} {:>9.3f}%\n", toString(t), li,
-                       kind, medianOf(shadowMs), medianOf(frameMs), 100.0 * mismatch);
+                       kind, median(shadowMs), median(frameMs), 100.0 * mismatch);
             std::fflush(stdout);
             nlohmann::ordered_json j;
             j["technique"] = toString(t);
@@ -100,8 +96,8 @@ int benchShadows(const BenchOptions& o, int width, int height) {
             j["width"] = width;
             j["height"] = height;
             j["map_size"] = settings.shadowOptions.mapSize;
-            j["shadows_ms"] = medianOf(shadowMs);
-            j["frame_ms"] = medianOf(frameMs);
+            j["shadows_ms"] = median(shadowMs);
+            j["frame_ms"] = median(frameMs);
             j["mismatch"] = mismatch;
             results.push_back(j);
         }

@@ -11,7 +11,7 @@
 #include <type_traits>
 #include <variant>
 
-#include "shading/fog.h"
+#include "scene/settings_schema.h"
 #include "simd/simd.h"
 
 namespace lucerna::viewer {
@@ -29,7 +29,7 @@ void FrameHistory::add(FrameSample sample) {
 
 namespace {
 
-// A combo over the values 0 .. count−1 of an enum, named by toString.
+// A combo over the values 0 .. count−1 (scene cameras), named by `name`.
 template <class E, class Name>
 bool enumCombo(const char* label, E& value, int count, Name name) {
     bool changed = false;
@@ -44,13 +44,61 @@ bool enumCombo(const char* label, E& value, int count, Name name) {
     }
     return changed;
 }
-template <class E>
-bool enumCombo(const char* label, E& value, int count) {
-    return enumCombo(label, value, count, [](E e) { return toString(e); });
+
+// A combo over every named value of E (core/enum_names.h).
+template <NamedEnum E>
+bool enumCombo(const char* label, E& value) {
+    bool changed = false;
+    if (ImGui::BeginCombo(label, toString(value))) {
+        for (const EnumName<E>& n : namesOf<E>()) {
+            const bool selected = n.value == value;
+            if (ImGui::Selectable(n.name, selected)) value = n.value, changed = true;
+            if (selected) ImGui::SetItemDefaultFocus();
+        }
+        ImGui::EndCombo();
+    }
+    return changed;
 }
 
-constexpr int kViews = int(DebugView::Penumbra) + 1;
-constexpr int kShadowTechniques = int(ShadowTechnique::Planar) + 1;
+// One setting's control, drawn from its schema entry (scene/settings_schema.h).
+template <class T>
+void settingControl(const SettingSpec& spec, T& value) {
+    std::string label(spec.name());
+    std::replace(label.begin(), label.end(), '_', ' ');
+    const double lo = spec.uiHi > spec.uiLo ? spec.uiLo : spec.range.lo;
+    const double hi = spec.uiHi > spec.uiLo ? spec.uiHi : spec.range.hi;
+    if constexpr (std::is_same_v<T, bool>) {
+        ImGui::Checkbox(label.c_str(), &value);
+    } else if constexpr (std::is_same_v<T, int>) {
+        if (spec.scale == UiScale::PowerOfTwo) {
+            int e = int(std::lround(std::log2(std::max(double(value), 1.0))));
+            char shown[32];
+            std::snprintf(shown, sizeof shown, "%d", 1 << e);
+            if (ImGui::SliderInt(label.c_str(), &e, int(std::log2(lo)), int(std::log2(hi)), shown))
+                value = 1 << e;
+        } else {
+            int v = value;
+            if (ImGui::SliderInt(label.c_str(), &v, int(lo), int(hi)))
+                value = spec.scale == UiScale::Odd ? v | 1 : v;
+        }
+    } else if constexpr (std::is_same_v<T, float>) {
+        ImGui::SliderFloat(label.c_str(), &value, float(lo), float(hi), "%.2f");
+    } else if constexpr (NamedEnum<T>) {
+        enumCombo(label.c_str(), value);
+    }
+    // Optional fog overrides and colours have no plain control: the fog panel edits the
+    // scene's fog itself.
+}
+
+// The plain controls of the settings in one panel section: the shadow settings ("shadows",
+// "shadow_options.*") or the others, those whose entry has ui and that apply now.
+void settingControls(RenderSettings& r, bool shadowSettings) {
+    visitSettings(r, [&](const SettingSpec& spec, auto& value) {
+        const bool shadow = std::string_view(spec.key).starts_with("shadow");
+        if (!spec.ui || shadow != shadowSettings || (spec.applies && !spec.applies(r))) return;
+        settingControl(spec, value);
+    });
+}
 
 bool colorEdit(const char* label, Color3f& c) {
     float v[3] = {c.x, c.y, c.z};
@@ -76,29 +124,7 @@ bool directionEdit(const char* label, Vec3f& d) {
 
 void renderSection(ViewerState& s, UiState& ui) {
     RenderSettings& r = s.settings;
-    enumCombo("pipeline", r.pipeline, 4);
-    enumCombo("shading", r.shading, 3);
-    enumCombo("specular", r.specular, 2);
-    enumCombo("view", r.view, kViews);
-    enumCombo("texture filter", r.textureFilter, 3);
-    enumCombo("tone map", r.toneMap, 3);
-    ImGui::SliderFloat("exposure (EV)", &r.exposure, -8.0f, 8.0f, "%.2f");
-    enumCombo("encoding", r.encoding, 2, [](Encoding e) {
-        return e == Encoding::Srgb ? "srgb" : "linear";
-    });
-    if (r.shading == ShadingMode::Flat) enumCombo("flat point", r.flatPoint, 2);
-    if (r.shading != ShadingMode::Phong) {
-        ImGui::Checkbox("clamp vertex colours", &r.clampVertexColors);
-        if (r.shading == ShadingMode::Gouraud) ImGui::Checkbox("fog per vertex", &r.vertexFog);
-    }
-    if (r.pipeline == PipelineKind::ForwardPlus || r.pipeline == PipelineKind::Clustered ||
-        (r.pipeline == PipelineKind::Forward && r.forward.depthPrepass))
-        ImGui::Checkbox("rasterize twice", &r.rasterizeTwice);
-    if (r.pipeline == PipelineKind::Forward) {
-        ImGui::Checkbox("depth pre-pass", &r.forward.depthPrepass);
-        ImGui::Checkbox("front to back", &r.forward.sortFrontToBack);
-        ImGui::Checkbox("cull lights per object", &r.forward.cullLightsPerObject);
-    }
+    settingControls(r, false);
     // Render size: fixed presets or the window's size times a scale.
     ImGui::Checkbox("size follows window", &ui.followWindow);
     if (ui.followWindow) {
@@ -117,56 +143,25 @@ void renderSection(ViewerState& s, UiState& ui) {
             ImGui::EndCombo();
         }
     }
-    int threads = r.threads;
-    if (ImGui::SliderInt("threads (0: all)", &threads, 0, 64)) r.threads = threads;
 }
 
 void shadowSection(ViewerState& s) {
     RenderSettings& r = s.settings;
     ShadowOptions& o = r.shadowOptions;
-    enumCombo("technique", r.shadows, kShadowTechniques);
-    if (r.shadows == ShadowTechnique::Map) {
-        int log2Size = int(std::lround(std::log2(double(std::max(o.mapSize, 16)))));
-        char label[32];
-        std::snprintf(label, sizeof label, "%d", 1 << log2Size);
-        if (ImGui::SliderInt("map size", &log2Size, 6, 13, label)) o.mapSize = 1 << log2Size;
-        int pcf = o.pcf;
-        if (ImGui::SliderInt("PCF kernel", &pcf, 1, 15)) o.pcf = pcf | 1;
-        ImGui::SliderFloat("constant bias", &o.constantBias, 0.0f, 8.0f, "%.2f texels");
-        ImGui::SliderFloat("slope bias", &o.slopeBias, 0.0f, 8.0f, "%.2f texels");
-        ImGui::SliderFloat("normal bias", &o.normalBias, 0.0f, 8.0f, "%.2f texels");
-        ImGui::Checkbox("fit to view (directional)", &o.fitToView);
-        int soft = o.multiMap ? 1 : (o.soft ? 0 : 2);
-        ImGui::TextUnformatted("area lights:");
-        ImGui::SameLine();
-        bool changed = ImGui::RadioButton("PCSS", &soft, 0);
-        ImGui::SameLine();
-        changed |= ImGui::RadioButton("multi-map", &soft, 1);
-        ImGui::SameLine();
-        changed |= ImGui::RadioButton("hard", &soft, 2);
-        if (changed) o.soft = soft == 0, o.multiMap = soft == 1;
-        if (o.multiMap) {
-            int m = int(std::lround(std::log2(double(std::max(o.multiMapSize, 16)))));
-            std::snprintf(label, sizeof label, "%d", 1 << m);
-            if (ImGui::SliderInt("multi-map size", &m, 5, 11, label)) o.multiMapSize = 1 << m;
-        }
-    }
+    settingControls(r, true);
     if (r.shadows == ShadowTechnique::Izb) {
         ImGui::SliderInt("IZB grid (0: matched)", &o.izbGrid, 0, 4096);
         if (o.izbGrid > 0 && o.izbGrid < 16) o.izbGrid = 16;
     }
-    ImGui::SliderInt("area light samples (0: own)", &o.areaSamples, 0, 64);
-    ImGui::SliderInt("shadowed lights at most", &o.maxLights, 0, 64);
     ImGui::SliderInt("debug light (-1: first)", &o.debugLight, -1,
                      std::max(0, s.lightCount() - 1));
 }
 
 void fogSection(ViewerState& s) {
     Fog& f = s.fog();
-    enumCombo("fog mode", f.mode, 4, [](Fog::Mode m) { return shading::toString(m); });
+    enumCombo("fog mode", f.mode);
     if (f.mode == Fog::Mode::None) return;
-    if (enumCombo("distance", f.distance, 2, [](Fog::Distance d) { return shading::toString(d); }))
-        s.settings.fogDistance.reset();  // the scene's fog is edited directly
+    enumCombo("distance", f.distance);
     colorEdit("fog colour", f.color);
     if (f.mode == Fog::Mode::Linear) {
         ImGui::DragFloat("start", &f.start, 0.1f, 0.0f, 1e6f);

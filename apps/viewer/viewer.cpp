@@ -20,6 +20,7 @@
 
 #include "controls.h"
 #include "frame_worker.h"
+#include "core/statistics.h"
 #include "core/error.h"
 #include "core/timer.h"
 #include "io/image_io.h"
@@ -82,16 +83,6 @@ void writeWindow(SDL_Renderer* r, const std::string& path) {
     writePng(path, image, Encoding::Linear);  // the bytes as they are
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-double percentile(std::vector<double> v, double q) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
-}
 
 // The run's figures for `--stats json`; the first frame (caches, page faults) is left out.
 struct RunStats {
@@ -126,11 +117,9 @@ void upload(SDL_Texture* texture, const Frame& frame) {
 }  // namespace
 
 int runViewer(ViewerOptions o) {
-    // The CLI's fog distance becomes the scene's, which the panel edits.
-    if (o.settings.fogDistance) {
-        o.scene.scene.fog.distance = *o.settings.fogDistance;
-        o.settings.fogDistance.reset();
-    }
+    // The CLI's fog options become the scene's fog, which the panel edits.
+    o.scene.scene.fog = o.settings.fog.appliedTo(o.scene.scene.fog);
+    o.settings.fog = {};
     const bool headless = o.frames > 0;
     ViewerState state(std::move(o.scene), o.source, o.settings);
     state.generated = o.generated;
@@ -381,9 +370,9 @@ int runViewer(ViewerOptions o) {
         double total = 0;
         for (double ms : run.loopMs) total += ms;
         j["fps_mean"] = total > 0 ? 1000.0 * double(run.loopMs.size()) / total : 0.0;
-        j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run.loopMs, 0.9)},
-                         {"min", percentile(run.loopMs, 0)}, {"max", percentile(run.loopMs, 1)}};
-        j["render_ms"] = {{"median", median(run.renderMs)}, {"p90", percentile(run.renderMs, 0.9)}};
+        j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run.loopMs, 90)},
+                         {"min", percentile(run.loopMs, 0)}, {"max", percentile(run.loopMs, 100)}};
+        j["render_ms"] = {{"median", median(run.renderMs)}, {"p90", percentile(run.renderMs, 90)}};
         // Showing the previous frame while the next renders (medians): the texture upload
         // (encoding included), the panels (ImGui, drawing the texture and the panels), the
         // present.

@@ -27,8 +27,7 @@ ViewerState::ViewerState(LoadedScene loaded, std::string source, const RenderSet
     sceneCameras_ = int(scene_.cameras.size());
     scene_.cameras.push_back(Camera{});  // the viewer's camera, set every frame
     bounds_ = scene_.bounds();
-    lightBounds_ = source_ == "builtin:atrium" ? atriumLightBounds() : bounds_;
-    if (lightBounds_.empty()) lightBounds_ = {{-5, -5, -5}, {5, 5, 5}};
+    lightBounds_ = generatedLightBounds(source_, scene_);
     sceneLights_ = scene_.lights;
     useSceneCamera(settings.camera >= 0 ? settings.camera : scene_.activeCamera);
 }

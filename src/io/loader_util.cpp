@@ -113,11 +113,5 @@ std::string joinNames(const std::vector<std::string>& names) {
     return out;
 }
 
-std::string Range::describe() const {
-    if (lo == -kInf && hi == kInf) return "a finite number";
-    if (hi == kInf) return fmt::format("a number {} {}", loOpen ? ">" : ">=", lo);
-    if (lo == -kInf) return fmt::format("a number {} {}", hiOpen ? "<" : "<=", hi);
-    return fmt::format("a number in {}{}, {}{}", loOpen ? "(" : "[", lo, hi, hiOpen ? ")" : "]");
-}
 
 }  // namespace lucerna::loader

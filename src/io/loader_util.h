@@ -9,26 +9,17 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/range.h"
 #include "math/transform.h"
 #include "scene/scene.h"
 
 namespace lucerna::loader {
 
-// A numeric constraint of a scene or saved-view field, and its wording for "expected ..."
-// messages ("a number >= 0", "a number in [0, 180]").
-struct Range {
-    static constexpr double kInf = std::numeric_limits<double>::infinity();
-    double lo = -kInf, hi = kInf;
-    bool loOpen = false, hiOpen = false;
-
-    bool contains(double v) const {
-        return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
-    }
-    std::string describe() const;
-};
-inline constexpr Range kAnyNumber{};
-inline constexpr Range kPositive{0, Range::kInf, true, false};
-inline constexpr Range kNonNegative{0, Range::kInf, false, false};
+// Numeric constraints (core/range.h), by their old names.
+using lucerna::Range;
+using lucerna::kAnyNumber;
+using lucerna::kPositive;
+using lucerna::kNonNegative;
 
 // The accepted mesh file extensions, for messages.
 inline constexpr const char* kMeshExtensions = ".obj, .gltf or .glb";

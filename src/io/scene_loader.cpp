@@ -13,28 +13,6 @@
 
 namespace lucerna {
 
-void RenderSettingsOverrides::applyTo(RenderSettings& settings) const {
-    if (width) settings.width = *width;
-    if (height) settings.height = *height;
-    if (view) settings.view = *view;
-    if (encoding) settings.encoding = *encoding;
-    if (shading) settings.shading = *shading;
-    if (specular) settings.specular = *specular;
-    if (textureFilter) settings.textureFilter = *textureFilter;
-    if (pipeline) settings.pipeline = *pipeline;
-    if (shadows) settings.shadows = *shadows;
-    ShadowOptions& so = settings.shadowOptions;
-    if (shadowMapSize) so.mapSize = *shadowMapSize;
-    if (pcf) so.pcf = *pcf;
-    if (areaSamples) so.areaSamples = *areaSamples;
-    if (shadowBias) {
-        so.constantBias = shadowBias->x;
-        so.slopeBias = shadowBias->y;
-        so.normalBias = shadowBias->z;
-    }
-    if (softShadows) so.soft = *softShadows;
-}
-
 LoadedScene loadScene(const std::string& pathOrBuiltin) {
     constexpr std::string_view kBuiltin = "builtin:";
     if (pathOrBuiltin.starts_with(kBuiltin)) {

@@ -13,26 +13,11 @@
 
 namespace lucerna {
 
-// Render settings a scene file asked for; each is set only where the file names it, so that
-// the CLI's explicit options can override them field by field.
-struct RenderSettingsOverrides {
-    std::optional<int> width, height;
-    std::optional<DebugView> view;
-    std::optional<Encoding> encoding;
-    std::optional<ShadingMode> shading;
-    std::optional<SpecularModel> specular;
-    std::optional<TextureFilter> textureFilter;
-    std::optional<PipelineKind> pipeline;
-    std::optional<ShadowTechnique> shadows;
-    std::optional<int> shadowMapSize, pcf, areaSamples;
-    std::optional<Vec3f> shadowBias;  // constant, slope, normal [texels]
-    std::optional<bool> softShadows;
-    void applyTo(RenderSettings& settings) const;
-};
-
 struct LoadedScene {
     Scene scene;
-    RenderSettingsOverrides render;
+    // The defaults with what the scene file's [render] table sets; the CLI's explicit options
+    // and presets go over them.
+    RenderSettings settings;
     std::vector<std::string> warnings;  // things accepted but worth saying (ignored fields...)
 };
 

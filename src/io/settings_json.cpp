@@ -28,7 +28,7 @@
 #include "core/error.h"
 #include "io/image_io.h"
 #include "io/loader_util.h"
-#include "shading/fog.h"
+#include "io/settings_reader.h"
 
 namespace lucerna {
 
@@ -36,7 +36,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;
 // Generated lights make views large (~600 bytes a light); this still refuses absurd input.
 constexpr size_t kMaxViewBytes = size_t(256) << 20;
 
@@ -54,8 +54,6 @@ struct Named {
     const char* name;
 };
 
-constexpr Named<Encoding> kEncodingNames[] = {{Encoding::Srgb, "srgb"},
-                                              {Encoding::Linear, "linear"}};
 constexpr Named<Camera::Projection> kProjectionNames[] = {
     {Camera::Projection::Perspective, "perspective"},
     {Camera::Projection::Orthographic, "orthographic"}};
@@ -134,47 +132,30 @@ public:
             {number(v.x, field + "[0]"), number(v.y, field + "[1]"), number(v.z, field + "[2]")});
     }
 
+    // Every setting of the schema; a group's settings in a nested object, an unset optional
+    // as null.
     static Json settings(const RenderSettings& s) {
         Json j = Json::object();
-        j["width"] = s.width;
-        j["height"] = s.height;
-        j["threads"] = s.threads;
-        j["view"] = toString(s.view);
-        j["shading"] = toString(s.shading);
-        j["specular"] = toString(s.specular);
-        j["tonemap"] = toString(s.toneMap);
-        j["texture_filter"] = toString(s.textureFilter);
-        j["flat_point"] = toString(s.flatPoint);
-        j["clamp_vertex_colors"] = s.clampVertexColors;
-        j["vertex_fog"] = s.vertexFog;
-        j["exposure"] = number(s.exposure, "settings.exposure");
-        j["fog_distance"] = s.fogDistance ? Json(shading::toString(*s.fogDistance)) : Json(nullptr);
-        j["encoding"] = nameOf(kEncodingNames, s.encoding);
-        j["camera"] = s.camera;
-        j["pipeline"] = toString(s.pipeline);
-        j["rasterize_twice"] = s.rasterizeTwice;
-        j["forward"] = Json::object({{"cull_lights_per_object", s.forward.cullLightsPerObject},
-                                     {"sort_front_to_back", s.forward.sortFrontToBack},
-                                     {"depth_prepass", s.forward.depthPrepass}});
-        j["shadows"] = toString(s.shadows);
-        const ShadowOptions& o = s.shadowOptions;
-        const std::string so = "settings.shadow_options.";
-        Json k = Json::object();
-        k["map_size"] = o.mapSize;
-        k["pcf"] = o.pcf;
-        k["constant_bias"] = number(o.constantBias, so + "constant_bias");
-        k["slope_bias"] = number(o.slopeBias, so + "slope_bias");
-        k["normal_bias"] = number(o.normalBias, so + "normal_bias");
-        k["soft"] = o.soft;
-        k["multi_map"] = o.multiMap;
-        k["multi_map_size"] = o.multiMapSize;
-        k["fit_to_view"] = o.fitToView;
-        k["area_samples"] = o.areaSamples;
-        k["max_lights"] = o.maxLights;
-        k["debug_light"] = o.debugLight;
-        k["izb_grid"] = o.izbGrid;
-        j["shadow_options"] = std::move(k);
+        visitSettings(s, [&](const SettingSpec& spec, const auto& value) {
+            const std::string field = std::string("settings.") + spec.key;
+            Json& target = spec.group().empty() ? j : j[std::string(spec.group())];
+            target[std::string(spec.name())] = setting(value, field);
+        });
         return j;
+    }
+    template <class T>
+    static Json setting(const T& v, const std::string& field) {
+        if constexpr (IsOptional<T>::value) {
+            return v ? setting(*v, field) : Json(nullptr);
+        } else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, int>) {
+            return v;
+        } else if constexpr (std::is_same_v<T, float>) {
+            return number(v, field);
+        } else if constexpr (std::is_same_v<T, Color3f>) {
+            return vec3(v, field);
+        } else {
+            return toString(v);
+        }
     }
 
     static Json camera(const Camera& c) {
@@ -240,8 +221,8 @@ public:
 
     static Json fog(const Fog& f) {
         Json j = Json::object();
-        j["mode"] = shading::toString(f.mode);
-        j["distance"] = shading::toString(f.distance);
+        j["mode"] = toString(f.mode);
+        j["distance"] = toString(f.distance);
         j["color"] = vec3(f.color, "fog.color");
         j["start"] = number(f.start, "fog.start");
         j["end"] = number(f.end, "fog.end");
@@ -472,6 +453,45 @@ public:
         return Reader(*file_, *v, field(key));
     }
 
+    // The interface of loader::readSettings (settings_reader.h): the value at `key` when
+    // present, checked like the accessors above.
+    bool isNull(std::string_view key) {
+        const Json* v = get(key);
+        return v && v->is_null();
+    }
+    std::optional<int64_t> integer(std::string_view key, int64_t lo, int64_t hi) {
+        if (!present(key)) return (void)get(key), std::nullopt;
+        int value = 0;
+        integer(key, value, int(lo), int(hi));
+        return value;
+    }
+    std::optional<float> number(std::string_view key, Range range) {
+        if (!present(key)) return (void)get(key), std::nullopt;
+        float value = 0;
+        number(key, value, range);
+        return value;
+    }
+    std::optional<bool> boolean(std::string_view key) {
+        if (!present(key)) return (void)get(key), std::nullopt;
+        bool value = false;
+        boolean(key, value);
+        return value;
+    }
+    template <NamedEnum E>
+    std::optional<E> named(std::string_view key) {
+        if (!present(key)) return (void)get(key), std::nullopt;
+        E value{};
+        choice(key, value, parseEnum<E>, enumKind(E{}));
+        return value;
+    }
+    std::optional<Color3f> color(std::string_view key) {
+        if (!present(key)) return (void)get(key), std::nullopt;
+        Color3f value;
+        color(key, value);
+        return value;
+    }
+    std::optional<Reader> child(std::string_view key) { return object(key); }
+
     // Fails at the first key, in file order, that no accessor registered; `what` says where
     // ("in settings", "for a spot light").
     void finish(std::string_view what) const {
@@ -493,63 +513,8 @@ private:
     std::vector<std::string> known_;
 };
 
-Encoding parseEncoding(const std::string& name) {
-    return parseNamed(kEncodingNames, name, "encoding");
-}
-
-void readSettings(Reader& r, RenderSettings& s) {
-    constexpr int kMaxSide = RenderSettings::kMaxDimension;
-    constexpr int kMaxInt = std::numeric_limits<int>::max();
-    r.integer("width", s.width, 1, kMaxSide);
-    r.integer("height", s.height, 1, kMaxSide);
-    r.integer("threads", s.threads, 0, kMaxInt);
-    r.choice("view", s.view, parseDebugView, "view");
-    r.choice("shading", s.shading, parseShadingMode, "shading mode");
-    r.choice("specular", s.specular, parseSpecularModel, "specular model");
-    r.choice("tonemap", s.toneMap, parseToneMap, "tone map");
-    r.choice("texture_filter", s.textureFilter, parseTextureFilter, "texture filter");
-    r.choice("flat_point", s.flatPoint, parseFlatPoint, "flat point");
-    r.boolean("clamp_vertex_colors", s.clampVertexColors);
-    r.boolean("vertex_fog", s.vertexFog);
-    r.number("exposure", s.exposure, Range{-64, 64});
-    if (const Json* v = r.get("fog_distance")) {
-        if (v->is_null()) {
-            s.fogDistance.reset();
-        } else {
-            Fog::Distance d{};
-            r.choice("fog_distance", d, shading::parseFogDistance,
-                     "fog distance (or null: the scene fog's)");
-            s.fogDistance = d;
-        }
-    }
-    r.choice("encoding", s.encoding, parseEncoding, "encoding");
-    r.integer("camera", s.camera, -1, kMaxInt);
-    r.choice("pipeline", s.pipeline, parsePipeline, "pipeline");
-    r.boolean("rasterize_twice", s.rasterizeTwice);
-    if (auto f = r.object("forward")) {
-        f->boolean("cull_lights_per_object", s.forward.cullLightsPerObject);
-        f->boolean("sort_front_to_back", s.forward.sortFrontToBack);
-        f->boolean("depth_prepass", s.forward.depthPrepass);
-        f->finish("in settings.forward");
-    }
-    r.choice("shadows", s.shadows, parseShadowTechnique, "shadow technique");
-    if (auto o = r.object("shadow_options")) {
-        ShadowOptions& so = s.shadowOptions;
-        o->integer("map_size", so.mapSize, 16, kMaxSide);
-        o->integer("pcf", so.pcf, 1, 31);  // odd: validate() says so
-        o->number("constant_bias", so.constantBias, Range{0, 1000});
-        o->number("slope_bias", so.slopeBias, Range{0, 1000});
-        o->number("normal_bias", so.normalBias, Range{0, 1000});
-        o->boolean("soft", so.soft);
-        o->boolean("multi_map", so.multiMap);
-        o->integer("multi_map_size", so.multiMapSize, 16, kMaxSide);
-        o->boolean("fit_to_view", so.fitToView);
-        o->integer("area_samples", so.areaSamples, 0, 4096);
-        o->integer("max_lights", so.maxLights, 0, kMaxInt);
-        o->integer("debug_light", so.debugLight, -1, kMaxInt);
-        o->integer("izb_grid", so.izbGrid, 0, 16384);  // 1..15: validate() says why not
-        o->finish("in settings.shadow_options");
-    }
+void readSettingsObject(Reader& r, RenderSettings& s) {
+    loader::readSettings(r, s);
     r.finish("in settings");
     try {
         s.validate();
@@ -660,8 +625,8 @@ Light readLight(Reader& r) {
 
 Fog readFog(Reader& r) {
     Fog f;
-    r.choice("mode", f.mode, shading::parseFogMode, "fog mode");
-    r.choice("distance", f.distance, shading::parseFogDistance, "fog distance");
+    r.choice("mode", f.mode, parseEnum<Fog::Mode>, "fog mode");
+    r.choice("distance", f.distance, parseEnum<Fog::Distance>, "fog distance");
     r.color("color", f.color);
     r.number("start", f.start, kNonNegative);
     r.number("end", f.end, kNonNegative);
@@ -703,6 +668,10 @@ std::string savedViewToJson(const SavedView& view) {
     return text;
 }
 
+std::string settingsToJson(const RenderSettings& settings) {
+    return Writer::settings(settings).dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
 SavedView parseSavedViewJson(const std::string& text, const std::string& path) {
     Json doc;
     try {
@@ -727,7 +696,7 @@ SavedView parseSavedViewJson(const std::string& text, const std::string& path) {
     if (view.scene.empty())
         top.failKey("scene", "expected the scene to load (a file or builtin:NAME), got \"\"");
     if (auto s = top.object("settings")) {
-        readSettings(*s, view.settings);
+        readSettingsObject(*s, view.settings);
     } else {
         try {
             view.settings.validate();

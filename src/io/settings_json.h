@@ -2,10 +2,12 @@
 // reproduces the image the interactive viewer showed, bit for bit.
 //
 // Format (docs: this header; one object, keys in this order, 2-space indent):
-//   { "lucerna_view": 1, "scene": "builtin:demo",   (arrays of numbers on one line)
+//   { "lucerna_view": 2, "scene": "builtin:demo",   (arrays of numbers on one line)
 //     "settings": {...every RenderSettings field...},
 //     "camera": {...}, "lights": [{...}, ...], "fog": {...}, "ambient": [r, g, b] }
-// Enum values use the CLI's names (render_settings.h, shading/fog.h). Contracts:
+// "settings" holds every setting of the schema (scene/settings_schema.h) under its key, a
+// group's in a nested object ("shadow_options": {"pcf": 1, ...}), an unset fog override as
+// null. Enum values use the CLI's names. Contracts:
 // - Floats round-trip bit-exactly: each is written as the shortest decimal that reads back
 //   (through double, as nlohmann parses) as the same float, e.g. 0.1f as 0.1; where that
 //   double rounding could miss, as the exact double of the float (17 digits).
@@ -47,6 +49,9 @@ struct SavedView {
 // Error naming the field for a NaN or infinite value (other than an attenuation range of
 // +infinity).
 std::string savedViewToJson(const SavedView& view);
+// Every render setting as one compact JSON object, as a saved view's "settings" holds them (the
+// statistics echo). Throws Error naming a NaN or infinite field.
+std::string settingsToJson(const RenderSettings& settings);
 // Throws Error "PATH: FIELD: expected ..., got ..." for syntax errors (PATH:LINE:COLUMN),
 // unknown keys (named, with the valid ones), wrong types, bad enum names (listing the valid
 // ones) and out-of-range values; then settings.validate() and camera.validate() run and their

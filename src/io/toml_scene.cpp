@@ -28,6 +28,7 @@
 #include "core/error.h"
 #include "io/loader_util.h"
 #include "io/scene_loader.h"
+#include "io/settings_reader.h"
 #include "scene/light_generator.h"
 #include "scene/primitives.h"
 
@@ -260,6 +261,29 @@ public:
                            loader::joinNames(valid)));
     }
 
+    // The interface of loader::readSettings (settings_reader.h).
+    template <NamedEnum E>
+    std::optional<E> named(std::string_view key) {
+        const toml::node* node = get(key);
+        if (!node) return std::nullopt;
+        const auto* s = node->as_string();
+        if (!s)
+            failAt(*node, field(key),
+                   fmt::format("expected a string naming the {}, one of: {}; got {}",
+                               enumKind(E{}), enumList<E>(), typeName(*node)));
+        try {
+            return parseEnum<E>(s->get());
+        } catch (const Error& e) {
+            failAt(*node, field(key), e.what());
+        }
+    }
+    bool isNull(std::string_view) const { return false; }  // TOML has no null
+    std::optional<Reader> child(std::string_view key) {
+        const toml::table* t = table(key);
+        if (!t) return std::nullopt;
+        return Reader(*file_, *t, field(key));
+    }
+
     const toml::table* table(std::string_view key) {
         const toml::node* node = get(key);
         if (!node) return nullptr;
@@ -389,39 +413,13 @@ public:
 
 private:
     void parseRender(Reader& r) {
-        RenderSettingsOverrides& o = out_.render;
-        if (auto w = r.integer("width", 1, RenderSettings::kMaxDimension)) o.width = int(*w);
-        if (auto h = r.integer("height", 1, RenderSettings::kMaxDimension)) o.height = int(*h);
-        // Names parsed by the settings' own parse functions, errors placed at the key.
-        auto named = [&](const char* key, auto parseName, auto& field) {
-            if (auto text = r.string(key)) {
-                try {
-                    field = parseName(*text);
-                } catch (const Error& e) {
-                    r.failKey(key, e.what());
-                }
-            }
-        };
-        named("view", parseDebugView, o.view);
-        named("shading", parseShadingMode, o.shading);
-        named("specular", parseSpecularModel, o.specular);
-        named("texture_filter", parseTextureFilter, o.textureFilter);
-        named("pipeline", parsePipeline, o.pipeline);
-        // Shadows (the CLI's --shadows, --shadow-map-size, --pcf, --shadow-bias, --no-pcss,
-        // --area-samples); the CLI's options win over these.
-        named("shadows", parseShadowTechnique, o.shadows);
-        if (auto v = r.integer("shadow_map_size", 16, RenderSettings::kMaxDimension))
-            o.shadowMapSize = int(*v);
-        if (auto v = r.integer("pcf", 1, 31)) {
-            if (*v % 2 == 0) r.failKey("pcf", fmt::format("expected an odd kernel side, got {}", *v));
-            o.pcf = int(*v);
-        }
-        o.shadowBias = r.vec3("shadow_bias", kNonNegative);
-        o.softShadows = r.boolean("soft_shadows");
-        if (auto v = r.integer("area_samples", 1, 4096)) o.areaSamples = int(*v);
-        o.encoding = r.choice<Encoding>("encoding", "encoding",
-                                        {{"srgb", Encoding::Srgb}, {"linear", Encoding::Linear}});
+        loader::readSettings(r, out_.settings);
         r.finish("in the [render] table");
+        try {
+            out_.settings.validate();
+        } catch (const Error& e) {
+            fail("{}: [render]: {}", r.where(), e.what());
+        }
     }
 
     Camera parseCamera(Reader& r, std::string defaultName) {

@@ -411,8 +411,7 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     ctx.eye = camera.eye;
     ctx.orthographic = camera.projection == Camera::Projection::Orthographic;
     ctx.towardsViewer = normalize(camera.eye - camera.target);
-    ctx.fog = scene.fog;
-    if (settings.fogDistance) ctx.fog.distance = *settings.fogDistance;
+    ctx.fog = settings.fog.appliedTo(scene.fog);
     ctx.vertexFog = settings.vertexFog;
     ctx.viewFromWorld = camera.viewFromWorld();
     ctx.view = settings.view;

@@ -504,4 +504,10 @@ Bounds3f atriumLightBounds() {
             {kHallHalfLength - 0.5f, kHallHeight - 0.5f, kHallHalfWidth - 0.5f}};
 }
 
+Bounds3f generatedLightBounds(const std::string& source, const Scene& scene) {
+    if (source == "builtin:atrium") return atriumLightBounds();
+    const Bounds3f b = scene.bounds();
+    return b.empty() ? Bounds3f{{-5, -5, -5}, {5, 5, 5}} : b;
+}
+
 }  // namespace lucerna

@@ -21,4 +21,9 @@ Scene makeBuiltinScene(const std::string& name);
 // inside the walls, the floor and the wall tops).
 Bounds3f atriumLightBounds();
 
+// Where generated lights go for a scene loaded from `source` (the loadScene() argument): the
+// atrium's interior for builtin:atrium, else the scene's bounds (a 10-unit cube about the
+// origin for an empty scene).
+Bounds3f generatedLightBounds(const std::string& source, const Scene& scene);
+
 }  // namespace lucerna

@@ -1,6 +1,7 @@
 // Fog settings (DESIGN §4): c = f·cs + (1 − f)·cf, with f clamped to [0, 1].
 #pragma once
 
+#include "core/enum_names.h"
 #include "math/vec.h"
 
 namespace lucerna {
@@ -23,5 +24,18 @@ struct Fog {
     float end = 100.0f;
     float density = 0.02f;
 };
+
+inline constexpr EnumName<Fog::Mode> kFogModeNames[] = {{Fog::Mode::None, "none"},
+                                                        {Fog::Mode::Linear, "linear"},
+                                                        {Fog::Mode::Exponential, "exp"},
+                                                        {Fog::Mode::Exponential2, "exp2"}};
+constexpr std::span<const EnumName<Fog::Mode>> enumNames(Fog::Mode) { return kFogModeNames; }
+constexpr const char* enumKind(Fog::Mode) { return "fog mode"; }
+inline constexpr EnumName<Fog::Distance> kFogDistanceNames[] = {
+    {Fog::Distance::Plane, "plane"}, {Fog::Distance::Radial, "radial"}};
+constexpr std::span<const EnumName<Fog::Distance>> enumNames(Fog::Distance) {
+    return kFogDistanceNames;
+}
+constexpr const char* enumKind(Fog::Distance) { return "fog distance"; }
 
 }  // namespace lucerna

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "core/enum_names.h"
 #include "core/image.h"
 #include "scene/fog.h"
 
@@ -52,6 +53,33 @@ enum class DebugView {
     Penumbra
 };
 
+inline constexpr EnumName<DebugView> kDebugViewNames[] = {
+    {DebugView::Shaded, "shaded"},
+    {DebugView::Depth, "depth"},
+    {DebugView::Normal, "normal"},
+    {DebugView::PrimitiveId, "primitive-id"},
+    {DebugView::Overdraw, "overdraw"},
+    {DebugView::Ambient, "ambient"},
+    {DebugView::Diffuse, "diffuse"},
+    {DebugView::Specular, "specular"},
+    {DebugView::Emission, "emission"},
+    {DebugView::Albedo, "albedo"},
+    {DebugView::GBufferDepth, "gbuffer-depth"},
+    {DebugView::GBufferNormal, "gbuffer-normal"},
+    {DebugView::GBufferDiffuse, "gbuffer-diffuse"},
+    {DebugView::GBufferSpecular, "gbuffer-specular"},
+    {DebugView::GBufferShininess, "gbuffer-shininess"},
+    {DebugView::GBufferEmission, "gbuffer-emission"},
+    {DebugView::LightHeatmap, "light-heatmap"},
+    {DebugView::ShadowMap, "shadow-map"},
+    {DebugView::ShadowMask, "shadow-mask"},
+    {DebugView::IzbSamples, "izb-samples"},
+    {DebugView::ShadowError, "shadow-error"},
+    {DebugView::Penumbra, "penumbra"},
+};
+constexpr std::span<const EnumName<DebugView>> enumNames(DebugView) { return kDebugViewNames; }
+constexpr const char* enumKind(DebugView) { return "view"; }
+
 // Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
 inline bool isColorView(DebugView v) {
     return v == DebugView::Shaded || (v >= DebugView::Ambient && v <= DebugView::Albedo);
@@ -68,12 +96,20 @@ inline bool isShadowView(DebugView v) {
            v == DebugView::Penumbra;
 }
 
-// Shadow technique (issue 4, CLI `--shadows`): none, shadow maps (src/shadows/shadow_map.h,
+// Shadow technique (CLI `--shadows`): none, shadow maps (src/shadows/shadow_map.h,
 // with PCF and PCSS for area lights) or Embree shadow rays (src/shadows/raytraced.h, the
 // ground truth); the screen-space techniques (src/shadows/screen_shadows.h), which shadow the
 // camera's visible pixels: the irregular z-buffer (irregular_zbuffer.h), shadow volumes and
 // planar projected shadows.
 enum class ShadowTechnique { None, Map, RayTraced, Izb, Volume, Planar };
+inline constexpr EnumName<ShadowTechnique> kShadowTechniqueNames[] = {
+    {ShadowTechnique::None, "none"},     {ShadowTechnique::Map, "map"},
+    {ShadowTechnique::RayTraced, "raytraced"}, {ShadowTechnique::Izb, "izb"},
+    {ShadowTechnique::Volume, "volume"}, {ShadowTechnique::Planar, "planar"}};
+constexpr std::span<const EnumName<ShadowTechnique>> enumNames(ShadowTechnique) {
+    return kShadowTechniqueNames;
+}
+constexpr const char* enumKind(ShadowTechnique) { return "shadow technique"; }
 
 // Techniques that compute a mask over the camera's pixels (per-pixel shading only).
 inline bool isScreenShadow(ShadowTechnique t) {
@@ -81,18 +117,26 @@ inline bool isScreenShadow(ShadowTechnique t) {
            t == ShadowTechnique::Planar;
 }
 
-// Parameters of the shadow techniques; units in brackets.
+// Area lights' shadow maps: PCSS (Fernando 2005) from one map at the centre, one hard cube map
+// per light sample averaged per point (soft shadows from several maps), or one hard map.
+enum class SoftShadows { Pcss, MultiMap, Hard };
+inline constexpr EnumName<SoftShadows> kSoftShadowsNames[] = {
+    {SoftShadows::Pcss, "pcss"}, {SoftShadows::MultiMap, "multimap"}, {SoftShadows::Hard, "hard"}};
+constexpr std::span<const EnumName<SoftShadows>> enumNames(SoftShadows) {
+    return kSoftShadowsNames;
+}
+constexpr const char* enumKind(SoftShadows) { return "soft shadow method"; }
+
+// Parameters of the shadow techniques; units in brackets. Ranges: settings_schema.h.
 struct ShadowOptions {
     int mapSize = 2048;         // texels per side of each map (cube maps: per face), 16..16384
     int pcf = 1;                // PCF kernel side in texels (odd, 1..31); 1: one tap, hard
     float constantBias = 0.5f;  // depth bias [texels of the map at the receiver]
     float slopeBias = 1.0f;     // depth bias × tan(angle between normal and light) [texels]
     float normalBias = 1.0f;    // receiver moved along its geometric normal [texels]
-    bool soft = true;           // area lights: PCSS (maps); false: hard map from the centre
-    // Area lights, instead of PCSS: one hard cube map of multiMapSize² texels per face from each
-    // of the light's samples (the points the lighting uses), averaged per point — soft shadows
-    // from several shadow maps over the light's area. --soft-shadows multimap.
-    bool multiMap = false;
+    // Area lights' maps; MultiMap: one hard cube map of multiMapSize² texels per face from each
+    // of the light's samples (the points the lighting uses), averaged per point.
+    SoftShadows softShadows = SoftShadows::Pcss;
     int multiMapSize = 512;
     // Directional maps: fitted across the light to the visible part of the scene (false: to
     // the whole scene's bounds).
@@ -107,6 +151,14 @@ struct ShadowOptions {
 // Texture filtering (src/shading/texture_sampler.h): nearest texel, bilinear on level 0, or
 // trilinear across the mip chain with the level of detail from the 2×2 quad's derivatives.
 enum class TextureFilter { Nearest, Bilinear, Trilinear };
+inline constexpr EnumName<TextureFilter> kTextureFilterNames[] = {
+    {TextureFilter::Nearest, "nearest"},
+    {TextureFilter::Bilinear, "bilinear"},
+    {TextureFilter::Trilinear, "trilinear"}};
+constexpr std::span<const EnumName<TextureFilter>> enumNames(TextureFilter) {
+    return kTextureFilterNames;
+}
+constexpr const char* enumKind(TextureFilter) { return "texture filter"; }
 
 // Shading frequency (how often the illumination model is evaluated).
 enum class ShadingMode {
@@ -114,9 +166,21 @@ enum class ShadingMode {
     Gouraud,  // at the vertices, colours interpolated
     Phong     // per pixel, normals interpolated and renormalised
 };
+inline constexpr EnumName<ShadingMode> kShadingModeNames[] = {
+    {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};
+constexpr std::span<const EnumName<ShadingMode>> enumNames(ShadingMode) {
+    return kShadingModeNames;
+}
+constexpr const char* enumKind(ShadingMode) { return "shading mode"; }
 
 // The specular term's Σ: Phong's reflected vector or Blinn's halfway vector.
 enum class SpecularModel { Phong, Blinn };
+inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {
+    {SpecularModel::Phong, "phong"}, {SpecularModel::Blinn, "blinn"}};
+constexpr std::span<const EnumName<SpecularModel>> enumNames(SpecularModel) {
+    return kSpecularModelNames;
+}
+constexpr const char* enumKind(SpecularModel) { return "specular model"; }
 
 // Where flat shading evaluates the illumination model once per triangle.
 enum class FlatPoint {
@@ -124,6 +188,10 @@ enum class FlatPoint {
     LastVertex  // OpenGL's provoking vertex (GL 2.1 §2.14.7, GL_TRIANGLES): the triangle's third
                 // vertex, with that vertex's normal
 };
+inline constexpr EnumName<FlatPoint> kFlatPointNames[] = {{FlatPoint::Centroid, "centroid"},
+                                                          {FlatPoint::LastVertex, "last-vertex"}};
+constexpr std::span<const EnumName<FlatPoint>> enumNames(FlatPoint) { return kFlatPointNames; }
+constexpr const char* enumKind(FlatPoint) { return "flat point"; }
 
 // Named bundles of settings (CLI `--preset`), applied before any explicit option.
 //   none    the defaults
@@ -133,8 +201,12 @@ enum class FlatPoint {
 //           fragment by eye-plane distance, linear encoding, clamp tone curve at exposure 0.
 //           Lights, materials and fog come from the scene.
 enum class Preset { None, OpenGL };
+inline constexpr EnumName<Preset> kPresetNames[] = {{Preset::None, "none"},
+                                                    {Preset::OpenGL, "opengl"}};
+constexpr std::span<const EnumName<Preset>> enumNames(Preset) { return kPresetNames; }
+constexpr const char* enumKind(Preset) { return "preset"; }
 
-// The many-light pipelines (src/pipelines, issue 5): they feed the same illumination model and
+// The many-light pipelines (src/pipelines): they feed the same illumination model and
 // differ in which points and which lights they give it.
 enum class PipelineKind {
     Forward,      // each object shaded as drawn, with the lights that reach its bounds
@@ -142,10 +214,43 @@ enum class PipelineKind {
     ForwardPlus,  // depth pre-pass, lights culled per 16×16 tile, then forward shading
     Clustered     // lights assigned to tiles × exponential depth slices
 };
+inline constexpr EnumName<PipelineKind> kPipelineNames[] = {
+    {PipelineKind::Forward, "forward"},
+    {PipelineKind::Deferred, "deferred"},
+    {PipelineKind::ForwardPlus, "forward-plus"},
+    {PipelineKind::Clustered, "clustered"}};
+constexpr std::span<const EnumName<PipelineKind>> enumNames(PipelineKind) {
+    return kPipelineNames;
+}
+constexpr const char* enumKind(PipelineKind) { return "pipeline"; }
 
 // The tone curve applied to the shaded view's linear colour after exposure
 // (src/shading/tonemap.h): saturate, Reinhard per channel, or Narkowicz's ACES fit.
 enum class ToneMap { Clamp, Reinhard, Aces };
+inline constexpr EnumName<ToneMap> kToneMapNames[] = {
+    {ToneMap::Clamp, "clamp"}, {ToneMap::Reinhard, "reinhard"}, {ToneMap::Aces, "aces"}};
+constexpr std::span<const EnumName<ToneMap>> enumNames(ToneMap) { return kToneMapNames; }
+constexpr const char* enumKind(ToneMap) { return "tone map"; }
+
+// The scene fog's parameters a frame may override (CLI `--fog`, `--fog-start`, ...; a scene
+// file's [render.fog]; a saved view's settings.fog): each unset one keeps the scene's.
+struct FogOverrides {
+    std::optional<Fog::Mode> mode;
+    std::optional<Fog::Distance> distance;
+    std::optional<Color3f> color;
+    std::optional<float> start, end, density;
+    // `scene` with the set fields replaced.
+    Fog appliedTo(Fog scene) const {
+        if (mode) scene.mode = *mode;
+        if (distance) scene.distance = *distance;
+        if (color) scene.color = *color;
+        if (start) scene.start = *start;
+        if (end) scene.end = *end;
+        if (density) scene.density = *density;
+        return scene;
+    }
+    bool operator==(const FogOverrides&) const = default;
+};
 
 struct RenderSettings {
     int width = 1280;
@@ -164,8 +269,8 @@ struct RenderSettings {
     // interpolated eye distance, GL 2.1 §3.10's reference (what Mesa computes). Phong and flat
     // always evaluate fog per fragment.
     bool vertexFog = true;
-    float exposure = 0.0f;                   // EV stops: colours are scaled by 2^exposure
-    std::optional<Fog::Distance> fogDistance;  // overrides the scene fog's distance
+    float exposure = 0.0f;  // EV stops: colours are scaled by 2^exposure
+    FogOverrides fog;       // over the scene's fog
     Encoding encoding = Encoding::Srgb;
     int camera = -1;  // index into Scene::cameras; -1: the scene's active camera
 
@@ -185,33 +290,15 @@ struct RenderSettings {
 
     // Largest accepted side, so an absurd size fails before any allocation.
     static constexpr int kMaxDimension = 16384;
-    // Throws Error for a zero, negative or absurd size, and for a pipeline other than forward
-    // with flat or Gouraud shading (only forward lights vertices).
+    // Throws Error for a field outside its range (settings_schema.h) and for combinations no
+    // technique renders: a pipeline other than forward with flat or Gouraud shading (only
+    // forward lights vertices), a view its pipeline lacks, screen-space shadows without
+    // per-pixel shading, an even PCF kernel, an IZB grid of 1..15 cells.
     void validate() const;
 };
 
-// Names used by the CLI and the scene format ("depth", "normal", ...; "flat", "gouraud",
-// "phong"; "phong", "blinn"). The parse functions throw Error listing the valid names.
-const char* toString(DebugView view);
-DebugView parseDebugView(const std::string& name);
-const char* toString(ShadingMode mode);
-ShadingMode parseShadingMode(const std::string& name);
-const char* toString(SpecularModel model);
-SpecularModel parseSpecularModel(const std::string& name);
-const char* toString(ToneMap op);
-ToneMap parseToneMap(const std::string& name);
-const char* toString(FlatPoint point);  // "centroid", "last-vertex"
-FlatPoint parseFlatPoint(const std::string& name);
-const char* toString(PipelineKind kind);  // "forward", "deferred", "forward-plus", "clustered"
-PipelineKind parsePipeline(const std::string& name);
-const char* toString(Preset preset);    // "none", "opengl"
-Preset parsePreset(const std::string& name);
 // Sets the fields `preset` bundles (see Preset) and leaves the others (size, view, threads,
 // camera, texture filter) as they are. Preset::None changes nothing.
 void applyPreset(Preset preset, RenderSettings& settings);
-const char* toString(TextureFilter filter);
-TextureFilter parseTextureFilter(const std::string& name);
-const char* toString(ShadowTechnique technique);  // "none", "map", "raytraced", "izb", ...
-ShadowTechnique parseShadowTechnique(const std::string& name);
 
 }  // namespace lucerna

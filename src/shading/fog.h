@@ -14,7 +14,7 @@
 //   Fog::Distance::Plane   the eye-plane depth −z_view (OpenGL's usual approximation |z_eye|),
 //   Fog::Distance::Radial  the Euclidean distance |p_view| from the eye (≥ plane depth; no fog
 //                          change when the camera turns in place).
-// CLI: `--fog none|linear|exp|exp2`, `--fog-distance plane|radial` (names parsed here).
+// CLI: `--fog none|linear|exp|exp2`, `--fog-distance plane|radial` (names: scene/fog.h).
 //
 // Degenerate parameters (chosen, documented, tested; never NaN, always f ∈ [0, 1]):
 //   - start ≥ end (linear): a step at start, f = 1 for z < start, else 0. OpenGL leaves
@@ -160,47 +160,6 @@ F fogDistance(const Fog& fog, const F& viewX, const F& viewY, const F& viewZ) {
 template <class F, class C>
 C applyFog(const F& f, const C& colour, const C& fogColour) {
     return colour * f + fogColour * (F(1.0f) - f);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Names for the CLI and scene files: "none|linear|exp|exp2" and "plane|radial".
-inline constexpr std::pair<Fog::Mode, const char*> kFogModeNames[] = {
-    {Fog::Mode::None, "none"},
-    {Fog::Mode::Linear, "linear"},
-    {Fog::Mode::Exponential, "exp"},
-    {Fog::Mode::Exponential2, "exp2"},
-};
-inline constexpr std::pair<Fog::Distance, const char*> kFogDistanceNames[] = {
-    {Fog::Distance::Plane, "plane"},
-    {Fog::Distance::Radial, "radial"},
-};
-
-inline const char* toString(Fog::Mode mode) {
-    for (const auto& [m, n] : kFogModeNames)
-        if (m == mode) return n;
-    return "?";
-}
-inline const char* toString(Fog::Distance distance) {
-    for (const auto& [d, n] : kFogDistanceNames)
-        if (d == distance) return n;
-    return "?";
-}
-
-inline Fog::Mode parseFogMode(const std::string& name) {
-    std::string valid;
-    for (const auto& [m, n] : kFogModeNames) {
-        if (name == n) return m;
-        valid += valid.empty() ? n : std::string(", ") + n;
-    }
-    fail("unknown fog mode '{}', expected one of: {}", name, valid);
-}
-inline Fog::Distance parseFogDistance(const std::string& name) {
-    std::string valid;
-    for (const auto& [d, n] : kFogDistanceNames) {
-        if (name == n) return d;
-        valid += valid.empty() ? n : std::string(", ") + n;
-    }
-    fail("unknown fog distance '{}', expected one of: {}", name, valid);
 }
 
 }  // namespace lucerna::shading

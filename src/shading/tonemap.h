@@ -140,8 +140,4 @@ inline size_t toneMapPlanes(ToneMap op, const float* const src[4], float* const 
     return toneMapPlanes<ToneMap::Clamp>(src, dst, count, exposure);
 }
 
-// The enum and its names ("clamp|reinhard|aces") live with the render settings, one layer down.
-using lucerna::parseToneMap;
-using lucerna::toString;
-
 }  // namespace lucerna::shading

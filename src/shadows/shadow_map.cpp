@@ -235,7 +235,7 @@ F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
     if (!lanes::any(use)) return F(1.0f);
     const F slope = F(o.slopeBias) * tanTheta;
     F vis;
-    if (m.lightSize > 0.0f && o.soft && v.perspective) {
+    if (m.lightSize > 0.0f && o.softShadows == SoftShadows::Pcss && v.perspective) {
         // PCSS (Fernando 2005). 1. Blocker search over the part of the map that can hide the
         // light (blockers down to a third of the receiver's depth): radius w/(d_r·s) texels.
         const F perDepth(v.texelScale);
@@ -420,7 +420,8 @@ double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
         ++shadowed;
         casts_[li] = 1;
         mapIndex_[li] = int(maps_.size());
-        if (std::holds_alternative<AreaLight>(light.shape) && options.multiMap) {
+        if (std::holds_alternative<AreaLight>(light.shape) &&
+            options.softShadows == SoftShadows::MultiMap) {
             // One hard cube map per sample of the light (prepareLights' sample points).
             const std::vector<shading::PreparedLight> samples =
                 shading::prepareLights({&light, 1}, options.areaSamples);

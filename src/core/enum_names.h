@@ -1,0 +1,71 @@
+// Names of enum values, one idiom for every enum the front ends spell (CLI, scene files, saved
+// views, the viewer): next to the enum, in its namespace, two constexpr functions found by
+// argument-dependent lookup,
+//
+//     enum class ToneMap { Clamp, Reinhard, Aces };
+//     constexpr std::span<const EnumName<ToneMap>> enumNames(ToneMap) { return kToneMapNames; }
+//     constexpr const char* enumKind(ToneMap) { return "tone map"; }
+//
+// with the table listing every value once, in the order help texts and menus show them. Then
+// toString(e), parseEnum<E>(name) and enumList<E>() work for it; nothing else is written per
+// enum.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "core/error.h"
+
+namespace lucerna {
+
+template <class E>
+struct EnumName {
+    E value;
+    const char* name;  // lower case, words joined by '-' ("forward-plus")
+};
+
+template <class E>
+concept NamedEnum = std::is_enum_v<E> && requires(E e) {
+    { enumNames(e) } -> std::convertible_to<std::span<const EnumName<E>>>;
+    { enumKind(e) } -> std::convertible_to<const char*>;
+};
+
+template <NamedEnum E>
+constexpr std::span<const EnumName<E>> namesOf() {
+    return enumNames(E{});
+}
+
+// The value's name; "?" for a value outside the table (a cast from an integer).
+template <NamedEnum E>
+constexpr const char* toString(E value) {
+    for (const EnumName<E>& n : namesOf<E>())
+        if (n.value == value) return n.name;
+    return "?";
+}
+
+// "a, b, c": every name, in table order.
+template <NamedEnum E>
+std::string enumList() {
+    std::string list;
+    for (const EnumName<E>& n : namesOf<E>()) list += (list.empty() ? "" : ", ") + std::string(n.name);
+    return list;
+}
+
+// The value named `name`; throws Error "unknown tone map 'x', expected one of: clamp, ...".
+template <NamedEnum E>
+E parseEnum(std::string_view name) {
+    for (const EnumName<E>& n : namesOf<E>())
+        if (name == n.name) return n.value;
+    fail("unknown {} '{}', expected one of: {}", enumKind(E{}), name, enumList<E>());
+}
+
+// Whether `name` names a value of E.
+template <NamedEnum E>
+bool isEnumName(std::string_view name) {
+    for (const EnumName<E>& n : namesOf<E>())
+        if (name == n.name) return true;
+    return false;
+}
+
+}  // namespace lucerna
