@@ -224,7 +224,11 @@ int runBenchFrame(const RenderOptions& ro, const BenchOptions& bo, CLI::App& app
     return benchFrame(bo, loaded.scene, settings, source);
 }
 
-int runInfo() {
+int runInfo(bool settings) {
+    if (settings) {
+        fmt::print("{}", cli::settingsMarkdown());
+        return 0;
+    }
     fmt::print("lucerna {}\n", LUCERNA_VERSION);
     fmt::print("simd: {} ({} lanes per kernel, {} native float lanes)\n", simd::targetName(),
                simd::kLanes, simd::nativeLanes());
@@ -339,7 +343,10 @@ int main(int argc, char** argv) {
     benchFrameCmd->add_option("--frames", bo.frames, "frames timed, the median reported (default 15)");
     benchFrameCmd->add_option("--json", bo.json, "also write the results as JSON to this file");
 
-    app.add_subcommand("info", "version, SIMD target and thread count");
+    bool infoSettings = false;
+    app.add_subcommand("info", "version, SIMD target and thread count")
+        ->add_flag("--settings", infoSettings,
+                   "instead: every render setting as a Markdown table (docs/settings.md)");
 
     try {
         app.parse(argc, argv);
@@ -347,7 +354,7 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : kUsageError;
     }
     try {
-        if (app.got_subcommand("info")) return runInfo();
+        if (app.got_subcommand("info")) return runInfo(infoSettings);
         if (app.got_subcommand("view")) {
             ro.sceneGiven = viewScene->count() > 0;
             return runView(ro, vo, *view);

@@ -190,6 +190,33 @@ void SettingsOptions::applyTo(RenderSettings& settings) const {
     });
 }
 
+std::string settingsMarkdown() {
+    std::string md =
+        "| key (`[render]`, saved view) | flag | values | default | meaning |\n"
+        "|---|---|---|---|---|\n";
+    const RenderSettings defaults;
+    visitSettings(defaults, [&](const SettingSpec& spec, const auto& value) {
+        using T = std::decay_t<decltype(value)>;
+        using V = typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
+        std::string values;
+        if constexpr (std::is_same_v<V, bool>) {
+            values = fmt::format("boolean (`{}`: false)", negationOf(spec));
+        } else if constexpr (std::is_same_v<V, int>) {
+            values = describeInteger(spec.range);
+        } else if constexpr (std::is_same_v<V, float>) {
+            values = spec.range.describe();
+        } else if constexpr (std::is_same_v<V, Color3f>) {
+            values = "R,G,B (TOML, JSON: [r, g, b]), each " + spec.range.describe();
+        } else {
+            for (const EnumName<V>& n : namesOf<V>())
+                values += (values.empty() ? "`" : ", `") + std::string(n.name) + "`";
+        }
+        md += fmt::format("| `{}` | `{}` | {} | {} | {} |\n", spec.key, spec.flag, values,
+                          defaultText(value), spec.help);
+    });
+    return md;
+}
+
 void LightOptions::add(CLI::App* cmd) {
     cmd->add_option("--lights", count,
                     "generate N point lights where the benchmark puts them (0: the scene's "

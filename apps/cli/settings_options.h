@@ -37,6 +37,10 @@ private:
     std::vector<std::pair<CLI::Option*, std::unique_ptr<std::string>>> size_, shadowBias_;
 };
 
+// Every setting as a Markdown table (key, flag, values, default, meaning): `lucerna info
+// --settings`, the source of docs/settings.md.
+std::string settingsMarkdown();
+
 // `--lights N` and its companions: N seeded point lights (scene/light_generator.h) where the
 // benchmark puts them (builtin_scenes.h, generatedLightBounds).
 struct LightOptions {

@@ -50,7 +50,7 @@
 //
 // Cost: one depth pass per view (6 for cube maps) plus a parallel copy that linearises the
 // depth; lookups are 1 (hard), K² (PCF) or 36 + 64 (PCSS) gathers per point and light.
-// CLI: `--shadows map`, `--shadow-map-size N`, `--pcf K`, `--shadow-bias C,S,N`, `--no-pcss`.
+// CLI: `--shadows map`, `--shadow-map-size N`, `--pcf K`, `--shadow-bias C,S,N`, `--soft-shadows pcss|multimap|hard`.
 #pragma once
 
 #include <cstddef>
