@@ -186,9 +186,11 @@ TEST(SettingsSchema, HelpListsEveryEnumValue) {
         using T = std::decay_t<decltype(value)>;
         using V = typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
         EXPECT_THAT(help, HasSubstr(spec.flag));
-        if constexpr (NamedEnum<V>)
-            for (const EnumName<V>& n : namesOf<V>())
+        if constexpr (NamedEnum<V>) {
+            for (const EnumName<V>& n : namesOf<V>()) {
                 EXPECT_THAT(help, HasSubstr(n.name)) << spec.flag;
+            }
+        }
     });
 }
 

@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "controls.h"
@@ -114,99 +115,120 @@ void upload(SDL_Texture* texture, const Frame& frame) {
     SDL_UnlockTexture(texture);
 }
 
-}  // namespace
+// The viewer's main loop, one step a method. Headless, in lockstep: iteration i submits frame
+// i, shows frame i − 1 while it renders, then waits for it; the extra last iteration only shows
+// (and screenshots) frame N − 1. Interactive: a frame is submitted whenever the worker is free
+// and shown when it is done, while the panels and the camera run at up to ~60 Hz, so a slow
+// frame (thousands of large lights) never freezes the controls.
+class ViewerLoop {
+public:
+    explicit ViewerLoop(ViewerOptions options)
+        : o_(std::move(options)), headless_(o_.frames > 0), state_(start(o_)), worker_(state_.scene()) {
+        state_.generated = o_.generated;
+        state_.animation = o_.animation;
+        state_.camera.mode = o_.orbit ? CameraControl::Mode::Orbit : CameraControl::Mode::Fly;
+        ui_.panels = o_.panels;
+        ui_.followWindow = o_.followWindow;
+        ui_.renderScale = std::clamp(o_.renderScale, 0.05f, 1.0f);
+        ui_.sceneCamera = o_.settings.camera >= 0 ? o_.settings.camera : state_.scene().activeCamera;
+        state_.prepareFrame().validate();  // bad options fail before a window opens
+        scriptStart_ = state_.camera;
+    }
 
-int runViewer(ViewerOptions o) {
+    int run() {
+        openWindow();
+        const int iterations = headless_ ? o_.frames + 1 : std::numeric_limits<int>::max();
+        for (int i = 0; running_ && i < iterations; ++i) step(i);
+        if (o_.statsJson) printStats();
+        return 0;
+    }
+
+private:
     // The CLI's fog options become the scene's fog, which the panel edits.
-    o.scene.scene.fog = o.settings.fog.appliedTo(o.scene.scene.fog);
-    o.settings.fog = {};
-    const bool headless = o.frames > 0;
-    ViewerState state(std::move(o.scene), o.source, o.settings);
-    state.generated = o.generated;
-    state.animation = o.animation;
-    state.camera.mode = o.orbit ? CameraControl::Mode::Orbit : CameraControl::Mode::Fly;
-    UiState ui;
-    ui.panels = o.panels;
-    ui.followWindow = o.followWindow;
-    ui.renderScale = std::clamp(o.renderScale, 0.05f, 1.0f);
-    ui.sceneCamera = o.settings.camera >= 0 ? o.settings.camera : state.scene().activeCamera;
-    state.prepareFrame().validate();  // bad options fail before a window opens
+    static ViewerState start(ViewerOptions& o) {
+        o.scene.scene.fog = o.settings.fog.appliedTo(o.scene.scene.fog);
+        o.settings.fog = {};
+        return ViewerState(std::move(o.scene), o.source, o.settings);
+    }
 
-    Session sdl;
-    const int winW = o.windowWidth > 0 ? o.windowWidth : o.settings.width;
-    const int winH = o.windowHeight > 0 ? o.windowHeight : o.settings.height;
-    sdl.window.reset(SDL_CreateWindow(fmt::format("Lucerna: {}", o.source).c_str(),
-                                      SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, winW, winH,
-                                      SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI));
-    if (!sdl.window) fail("cannot open a {}x{} window: {}", winW, winH, SDL_GetError());
-    SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "linear");
-    // SDL's software renderer unless SDL_RENDER_DRIVER says otherwise: on machines without a
-    // GPU the OpenGL one runs on Mesa's llvmpipe, which took ~18 ms a frame to present the
-    // texture and the panels under Xvfb against ~5 ms.
-    SDL_SetHintWithPriority(SDL_HINT_RENDER_DRIVER, "software", SDL_HINT_DEFAULT);
-    SDL_SetHint(SDL_HINT_RENDER_BATCHING, "1");  // off by default once a driver is named
-    sdl.renderer.reset(SDL_CreateRenderer(sdl.window.get(), -1, o.vsync ? SDL_RENDERER_PRESENTVSYNC : 0));
-    if (!sdl.renderer) fail("cannot create an SDL renderer: {}", SDL_GetError());
-    SDL_Renderer* sr = sdl.renderer.get();
+    void openWindow() {
+        sdl_.emplace();
+        const int winW = o_.windowWidth > 0 ? o_.windowWidth : o_.settings.width;
+        const int winH = o_.windowHeight > 0 ? o_.windowHeight : o_.settings.height;
+        sdl_->window.reset(SDL_CreateWindow(fmt::format("Lucerna: {}", o_.source).c_str(),
+                                           SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, winW,
+                                           winH, SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI));
+        if (!sdl_->window) fail("cannot open a {}x{} window: {}", winW, winH, SDL_GetError());
+        SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "linear");
+        // SDL's software renderer unless SDL_RENDER_DRIVER says otherwise: on machines without a
+        // GPU the OpenGL one runs on Mesa's llvmpipe, which took ~18 ms a frame to present the
+        // texture and the panels under Xvfb against ~5 ms.
+        SDL_SetHintWithPriority(SDL_HINT_RENDER_DRIVER, "software", SDL_HINT_DEFAULT);
+        SDL_SetHint(SDL_HINT_RENDER_BATCHING, "1");  // off by default once a driver is named
+        sdl_->renderer.reset(SDL_CreateRenderer(sdl_->window.get(), -1,
+                                               o_.vsync ? SDL_RENDERER_PRESENTVSYNC : 0));
+        if (!sdl_->renderer) fail("cannot create an SDL renderer: {}", SDL_GetError());
+        sr_ = sdl_->renderer.get();
 
-    IMGUI_CHECKVERSION();
-    ImGui::CreateContext();
-    ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the working folder
-    ImGui::StyleColorsDark();
-    ImGui_ImplSDL2_InitForSDLRenderer(sdl.window.get());
-    ImGui_ImplSDLRenderer_Init(sr);
-    sdl.imgui = true;
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the working folder
+        ImGui::StyleColorsDark();
+        ImGui_ImplSDL2_InitForSDLRenderer(sdl_->window.get());
+        ImGui_ImplSDLRenderer_Init(sr_);
+        sdl_->imgui = true;
+    }
 
-    FrameWorker worker(state.scene());
-    SdlPtr<SDL_Texture> texture;
-    int texW = 0, texH = 0;
-    const Frame* shown = nullptr;  // the worker's last finished frame, on screen now
-    bool fresh = false;            // not uploaded yet
-    double shownRenderMs = 0;
-    FrameHistory history;
-    RunStats run;
-    // Headless: the camera swings ±20° about its target, back at the start on the last frame.
-    const CameraControl scriptStart = state.camera;
-    int screenshots = 0;
-    const Timer clock;
-    double last = 0;
-    bool running = true;
-    // Headless, in lockstep: iteration i submits frame i, shows frame i − 1 while it renders,
-    // then waits for it; the extra last iteration only shows (and screenshots) frame N − 1.
-    // Interactive: a frame is submitted whenever the worker is free and shown when it is done,
-    // while the panels and the camera run at up to ~60 Hz, so a slow frame (thousands of large
-    // lights) never freezes the controls.
-    const int iterations = headless ? o.frames + 1 : std::numeric_limits<int>::max();
-    int arrived = 0;          // frames finished so far
-    double lastArrival = 0;   // when the last one finished (s)
-    for (int i = 0; running && i < iterations; ++i) {
-        const double now = clock.elapsedMs() / 1000.0;
-        const float dt = headless ? 1.0f / 60.0f : float(std::min(now - last, 0.25));
-        last = now;
+    void step(int i) {
+        const double now = clock_.elapsedMs() / 1000.0;
+        const float dt = headless_ ? 1.0f / 60.0f : float(std::min(now - last_, 0.25));
+        last_ = now;
+        if (o_.script) o_.script(i, arrived_);
+        const CameraInput input = pollEvents(dt);
+        int outW = 0, outH = 0;
+        SDL_GetRendererOutputSize(sr_, &outW, &outH);
+        moveCamera(i, dt, input, outW, outH);
 
-        if (o.script) o.script(i, arrived);
-        // Events: the panels first, the camera gets what they do not want.
+        bool submitted = false;
+        if (headless_ ? i < o_.frames : !worker_.busy()) submitted = submit();
+        // Frame i − 1 is shown meanwhile.
+        const Timer uploadTimer;
+        uploadShown();
+        const double uploadMs = uploadTimer.elapsedMs();
+        const Timer uiTimer;
+        drawWindow(outW, outH);
+        const double uiMs = uiTimer.elapsedMs();
+        screenshot(headless_ && i == o_.frames);
+        const Timer presentTimer;
+        SDL_RenderPresent(sr_);
+        const double presentMs = presentTimer.elapsedMs();
+        if (collect(now, submitted)) record(uploadMs, uiMs, presentMs);
+    }
+
+    // Events: the panels first, the camera gets what they do not want.
+    CameraInput pollEvents(float dt) {
         ImGuiIO& io = ImGui::GetIO();
         CameraInput input;
         input.dt = dt;
         SDL_Event e;
         while (SDL_PollEvent(&e)) {
             ImGui_ImplSDL2_ProcessEvent(&e);
-            if (e.type == SDL_QUIT) running = false;
-            if (e.type == SDL_WINDOWEVENT && e.window.event == SDL_WINDOWEVENT_CLOSE) running = false;
+            if (e.type == SDL_QUIT) running_ = false;
+            if (e.type == SDL_WINDOWEVENT && e.window.event == SDL_WINDOWEVENT_CLOSE)
+                running_ = false;
             if (e.type == SDL_KEYDOWN && !e.key.repeat) {
                 const SDL_Keycode k = e.key.keysym.sym;
-                if (k == SDLK_F12) ui.requestScreenshot = true;
+                if (k == SDLK_F12) ui_.requestScreenshot = true;
                 if (!io.WantCaptureKeyboard) {
-                    if (k == SDLK_ESCAPE) running = false;
-                    if (k == SDLK_TAB) ui.panels = UiState::Panels((int(ui.panels) + 1) % 3);
-                    if (k == SDLK_f) ui.requestFrameScene = true;
+                    if (k == SDLK_ESCAPE) running_ = false;
+                    if (k == SDLK_TAB) ui_.panels = UiState::Panels((int(ui_.panels) + 1) % 3);
+                    if (k == SDLK_f) ui_.requestFrameScene = true;
                 }
             }
             if (e.type == SDL_MOUSEMOTION && !io.WantCaptureMouse) {
                 const bool leftDrag = e.motion.state & SDL_BUTTON_LMASK;
                 const bool rightDrag = e.motion.state & SDL_BUTTON_RMASK;
-                if (rightDrag || (leftDrag && state.camera.mode == CameraControl::Mode::Fly))
+                if (rightDrag || (leftDrag && state_.camera.mode == CameraControl::Mode::Fly))
                     input.lookDx += float(e.motion.xrel), input.lookDy += float(e.motion.yrel);
                 else if (leftDrag)
                     input.orbitDx += float(e.motion.xrel), input.orbitDy += float(e.motion.yrel);
@@ -222,167 +244,178 @@ int runViewer(ViewerOptions o) {
             input.down = keys[SDL_SCANCODE_Q];
             input.slow = mods & KMOD_SHIFT, input.fast = mods & KMOD_CTRL;
         }
+        return input;
+    }
 
-        int outW = 0, outH = 0;
-        SDL_GetRendererOutputSize(sr, &outW, &outH);
-        if (ui.requestCamera) state.useSceneCamera(ui.sceneCamera), ui.requestCamera = false;
-        if (ui.requestFrameScene) {
-            state.camera.frame(state.bounds(), float(state.settings.width) / float(state.settings.height));
-            ui.requestFrameScene = false;
+    // The panels' camera requests, then the fly/orbit camera (headless: it swings ±20° about
+    // its target, back at the start on the last frame), the animation clock and the size.
+    void moveCamera(int i, float dt, const CameraInput& input, int outW, int outH) {
+        if (ui_.requestCamera) state_.useSceneCamera(ui_.sceneCamera), ui_.requestCamera = false;
+        if (ui_.requestFrameScene) {
+            state_.camera.frame(state_.bounds(),
+                                float(state_.settings.width) / float(state_.settings.height));
+            ui_.requestFrameScene = false;
         }
-        if (headless) {
-            state.camera = scriptStart;
-            state.camera.mode = CameraControl::Mode::Orbit;
-            state.camera.turn(0.35f * std::sin(6.2831853f * float(i + 1) / float(o.frames)), 0.0f);
+        if (headless_) {
+            state_.camera = scriptStart_;
+            state_.camera.mode = CameraControl::Mode::Orbit;
+            state_.camera.turn(0.35f * std::sin(6.2831853f * float(i + 1) / float(o_.frames)),
+                               0.0f);
         } else {
-            state.camera.update(input);
+            state_.camera.update(input);
         }
-        if (state.animation.enabled) state.time += dt;
-        if (ui.followWindow && outW > 0 && outH > 0) {
-            state.settings.width = std::max(16, int(float(outW) * ui.renderScale));
-            state.settings.height = std::max(16, int(float(outH) * ui.renderScale));
-        }
-
-        // Starts a frame from the state as it is now (a bad combination of settings keeps the
-        // last good frame on screen and says why).
-        const auto submit = [&] {
-            const RenderSettings& rs = state.prepareFrame();
-            try {
-                rs.validate();
-                worker.submit(state.savedView());
-                ui.error.clear();
-                return true;
-            } catch (const Error& err) {
-                if (headless) throw;
-                ui.error = err.what();
-                return false;
-            }
-        };
-        bool submitted = false;
-        if (headless ? i < o.frames : !worker.busy()) submitted = submit();
-        // Frame i − 1 is shown meanwhile.
-        const Timer uploadTimer;
-        if (shown && fresh) {
-            const Frame& frame = *shown;
-            if (!texture || texW != frame.image.width() || texH != frame.image.height()) {
-                texW = frame.image.width(), texH = frame.image.height();
-                texture.reset(SDL_CreateTexture(sr, SDL_PIXELFORMAT_RGBA32,
-                                                SDL_TEXTUREACCESS_STREAMING, texW, texH));
-                if (!texture) fail("cannot create a {}x{} texture: {}", texW, texH, SDL_GetError());
-            }
-            upload(texture.get(), frame);
-            fresh = false;
-        }
-        const double uploadMs = uploadTimer.elapsedMs();
-        const Timer uiTimer;
-
-        ImGui_ImplSDLRenderer_NewFrame();
-        ImGui_ImplSDL2_NewFrame();
-        ImGui::NewFrame();
-        if (ui.panels == UiState::Panels::All) drawControls(state, ui);
-        if (ui.panels != UiState::Panels::None)
-            drawStats(state, OverlayInfo{shown ? &shown->stats : nullptr, &history, outW, outH});
-        ImGui::Render();
-        SDL_SetRenderDrawColor(sr, 0, 0, 0, 255);
-        SDL_RenderClear(sr);
-        if (texture && outW > 0 && outH > 0) {
-            // Scaled to the window, aspect kept (letterboxed).
-            const float scale = std::min(float(outW) / float(texW), float(outH) / float(texH));
-            const int w = std::max(1, int(std::lround(float(texW) * scale)));
-            const int h = std::max(1, int(std::lround(float(texH) * scale)));
-            const SDL_Rect dst{(outW - w) / 2, (outH - h) / 2, w, h};
-            SDL_RenderCopy(sr, texture.get(), nullptr, &dst);
-        }
-        ImGui_ImplSDLRenderer_RenderDrawData(ImGui::GetDrawData());
-        const double uiMs = uiTimer.elapsedMs();
-
-        const bool lastFrame = headless && i == o.frames;
-        if (shown && (ui.requestScreenshot || (lastFrame && !o.screenshot.empty()))) {
-            std::string path = lastFrame && !o.screenshot.empty()
-                                   ? o.screenshot
-                                   : fmt::format("{}/lucerna-{:04d}.png", o.screenshotDir, ++screenshots);
-            try {
-                const std::string base = withoutPng(path);
-                writeImage(base + ".frame.png", shown->image, shown->encoding);
-                saveSavedView(base + ".json", worker.frameView());
-                writeWindow(sr, path);
-                ui.lastSaved = "wrote " + path + " (+ .frame.png, .json)";
-            } catch (const Error& err) {
-                if (headless) throw;
-                ui.lastSaved = err.what();
-            }
-            ui.requestScreenshot = false;
-        }
-        const Timer presentTimer;
-        SDL_RenderPresent(sr);
-        const double presentMs = presentTimer.elapsedMs();
-
-        // Frame i is done (headless); interactive: the panels wait out the rest of ~16 ms for
-        // the frame in flight rather than take the render's cores, and the next frame starts
-        // as soon as one is collected.
-        const double budgetMs = 16.0 - (clock.elapsedMs() - now * 1000.0);
-        bool done = false;
-        if (headless ? submitted : worker.waitReady(std::max(budgetMs, 0.0))) {
-            try {
-                shown = &worker.wait(shownRenderMs);
-                fresh = done = true;
-            } catch (const Error& err) {
-                if (headless) throw;
-                ui.error = err.what();
-            }
-            if (!headless) submit();
-        }
-        if (!done) continue;
-        const double t = clock.elapsedMs() / 1000.0;
-        const double intervalMs = arrived == 0 ? shownRenderMs : (t - lastArrival) * 1000.0;
-        lastArrival = t;
-        history.add(FrameSample{t, intervalMs, shownRenderMs, shown->stats.passes});
-        // Statistics from the third frame: the first built the caches, the second's interval
-        // holds the first's start-up.
-        if (++arrived >= 3) {
-            run.add(intervalMs, shownRenderMs, shown->stats);
-            run.uploadMs.push_back(uploadMs), run.uiMs.push_back(uiMs), run.presentMs.push_back(presentMs);
+        if (state_.animation.enabled) state_.time += dt;
+        if (ui_.followWindow && outW > 0 && outH > 0) {
+            state_.settings.width = std::max(16, int(float(outW) * ui_.renderScale));
+            state_.settings.height = std::max(16, int(float(outH) * ui_.renderScale));
         }
     }
 
-    if (o.statsJson) {
+    // Starts a frame from the state as it is now (a bad combination of settings keeps the last
+    // good frame on screen and says why).
+    bool submit() {
+        const RenderSettings& rs = state_.prepareFrame();
+        try {
+            rs.validate();
+            worker_.submit(state_.savedView());
+            ui_.error.clear();
+            return true;
+        } catch (const Error& err) {
+            if (headless_) throw;
+            ui_.error = err.what();
+            return false;
+        }
+    }
+
+    void uploadShown() {
+        if (!shown_ || !fresh_) return;
+        const Frame& frame = *shown_;
+        if (!texture_ || texW_ != frame.image.width() || texH_ != frame.image.height()) {
+            texW_ = frame.image.width(), texH_ = frame.image.height();
+            texture_.reset(SDL_CreateTexture(sr_, SDL_PIXELFORMAT_RGBA32,
+                                             SDL_TEXTUREACCESS_STREAMING, texW_, texH_));
+            if (!texture_) fail("cannot create a {}x{} texture: {}", texW_, texH_, SDL_GetError());
+        }
+        upload(texture_.get(), frame);
+        fresh_ = false;
+    }
+
+    // The panels and the frame, scaled to the window with its aspect kept (letterboxed).
+    void drawWindow(int outW, int outH) {
+        ImGui_ImplSDLRenderer_NewFrame();
+        ImGui_ImplSDL2_NewFrame();
+        ImGui::NewFrame();
+        if (ui_.panels == UiState::Panels::All) drawControls(state_, ui_);
+        if (ui_.panels != UiState::Panels::None)
+            drawStats(state_, OverlayInfo{shown_ ? &shown_->stats : nullptr, &history_, outW, outH});
+        ImGui::Render();
+        SDL_SetRenderDrawColor(sr_, 0, 0, 0, 255);
+        SDL_RenderClear(sr_);
+        if (texture_ && outW > 0 && outH > 0) {
+            const float scale = std::min(float(outW) / float(texW_), float(outH) / float(texH_));
+            const int w = std::max(1, int(std::lround(float(texW_) * scale)));
+            const int h = std::max(1, int(std::lround(float(texH_) * scale)));
+            const SDL_Rect dst{(outW - w) / 2, (outH - h) / 2, w, h};
+            SDL_RenderCopy(sr_, texture_.get(), nullptr, &dst);
+        }
+        ImGui_ImplSDLRenderer_RenderDrawData(ImGui::GetDrawData());
+    }
+
+    // F12, or --screenshot after the last frame: the window, the frame and its saved view.
+    void screenshot(bool lastFrame) {
+        if (!shown_ || !(ui_.requestScreenshot || (lastFrame && !o_.screenshot.empty()))) return;
+        const std::string path =
+            lastFrame && !o_.screenshot.empty()
+                ? o_.screenshot
+                : fmt::format("{}/lucerna-{:04d}.png", o_.screenshotDir, ++screenshots_);
+        try {
+            const std::string base = withoutPng(path);
+            writeImage(base + ".frame.png", shown_->image, shown_->encoding);
+            saveSavedView(base + ".json", worker_.frameView());
+            writeWindow(sr_, path);
+            ui_.lastSaved = "wrote " + path + " (+ .frame.png, .json)";
+        } catch (const Error& err) {
+            if (headless_) throw;
+            ui_.lastSaved = err.what();
+        }
+        ui_.requestScreenshot = false;
+    }
+
+    // Frame i is done (headless); interactive: the panels wait out the rest of ~16 ms for the
+    // frame in flight rather than take the render's cores, and the next frame starts as soon as
+    // one is collected. True when a frame arrived.
+    bool collect(double now, bool submitted) {
+        const double budgetMs = 16.0 - (clock_.elapsedMs() - now * 1000.0);
+        bool done = false;
+        if (headless_ ? submitted : worker_.waitReady(std::max(budgetMs, 0.0))) {
+            try {
+                shown_ = &worker_.wait(shownRenderMs_);
+                fresh_ = done = true;
+            } catch (const Error& err) {
+                if (headless_) throw;
+                ui_.error = err.what();
+            }
+            if (!headless_) submit();
+        }
+        return done;
+    }
+
+    void record(double uploadMs, double uiMs, double presentMs) {
+        const double t = clock_.elapsedMs() / 1000.0;
+        const double intervalMs = arrived_ == 0 ? shownRenderMs_ : (t - lastArrival_) * 1000.0;
+        lastArrival_ = t;
+        history_.add(FrameSample{t, intervalMs, shownRenderMs_, shown_->stats.passes});
+        // Statistics from the third frame: the first built the caches, the second's interval
+        // holds the first's start-up.
+        if (++arrived_ >= 3) {
+            run_.add(intervalMs, shownRenderMs_, shown_->stats);
+            run_.uploadMs.push_back(uploadMs), run_.uiMs.push_back(uiMs),
+                run_.presentMs.push_back(presentMs);
+        }
+    }
+
+    void printStats() const {
         nlohmann::ordered_json j;
-        j["scene"] = o.source;
-        j["frames"] = arrived;
-        j["measured_frames"] = run.loopMs.size();
-        j["width"] = state.settings.width;
-        j["height"] = state.settings.height;
+        j["scene"] = o_.source;
+        j["frames"] = arrived_;
+        j["measured_frames"] = run_.loopMs.size();
+        j["width"] = state_.settings.width;
+        j["height"] = state_.settings.height;
         int outW = 0, outH = 0;
-        SDL_GetRendererOutputSize(sr, &outW, &outH);
+        SDL_GetRendererOutputSize(sr_, &outW, &outH);
         j["window_width"] = outW;
         j["window_height"] = outH;
         SDL_RendererInfo info{};
-        SDL_GetRendererInfo(sr, &info);
+        SDL_GetRendererInfo(sr_, &info);
         j["sdl_video_driver"] = SDL_GetCurrentVideoDriver() ? SDL_GetCurrentVideoDriver() : "";
         j["sdl_renderer"] = info.name ? info.name : "";
-        j["pipeline"] = toString(state.settings.pipeline);
-        j["shading"] = toString(state.settings.shading);
-        j["shadows"] = toString(state.settings.shadows);
-        j["view"] = toString(state.settings.view);
-        j["lights"] = state.scene().lights.size();
-        const double loopMedian = median(run.loopMs);
+        j["pipeline"] = toString(state_.settings.pipeline);
+        j["shading"] = toString(state_.settings.shading);
+        j["shadows"] = toString(state_.settings.shadows);
+        j["view"] = toString(state_.settings.view);
+        j["lights"] = state_.scene().lights.size();
+        const double loopMedian = median(run_.loopMs);
         j["fps_median"] = loopMedian > 0 ? 1000.0 / loopMedian : 0.0;
         double total = 0;
-        for (double ms : run.loopMs) total += ms;
-        j["fps_mean"] = total > 0 ? 1000.0 * double(run.loopMs.size()) / total : 0.0;
-        j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run.loopMs, 90)},
-                         {"min", percentile(run.loopMs, 0)}, {"max", percentile(run.loopMs, 100)}};
-        j["render_ms"] = {{"median", median(run.renderMs)}, {"p90", percentile(run.renderMs, 90)}};
+        for (double ms : run_.loopMs) total += ms;
+        j["fps_mean"] = total > 0 ? 1000.0 * double(run_.loopMs.size()) / total : 0.0;
+        j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run_.loopMs, 90)},
+                         {"min", percentile(run_.loopMs, 0)},
+                         {"max", percentile(run_.loopMs, 100)}};
+        j["render_ms"] = {{"median", median(run_.renderMs)},
+                          {"p90", percentile(run_.renderMs, 90)}};
         // Showing the previous frame while the next renders (medians): the texture upload
         // (encoding included), the panels (ImGui, drawing the texture and the panels), the
         // present.
-        j["display_ms"] = {{"upload", median(run.uploadMs)},
-                           {"ui_and_draw", median(run.uiMs)}, {"present", median(run.presentMs)}};
+        j["display_ms"] = {{"upload", median(run_.uploadMs)},
+                           {"ui_and_draw", median(run_.uiMs)},
+                           {"present", median(run_.presentMs)}};
         nlohmann::ordered_json passes = nlohmann::ordered_json::object();
-        for (const std::string& name : run.passOrder) passes[name] = median(run.passMs[name]);
+        for (const std::string& name : run_.passOrder)
+            passes[name] = median(run_.passMs.at(name));
         j["passes_median_ms"] = passes;
-        if (shown) {
-            const FrameStats& s = shown->stats;
+        if (shown_) {
+            const FrameStats& s = shown_->stats;
             j["triangles_in"] = s.trianglesIn;
             j["triangles_rasterized"] = s.trianglesRasterized;
             if (!s.lightListCell.empty())
@@ -394,7 +427,33 @@ int runViewer(ViewerOptions o) {
         j["simd"] = simd::targetName();
         fmt::print("{}\n", j.dump());
     }
-    return 0;
-}
+
+    ViewerOptions o_;
+    const bool headless_;
+    ViewerState state_;
+    UiState ui_;
+    std::optional<Session> sdl_;  // opened by run(), after the options are checked; closed
+                                  // after the texture and the worker
+    SDL_Renderer* sr_ = nullptr;
+    FrameWorker worker_;
+    SdlPtr<SDL_Texture> texture_;
+    int texW_ = 0, texH_ = 0;
+    const Frame* shown_ = nullptr;  // the worker's last finished frame, on screen now
+    bool fresh_ = false;            // not uploaded yet
+    double shownRenderMs_ = 0;
+    FrameHistory history_;
+    RunStats run_;
+    CameraControl scriptStart_;
+    int screenshots_ = 0;
+    const Timer clock_;
+    double last_ = 0;
+    bool running_ = true;
+    int arrived_ = 0;         // frames finished so far
+    double lastArrival_ = 0;  // when the last one finished (s)
+};
+
+}  // namespace
+
+int runViewer(ViewerOptions o) { return ViewerLoop(std::move(o)).run(); }
 
 }  // namespace lucerna::viewer
