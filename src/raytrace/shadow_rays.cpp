@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "math/sampling.h"
 
 namespace lucerna::raytrace {
 
@@ -77,22 +78,6 @@ void hardRange(const EmbreeScene& scene, const ShadowPoints& points, const Prepa
 
 // ---------------------------------------------------------------------------------------------
 // Area-light sampling.
-
-// Shirley & Chiu 1997: [0,1)² → unit disk, preserving strata (the same map prepareLights uses
-// for its fixed samples; a copy, since that one is private to the illumination model).
-Vec2f concentricDisk(float u, float v) {
-    const float a = 2 * u - 1, b = 2 * v - 1;
-    if (a == 0 && b == 0) return {0, 0};
-    float r, phi;
-    if (std::abs(a) > std::abs(b)) {
-        r = a;
-        phi = (kPi / 4) * (b / a);
-    } else {
-        r = b;
-        phi = kPi / 2 - (kPi / 4) * (a / b);
-    }
-    return {r * std::cos(phi), r * std::sin(phi)};
-}
 
 // The light's frame and shape, as prepareLights builds it: unit normal, u along uAxis made
 // perpendicular to it, v = normal × u.

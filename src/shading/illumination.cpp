@@ -7,35 +7,11 @@
 #include <cstring>
 
 #include "core/error.h"
+#include "math/sampling.h"
 
 namespace lucerna::shading {
 
 namespace {
-
-// Van der Corput radical inverse in base 2: the second Hammersley coordinate.
-float radicalInverse2(uint32_t i) {
-    i = (i << 16u) | (i >> 16u);
-    i = ((i & 0x55555555u) << 1u) | ((i & 0xAAAAAAAAu) >> 1u);
-    i = ((i & 0x33333333u) << 2u) | ((i & 0xCCCCCCCCu) >> 2u);
-    i = ((i & 0x0F0F0F0Fu) << 4u) | ((i & 0xF0F0F0F0u) >> 4u);
-    i = ((i & 0x00FF00FFu) << 8u) | ((i & 0xFF00FF00u) >> 8u);
-    return float(i >> 8) * (1.0f / 16777216.0f);
-}
-
-// Shirley & Chiu 1997, "A Low Distortion Map Between Disk and Square": [0,1)² → unit disk.
-Vec2f concentricDisk(float u, float v) {
-    const float a = 2 * u - 1, b = 2 * v - 1;
-    if (a == 0 && b == 0) return {0, 0};
-    float r, phi;
-    if (std::abs(a) > std::abs(b)) {
-        r = a;
-        phi = (kPi / 4) * (b / a);
-    } else {
-        r = b;
-        phi = kPi / 2 - (kPi / 4) * (a / b);
-    }
-    return {r * std::cos(phi), r * std::sin(phi)};
-}
 
 Vec3f unitOrFail(Vec3f v, const Light& light, const char* what) {
     if (!(dot(v, v) > 0) || !isFinite(v)) fail("light '{}': {} has zero length", light.name, what);
