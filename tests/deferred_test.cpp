@@ -1,4 +1,4 @@
-// Deferred shading (issue 5 item 2): the same image as forward shading (within 1/255 per
+// Deferred shading: the same image as forward shading (within 1/255 per
 // channel of the linear float image) for opaque scenes with lights of small, large and infinite
 // range and every light type, lights that straddle the near plane or hold the eye, ambient
 // colours that differ from the diffuse ones, and transparent objects on top; the term and albedo

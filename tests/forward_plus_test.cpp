@@ -1,4 +1,4 @@
-// Forward+ and clustered shading (issue 5 items 3 and 4) end to end: the same image as forward
+// Forward+ and clustered shading end to end: the same image as forward
 // shading (within 1/255 per channel of the linear float image) on the demo, the atrium with 64
 // small and 64 large seeded lights plus one of infinite range, spot and area lights of every
 // kind, lights that straddle the near plane or hold the eye, an orthographic camera, the term

@@ -33,7 +33,7 @@ TEST(Golden, DemoDepth) { expectGolden("demo", DebugView::Depth, "demo_depth"); 
 TEST(Golden, DemoNormal) { expectGolden("demo", DebugView::Normal, "demo_normal"); }
 TEST(Golden, DemoPrimitiveId) { expectGolden("demo", DebugView::PrimitiveId, "demo_primitive_id"); }
 
-// The illumination model at each shading frequency (issue 3): three spheres over a plane.
+// The illumination model at each shading frequency: three spheres over a plane.
 TEST(Golden, SpheresFlat) {
     expectGolden("spheres", DebugView::Shaded, "spheres_flat", ShadingMode::Flat);
 }
@@ -46,7 +46,7 @@ TEST(Golden, SpheresPhong) {
 TEST(Golden, DemoShaded) { expectGolden("demo", DebugView::Shaded, "demo_shaded"); }
 
 // ---------------------------------------------------------------------------------------------
-// One golden per light type and per fog mode (issue 3): a sphere, a box and a torus on a plane,
+// One golden per light type and per fog mode: a sphere, a box and a torus on a plane,
 // Phong shading, 320×180.
 namespace {
 

@@ -1,4 +1,4 @@
-// Light culling (issue 5 items 3 and 4) against brute force: for random scenes rasterized by the
+// Light culling against brute force: for random scenes rasterized by the
 // raster core and random lights of every kind, every pixel whose interpolated world point a
 // light reaches (d² < range² and inside its cone, judged a little more generously than the
 // kernel) has that light in its Forward+ tile list (opaque, and transparent for transparent

@@ -1,4 +1,4 @@
-// OpenGL compatibility (issue 3 item 7, docs/techniques/opengl-preset.md): under
+// OpenGL compatibility (docs/techniques/opengl-preset.md): under
 // `--preset opengl` a Gouraud or flat scene must match what OpenGL's fixed-function lighting and
 // fog compute to within 1/255 per channel. The reference is real OpenGL: Mesa's off-screen
 // renderer (OSMesa, a compatibility context on llvmpipe), which implements GL 2.1 §2.14.1

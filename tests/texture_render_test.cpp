@@ -1,4 +1,4 @@
-// Textures in the renderer (issue 3 item 5) and the term views (item 6): known-answer renders of
+// Textures in the renderer and the term views: known-answer renders of
 // a textured plane seen straight from above in every shading mode, the emission map, the
 // seam of the spherical mapping, the filter setting, the mip-chain cache, and the term views
 // adding up to the shaded image.

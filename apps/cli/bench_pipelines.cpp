@@ -1,4 +1,4 @@
-// `lucerna bench pipelines`: the lecture's method comparison (issue 5 item 6, DESIGN §7). The
+// `lucerna bench pipelines`: the lecture's method comparison (DESIGN §7). The
 // atrium at 1280×720, Phong shading, with N point lights at seeded random positions inside
 // atriumLightBounds(), N ∈ {1, 16, 64, 256, 1024, 4096, 16384}, ranges small (uniform 1–2) or
 // large (uniform 35–40), for every pipeline: the median frame time over repeated frames and the

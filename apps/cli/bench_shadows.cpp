@@ -1,4 +1,4 @@
-// `lucerna bench shadows` (issue 4): each shadow technique per light on the atrium at 1280×720,
+// `lucerna bench shadows`: each shadow technique per light on the atrium at 1280×720,
 // Phong shading, forward pipeline: the median time of the `shadows` pass (building the maps or
 // the BVH) and of the whole frame over repeated frames, with one light in the scene at a time,
 // and the mismatch of the technique's shadow mask against the ray-traced mask (the share of

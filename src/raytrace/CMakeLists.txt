@@ -1,5 +1,5 @@
 # Ray tracing on Embree 3 (DESIGN §2, §5): the Embree scene wrapper, ray-traced hard and soft
-# shadows (the ground truth of issue 4), primary rays. Embree stays private: no public header
+# shadows (the ground truth), primary rays. Embree stays private: no public header
 # includes it.
 add_library(lucerna_raytrace STATIC embree_scene.cpp shadow_rays.cpp primary_hits.cpp)
 target_include_directories(lucerna_raytrace PUBLIC ${PROJECT_SOURCE_DIR}/src)

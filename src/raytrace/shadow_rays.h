@@ -1,4 +1,4 @@
-// Ray-traced shadows, the ground truth of issue 4: exact hard shadows from point, spot and
+// Ray-traced shadows, the ground truth: exact hard shadows from point, spot and
 // directional lights (one shadow ray per point per light) and soft shadows from area lights
 // (N stratified shadow rays per point over the light's area: umbra 0, penumbra in between).
 // The other shadow techniques (shadow maps, the irregular z-buffer, shadow volumes) are tested

@@ -1,4 +1,4 @@
-// Texture mapping functions for objects without UVs (issue 3 item 5; Material::mapping):
+// Texture mapping functions for objects without UVs (Material::mapping):
 // planar, cylindrical, spherical and box projection of the object-space position, generic in
 // the lane type F (float or simd::FloatL). Each takes the object-space position p, the
 // object-space normal n and the object's bounds, and returns (u, v) with the sampler's

@@ -1,4 +1,4 @@
-// Texture sampling (issue 3 item 5): a mip chain built once per texture, and nearest, bilinear
+// Texture sampling: a mip chain built once per texture, and nearest, bilinear
 // and trilinear (mipmapped) filtering with Repeat and Clamp-to-edge wrapping, written once,
 // generic in the lane type F (float or simd::FloatL, STYLE principle 5).
 //
