@@ -14,20 +14,19 @@ void RenderSettings::validate() const {
     if (threads < 0) fail("threads must be >= 0 (0: all hardware threads), got {}", threads);
     if (!std::isfinite(exposure) || exposure < -64 || exposure > 64)
         fail("exposure must be in -64..64 stops, got {}", exposure);
-    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong &&
-        (isColorView(view) || isPipelineView(view)))
+    const DebugViewInfo& viewInfo = debugViewInfo(view);
+    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong && viewInfo.pipeline)
         fail("pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "
              "vertices, which only the forward pipeline does), got shading {}",
              toString(pipeline), toString(shading));
-    const bool gbufferView = isPipelineView(view) && view != DebugView::LightHeatmap;
-    if (gbufferView && pipeline != PipelineKind::Deferred)
+    if (viewInfo.buffer == ViewBuffer::GBuffer && pipeline != PipelineKind::Deferred)
         fail("view {} shows the G-buffer: it needs pipeline deferred, got {}", toString(view),
              toString(pipeline));
-    if (view == DebugView::LightHeatmap && pipeline != PipelineKind::ForwardPlus &&
+    if (viewInfo.buffer == ViewBuffer::LightLists && pipeline != PipelineKind::ForwardPlus &&
         pipeline != PipelineKind::Clustered)
-        fail("view light-heatmap shows tile or cluster light lists: it needs pipeline "
-             "forward-plus or clustered, got {}",
-             toString(pipeline));
+        fail("view {} shows tile or cluster light lists: it needs pipeline forward-plus or "
+             "clustered, got {}",
+             toString(view), toString(pipeline));
     const ShadowOptions& so = shadowOptions;
     if (so.mapSize < 16 || so.mapSize > kMaxDimension)
         fail("shadow map size must be in 16..{}, got {}", kMaxDimension, so.mapSize);
@@ -54,30 +53,6 @@ void RenderSettings::validate() const {
 
 namespace {
 
-constexpr std::pair<DebugView, const char*> kViewNames[] = {
-    {DebugView::Shaded, "shaded"},
-    {DebugView::Depth, "depth"},
-    {DebugView::Normal, "normal"},
-    {DebugView::PrimitiveId, "primitive-id"},
-    {DebugView::Overdraw, "overdraw"},
-    {DebugView::Ambient, "ambient"},
-    {DebugView::Diffuse, "diffuse"},
-    {DebugView::Specular, "specular"},
-    {DebugView::Emission, "emission"},
-    {DebugView::Albedo, "albedo"},
-    {DebugView::GBufferDepth, "gbuffer-depth"},
-    {DebugView::GBufferNormal, "gbuffer-normal"},
-    {DebugView::GBufferDiffuse, "gbuffer-diffuse"},
-    {DebugView::GBufferSpecular, "gbuffer-specular"},
-    {DebugView::GBufferShininess, "gbuffer-shininess"},
-    {DebugView::GBufferEmission, "gbuffer-emission"},
-    {DebugView::LightHeatmap, "light-heatmap"},
-    {DebugView::ShadowMap, "shadow-map"},
-    {DebugView::ShadowMask, "shadow-mask"},
-    {DebugView::IzbSamples, "izb-samples"},
-    {DebugView::ShadowError, "shadow-error"},
-    {DebugView::Penumbra, "penumbra"},
-};
 constexpr std::pair<ShadingMode, const char*> kShadingNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};
 constexpr std::pair<SpecularModel, const char*> kSpecularNames[] = {
@@ -127,8 +102,6 @@ E parseName(const std::pair<E, const char*> (&names)[N], const std::string& name
 
 }  // namespace
 
-const char* toString(DebugView view) { return nameOf(kViewNames, view); }
-DebugView parseDebugView(const std::string& name) { return parseName(kViewNames, name, "view"); }
 const char* toString(ShadingMode mode) { return nameOf(kShadingNames, mode); }
 ShadingMode parseShadingMode(const std::string& name) {
     return parseName(kShadingNames, name, "shading mode");

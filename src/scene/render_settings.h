@@ -6,67 +6,10 @@
 #include <string>
 
 #include "core/image.h"
+#include "scene/debug_view.h"
 #include "scene/fog.h"
 
 namespace lucerna {
-
-enum class DebugView {
-    Shaded,       // the lit image
-    Depth,        // linear eye depth, near white to far black
-    Normal,       // world-space normal, n·0.5 + 0.5
-    PrimitiveId,  // a distinct colour per (object, triangle)
-    Overdraw,     // how many fragments covered each pixel (before the depth test)
-    // The illumination equation's sums one at a time, at the chosen shading frequency, with
-    // textures, without fog (shown like the shaded view: exposure, tone curve, encoding):
-    Ambient,   // mA ⊗ (sA + Σ att·spot·lA)
-    Diffuse,   // mD ⊗ Σ att·spot·lD·max(n·l, 0)
-    Specular,  // mS ⊗ Σ att·spot·f·lS·Σ^h
-    Emission,  // mE
-    Albedo,    // the unlit diffuse colour mD ⊗ diffuse map
-    // Views of a pipeline's own buffers (display values, no tone curve); rendered by the
-    // pipeline that owns them (deferred: the G-buffer; forward-plus, clustered: light lists):
-    GBufferDepth,      // linear eye depth as the G-buffer stores it, like the depth view
-    GBufferNormal,     // the G-buffer's world normal, n·0.5 + 0.5
-    GBufferDiffuse,    // mD (textured)
-    GBufferSpecular,   // mS (textured)
-    GBufferShininess,  // h, shown as log2(1 + h)/log2(1 + 1024) in grey
-    GBufferEmission,   // mE (textured)
-    LightHeatmap,      // lights per tile (or per pixel's cluster), as a colour ramp
-    // Shadow views (src/shadows; display values): the depth map of one shadowed light (its
-    // first cube face for a point or area light), near white to far dark, resampled to the
-    // image; the visibility in [0, 1] of one light per pixel (white lit, black shadowed). The
-    // light is ShadowOptions::debugLight, or the first light that casts shadows.
-    ShadowMap,
-    ShadowMask,
-    // The irregular z-buffer's light-space grid of one light (its first view: a cube's first
-    // face with samples) seen from the light, resampled to the image: camera samples per cell
-    // as a heat map (black empty, then blue → green → yellow → red → white at 16 or more).
-    IzbSamples,
-    // The selected technique's mask of one light against the ray-traced mask, per pixel: red
-    // false shadow (technique dark, rays lit), green false light, grey agreement (lit light
-    // grey, shadowed dark grey), black background.
-    ShadowError,
-    // Umbra and penumbra of one light: the same visibility as shadow-mask, coloured — fully lit
-    // light grey, umbra (visibility 0) dark blue, penumbra (0 < v < 1) red at the umbra's side
-    // through orange to yellow at the light's side.
-    Penumbra
-};
-
-// Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
-inline bool isColorView(DebugView v) {
-    return v == DebugView::Shaded || (v >= DebugView::Ambient && v <= DebugView::Albedo);
-}
-// Views a pipeline renders from its own buffers (G-buffer channels, light heat map).
-inline bool isPipelineView(DebugView v) {
-    return v >= DebugView::GBufferDepth && v <= DebugView::LightHeatmap;
-}
-
-// Views of a shadow technique's data (src/shadows).
-inline bool isShadowView(DebugView v) {
-    return v == DebugView::ShadowMap || v == DebugView::ShadowMask ||
-           v == DebugView::IzbSamples || v == DebugView::ShadowError ||
-           v == DebugView::Penumbra;
-}
 
 // Shadow technique (issue 4, CLI `--shadows`): none, shadow maps (src/shadows/shadow_map.h,
 // with PCF and PCSS for area lights) or Embree shadow rays (src/shadows/raytraced.h, the
@@ -192,8 +135,6 @@ struct RenderSettings {
 
 // Names used by the CLI and the scene format ("depth", "normal", ...; "flat", "gouraud",
 // "phong"; "phong", "blinn"). The parse functions throw Error listing the valid names.
-const char* toString(DebugView view);
-DebugView parseDebugView(const std::string& name);
 const char* toString(ShadingMode mode);
 ShadingMode parseShadingMode(const std::string& name);
 const char* toString(SpecularModel model);
