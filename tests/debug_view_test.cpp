@@ -1,6 +1,7 @@
 // The table of debug views (src/scene/debug_view.h): one row per DebugView in the enum's order,
 // names that round-trip through the parser, columns consistent with one another, the
-// categories RenderSettings::validate() enforces against the pipeline and shading mode.
+// categories RenderSettings::validate() enforces against the pipeline and shading mode, and the
+// shadow technique each view builds (shadows::techniqueFor).
 #include <gtest/gtest.h>
 
 #include <set>
@@ -9,6 +10,7 @@
 #include "core/error.h"
 #include "scene/debug_view.h"
 #include "scene/render_settings.h"
+#include "shadows/shadows.h"
 
 namespace lucerna {
 namespace {
@@ -108,6 +110,30 @@ TEST(DebugViewTable, ValidateEnforcesWhatTheTableSays) {
                     << v.name << " with " << toString(pipeline) << ", " << toString(shading);
             }
         }
+    }
+}
+
+TEST(DebugViewTable, EachViewBuildsItsShadowTechnique) {
+    const auto technique = [](DebugView view, ShadowTechnique selected) {
+        RenderSettings s;
+        s.view = view;
+        s.shadows = selected;
+        return shadows::techniqueFor(s);
+    };
+    using T = ShadowTechnique;
+    for (T selected : {T::None, T::Map, T::RayTraced, T::Izb, T::Volume, T::Planar}) {
+        SCOPED_TRACE(toString(selected));
+        EXPECT_EQ(technique(DebugView::Shaded, selected), selected);
+        EXPECT_EQ(technique(DebugView::Diffuse, selected), selected);
+        EXPECT_EQ(technique(DebugView::Albedo, selected), T::None);
+        EXPECT_EQ(technique(DebugView::Depth, selected), T::None);
+        EXPECT_EQ(technique(DebugView::Normal, selected), T::None);
+        EXPECT_EQ(technique(DebugView::ShadowMap, selected), T::Map);
+        EXPECT_EQ(technique(DebugView::IzbSamples, selected), T::Izb);
+        const T shadowView = selected == T::None ? T::Map : selected;
+        EXPECT_EQ(technique(DebugView::ShadowMask, selected), shadowView);
+        EXPECT_EQ(technique(DebugView::ShadowError, selected), shadowView);
+        EXPECT_EQ(technique(DebugView::Penumbra, selected), shadowView);
     }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "render/debug_views.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/primitives.h"

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "raster/rasterizer.h"
-#include "raster/vertex_transform.h"
+#include "raster/vertex_stage.h"
 #include "scene/scene.h"
 #include "shading/illumination.h"
 
@@ -16,29 +16,8 @@ using raster::Fragments;
 using simd::FloatL;
 using Vec3L = shading::Vec3T<FloatL>;
 
-// Per-object output of the vertex stage. Arrays are filled only when the frame needs them.
-struct ObjectVertices {
-    raster::ClipVertices clip;
-    std::vector<Vec3f> positions;       // world space
-    std::vector<Vec3f> normals;         // world space, unit length
-    Bounds3f objectBounds;              // the mesh's bounds (texture mapping functions)
-    Bounds3f worldBounds;               // the object's bounds in world space (light culling)
-    // Gouraud and flat: the lit colour of every vertex (Gouraud) or triangle (flat), the sums
-    // the view shows. For a textured material the vertex stage splits what the maps multiply:
-    // `colors` holds ambient + diffuse (× diffuse map per pixel), `specular` the specular sum
-    // (× specular map); the emission mE × emission map is added per pixel. lit[1] is the back
-    // side of double-sided materials, lit with the normals flipped (OpenGL's two-sided lighting
-    // model), and empty otherwise.
-    struct LitSide {
-        std::vector<Color3f> colors, specular;
-    };
-    LitSide lit[2];
-    std::vector<float> vertexFog;  // Gouraud with fog: the fog factor of every vertex
-
-    const LitSide& litSide(bool frontFacing) const {
-        return frontFacing || lit[1].colors.empty() ? lit[0] : lit[1];
-    }
-};
+// The vertex stage's output per object (src/raster/vertex_stage.h).
+using raster::ObjectVertices;
 
 // always_inline: with AVX2, GCC kept these two as calls in every fragment program (perf).
 [[gnu::always_inline]] inline Vec3L interpolate(const Fragments& f, Vec3f a, Vec3f b, Vec3f c) {

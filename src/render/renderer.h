@@ -44,7 +44,8 @@ struct FrameStats {
 struct Frame {
     Image image;
     // How the image should be written: the settings' encoding for the colour views (shaded, the
-    // terms, albedo: isColorView); Linear for the other debug views, whose values are already display values (a normal is n·0.5 + 0.5 as is).
+    // terms, albedo: DebugViewInfo::encoding); Linear for the other debug views, whose values
+    // are already display values (a normal is n·0.5 + 0.5 as is).
     Encoding encoding = Encoding::Srgb;
     FrameStats stats;
     // Set by the caller: also encode the image to 8-bit RGBA, width × height × 4 bytes from the
@@ -53,10 +54,6 @@ struct Frame {
     bool wantRgba8 = false;
     std::vector<uint8_t> rgba8;
 };
-
-// The colour of the overdraw view for a fragment count (0: black, 1: blue, 2: green, 3:
-// yellow, 4: orange, 5: red, 6: magenta, 7: grey, 8 or more: white).
-Vec3f overdrawColor(int count);
 
 class Renderer {
 public:
