@@ -108,7 +108,30 @@ public:
     size_t memoryBytes() const;
 
 private:
+    // The light and camera as computeMask's steps see them.
+    struct VolumeLight {
+        Vec4f world;       // homogeneous: (position, 1) or (direction towards the light, 0)
+        Vec3f position;    // world.xyz
+        bool perspective;  // the camera's projection
+        Vec3f centre;      // the scene's bounding sphere (orthographic extrusion)
+        float radius;
+    };
+
     const MeshAdjacency& adjacency(const Scene& scene, int mesh);
+    // The steps of computeMask (the numbers of the list above).
+    void buildObjectVolume(const Scene& scene, size_t object, const VolumeLight& light);
+    float classifyTriangles(const Object& obj, const Mesh& mesh, const MeshAdjacency& adj,
+                            const Vec4f& lightObject, bool lightInside, const VolumeLight& light);
+    void extrude(const Mesh& mesh, const Mat4f& objectFromWorld, const Vec4f& lightObject,
+                 float homothety, const VolumeLight& light, std::vector<Vec4f>& ext) const;
+    void appendVolume(const Mesh& mesh, const MeshAdjacency& adj, bool onePoint,
+                      std::vector<uint32_t>& vol, std::vector<uint32_t>& turned);
+    void fitOrthographicFar(const Scene& scene, const Mat4f& camera,
+                            Mat4f& volumeFromWorld) const;
+    void transformVolumes(const ScreenFrame& frame, const Mat4f& volumeFromWorld,
+                          bool perspective);
+    void drawOccluderDepth(const ScreenFrame& frame);
+    void countVolumes(const ScreenFrame& frame);
 
     std::vector<MeshAdjacency> adjacency_;  // by mesh index
     std::vector<uint8_t> adjacencyValid_;
