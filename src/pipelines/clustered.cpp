@@ -228,7 +228,7 @@ void ClusteredPipeline::render(FrameContext& frame) {
     cull(frame.pool, frame.shading.lights, view, withPrepass ? &fb : nullptr,
          !frame.transparent.empty() && !heatmap);
     frame.log.add("culling", cullTimer.elapsedMs());
-    frame.log.lightLists = grid_.stats("cluster");
+    frame.log.lightLists(grid_.stats("cluster"));
 
     if (heatmap) {
         Timer heatTimer;

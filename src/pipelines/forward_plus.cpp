@@ -97,7 +97,7 @@ void ForwardPlusPipeline::render(FrameContext& frame) {
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
     cull(frame.pool, frame.shading.lights, view, fb, !frame.transparent.empty() && !heatmap);
     frame.log.add("culling", cullTimer.elapsedMs());
-    frame.log.lightLists = grid_.stats("tile", 0, size_t(cellsPerTile_));
+    frame.log.lightLists(grid_.stats("tile", 0, size_t(cellsPerTile_)));
     frame.log.memory.emplace_back("light lists", listBytes());
     frame.log.memory.emplace_back("light culling scratch", scratchBytes());
 

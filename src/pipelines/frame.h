@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/frame_stats.h"
 #include "core/parallel.h"
 #include "pipelines/light_culling.h"
 #include "pipelines/lit_program.h"
@@ -20,31 +21,45 @@
 
 namespace lucerna::pipelines {
 
-// Time, triangles and fragments of the passes a pipeline runs, and the memory it holds.
-struct PassLog {
-    std::vector<std::pair<std::string, double>> passes;  // name → ms, in order (names repeat-merge)
-    std::vector<std::pair<std::string, size_t>> memory;  // name → bytes
-    size_t trianglesIn = 0, trianglesRasterized = 0, fragments = 0;
-    LightListStats lightLists;  // Forward+ and clustered: lights per tile or cluster
+// The frame's statistics (FrameStats) as a pipeline's passes write them: each pass's time
+// (repeated names merged among the pipeline's own passes), the memory it holds, the triangle
+// and fragment counts of the passes that shade, and the light lists' statistics.
+class PassLog {
+public:
+    explicit PassLog(FrameStats& stats)
+        : memory(stats.memory), stats_(stats), firstPass_(stats.passes.size()) {}
+
+    std::vector<std::pair<std::string, size_t>>& memory;  // name → bytes (FrameStats::memory)
 
     void add(const std::string& name, double ms) {
-        for (auto& [n, t] : passes)
-            if (n == name) {
-                t += ms;
+        for (size_t i = firstPass_; i < stats_.passes.size(); ++i)
+            if (stats_.passes[i].first == name) {
+                stats_.passes[i].second += ms;
                 return;
             }
-        passes.emplace_back(name, ms);
+        stats_.passes.emplace_back(name, ms);
     }
     // A raster pass's time under `name`; the triangle and fragment counts are those of passes
     // that shade (a depth pre-pass rasterizes the same triangles).
     void record(const std::string& name, const raster::RasterStats& s, bool shades) {
         add(name, s.setupMs + s.rasterMs);
         if (shades) {
-            trianglesIn += s.trianglesIn;
-            trianglesRasterized += s.trianglesSetUp;
-            fragments += s.fragments;
+            stats_.trianglesIn += s.trianglesIn;
+            stats_.trianglesRasterized += s.trianglesSetUp;
+            stats_.fragments += s.fragments;
         }
     }
+    // Forward+ and clustered: lights per tile or cluster.
+    void lightLists(const LightListStats& s) {
+        stats_.lightListCell = s.cell;
+        stats_.lightListCells = s.cells;
+        stats_.lightsPerCellMean = s.mean;
+        stats_.lightsPerCellMax = s.max;
+    }
+
+private:
+    FrameStats& stats_;
+    size_t firstPass_;  // the pipeline's first pass in stats_.passes
 };
 
 struct FrameContext {

@@ -155,7 +155,7 @@ struct LightGrid {
         return {indices.data() + offsets[c], offsets[c + 1] - offsets[c]};
     }
     size_t bytes() const { return (offsets.capacity() + indices.capacity()) * sizeof(uint32_t); }
-    // Lights per cell over cells first, first + stride, ... (FrameStats::lightLists).
+    // Lights per cell over cells first, first + stride, ... (PassLog::lightLists).
     LightListStats stats(const char* cellName, size_t first = 0, size_t stride = 1) const {
         LightListStats s;
         s.cell = cellName;

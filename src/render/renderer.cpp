@@ -108,22 +108,6 @@ struct Renderer::Impl {
         });
     }
 
-    // The colour and pipeline-buffer views: the selected pipeline decides which points and
-    // lights get shaded; its passes, counts and memory go to the frame's statistics.
-    void renderPipeline(pipelines::FrameContext& fc, FrameStats& stats) {
-        pipelines.render(fc.settings.pipeline, fc);
-        const pipelines::PassLog& log = fc.log;
-        for (const auto& p : log.passes) stats.passes.push_back(p);
-        stats.memory = log.memory;
-        stats.trianglesIn = log.trianglesIn;
-        stats.trianglesRasterized = log.trianglesRasterized;
-        stats.fragments = log.fragments;
-        stats.lightListCell = log.lightLists.cell;
-        stats.lightListCells = log.lightLists.cells;
-        stats.lightsPerCellMean = log.lightLists.mean;
-        stats.lightsPerCellMax = log.lightLists.max;
-    }
-
     // The geometric and shadow views: one pass of the whole scene, the same in every pipeline.
     void renderDebugView(const DebugViewInputs& in, FrameStats& stats) {
         const raster::RasterStats rs = drawDebugView(pool, rasterizer, in, framebuffer);
@@ -221,12 +205,12 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
                                 r.shadows.viewLight(scene, settings.shadowOptions.debugLight),
                                 camera, settings.width, settings.height};
     if (view.pipeline) {
-        pipelines::PassLog log;
+        pipelines::PassLog log(stats);
         pipelines::FrameContext fc{scene, settings, camera, clipFromWorld, ctx.viewFromWorld,
                                    camera.clipFromView(aspect), ctx, sceneView,
                                    r.vertexStage.draws, r.vertexStage.transparentDraws,
                                    r.pool, r.rasterizer, r.framebuffer, log};
-        r.renderPipeline(fc, stats);
+        r.pipelines.render(settings.pipeline, fc);  // its passes log into stats
     } else {
         r.renderDebugView(debug, stats);
     }
