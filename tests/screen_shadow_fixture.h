@@ -118,8 +118,8 @@ struct CameraPass {
         shadows::renderCameraSamples(pool, rasterizer, draws, world, target, samples);
     }
 
-    shadows::ScreenFrame frame(const Scene& scene) {
-        return shadows::ScreenFrame{scene, pool, rasterizer, clipFromWorld, samples, target};
+    shadows::ScreenInputs frame(const Scene& scene) {
+        return shadows::ScreenInputs{scene, pool, rasterizer, clipFromWorld, samples, target};
     }
 };
 

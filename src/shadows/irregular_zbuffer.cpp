@@ -410,7 +410,7 @@ void IrregularZBuffer::prepareTriangles(const Scene& scene) {
     }
 }
 
-void IrregularZBuffer::computeMask(const ScreenFrame& frame, int source, std::span<float> out) {
+void IrregularZBuffer::computeMask(const ScreenInputs& frame, int source, std::span<float> out) {
     const CameraSamples& cs = frame.samples;
     if (out.size() != cs.pixelCount())
         fail("irregular z-buffer: mask has {} entries for {} pixels", out.size(),

@@ -42,7 +42,7 @@
 // Parameters: ShadowOptions::izbGrid, cells per side of the longer side of each view's grid;
 // 0 (default) matches the cells to the view's samples (about one sample per cell).
 // Memory (per light, transient): 32 bytes per covered pixel (segment origin, direction, end,
-// flag, list entry) plus 4 bytes per cell; at 1280×720 about 33 MB; the renderer keeps the
+// flag, list entry) plus 4 bytes per cell; at 1280×720 about 33 MB; shadows::Shadows keeps the
 // mask (4 bytes per pixel per light) in ScreenShadows.
 // Artifacts: none by design. It differs from the ray-traced mask only where a segment passes
 // within rounding distance of a triangle's edge (double here, Embree's float watertight test
@@ -69,7 +69,7 @@ public:
 
     explicit IrregularZBuffer(const ShadowOptions& options) : options_(options) {}
 
-    void computeMask(const ScreenFrame& frame, int source, std::span<float> out) override;
+    void computeMask(const ScreenInputs& frame, int source, std::span<float> out) override;
     const char* name() const override { return "izb"; }
 
     // Samples per cell of light `source`'s first view that holds samples (row-major, row 0

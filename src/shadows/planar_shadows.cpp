@@ -69,7 +69,7 @@ MeshPlane detectPlane(const Mesh& mesh) {
     return p;
 }
 
-void PlanarShadows::computeMask(const ScreenFrame& frame, int source, std::span<float> out) {
+void PlanarShadows::computeMask(const ScreenInputs& frame, int source, std::span<float> out) {
     Timer totalTimer;
     stats_ = {};
     const Scene& scene = frame.scene;

@@ -23,7 +23,7 @@
 //
 // Per light, per receiver:
 //   1. Stencil ← 0; draw the receiver with depth test LessEqual against the camera depth in
-//      ScreenFrame::target (the same clip-space vertices as the camera pass: equal depths),
+//      ScreenInputs::target (the same clip-space vertices as the camera pass: equal depths),
 //      no depth write, stencil Replace 1: its visible pixels hold 1.
 //   2. Draw every other object's clipped, projected triangles with depth test Always (they lie
 //      in the receiver's plane: testing depth would z-fight), stencil test Equal 1 and
@@ -69,7 +69,7 @@ struct PlanarShadowStats {
 
 class PlanarShadows final : public ScreenTechnique {
 public:
-    void computeMask(const ScreenFrame& frame, int source, std::span<float> out) override;
+    void computeMask(const ScreenInputs& frame, int source, std::span<float> out) override;
     const char* name() const override { return "planar"; }
     const PlanarShadowStats& stats() const { return stats_; }
 

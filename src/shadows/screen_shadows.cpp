@@ -11,9 +11,6 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "raster/block.h"
-#include "shadows/irregular_zbuffer.h"
-#include "shadows/planar_shadows.h"
-#include "shadows/shadow_volumes.h"
 
 namespace lucerna::shadows {
 
@@ -102,7 +99,7 @@ shading::PreparedLight hardShadowLight(const Light& light) {
     return shading::prepareLights(std::span<const Light>(&light, 1)).front();
 }
 
-double ScreenShadows::build(const ScreenFrame& frame, ScreenTechnique& technique,
+double ScreenShadows::build(const ScreenInputs& frame, ScreenTechnique& technique,
                             const ShadowOptions& options) {
     Timer timer;
     scene_ = &frame.scene;
@@ -199,17 +196,6 @@ size_t ScreenShadows::memoryBytes() const {
     for (const auto& m : masks_) b += m.capacity() * sizeof(float);
     if (fallbackReady_.load()) b += fallback_->memoryBytes();
     return b;
-}
-
-std::unique_ptr<ScreenTechnique> makeScreenTechnique(ShadowTechnique technique,
-                                                     const ShadowOptions& options) {
-    switch (technique) {
-        case ShadowTechnique::Izb: return std::make_unique<IrregularZBuffer>(options);
-        case ShadowTechnique::Volume: return std::make_unique<ShadowVolumes>();
-        case ShadowTechnique::Planar: return std::make_unique<PlanarShadows>();
-        default: break;
-    }
-    fail("--shadows {} is not a screen-space technique", toString(technique));
 }
 
 }  // namespace lucerna::shadows

@@ -47,7 +47,7 @@ struct CameraSamples {
 };
 
 // Inputs of a screen-space technique for one frame.
-struct ScreenFrame {
+struct ScreenInputs {
     const Scene& scene;
     const ThreadPool& pool;
     raster::Rasterizer& rasterizer;
@@ -63,7 +63,7 @@ public:
     virtual ~ScreenTechnique() = default;
     // Visibility of lucerna::Light `source` (index into Scene::lights) at every covered
     // sample: out has samples.pixelCount() values; uncovered pixels get 1.
-    virtual void computeMask(const ScreenFrame& frame, int source, std::span<float> out) = 0;
+    virtual void computeMask(const ScreenInputs& frame, int source, std::span<float> out) = 0;
     virtual const char* name() const = 0;
 };
 
@@ -106,7 +106,7 @@ public:
 
     // Keeps references to frame.scene and frame.samples (they must outlive the shading).
     // Returns the milliseconds spent.
-    double build(const ScreenFrame& frame, ScreenTechnique& technique,
+    double build(const ScreenInputs& frame, ScreenTechnique& technique,
                  const ShadowOptions& options);
 
     FloatL visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
@@ -133,10 +133,5 @@ private:
     mutable std::atomic<bool> fallbackReady_{false};
     mutable std::atomic<int64_t> fallbackLanes_{0};
 };
-
-// The technique behind `--shadows t` for a screen-space t: the irregular z-buffer; throws
-// lucerna::Error for techniques not available yet.
-std::unique_ptr<ScreenTechnique> makeScreenTechnique(ShadowTechnique technique,
-                                                     const ShadowOptions& options);
 
 }  // namespace lucerna::shadows

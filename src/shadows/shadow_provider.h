@@ -1,7 +1,8 @@
 // What a pipeline asks of a shadow technique (issue 4): the visibility of one prepared light
 // for a pack of surface points. Header-only, so the pipelines (src/pipelines) call it without
-// linking the techniques; the renderer (src/render) builds the frame's provider — a
-// ShadowMaps (shadow_map.h) or a RayTracedShadows (raytraced.h) — before the pipeline runs and
+// linking the techniques; shadows::Shadows (shadows.h) builds the frame's provider — a
+// ShadowMaps (shadow_map.h), a RayTracedShadows (raytraced.h) or the screen-space
+// ScreenShadows (screen_shadows.h) — before the pipeline runs, and the renderer (src/render)
 // hands a pointer to it in ShadingContext::shadows (null: no shadows, no callback at all).
 //
 // Contract of visibility(p, ng, light, active, pixel):

@@ -203,7 +203,7 @@ Mat4f volumeProjection(const Mat4f& camera, bool perspective) {
 
 }  // namespace
 
-void ShadowVolumes::computeMask(const ScreenFrame& frame, int source, std::span<float> out) {
+void ShadowVolumes::computeMask(const ScreenInputs& frame, int source, std::span<float> out) {
     Timer totalTimer;
     stats_ = {};
     const Scene& scene = frame.scene;
@@ -406,7 +406,7 @@ void ShadowVolumes::fitOrthographicFar(const Scene& scene, const Mat4f& camera,
 }
 
 // Vertices: each object's clip positions, then its X∞.
-void ShadowVolumes::transformVolumes(const ScreenFrame& frame, const Mat4f& volumeFromWorld,
+void ShadowVolumes::transformVolumes(const ScreenInputs& frame, const Mat4f& volumeFromWorld,
                                      bool perspective) {
     const Scene& scene = frame.scene;
     for (size_t o = 0; o < scene.objects.size(); ++o) {
@@ -430,7 +430,7 @@ void ShadowVolumes::transformVolumes(const ScreenFrame& frame, const Mat4f& volu
 }
 
 // Step 2: depth of the opaque objects, as the camera pass culls them.
-void ShadowVolumes::drawOccluderDepth(const ScreenFrame& frame) {
+void ShadowVolumes::drawOccluderDepth(const ScreenInputs& frame) {
     Timer depthTimer;
     const Scene& scene = frame.scene;
     const int width = frame.samples.width, height = frame.samples.height;
@@ -455,7 +455,7 @@ void ShadowVolumes::drawOccluderDepth(const ScreenFrame& frame) {
 }
 
 // Step 5: the volumes, z-fail counting in the stencil.
-void ShadowVolumes::countVolumes(const ScreenFrame& frame) {
+void ShadowVolumes::countVolumes(const ScreenInputs& frame) {
     Timer volumeTimer;
     raster::PassState st;
     st.depthFunc = raster::CompareFunc::Less;

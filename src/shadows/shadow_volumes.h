@@ -29,7 +29,7 @@
 //      (z = w, window depth 1) instead of beyond it, so the back caps are not clipped away.
 //      The x, y and w rows are the camera's, so every pixel sees the same surface as the
 //      camera pass; the depth values differ, which is why the pass is redone here instead of
-//      reusing ScreenFrame::target: the front caps are the very triangles of the visible lit
+//      reusing ScreenInputs::target: the front caps are the very triangles of the visible lit
 //      surfaces, and they must fail the depth test Less at exactly those pixels. Drawn from
 //      the same clip-space vertices, in the same vertex order, they have bit-identical depths
 //      (the invariance Everitt and Kilgard ask of the hardware).
@@ -101,7 +101,7 @@ struct ShadowVolumeStats {
 
 class ShadowVolumes final : public ScreenTechnique {
 public:
-    void computeMask(const ScreenFrame& frame, int source, std::span<float> out) override;
+    void computeMask(const ScreenInputs& frame, int source, std::span<float> out) override;
     const char* name() const override { return "volume"; }
 
     const ShadowVolumeStats& stats() const { return stats_; }
@@ -128,10 +128,10 @@ private:
                       std::vector<uint32_t>& vol, std::vector<uint32_t>& turned);
     void fitOrthographicFar(const Scene& scene, const Mat4f& camera,
                             Mat4f& volumeFromWorld) const;
-    void transformVolumes(const ScreenFrame& frame, const Mat4f& volumeFromWorld,
+    void transformVolumes(const ScreenInputs& frame, const Mat4f& volumeFromWorld,
                           bool perspective);
-    void drawOccluderDepth(const ScreenFrame& frame);
-    void countVolumes(const ScreenFrame& frame);
+    void drawOccluderDepth(const ScreenInputs& frame);
+    void countVolumes(const ScreenInputs& frame);
 
     std::vector<MeshAdjacency> adjacency_;  // by mesh index
     std::vector<uint8_t> adjacencyValid_;

@@ -55,8 +55,8 @@ void Shadows::buildScreen(const ShadowInputs& in, ScreenTechnique& technique) {
     renderCameraSamples(in.pool, in.rasterizer, in.vertices.draws, world, sampleTarget_,
                         cameraSamples_);
     for (size_t i = 0; i < world.size(); ++i) world[i].swap(vertices[i].positions);
-    const ScreenFrame frame{in.scene,         in.pool,        in.rasterizer,
-                            in.clipFromWorld, cameraSamples_, sampleTarget_};
+    const ScreenInputs frame{in.scene,         in.pool,        in.rasterizer,
+                             in.clipFromWorld, cameraSamples_, sampleTarget_};
     screen_.build(frame, technique, in.settings.shadowOptions);
     provider_ = &screen_;
 }
