@@ -35,20 +35,19 @@ void checkRange(const SettingSpec& spec, const T& value) {
 
 void RenderSettings::validate() const {
     visitSettings(*this, [](const SettingSpec& spec, const auto& value) { checkRange(spec, value); });
-    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong &&
-        (isColorView(view) || isPipelineView(view)))
+    const DebugViewInfo& viewInfo = debugViewInfo(view);
+    if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong && viewInfo.pipeline)
         fail("pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "
              "vertices, which only the forward pipeline does), got shading {}",
              toString(pipeline), toString(shading));
-    const bool gbufferView = isPipelineView(view) && view != DebugView::LightHeatmap;
-    if (gbufferView && pipeline != PipelineKind::Deferred)
+    if (viewInfo.buffer == ViewBuffer::GBuffer && pipeline != PipelineKind::Deferred)
         fail("view {} shows the G-buffer: it needs pipeline deferred, got {}", toString(view),
              toString(pipeline));
-    if (view == DebugView::LightHeatmap && pipeline != PipelineKind::ForwardPlus &&
+    if (viewInfo.buffer == ViewBuffer::LightLists && pipeline != PipelineKind::ForwardPlus &&
         pipeline != PipelineKind::Clustered)
-        fail("view light-heatmap shows tile or cluster light lists: it needs pipeline "
-             "forward-plus or clustered, got {}",
-             toString(pipeline));
+        fail("view {} shows tile or cluster light lists: it needs pipeline forward-plus or "
+             "clustered, got {}",
+             toString(view), toString(pipeline));
     const ShadowOptions& so = shadowOptions;
     if (so.pcf % 2 == 0) fail("shadow_options.pcf (--pcf): the PCF kernel side must be odd, got {}", so.pcf);
     if (so.izbGrid != 0 && so.izbGrid < 16)
