@@ -14,6 +14,7 @@
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
+#include "io/stats_json.h"
 #include "render/renderer.h"
 
 using namespace lucerna;
@@ -21,11 +22,6 @@ using namespace lucerna;
 namespace {
 
 
-double passMs(const FrameStats& s, const std::string& name) {
-    for (const auto& [n, ms] : s.passes)
-        if (n == name) return ms;
-    return 0;
-}
 
 int benchRaster(const BenchOptions& o, int width, int height) {
     std::vector<std::string> scenes = o.scenes;
@@ -93,36 +89,34 @@ int benchRaster(const BenchOptions& o, int width, int height) {
 
 }  // namespace
 
+TimedFrames timeFrames(Renderer& renderer, const Scene& scene, const RenderSettings& settings,
+                       int frames, double budgetMs) {
+    TimedFrames t;
+    Frame frame;
+    for (int f = 0; f < frames + 1; ++f) {
+        renderer.render(scene, settings, frame);
+        if (f == 0) continue;
+        t.last = frame.stats;
+        t.frameMs.push_back(t.last.frameMs);
+        t.passes.add(t.last);
+        if (f == 1 && t.last.frameMs > budgetMs) break;
+    }
+    return t;
+}
+
 int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& settings,
                const std::string& source) {
     Renderer renderer(settings.threads);
-    std::vector<double> frames;
-    std::vector<std::string> order;
-    std::vector<std::vector<double>> passes;
-    Frame frame;
-    FrameStats last;
-    for (int f = 0; f < o.frames + 1; ++f) {
-        renderer.render(scene, settings, frame);
-        if (f == 0) continue;  // warm-up: first-touch allocation, texture mip chains, caches
-        last = frame.stats;
-        frames.push_back(last.frameMs);
-        for (const auto& [name, ms] : last.passes) {
-            auto it = std::find(order.begin(), order.end(), name);
-            if (it == order.end()) order.push_back(name), passes.emplace_back();
-            passes[size_t(std::find(order.begin(), order.end(), name) - order.begin())]
-                .push_back(ms);
-        }
-    }
+    const TimedFrames timed = timeFrames(renderer, scene, settings, o.frames);
+    const std::vector<double>& frames = timed.frameMs;
+    const PassTimes& passes = timed.passes;
+    const FrameStats& last = timed.last;
     const double ms = median(frames);
     fmt::print("{} {}x{}, {} threads, {} frames: median {:.2f} ms (min {:.2f}, max {:.2f})\n",
                source, settings.width, settings.height, renderer.threadCount(), o.frames, ms,
                percentile(frames, 0), percentile(frames, 100));
-    nlohmann::ordered_json jp = nlohmann::ordered_json::object();
-    for (size_t i = 0; i < order.size(); ++i) {
-        const double p = median(passes[i]);
-        fmt::print("  {:<16} {:>9.2f} ms\n", order[i], p);
-        jp[order[i]] = p;
-    }
+    for (const auto& [name, samples] : passes.samples)
+        fmt::print("  {:<16} {:>9.2f} ms\n", name, median(samples));
     if (!o.json.empty()) {
         nlohmann::ordered_json j;
         j["scene"] = source;
@@ -132,7 +126,7 @@ int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& 
         j["median_ms"] = ms;
         j["min_ms"] = percentile(frames, 0);
         j["max_ms"] = percentile(frames, 100);
-        j["passes_median_ms"] = jp;
+        j["passes_median_ms"] = medianPassesJson(passes);
         j["triangles_in"] = last.trianglesIn;
         j["fragments"] = last.fragments;
         writeFileAtomic(o.json, j.dump(2) + "\n");

@@ -21,6 +21,7 @@
 #include "chart.h"
 #include "core/error.h"
 #include "core/statistics.h"
+#include "io/stats_json.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "render/renderer.h"
@@ -127,22 +128,10 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                 settings.forward.cullLightsPerObject = !variant.allLights;
                 settings.shading = ShadingMode::Phong;
 
-                std::vector<double> frameMs;
-                std::map<std::string, std::vector<double>> passMs;
-                std::vector<std::string> passOrder;
-                FrameStats last;
-                Frame frame;
-                for (int f = 0; f < o.frames + 1; ++f) {
-                    renderer.render(scene, settings, frame);
-                    if (f == 0) continue;  // warm-up: first-touch allocation, caches
-                    last = frame.stats;
-                    frameMs.push_back(last.frameMs);
-                    for (const auto& [name, ms] : last.passes) {
-                        if (!passMs.count(name)) passOrder.push_back(name);
-                        passMs[name].push_back(ms);
-                    }
-                    if (f == 1 && last.frameMs > o.budgetMs) break;  // one frame says enough
-                }
+                const TimedFrames timed = timeFrames(renderer, scene, settings, o.frames,
+                                                     o.budgetMs);
+                const std::vector<double>& frameMs = timed.frameMs;
+                const FrameStats& last = timed.last;
                 Result r;
                 r.pipeline = variant.name;
                 r.range = range.name;
@@ -150,7 +139,8 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                 r.threads = last.threads;
                 r.frames = int(frameMs.size());
                 r.medianMs = median(frameMs);
-                for (const std::string& name : passOrder) r.passes.emplace_back(name, median(passMs[name]));
+                for (const auto& [name, samples] : timed.passes.samples)
+                    r.passes.emplace_back(name, median(samples));
                 r.memory = last.memory;
                 r.fragments = last.fragments;
                 std::string passText;
@@ -193,12 +183,8 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
         j["width"] = width;
         j["height"] = height;
         j["median_ms"] = r.medianMs;
-        nlohmann::ordered_json passes = nlohmann::ordered_json::object();
-        for (const auto& [name, ms] : r.passes) passes[name] = ms;
-        j["passes_ms"] = passes;
-        nlohmann::ordered_json memory = nlohmann::ordered_json::object();
-        for (const auto& [name, bytes] : r.memory) memory[name] = bytes;
-        j["memory_bytes"] = memory;
+        j["passes_ms"] = namedJson(r.passes);
+        j["memory_bytes"] = namedJson(r.memory);
         j["fragments"] = r.fragments;
         json.push_back(j);
     }

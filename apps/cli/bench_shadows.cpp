@@ -23,11 +23,6 @@ using namespace lucerna;
 namespace {
 
 
-double passOf(const FrameStats& s, const std::string& name) {
-    for (const auto& [n, ms] : s.passes)
-        if (n == name) return ms;
-    return 0;
-}
 
 }  // namespace
 
@@ -77,14 +72,11 @@ int benchShadows(const BenchOptions& o, int width, int height) {
                 differ += std::fabs(mask.pixels()[i].x - reference.pixels()[i].x) > 0.5f;
             }
             settings.view = DebugView::Shaded;
-            std::vector<double> shadowMs, frameMs;
-            Frame frame;
-            for (int f = 0; f < o.frames + 1; ++f) {
-                renderer.render(scene, settings, frame);
-                if (f == 0) continue;
-                shadowMs.push_back(passOf(frame.stats, "shadows"));
-                frameMs.push_back(frame.stats.frameMs);
-            }
+            const TimedFrames timed = timeFrames(renderer, scene, settings, o.frames);
+            std::vector<double> shadowMs;
+            for (const auto& [name, samples] : timed.passes.samples)
+                if (name == "shadows") shadowMs = samples;
+            const std::vector<double>& frameMs = timed.frameMs;
             const double mismatch = covered ? double(differ) / double(covered) : 0.0;
             fmt::print("{:<10} {:>5} {:<10} {:>11.2f} {:>10.2f} {:>9.3f}%\n", toString(t), li,
                        kind, median(shadowMs), median(frameMs), 100.0 * mismatch);

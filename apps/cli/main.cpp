@@ -16,6 +16,7 @@
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
+#include "io/stats_json.h"
 #include "render/renderer.h"
 #include "simd/simd.h"
 #ifdef LUCERNA_HAVE_VIEWER
@@ -29,31 +30,13 @@ namespace {
 constexpr int kUsageError = 2;
 constexpr int kRuntimeError = 1;
 
+// `render --stats json`: the scene, every setting, then the frame's statistics.
 nlohmann::ordered_json statsJson(const FrameStats& s, const RenderSettings& settings,
                                  const std::string& scene) {
     nlohmann::ordered_json j;
     j["scene"] = scene;
     j["settings"] = nlohmann::ordered_json::parse(settingsToJson(settings));
-    j["frame_ms"] = s.frameMs;
-    nlohmann::ordered_json passes = nlohmann::ordered_json::object();
-    for (const auto& [name, ms] : s.passes) passes[name] = ms;
-    j["passes"] = passes;
-    j["triangles_in"] = s.trianglesIn;
-    j["triangles_rasterized"] = s.trianglesRasterized;
-    j["objects_culled"] = s.objectsCulled;
-    j["triangles_culled"] = s.trianglesCulled;
-    j["pixels"] = s.pixels;
-    j["fragments"] = s.fragments;
-    j["non_finite_values"] = s.nonFiniteValues;
-    j["shadow_fallback_lanes"] = s.shadowFallbackLanes;
-    nlohmann::ordered_json memory = nlohmann::ordered_json::object();
-    for (const auto& [name, bytes] : s.memory) memory[name] = bytes;
-    j["memory_bytes"] = memory;
-    if (!s.lightListCell.empty()) {
-        j["light_lists"] = {{"cell", s.lightListCell}, {"cells", s.lightListCells},
-                            {"mean_lights", s.lightsPerCellMean}, {"max_lights", s.lightsPerCellMax}};
-    }
-    j["threads"] = s.threads;
+    j.update(frameStatsJson(s));
     return j;
 }
 

@@ -87,29 +87,40 @@ std::string defaultText(const T& v) {
     }
 }
 
+std::string negationOf(const SettingSpec& spec) {
+    return spec.negation ? spec.negation : "--no-" + std::string(spec.flag).substr(2);
+}
+
+// What a setting accepts, for --help (plain) and the Markdown table (`code` names).
+template <class T>
+std::string acceptedText(const SettingSpec& spec, bool markdown) {
+    using V = typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
+    if constexpr (std::is_same_v<V, bool>) {
+        return markdown ? fmt::format("boolean (`{}`: false)", negationOf(spec)) : "";
+    } else if constexpr (std::is_same_v<V, int>) {
+        return describeInteger(spec.range);
+    } else if constexpr (std::is_same_v<V, float>) {
+        return spec.range.describe();
+    } else if constexpr (std::is_same_v<V, Color3f>) {
+        return (markdown ? "R,G,B (TOML, JSON: [r, g, b]), each " : "R,G,B, each ") +
+               spec.range.describe();
+    } else {
+        if (!markdown) return enumList<V>();
+        std::string values;
+        for (const EnumName<V>& n : namesOf<V>())
+            values += (values.empty() ? "`" : ", `") + std::string(n.name) + "`";
+        return values;
+    }
+}
+
 // The help line: the phrase, then what is accepted and the default.
 template <class T>
 std::string helpText(const SettingSpec& spec, const T& defaultValue) {
-    using V = typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
-    std::string accepted;
-    if constexpr (std::is_same_v<V, bool>) {
-        accepted = "";
-    } else if constexpr (std::is_same_v<V, int>) {
-        accepted = describeInteger(spec.range);
-    } else if constexpr (std::is_same_v<V, float>) {
-        accepted = spec.range.describe();
-    } else if constexpr (std::is_same_v<V, Color3f>) {
-        accepted = "R,G,B, each " + spec.range.describe();
-    } else {
-        accepted = enumList<V>();
-    }
+    const std::string accepted = acceptedText<T>(spec, false);
     return fmt::format("{} ({}{}default {})", spec.help, accepted, accepted.empty() ? "" : "; ",
                        defaultText(defaultValue));
 }
 
-std::string negationOf(const SettingSpec& spec) {
-    return spec.negation ? spec.negation : "--no-" + std::string(spec.flag).substr(2);
-}
 
 }  // namespace
 
@@ -197,20 +208,7 @@ std::string settingsMarkdown() {
     const RenderSettings defaults;
     visitSettings(defaults, [&](const SettingSpec& spec, const auto& value) {
         using T = std::decay_t<decltype(value)>;
-        using V = typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
-        std::string values;
-        if constexpr (std::is_same_v<V, bool>) {
-            values = fmt::format("boolean (`{}`: false)", negationOf(spec));
-        } else if constexpr (std::is_same_v<V, int>) {
-            values = describeInteger(spec.range);
-        } else if constexpr (std::is_same_v<V, float>) {
-            values = spec.range.describe();
-        } else if constexpr (std::is_same_v<V, Color3f>) {
-            values = "R,G,B (TOML, JSON: [r, g, b]), each " + spec.range.describe();
-        } else {
-            for (const EnumName<V>& n : namesOf<V>())
-                values += (values.empty() ? "`" : ", `") + std::string(n.name) + "`";
-        }
+        const std::string values = acceptedText<T>(spec, true);
         md += fmt::format("| `{}` | `{}` | {} | {} | {} |\n", spec.key, spec.flag, values,
                           defaultText(value), spec.help);
     });

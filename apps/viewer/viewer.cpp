@@ -25,6 +25,7 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "io/image_io.h"
+#include "io/stats_json.h"
 #include "simd/simd.h"
 
 namespace lucerna::viewer {
@@ -88,16 +89,11 @@ void writeWindow(SDL_Renderer* r, const std::string& path) {
 // The run's figures for `--stats json`; the first frame (caches, page faults) is left out.
 struct RunStats {
     std::vector<double> loopMs, renderMs, uploadMs, uiMs, presentMs;
-    std::map<std::string, std::vector<double>> passMs;
-    std::vector<std::string> passOrder;
+    PassTimes passes;
     void add(double loop, double render, const FrameStats& s) {
         loopMs.push_back(loop);
         renderMs.push_back(render);
-        for (const auto& [name, ms] : s.passes) {
-            auto [it, added] = passMs.try_emplace(name);
-            if (added) passOrder.push_back(name);
-            it->second.push_back(ms);
-        }
+        passes.add(s);
     }
 };
 
@@ -410,18 +406,12 @@ private:
         j["display_ms"] = {{"upload", median(run_.uploadMs)},
                            {"ui_and_draw", median(run_.uiMs)},
                            {"present", median(run_.presentMs)}};
-        nlohmann::ordered_json passes = nlohmann::ordered_json::object();
-        for (const std::string& name : run_.passOrder)
-            passes[name] = median(run_.passMs.at(name));
-        j["passes_median_ms"] = passes;
+        j["passes_median_ms"] = medianPassesJson(run_.passes);
         if (shown_) {
             const FrameStats& s = shown_->stats;
             j["triangles_in"] = s.trianglesIn;
             j["triangles_rasterized"] = s.trianglesRasterized;
-            if (!s.lightListCell.empty())
-                j["light_lists"] = {{"cell", s.lightListCell}, {"cells", s.lightListCells},
-                                    {"mean_lights", s.lightsPerCellMean},
-                                    {"max_lights", s.lightsPerCellMax}};
+            if (!s.lightListCell.empty()) j["light_lists"] = lightListsJson(s);
             j["threads"] = s.threads;
         }
         j["simd"] = simd::targetName();

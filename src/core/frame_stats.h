@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -36,6 +37,28 @@ struct FrameStats {
     // Memory the frame's buffers hold, by name (frame buffer, G-buffer, light lists), in bytes.
     std::vector<std::pair<std::string, size_t>> memory;
     int threads = 1;
+};
+
+// The time of pass `name` in `s` (ms); 0 when the frame has no such pass.
+inline double passMs(const FrameStats& s, std::string_view name) {
+    for (const auto& [n, ms] : s.passes)
+        if (n == name) return ms;
+    return 0;
+}
+
+// Pass times over repeated frames (benchmarks, the viewer's run statistics): each pass name's
+// samples, in the order the names first appeared.
+struct PassTimes {
+    std::vector<std::pair<std::string, std::vector<double>>> samples;
+
+    void add(const FrameStats& s) {
+        for (const auto& [name, ms] : s.passes) {
+            auto it = samples.begin();
+            while (it != samples.end() && it->first != name) ++it;
+            if (it == samples.end()) it = samples.insert(it, {name, {}});
+            it->second.push_back(ms);
+        }
+    }
 };
 
 }  // namespace lucerna
