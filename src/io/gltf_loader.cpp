@@ -1,18 +1,12 @@
-// glTF 2.0 (.gltf, .glb) through tinygltf 2.7, with KHR_lights_punctual and cameras.
+// glTF 2.0 (.gltf, .glb) through tinygltf 2.7, with KHR_lights_punctual and cameras: the
+// mapping of a glTF file onto the scene model.
 //
-// tinygltf parses the JSON and loads buffers; this file checks everything it then reads:
-// accessor, buffer view and buffer ranges, component types, index ranges, node indices (the
-// hierarchy must be a tree) and finite values, so that a hostile file gives an Error naming
-// the file and the element, never a crash. Before tinygltf sees the file:
-// - a GLB's header and chunks are checked here (tinygltf 2.7 lets a BIN chunk run 8 bytes past
-//   the declared length), and the JSON is parsed once with nlohmann::json for a line:column
-//   syntax error and a nesting limit (tinygltf converts `extras` recursively);
-// - the `images` array is taken out of the JSON: tinygltf would decode bufferView images
-//   without checking the view against its buffer, and with its own decoder. Images are
-//   decoded here, lazily, only when a material uses them, with image_io's decodeImage /
-//   readImage and the right colour encoding (base colour and emissive maps are sRGB);
-// - a KHR_lights_punctual spot light without its optional `spot` object gets an empty one
-//   (tinygltf 2.7 rejects the whole file otherwise), i.e. the defaults inner 0, outer π/4.
+// gltf_container.h reads and checks the container (GLB chunks, JSON syntax and nesting, buffer
+// views inside their buffers) and decodes images; this file checks everything it then reads:
+// accessor ranges, component types, index ranges, node indices (the hierarchy must be a tree)
+// and finite values, so that a hostile file gives an Error naming the file and the element,
+// never a crash. Images are decoded lazily, only when a material uses them, with the right
+// colour encoding (base colour and emissive maps are sRGB).
 //
 // Mapping (docs/scene-format.md, "glTF"):
 // - one Mesh per TRIANGLES primitive (other modes are skipped with a warning); one Object per
@@ -31,16 +25,10 @@
 // - cameras look down their node's −z with +y up; perspective yfov (radians) → fovYDeg, a
 //   missing zfar → 1000 × the size of the file's geometry; orthographic ymag → orthoHeight =
 //   2·ymag.
-#include <tiny_gltf.h>
-
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
-#include <limits>
 #include <map>
 #include <span>
 #include <string>
@@ -48,190 +36,13 @@
 #include <vector>
 
 #include "core/error.h"
-#include "io/image_io.h"
+#include "io/gltf_container.h"
 #include "io/loader_util.h"
 #include "io/scene_loader.h"
 
 namespace lucerna {
 
 namespace {
-
-using Json = nlohmann::json;
-
-constexpr size_t kMaxGltfBytes = size_t(2) << 30;
-// Deeper JSON than this is hostile: no exporter nests glTF beyond a dozen levels.
-constexpr int kMaxJsonDepth = 128;
-constexpr uint32_t kGlbMagic = 0x46546C67;   // "glTF"
-constexpr uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
-constexpr uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
-
-uint32_t readU32(std::string_view bytes, size_t offset) {
-    uint32_t v;
-    std::memcpy(&v, bytes.data() + offset, 4);
-    return v;  // GLB is little-endian, as is every machine Lucerna builds for
-}
-
-struct GlbParts {
-    std::string_view json;
-    std::string_view bin;
-    bool hasBin = false;
-};
-
-GlbParts splitGlb(const std::string& path, std::string_view bytes,
-                  std::vector<std::string>* warnings) {
-    if (bytes.size() < 12)
-        fail("{}: truncated GLB: the file has {} bytes, the header alone needs 12", path,
-             bytes.size());
-    if (readU32(bytes, 0) != kGlbMagic) fail("{}: not a GLB file (no 'glTF' magic)", path);
-    if (uint32_t version = readU32(bytes, 4); version != 2)
-        fail("{}: GLB container version {}, expected 2", path, version);
-    const uint64_t length = readU32(bytes, 8);
-    if (length > bytes.size())
-        fail("{}: truncated GLB: the header declares {} bytes, the file has {}", path, length,
-             bytes.size());
-    if (length < bytes.size())
-        loader::warn(warnings, fmt::format("{}: {} bytes after the GLB's declared length are "
-                                           "ignored",
-                                           path, bytes.size() - length));
-    if (length < 20)
-        fail("{}: truncated GLB: {} bytes leave no room for the JSON chunk", path, length);
-    GlbParts parts;
-    uint64_t offset = 12;
-    for (int chunk = 0; offset < length; ++chunk) {
-        if (offset + 8 > length)
-            fail("{}: truncated GLB: {} stray bytes after chunk {}, expected a chunk header of 8",
-                 path, length - offset, chunk - 1);
-        const uint64_t chunkLength = readU32(bytes, size_t(offset));
-        const uint32_t type = readU32(bytes, size_t(offset) + 4);
-        if (offset + 8 + chunkLength > length)
-            fail("{}: truncated GLB: chunk {} declares {} bytes, only {} remain", path, chunk,
-                 chunkLength, length - offset - 8);
-        const std::string_view data = bytes.substr(size_t(offset) + 8, size_t(chunkLength));
-        if (chunk == 0) {
-            if (type != kChunkJson) fail("{}: the first GLB chunk is not JSON", path);
-            parts.json = data;
-        } else if (chunk == 1 && type == kChunkBin) {
-            parts.bin = data;
-            parts.hasBin = true;
-        }  // other chunk types are to be ignored (glTF 2.0 §4.4.3)
-        offset += 8 + chunkLength;
-    }
-    if (parts.json.empty()) fail("{}: the GLB's JSON chunk is empty", path);
-    return parts;
-}
-
-// Rebuilds a GLB around new JSON text (the original BIN chunk is kept byte for byte).
-std::vector<unsigned char> buildGlb(std::string_view json, const GlbParts& parts) {
-    auto put32 = [](std::vector<unsigned char>& out, uint32_t v) {
-        unsigned char b[4];
-        std::memcpy(b, &v, 4);
-        out.insert(out.end(), b, b + 4);
-    };
-    const size_t jsonLength = (json.size() + 3) & ~size_t(3);
-    const size_t binLength = (parts.bin.size() + 3) & ~size_t(3);
-    const bool bin = parts.hasBin && binLength > 0;
-    const size_t total = 12 + 8 + jsonLength + (bin ? 8 + binLength : 0);
-    std::vector<unsigned char> out;
-    out.reserve(total);
-    put32(out, kGlbMagic);
-    put32(out, 2);
-    put32(out, uint32_t(total));
-    put32(out, uint32_t(jsonLength));
-    put32(out, kChunkJson);
-    out.insert(out.end(), json.begin(), json.end());
-    out.resize(20 + jsonLength, ' ');
-    if (bin) {
-        put32(out, uint32_t(binLength));
-        put32(out, kChunkBin);
-        out.insert(out.end(), parts.bin.begin(), parts.bin.end());
-        out.resize(total, 0);
-    }
-    return out;
-}
-
-// Deepest nesting of arrays and objects in JSON text (strings skipped). Returns the offset of
-// the first character beyond `limit` in *where.
-int jsonDepth(std::string_view text, int limit, size_t* where) {
-    int depth = 0, deepest = 0;
-    bool inString = false;
-    for (size_t i = 0; i < text.size(); ++i) {
-        const char c = text[i];
-        if (inString) {
-            if (c == '\\')
-                ++i;
-            else if (c == '"')
-                inString = false;
-            continue;
-        }
-        if (c == '"')
-            inString = true;
-        else if (c == '[' || c == '{') {
-            deepest = std::max(deepest, ++depth);
-            if (depth > limit) {
-                *where = i;
-                return depth;
-            }
-        } else if (c == ']' || c == '}') {
-            --depth;
-        }
-    }
-    return deepest;
-}
-
-// Base64 of a data URI (RFC 4648; whitespace is not allowed in URIs and is rejected).
-bool decodeBase64(std::string_view in, std::vector<unsigned char>& out) {
-    auto value = [](char c) -> int {
-        if (c >= 'A' && c <= 'Z') return c - 'A';
-        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-        if (c >= '0' && c <= '9') return c - '0' + 52;
-        if (c == '+' || c == '-') return 62;
-        if (c == '/' || c == '_') return 63;
-        return -1;
-    };
-    while (!in.empty() && in.back() == '=') in.remove_suffix(1);
-    out.clear();
-    out.reserve(in.size() * 3 / 4);
-    uint32_t bits = 0;
-    int count = 0;
-    for (char c : in) {
-        const int v = value(c);
-        if (v < 0) return false;
-        bits = (bits << 6) | uint32_t(v);
-        if (++count == 4) {
-            out.push_back((bits >> 16) & 0xFF);
-            out.push_back((bits >> 8) & 0xFF);
-            out.push_back(bits & 0xFF);
-            bits = 0;
-            count = 0;
-        }
-    }
-    if (count == 1) return false;
-    if (count == 2) out.push_back((bits >> 4) & 0xFF);
-    if (count == 3) {
-        out.push_back((bits >> 10) & 0xFF);
-        out.push_back((bits >> 2) & 0xFF);
-    }
-    return true;
-}
-
-std::string percentDecode(std::string_view uri) {
-    std::string out;
-    for (size_t i = 0; i < uri.size(); ++i) {
-        auto hex = [](char c) {
-            return c >= '0' && c <= '9'   ? c - '0'
-                   : c >= 'a' && c <= 'f' ? c - 'a' + 10
-                   : c >= 'A' && c <= 'F' ? c - 'A' + 10
-                                          : -1;
-        };
-        if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
-            out += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
-            i += 2;
-        } else {
-            out += uri[i];
-        }
-    }
-    return out;
-}
 
 const char* modeName(int mode) {
     switch (mode) {
@@ -252,11 +63,6 @@ const char* modeName(int mode) {
     }
 }
 
-// The extensions this loader understands when a file lists them as required.
-constexpr std::string_view kSupportedRequired[] = {"KHR_lights_punctual",
-                                                   "KHR_materials_emissive_strength",
-                                                   "KHR_materials_ior", "KHR_mesh_quantization"};
-
 class GltfImporter {
 public:
     GltfImporter(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
@@ -264,136 +70,12 @@ public:
         : scene_(scene), path_(path), worldFromFile_(worldFromFile), warnings_(warnings) {}
 
     std::vector<int> run() {
-        load();
-        checkBuffers();
+        file_ = loader::readGltfFile(path_, warnings_);
         traverse();
         return added_;
     }
 
 private:
-    // Parse, patch and hand the file to tinygltf.
-    void load() {
-        const std::string bytes = loader::readWholeFile(path_, kMaxGltfBytes);
-        const bool binary = bytes.size() >= 4 && readU32(bytes, 0) == kGlbMagic;
-        if (!binary && loader::lowerExtension(path_) == ".glb")
-            fail("{}: not a GLB file (no 'glTF' magic at the start)", path_);
-        if (bytes.empty()) fail("{}: the file is empty", path_);
-        GlbParts parts;
-        if (binary) parts = splitGlb(path_, bytes, warnings_);
-        const std::string_view text = binary ? parts.json : std::string_view(bytes);
-        const std::string where = binary ? path_ + " (JSON chunk)" : path_;
-
-        size_t deepAt = 0;
-        if (jsonDepth(text, kMaxJsonDepth, &deepAt) > kMaxJsonDepth)
-            fail("{}:{}: JSON nested deeper than {} levels", where,
-                 loader::lineColumn(text, deepAt), kMaxJsonDepth);
-        Json doc;
-        try {
-            doc = Json::parse(text);
-        } catch (const Json::parse_error& e) {
-            std::string message = e.what();
-            if (size_t p = message.find("] ");
-                message.starts_with("[json") && p != std::string::npos)
-                message = message.substr(p + 2);
-            // Our prefix gives the position already.
-            if (size_t at = message.find(" at line "); at != std::string::npos)
-                if (size_t colon = message.find(": ", at); colon != std::string::npos)
-                    message.erase(at, colon - at);
-            fail("{}:{}: invalid JSON: {}", where,
-                 loader::lineColumn(text, e.byte > 0 ? e.byte - 1 : 0), message);
-        } catch (const Json::exception& e) {
-            // e.g. out_of_range for a number beyond double ("1e999").
-            std::string message = e.what();
-            if (size_t p = message.find("] ");
-                message.starts_with("[json") && p != std::string::npos)
-                message = message.substr(p + 2);
-            fail("{}: invalid JSON: {}", where, message);
-        }
-        if (!doc.is_object()) fail("{}: the JSON document is not an object", where);
-        if (auto asset = doc.find("asset"); asset == doc.end() || !asset->is_object())
-            fail("{}: has no `asset` object, expected one with a version", where);
-
-        // Take the images out (decoded here, on use) and give spot lights their `spot`.
-        if (auto it = doc.find("images"); it != doc.end()) {
-            if (!it->is_array()) fail("{}: `images` is not an array", where);
-            images_ = std::move(*it);
-            doc.erase(it);
-        }
-        if (auto ext = doc.find("extensions"); ext != doc.end() && ext->is_object())
-            if (auto khr = ext->find("KHR_lights_punctual"); khr != ext->end() && khr->is_object())
-                if (auto lights = khr->find("lights"); lights != khr->end() && lights->is_array())
-                    for (Json& light : *lights)
-                        if (light.is_object() && light.value("type", Json()) == "spot" &&
-                            !light.contains("spot"))
-                            light["spot"] = Json::object();
-        const std::string patched = doc.dump();
-        if (patched.size() > std::numeric_limits<unsigned int>::max() / 2)
-            fail("{}: the JSON is too large", where);
-
-        tinygltf::TinyGLTF gltf;
-        gltf.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                               const unsigned char*, int, void*) { return true; },
-                            nullptr);
-        std::string err, warn;
-        const std::string baseDir = std::filesystem::path(path_).parent_path().string();
-        bool ok = false;
-        if (binary) {
-            const std::vector<unsigned char> glb = buildGlb(patched, parts);
-            ok = gltf.LoadBinaryFromMemory(&model_, &err, &warn, glb.data(),
-                                           static_cast<unsigned int>(glb.size()), baseDir);
-        } else {
-            ok = gltf.LoadASCIIFromString(&model_, &err, &warn, patched.c_str(),
-                                          static_cast<unsigned int>(patched.size()), baseDir);
-        }
-        forEachLine(warn, [&](const std::string& line) {
-            loader::warn(warnings_, fmt::format("{}: {}", path_, line));
-        });
-        if (!ok || !err.empty()) {
-            std::string message;
-            forEachLine(err, [&](const std::string& line) {
-                message += (message.empty() ? "" : "; ") + line;
-            });
-            fail("{}: {}", path_, message.empty() ? "tinygltf could not load the file" : message);
-        }
-        if (!model_.asset.version.starts_with("2."))
-            fail("{}: asset.version is '{}', expected glTF 2.x", path_, model_.asset.version);
-        for (const std::string& ext : model_.extensionsRequired)
-            if (std::find(std::begin(kSupportedRequired), std::end(kSupportedRequired), ext) ==
-                std::end(kSupportedRequired))
-                fail("{}: requires the glTF extension '{}', which Lucerna does not support", path_,
-                     ext);
-    }
-
-    template <class F>
-    static void forEachLine(const std::string& text, F&& f) {
-        size_t start = 0;
-        while (start < text.size()) {
-            size_t end = text.find('\n', start);
-            if (end == std::string::npos) end = text.size();
-            std::string line = text.substr(start, end - start);
-            while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-            if (!line.empty()) f(line);
-            start = end + 1;
-        }
-    }
-
-    // Every buffer view must lie inside its buffer.
-    void checkBuffers() {
-        for (size_t i = 0; i < model_.bufferViews.size(); ++i) {
-            const tinygltf::BufferView& bv = model_.bufferViews[i];
-            if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size())
-                fail("{}: bufferViews[{}] refers to buffer {}, the file has {} buffers", path_, i,
-                     bv.buffer, model_.buffers.size());
-            const size_t size = model_.buffers[size_t(bv.buffer)].data.size();
-            if (bv.byteOffset > size || bv.byteLength > size - bv.byteOffset)
-                fail(
-                    "{}: bufferViews[{}] (bytes {} to {}) runs past the end of buffer {} ({} "
-                    "bytes)",
-                    path_, i, bv.byteOffset, uint64_t(bv.byteOffset) + bv.byteLength, bv.buffer,
-                    size);
-        }
-    }
-
     // A checked view of an accessor's elements.
     struct View {
         const unsigned char* data = nullptr;  // null: all zeros (no bufferView)
@@ -717,15 +399,17 @@ private:
                                      what, info.texCoord));
         const tinygltf::Texture& texture = model_.textures[size_t(info.index)];
         const int source = texture.source;
-        if (source < 0 || size_t(source) >= images_.size())
+        if (source < 0 || size_t(source) >= file_.images.size())
             return skip(fmt::format("textures[{}] has image {}, the file has {} images", info.index,
-                                    source, images_.size()));
+                                    source, file_.images.size()));
         const std::string key = fmt::format("{}#image{}", path_, source);
         slot.texture = loader::findTexture(scene_, key, srgb);
         if (slot.texture < 0) {
             try {
                 slot.texture =
-                    loader::addTexture(scene_, key, srgb, decodeGltfImage(size_t(source), srgb));
+                    loader::addTexture(scene_, key, srgb,
+                                       loader::decodeGltfImage(file_, path_, size_t(source),
+                                                               srgb));
             } catch (const Error& e) {
                 return skip(e.what());
             }
@@ -739,41 +423,6 @@ private:
                                                     path_, what));
         }
         return slot;
-    }
-
-    Image decodeGltfImage(size_t source, bool srgb) {
-        const Json& image = images_[source];
-        const std::string name = fmt::format("{}: images[{}]", path_, source);
-        if (!image.is_object()) fail("{}: is not an object", name);
-        if (auto uri = image.find("uri"); uri != image.end()) {
-            if (!uri->is_string()) fail("{}: uri is not a string", name);
-            const std::string& s = uri->get_ref<const std::string&>();
-            if (s.starts_with("data:")) {
-                const size_t comma = s.find(',');
-                if (comma == std::string::npos ||
-                    s.substr(0, comma).find(";base64") == std::string::npos)
-                    fail("{}: only base64 data URIs are supported", name);
-                std::vector<unsigned char> data;
-                if (!decodeBase64(std::string_view(s).substr(comma + 1), data))
-                    fail("{}: invalid base64 in the data URI", name);
-                return decodeImage(data.data(), data.size(), name, srgb);
-            }
-            const std::string file = loader::resolveBeside(path_, percentDecode(s));
-            if (!loader::isRegularFile(file))
-                fail("{}: image file '{}' not found (resolved to '{}')", name, s, file);
-            return readImage(file, srgb);
-        }
-        auto bufferView = image.find("bufferView");
-        if (bufferView == image.end() || !bufferView->is_number_integer())
-            fail("{}: has neither a uri nor a bufferView", name);
-        const int64_t index = bufferView->get<int64_t>();
-        if (index < 0 || size_t(index) >= model_.bufferViews.size())
-            fail("{}: bufferView {} does not exist (the file has {})", name, index,
-                 model_.bufferViews.size());
-        const tinygltf::BufferView& bv = model_.bufferViews[size_t(index)];
-        // checkBuffers() guarantees the view lies inside its buffer.
-        return decodeImage(model_.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset,
-                           bv.byteLength, name, srgb);
     }
 
     Mat4f localTransform(const tinygltf::Node& node, size_t index) {
@@ -1007,8 +656,8 @@ private:
     const std::string& path_;
     Mat4f worldFromFile_;
     std::vector<std::string>* warnings_;
-    tinygltf::Model model_;
-    Json images_ = Json::array();
+    loader::GltfFile file_;
+    const tinygltf::Model& model_ = file_.model;
     std::map<int, std::vector<Part>> meshes_;
     std::map<int, int> materials_;
     int defaultMaterial_ = -1;

@@ -104,6 +104,16 @@ std::string lineColumn(std::string_view text, size_t offset) {
     return std::to_string(line) + ":" + std::to_string(column);
 }
 
+std::string jsonErrorMessage(const std::exception& e) {
+    std::string message = e.what();
+    if (size_t p = message.find("] "); message.starts_with("[json") && p != std::string::npos)
+        message = message.substr(p + 2);
+    if (size_t at = message.find(" at line "); at != std::string::npos)
+        if (size_t colon = message.find(": ", at); colon != std::string::npos)
+            message.erase(at, colon - at);
+    return message;
+}
+
 std::string joinNames(const std::vector<std::string>& names) {
     std::string out;
     for (const std::string& n : names) {
@@ -112,6 +122,5 @@ std::string joinNames(const std::vector<std::string>& names) {
     }
     return out;
 }
-
 
 }  // namespace lucerna::loader

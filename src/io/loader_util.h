@@ -3,6 +3,7 @@
 // the mesh-file dispatch by extension. Not part of the library's interface.
 #pragma once
 
+#include <exception>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -56,6 +57,10 @@ std::vector<int> loadMeshFileInto(Scene& scene, const std::string& path, const M
 // "line:column" (1-based) of byte `offset` in `text`, for formats whose parser reports
 // offsets.
 std::string lineColumn(std::string_view text, size_t offset);
+
+// nlohmann::json's exception message without its "[json.exception.parse_error.101] " prefix
+// and its own position ("at line 3, column 5: "), which the caller's PATH:LINE:COLUMN replaces.
+std::string jsonErrorMessage(const std::exception& e);
 
 // Joins names with ", " for "expected one of: ..." messages.
 std::string joinNames(const std::vector<std::string>& names);

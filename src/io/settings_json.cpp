@@ -635,18 +635,6 @@ Fog readFog(Reader& r) {
     return f;
 }
 
-// nlohmann's message without its "[json.exception.parse_error.101] " prefix and its own
-// position ("at line 3, column 5: "), which ours replaces.
-std::string jsonMessage(const std::exception& e) {
-    std::string message = e.what();
-    if (size_t p = message.find("] "); message.starts_with("[json") && p != std::string::npos)
-        message = message.substr(p + 2);
-    if (size_t at = message.find(" at line "); at != std::string::npos)
-        if (size_t colon = message.find(": ", at); colon != std::string::npos)
-            message.erase(at, colon - at);
-    return message;
-}
-
 }  // namespace
 
 std::string savedViewToJson(const SavedView& view) {
@@ -678,9 +666,9 @@ SavedView parseSavedViewJson(const std::string& text, const std::string& path) {
         doc = Json::parse(text);
     } catch (const Json::parse_error& e) {
         fail("{}:{}: invalid JSON: {}", path, loader::lineColumn(text, e.byte > 0 ? e.byte - 1 : 0),
-             jsonMessage(e));
+             loader::jsonErrorMessage(e));
     } catch (const Json::exception& e) {  // e.g. a number beyond double ("1e999")
-        fail("{}: invalid JSON: {}", path, jsonMessage(e));
+        fail("{}: invalid JSON: {}", path, loader::jsonErrorMessage(e));
     }
     if (!doc.is_object())
         fail("{}: top level: expected a JSON object (a saved view), got {}", path, describe(doc));
