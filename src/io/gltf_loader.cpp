@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -233,36 +234,32 @@ private:
                     fail("{}: {}: POSITION {} is ({}, {}, {}), expected finite numbers", path_,
                          what, i, mesh.positions[i].x, mesh.positions[i].y, mesh.positions[i].z);
             }
-            auto sameCount = [&](const View& v, const char* name) {
+            // An optional attribute, with as many elements as POSITION; none when absent.
+            auto vertexAttribute = [&](const char* name, int type) -> std::optional<View> {
+                const int accessor = attribute(name);
+                if (accessor < 0) return std::nullopt;
+                const View v = view(accessor, what + " " + name, type, kFloatOrNormalized);
                 if (v.count != n)
                     fail("{}: {}: {} has {} elements, POSITION has {}", path_, what, name, v.count,
                          n);
+                return v;
             };
-            if (int normal = attribute("NORMAL"); normal >= 0) {
-                const View v =
-                    view(normal, what + " NORMAL", TINYGLTF_TYPE_VEC3, kFloatOrNormalized);
-                sameCount(v, "NORMAL");
+            if (const auto v = vertexAttribute("NORMAL", TINYGLTF_TYPE_VEC3)) {
                 mesh.normals.resize(n);
                 for (size_t i = 0; i < n; ++i)
                     mesh.normals[i] = normalize(
-                        Vec3f{component(v, i, 0), component(v, i, 1), component(v, i, 2)});
+                        Vec3f{component(*v, i, 0), component(*v, i, 1), component(*v, i, 2)});
             }
-            if (int uv = attribute("TEXCOORD_0"); uv >= 0) {
-                const View v =
-                    view(uv, what + " TEXCOORD_0", TINYGLTF_TYPE_VEC2, kFloatOrNormalized);
-                sameCount(v, "TEXCOORD_0");
+            if (const auto v = vertexAttribute("TEXCOORD_0", TINYGLTF_TYPE_VEC2)) {
                 mesh.uvs.resize(n);
                 for (size_t i = 0; i < n; ++i)
-                    mesh.uvs[i] = {component(v, i, 0), 1.0f - component(v, i, 1)};
+                    mesh.uvs[i] = {component(*v, i, 0), 1.0f - component(*v, i, 1)};
             }
-            if (int tangent = attribute("TANGENT"); tangent >= 0) {
-                const View v =
-                    view(tangent, what + " TANGENT", TINYGLTF_TYPE_VEC4, kFloatOrNormalized);
-                sameCount(v, "TANGENT");
+            if (const auto v = vertexAttribute("TANGENT", TINYGLTF_TYPE_VEC4)) {
                 mesh.tangents.resize(n);
                 for (size_t i = 0; i < n; ++i) {
-                    mesh.tangents[i] = {component(v, i, 0), component(v, i, 1), component(v, i, 2),
-                                        component(v, i, 3)};
+                    mesh.tangents[i] = {component(*v, i, 0), component(*v, i, 1),
+                                        component(*v, i, 2), component(*v, i, 3)};
                     if (!isFinite(mesh.tangents[i].xyz()) || !std::isfinite(mesh.tangents[i].w))
                         fail("{}: {}: TANGENT {} is NaN or infinite", path_, what, i);
                 }
