@@ -688,7 +688,8 @@ TEST(SettingsJson, WrongTypesNameTheFieldPath) {
     EXPECT_THAT(parseError(R"({"settings": {"vertex_fog": 1}})"),
                 HasSubstr("settings.vertex_fog: expected a boolean"));
     EXPECT_THAT(parseError(R"({"settings": {"view": 3}})"),
-                HasSubstr("settings.view: expected a string naming the view, got an integer"));
+                HasSubstr("settings.view: expected a string naming the view, one of: shaded, "));
+    EXPECT_THAT(parseError(R"({"settings": {"view": 3}})"), HasSubstr("; got an integer (3)"));
     EXPECT_THAT(parseError(R"({"settings": []})"),
                 HasSubstr("settings: expected an object, got an array"));
     EXPECT_THAT(parseError(R"({"camera": {"eye": [1, 2]}})"),

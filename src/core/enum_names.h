@@ -44,20 +44,33 @@ constexpr const char* toString(E value) {
     return "?";
 }
 
+// "a, b, c": every name of `names`, in table order; for a table with no enum of its own
+// (enumList and parseEnum serve a NamedEnum).
+template <class E>
+std::string nameList(std::span<const EnumName<E>> names) {
+    std::string list;
+    for (const EnumName<E>& n : names) list += (list.empty() ? "" : ", ") + std::string(n.name);
+    return list;
+}
+
+// The value named `name` in `names`; throws Error "unknown KIND 'x', expected one of: ...".
+template <class E>
+E parseName(std::span<const EnumName<E>> names, std::string_view kind, std::string_view name) {
+    for (const EnumName<E>& n : names)
+        if (name == n.name) return n.value;
+    fail("unknown {} '{}', expected one of: {}", kind, name, nameList(names));
+}
+
 // "a, b, c": every name, in table order.
 template <NamedEnum E>
 std::string enumList() {
-    std::string list;
-    for (const EnumName<E>& n : namesOf<E>()) list += (list.empty() ? "" : ", ") + std::string(n.name);
-    return list;
+    return nameList(namesOf<E>());
 }
 
 // The value named `name`; throws Error "unknown tone map 'x', expected one of: clamp, ...".
 template <NamedEnum E>
 E parseEnum(std::string_view name) {
-    for (const EnumName<E>& n : namesOf<E>())
-        if (name == n.name) return n.value;
-    fail("unknown {} '{}', expected one of: {}", enumKind(E{}), name, enumList<E>());
+    return parseName(namesOf<E>(), enumKind(E{}), name);
 }
 
 // Whether `name` names a value of E.

@@ -1,6 +1,7 @@
 // Reads the render settings (scene/settings_schema.h) from a scene file's [render] table or a
-// saved view's "settings" object: one function for both formats, over any Reader with these
-// members (toml_scene.cpp's and settings_json.cpp's), each registering its key as valid:
+// saved view's "settings" object: one function for both formats, over a loader::FieldReader
+// (field_reader.h: TomlReader, JsonReader), of which it uses these members, each registering
+// its key as valid:
 //   std::optional<int64_t> integer(key, lo, hi)      whole numbers in [lo, hi]
 //   std::optional<float> number(key, Range)          finite, within the range, fits a float
 //   std::optional<bool> boolean(key)
@@ -9,9 +10,10 @@
 //   bool present(key)                                does not register the key
 //   bool isNull(key)                                 JSON null ("unset": the scene's value)
 //   std::optional<Reader> child(key)                 a nested table or object
-//   [[noreturn]] failKey(key, message), finish(what)
+//   [[noreturn]] failKey(key, message), finish(what), path()
 // Errors name the file, the position where the format has one, the field's path and what was
-// expected. A missing key keeps the value already in `settings`.
+// expected. A missing key keeps the value already in `settings`. readFog reads the fog's
+// fields the same way, for both formats.
 #pragma once
 
 #include <optional>
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "scene/fog.h"
 #include "scene/settings_schema.h"
 
 namespace lucerna::loader {
@@ -74,6 +77,18 @@ void readSettings(Reader& top, RenderSettings& settings) {
     });
     for (auto& [name, reader] : groups)
         if (reader) reader->finish("in " + reader->path());
+}
+
+// The fog's fields, named alike in a scene's [fog] table and a saved view's "fog" object; the
+// caller finishes the table.
+template <class Reader>
+void readFog(Reader& r, Fog& f) {
+    f.mode = r.template named<Fog::Mode>("mode").value_or(f.mode);
+    f.distance = r.template named<Fog::Distance>("distance").value_or(f.distance);
+    f.color = r.color("color").value_or(f.color);
+    f.start = r.number("start", f.start, kNonNegative);
+    f.end = r.number("end", f.end, kNonNegative);
+    f.density = r.number("density", f.density, kNonNegative);
 }
 
 }  // namespace lucerna::loader

@@ -1,7 +1,8 @@
 // TOML scene files (docs/scene-format.md is the reference; keep the two in step).
 //
-// Parsing is by toml++ 3.3; this file maps its tables onto the scene model and checks every
-// value. Contracts:
+// Parsing is by toml++ 3.3; this file maps its tables onto the scene model, reading each
+// through a loader::TomlReader (toml_reader.h, field_reader.h), which checks every value and
+// refuses unknown keys. Contracts:
 // - Every error names the file, the line and column of the offending key or value (toml++'s
 //   source regions), the dotted field path (`lights[2].type`, 0-based indices) and what was
 //   expected; a TOML syntax error reports toml++'s own line and column.
@@ -29,6 +30,7 @@
 #include "io/loader_util.h"
 #include "io/scene_loader.h"
 #include "io/settings_reader.h"
+#include "io/toml_reader.h"
 #include "scene/light_generator.h"
 #include "scene/primitives.h"
 
@@ -36,317 +38,22 @@ namespace lucerna {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string locate(const std::string& file, const toml::source_region& region) {
-    if (region.begin.line == 0) return file;
-    return fmt::format("{}:{}:{}", file, region.begin.line, region.begin.column);
-}
-
-const char* typeName(const toml::node& node) {
-    switch (node.type()) {
-        case toml::node_type::table:
-            return "a table";
-        case toml::node_type::array:
-            return "an array";
-        case toml::node_type::string:
-            return "a string";
-        case toml::node_type::integer:
-            return "an integer";
-        case toml::node_type::floating_point:
-            return "a float";
-        case toml::node_type::boolean:
-            return "a boolean";
-        case toml::node_type::date:
-        case toml::node_type::time:
-        case toml::node_type::date_time:
-            return "a date or time";
-        default:
-            return "nothing";
-    }
-}
-
-using loader::Range;
-using loader::kAnyNumber;
-using loader::kNonNegative;
-using loader::kPositive;
+using Reader = loader::TomlReader;
 constexpr Range kUnit{0, 1, false, false};
 
-template <class E>
-struct Named {
-    std::string_view name;
-    E value;
-};
-
-// One TOML table being read. Each accessor registers its key as valid here; finish() then
-// reports any key that no accessor asked for, with the list of the valid ones.
-class Reader {
-public:
-    Reader(const std::string& file, const toml::table& table, std::string path)
-        : file_(&file), table_(&table), path_(std::move(path)) {}
-
-    const std::string& path() const { return path_; }
-    const std::string& file() const { return *file_; }
-    std::string field(std::string_view key) const {
-        return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-    }
-    // Where the table starts (its header, or its first key for an inline table).
-    std::string where() const { return locate(*file_, table_->source()); }
-    std::string where(const toml::node& node) const { return locate(*file_, node.source()); }
-
-    bool present(std::string_view key) const { return table_->contains(key); }
-    // Registers keys as valid without reading them (their reader comes later).
-    void allow(std::initializer_list<std::string_view> keys) {
-        for (std::string_view k : keys) known_.emplace_back(k);
-    }
-    const toml::node* get(std::string_view key) {
-        known_.emplace_back(key);
-        return table_->get(key);
-    }
-
-    [[noreturn]] void failAt(const toml::node& node, std::string_view fieldName,
-                             const std::string& message) const {
-        fail("{}: {}: {}", where(node), fieldName, message);
-    }
-    // At the key's value when present, else at the table.
-    [[noreturn]] void failKey(std::string_view key, const std::string& message) const {
-        const toml::node* node = table_->get(key);
-        fail("{}: {}: {}", node ? where(*node) : where(), field(key), message);
-    }
-    [[noreturn]] void failTable(const std::string& message) const {
-        fail("{}: {}: {}", where(), path_.empty() ? "top level" : path_, message);
-    }
-
-    double toNumber(const toml::node& node, std::string_view fieldName, Range range) const {
-        double v = 0;
-        if (const auto* i = node.as_integer())
-            v = double(i->get());
-        else if (const auto* f = node.as_floating_point())
-            v = f->get();
-        else
-            failAt(node, fieldName,
-                   fmt::format("expected {}, got {}", range.describe(), typeName(node)));
-        if (!std::isfinite(v))
-            failAt(node, fieldName, fmt::format("expected {}, got {}", range.describe(), v));
-        if (std::abs(v) > double(std::numeric_limits<float>::max()))
-            failAt(node, fieldName, fmt::format("{} is too large for a 32-bit float", v));
-        if (!range.contains(v))
-            failAt(node, fieldName, fmt::format("expected {}, got {}", range.describe(), v));
-        return v;
-    }
-
-    std::optional<float> number(std::string_view key, Range range = kAnyNumber) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        return float(toNumber(*node, field(key), range));
-    }
-    float number(std::string_view key, float fallback, Range range = kAnyNumber) {
-        return number(key, range).value_or(fallback);
-    }
-
-    std::optional<int64_t> integer(std::string_view key, int64_t lo, int64_t hi) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        const auto* i = node->as_integer();
-        std::string expected = hi == std::numeric_limits<int64_t>::max()
-                                   ? fmt::format("an integer >= {}", lo)
-                                   : fmt::format("an integer in [{}, {}]", lo, hi);
-        if (!i)
-            failAt(*node, field(key),
-                   fmt::format("expected {}, got {}", expected, typeName(*node)));
-        if (i->get() < lo || i->get() > hi)
-            failAt(*node, field(key), fmt::format("expected {}, got {}", expected, i->get()));
-        return i->get();
-    }
-    int integer(std::string_view key, int fallback, int lo, int hi) {
-        return int(integer(key, int64_t(lo), int64_t(hi)).value_or(fallback));
-    }
-
-    std::optional<std::string> string(std::string_view key) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        const auto* s = node->as_string();
-        if (!s)
-            failAt(*node, field(key), fmt::format("expected a string, got {}", typeName(*node)));
-        return s->get();
-    }
-    std::string string(std::string_view key, std::string fallback) {
-        return string(key).value_or(std::move(fallback));
-    }
-
-    std::optional<bool> boolean(std::string_view key) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        const auto* b = node->as_boolean();
-        if (!b)
-            failAt(*node, field(key),
-                   fmt::format("expected a boolean (true or false), got {}", typeName(*node)));
-        return b->get();
-    }
-
-    // Exactly `n` numbers, each within `range`.
-    std::vector<float> numbers(const toml::node& node, std::string_view fieldName, size_t n,
-                               Range range, std::string_view shape) const {
-        const auto* array = node.as_array();
-        if (!array)
-            failAt(node, fieldName, fmt::format("expected {}, got {}", shape, typeName(node)));
-        if (array->size() != n)
-            failAt(node, fieldName,
-                   fmt::format("expected {}, got an array of {} element{}", shape, array->size(),
-                               array->size() == 1 ? "" : "s"));
-        std::vector<float> values;
-        for (size_t i = 0; i < n; ++i)
-            values.push_back(
-                float(toNumber((*array)[i], fmt::format("{}[{}]", fieldName, i), range)));
-        return values;
-    }
-
-    std::optional<Vec3f> vec3(std::string_view key, Range range = kAnyNumber) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        auto v = numbers(*node, field(key), 3, range, "an array of 3 numbers [x, y, z]");
-        return Vec3f{v[0], v[1], v[2]};
-    }
-    std::optional<Vec2f> vec2(std::string_view key, Range range = kAnyNumber) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        auto v = numbers(*node, field(key), 2, range, "an array of 2 numbers [u, v]");
-        return Vec2f{v[0], v[1]};
-    }
-    // A non-zero vector, returned unit length.
-    std::optional<Vec3f> direction(std::string_view key) {
-        auto v = vec3(key);
-        if (v && !(length(*v) > 1e-20f))
-            failKey(key, "expected a non-zero direction vector, got [0, 0, 0]");
-        return v ? std::optional<Vec3f>(normalize(*v)) : std::nullopt;
-    }
-    // A number s (grey: [s, s, s]) or an array of numbers, each in `range`.
-    std::optional<Vec3f> scalarOrVec3(std::string_view key, Range range, std::string_view what) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        if (node->is_number()) return Vec3f{float(toNumber(*node, field(key), range))};
-        if (!node->is_array())
-            failAt(*node, field(key),
-                   fmt::format("expected {} as [r, g, b] or a single number, got {}", what,
-                               typeName(*node)));
-        auto v = numbers(*node, field(key), 3, range,
-                         fmt::format("{} as an array of 3 numbers or a single number", what));
-        return Vec3f{v[0], v[1], v[2]};
-    }
-    std::optional<Color3f> color(std::string_view key) {
-        return scalarOrVec3(key, kNonNegative, "a colour");
-    }
-
-    template <class E>
-    std::optional<E> choice(std::string_view key, std::string_view what,
-                            std::initializer_list<Named<E>> names) {
-        return choice(key, what, std::span<const Named<E>>(names.begin(), names.size()));
-    }
-    template <class E>
-    std::optional<E> choice(std::string_view key, std::string_view what,
-                            std::span<const Named<E>> names) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        std::vector<std::string> valid;
-        for (const auto& n : names) valid.emplace_back(n.name);
-        const auto* s = node->as_string();
-        if (!s)
-            failAt(*node, field(key),
-                   fmt::format("expected a string naming the {}, one of: {}; got {}", what,
-                               loader::joinNames(valid), typeName(*node)));
-        for (const auto& n : names)
-            if (s->get() == n.name) return n.value;
-        failAt(*node, field(key),
-               fmt::format("unknown {} '{}', expected one of: {}", what, s->get(),
-                           loader::joinNames(valid)));
-    }
-
-    // The interface of loader::readSettings (settings_reader.h).
-    template <NamedEnum E>
-    std::optional<E> named(std::string_view key) {
-        const toml::node* node = get(key);
-        if (!node) return std::nullopt;
-        const auto* s = node->as_string();
-        if (!s)
-            failAt(*node, field(key),
-                   fmt::format("expected a string naming the {}, one of: {}; got {}",
-                               enumKind(E{}), enumList<E>(), typeName(*node)));
-        try {
-            return parseEnum<E>(s->get());
-        } catch (const Error& e) {
-            failAt(*node, field(key), e.what());
-        }
-    }
-    bool isNull(std::string_view) const { return false; }  // TOML has no null
-    std::optional<Reader> child(std::string_view key) {
-        const toml::table* t = table(key);
-        if (!t) return std::nullopt;
-        return Reader(*file_, *t, field(key));
-    }
-
-    const toml::table* table(std::string_view key) {
-        const toml::node* node = get(key);
-        if (!node) return nullptr;
-        const auto* t = node->as_table();
-        if (!t) failAt(*node, field(key), fmt::format("expected a table, got {}", typeName(*node)));
-        return t;
-    }
-    // An array of tables ([[key]] or key = [{...}, ...]), one Reader per element.
-    std::vector<Reader> tables(std::string_view key) {
-        std::vector<Reader> readers;
-        const toml::node* node = get(key);
-        if (!node) return readers;
-        const auto* array = node->as_array();
-        if (!array)
-            failAt(
-                *node, field(key),
-                fmt::format("expected an array of tables ([[{}]]), got {}", key, typeName(*node)));
-        for (size_t i = 0; i < array->size(); ++i) {
-            const std::string name = fmt::format("{}[{}]", field(key), i);
-            const auto* t = (*array)[i].as_table();
-            if (!t)
-                failAt((*array)[i], name,
-                       fmt::format("expected a table, got {}", typeName((*array)[i])));
-            readers.emplace_back(*file_, *t, name);
-        }
-        return readers;
-    }
-
-    // Fails at the first (in file order) key that no accessor registered; `what` says where
-    // ("for a point light", "at the top level").
-    void finish(std::string_view what) const {
-        const toml::key* unknown = nullptr;
-        for (auto&& [key, node] : *table_) {
-            (void)node;
-            if (std::find(known_.begin(), known_.end(), key.str()) != known_.end()) continue;
-            if (!unknown || key.source().begin.line < unknown->source().begin.line ||
-                (key.source().begin.line == unknown->source().begin.line &&
-                 key.source().begin.column < unknown->source().begin.column))
-                unknown = &key;
-        }
-        if (!unknown) return;
-        std::vector<std::string> valid;
-        for (const std::string& k : known_)
-            if (std::find(valid.begin(), valid.end(), k) == valid.end()) valid.push_back(k);
-        const toml::source_region& region = unknown->source().begin.line != 0
-                                                ? unknown->source()
-                                                : table_->get(unknown->str())->source();
-        fail("{}: {}: unknown key {}, expected one of: {}", locate(*file_, region),
-             field(unknown->str()), what, loader::joinNames(valid));
-    }
-
-private:
-    const std::string* file_;
-    const toml::table* table_;
-    std::string path_;
-    std::vector<std::string> known_;
-};
-
-using AttenuationModel = Attenuation::Model;
-constexpr Named<AttenuationModel> kAttenuationNames[] = {
-    {"none", AttenuationModel::None},
-    {"inverse-square", AttenuationModel::InverseSquare},
-    {"polynomial", AttenuationModel::Polynomial}};
+// Names of the choices that belong to this format alone.
+constexpr EnumName<TextureMapping> kMappingNames[] = {
+    {TextureMapping::Uv, "uv"},
+    {TextureMapping::Planar, "planar"},
+    {TextureMapping::Cylindrical, "cylindrical"},
+    {TextureMapping::Spherical, "spherical"},
+    {TextureMapping::Box, "box"}};
+constexpr EnumName<TextureWrap> kWrapNames[] = {{TextureWrap::Repeat, "repeat"},
+                                                       {TextureWrap::Clamp, "clamp"}};
+enum class Shape { Plane, Box, Sphere, Cylinder, Cone, Torus };
+constexpr EnumName<Shape> kShapeNames[] = {
+    {Shape::Plane, "plane"},       {Shape::Box, "box"},   {Shape::Sphere, "sphere"},
+    {Shape::Cylinder, "cylinder"}, {Shape::Cone, "cone"}, {Shape::Torus, "torus"}};
 
 // Limits on procedural tessellation, so that a typo cannot ask for billions of triangles.
 constexpr int kMaxSegments = 4096;
@@ -425,11 +132,7 @@ private:
     Camera parseCamera(Reader& r, std::string defaultName) {
         Camera c;
         c.name = r.string("name", std::move(defaultName));
-        c.projection =
-            r.choice<Camera::Projection>("projection", "projection",
-                                         {{"perspective", Camera::Projection::Perspective},
-                                          {"orthographic", Camera::Projection::Orthographic}})
-                .value_or(c.projection);
+        c.projection = r.named<Camera::Projection>("projection").value_or(c.projection);
         const bool perspective = c.projection == Camera::Projection::Perspective;
         c.eye = r.vec3("eye").value_or(c.eye);
         c.target = r.vec3("target").value_or(c.target);
@@ -447,20 +150,7 @@ private:
 
     void parseFog(Reader& r) {
         Fog& f = out_.scene.fog;
-        f.mode = r.choice<Fog::Mode>("mode", "fog mode",
-                                     {{"none", Fog::Mode::None},
-                                      {"linear", Fog::Mode::Linear},
-                                      {"exp", Fog::Mode::Exponential},
-                                      {"exp2", Fog::Mode::Exponential2}})
-                     .value_or(f.mode);
-        f.distance = r.choice<Fog::Distance>(
-                          "distance", "fog distance",
-                          {{"plane", Fog::Distance::Plane}, {"radial", Fog::Distance::Radial}})
-                         .value_or(f.distance);
-        f.color = r.color("color").value_or(f.color);
-        f.start = r.number("start", f.start, kNonNegative);
-        f.end = r.number("end", f.end, kNonNegative);
-        f.density = r.number("density", f.density, kNonNegative);
+        loader::readFog(r, f);
         r.finish("in the [fog] table");
         if (f.mode == Fog::Mode::Linear && !(f.end > f.start))
             r.failKey("end", fmt::format("linear fog needs end > start, got start {} and end {}",
@@ -487,7 +177,7 @@ private:
         Material m;
         auto name = r.string("name");
         if (!name || name->empty())
-            r.failTable("a material needs a non-empty `name` (objects refer to materials by name)");
+            r.failHere("a material needs a non-empty `name` (objects refer to materials by name)");
         if (auto it = materials_.find(*name); it != materials_.end())
             r.failKey("name", fmt::format("material '{}' is already defined at {}", *name,
                                           it->second.where));
@@ -500,16 +190,9 @@ private:
         m.diffuseMap = textureSlot(r, "diffuse_map", true);
         m.specularMap = textureSlot(r, "specular_map", false);
         m.emissionMap = textureSlot(r, "emission_map", true);
-        m.mapping = r.choice<TextureMapping>("mapping", "texture mapping",
-                                             {{"uv", TextureMapping::Uv},
-                                              {"planar", TextureMapping::Planar},
-                                              {"cylindrical", TextureMapping::Cylindrical},
-                                              {"spherical", TextureMapping::Spherical},
-                                              {"box", TextureMapping::Box}})
+        m.mapping = r.choice<TextureMapping>("mapping", "texture mapping", kMappingNames)
                         .value_or(m.mapping);
-        const auto wrap =
-            r.choice<TextureWrap>("wrap", "texture wrap",
-                                  {{"repeat", TextureWrap::Repeat}, {"clamp", TextureWrap::Clamp}});
+        const auto wrap = r.choice<TextureWrap>("wrap", "texture wrap", kWrapNames);
         const auto uvScale = r.vec2("uv_scale");
         const auto uvOffset = r.vec2("uv_offset");
         for (TextureSlot* slot : {&m.diffuseMap, &m.specularMap, &m.emissionMap}) {
@@ -587,7 +270,7 @@ private:
         const bool hasShape = r.present("shape"), hasMesh = r.present("mesh");
         if (hasShape && hasMesh) r.failKey("mesh", "give either `shape` or `mesh`, not both");
         if (!hasShape && !hasMesh)
-            r.failTable(
+            r.failHere(
                 "an object needs a `shape` (plane, box, sphere, cylinder, cone, torus) or "
                 "a `mesh` file");
         const std::string name = r.string("name", fmt::format("object{}", index));
@@ -622,15 +305,8 @@ private:
             return;
         }
 
-        enum class Shape { Plane, Box, Sphere, Cylinder, Cone, Torus };
         r.allow({"mesh"});
-        const Shape shape = *r.choice<Shape>("shape", "shape",
-                                             {{"plane", Shape::Plane},
-                                              {"box", Shape::Box},
-                                              {"sphere", Shape::Sphere},
-                                              {"cylinder", Shape::Cylinder},
-                                              {"cone", Shape::Cone},
-                                              {"torus", Shape::Torus}});
+        const Shape shape = *r.choice<Shape>("shape", "shape", kShapeNames);
         Mesh mesh;
         const char* shapeName = "";
         switch (shape) {
@@ -690,10 +366,8 @@ private:
 
     void parseAttenuation(Reader& r, Light& light) {
         Attenuation& a = light.attenuation;
-        a.model = r.choice("attenuation", "attenuation model",
-                           std::span<const Named<AttenuationModel>>(kAttenuationNames))
-                      .value_or(a.model);
-        const bool polynomial = a.model == AttenuationModel::Polynomial;
+        a.model = r.named<Attenuation::Model>("attenuation").value_or(a.model);
+        const bool polynomial = a.model == Attenuation::Model::Polynomial;
         for (std::string_view k : {"constant", "linear", "quadratic"})
             if (!polynomial && r.present(k))
                 r.failKey(k, fmt::format("{} is a coefficient of attenuation = \"polynomial\"", k));
@@ -701,22 +375,17 @@ private:
         a.linear = r.number("linear", a.linear, kNonNegative);
         a.quadratic = r.number("quadratic", a.quadratic, kNonNegative);
         if (polynomial && a.constant == 0 && a.linear == 0 && a.quadratic == 0)
-            r.failTable(
+            r.failHere(
                 "polynomial attenuation needs a positive constant, linear or quadratic "
                 "coefficient");
         a.range = r.number("range", a.range, kPositive);
     }
 
     Light parseLight(Reader& r, size_t index) {
-        enum class Type { Directional, Point, Spot, Area };
         Light light;
         light.name = r.string("name", fmt::format("light{}", index));
-        const auto type = r.choice<Type>("type", "light type",
-                                         {{"directional", Type::Directional},
-                                          {"point", Type::Point},
-                                          {"spot", Type::Spot},
-                                          {"area", Type::Area}});
-        if (!type) r.failTable("a light needs a `type`, one of: directional, point, spot, area");
+        const auto type = r.named<LightType>("type");
+        if (!type) r.failHere("a light needs a `type`, one of: " + enumList<LightType>());
         if (r.present("color"))
             for (std::string_view k : {"diffuse", "specular"})
                 if (r.present(k))
@@ -730,14 +399,14 @@ private:
         light.castsShadows = r.boolean("cast_shadows").value_or(light.castsShadows);
 
         switch (*type) {
-            case Type::Directional: {
+            case LightType::Directional: {
                 DirectionalLight d;
-                d.direction = r.direction("direction").value_or(d.direction);
+                d.direction = r.unitDirection("direction").value_or(d.direction);
                 r.finish("for a directional light");
                 light.shape = d;
                 break;
             }
-            case Type::Point: {
+            case LightType::Point: {
                 PointLight p;
                 p.position = r.vec3("position").value_or(p.position);
                 parseAttenuation(r, light);
@@ -745,13 +414,13 @@ private:
                 light.shape = p;
                 break;
             }
-            case Type::Spot: {
+            case LightType::Spot: {
                 light.shape = parseSpot(r);
                 parseAttenuation(r, light);
                 r.finish("for a spot light");
                 break;
             }
-            case Type::Area: {
+            case LightType::Area: {
                 light.shape = parseArea(r);
                 parseAttenuation(r, light);
                 r.finish(std::get<AreaLight>(light.shape).shape == AreaLight::Shape::Disk
@@ -766,15 +435,13 @@ private:
     SpotLight parseSpot(Reader& r) {
         SpotLight s;
         s.position = r.vec3("position").value_or(s.position);
-        s.direction = r.direction("direction").value_or(s.direction);
+        s.direction = r.unitDirection("direction").value_or(s.direction);
         const bool openglKeys = r.present("cutoff") || r.present("exponent");
         const bool smoothKeys = r.present("inner") || r.present("outer");
-        auto cone = r.choice<SpotLight::Cone>(
-            "cone", "spot cone",
-            {{"opengl", SpotLight::Cone::OpenGL}, {"smooth", SpotLight::Cone::Smooth}});
+        auto cone = r.named<SpotLight::Cone>("cone");
         if (!cone) {
             if (openglKeys && smoothKeys)
-                r.failTable(
+                r.failHere(
                     "cutoff/exponent (cone = \"opengl\") and inner/outer (cone = "
                     "\"smooth\") are exclusive");
             cone = openglKeys ? SpotLight::Cone::OpenGL
@@ -805,20 +472,17 @@ private:
 
     AreaLight parseArea(Reader& r) {
         AreaLight a;
-        a.shape = r.choice<AreaLight::Shape>("shape", "area light shape",
-                                             {{"rectangle", AreaLight::Shape::Rectangle},
-                                              {"disk", AreaLight::Shape::Disk}})
-                      .value_or(a.shape);
+        a.shape = r.named<AreaLight::Shape>("shape").value_or(a.shape);
         const bool disk = a.shape == AreaLight::Shape::Disk;
         a.position = r.vec3("position").value_or(a.position);
-        a.normal = r.direction("normal").value_or(a.normal);
+        a.normal = r.unitDirection("normal").value_or(a.normal);
         a.samples = r.integer("samples", a.samples, 1, 4096);
         a.twoSided = r.boolean("two_sided").value_or(a.twoSided);
         if (disk) {
             a.radius = r.number("radius", a.radius, kPositive);
         } else {
             const bool givenAxis = r.present("u_axis");
-            Vec3f u = r.direction("u_axis").value_or(a.uAxis);
+            Vec3f u = r.unitDirection("u_axis").value_or(a.uAxis);
             u = u - a.normal * dot(u, a.normal);
             if (length(u) < 1e-4f) {
                 if (givenAxis) r.failKey("u_axis", "u_axis must not be parallel to normal");
@@ -851,9 +515,7 @@ private:
         s.colorMin = r.color("color_min").value_or(s.colorMin);
         s.colorMax = r.color("color_max").value_or(s.colorMax);
         s.intensity = r.number("intensity", s.intensity, kNonNegative);
-        s.attenuation = r.choice("attenuation", "attenuation model",
-                                 std::span<const Named<AttenuationModel>>(kAttenuationNames))
-                            .value_or(s.attenuation);
+        s.attenuation = r.named<Attenuation::Model>("attenuation").value_or(s.attenuation);
         r.finish("for a light generator");
         for (int axis = 0; axis < 3; ++axis)
             if (!(s.bounds.lo[axis] <= s.bounds.hi[axis]))
@@ -864,7 +526,7 @@ private:
         try {
             for (Light& l : generateLights(s)) out_.scene.lights.push_back(std::move(l));
         } catch (const Error& e) {
-            r.failTable(e.what());
+            r.failHere(e.what());
         }
     }
 
@@ -883,7 +545,8 @@ private:
         const auto* s = node->as_string();
         if (!s)
             top.failAt(*node, "active_camera",
-                       fmt::format("expected a camera name or index, got {}", typeName(*node)));
+                       fmt::format("expected a camera name or index, got {}",
+                                   loader::TomlFormat::describe(*node)));
         std::vector<std::string> names;
         for (size_t c = 0; c < scene.cameras.size(); ++c) {
             if (scene.cameras[c].name == s->get()) {

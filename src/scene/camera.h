@@ -2,8 +2,10 @@
 // projection is OpenGL's (DESIGN §4).
 #pragma once
 
+#include <span>
 #include <string>
 
+#include "core/enum_names.h"
 #include "math/transform.h"
 
 namespace lucerna {
@@ -29,5 +31,13 @@ struct Camera {
     // (0, 180)).
     void validate(const std::string& context) const;
 };
+
+inline constexpr EnumName<Camera::Projection> kProjectionNames[] = {
+    {Camera::Projection::Perspective, "perspective"},
+    {Camera::Projection::Orthographic, "orthographic"}};
+constexpr std::span<const EnumName<Camera::Projection>> enumNames(Camera::Projection) {
+    return kProjectionNames;
+}
+constexpr const char* enumKind(Camera::Projection) { return "projection"; }
 
 }  // namespace lucerna

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <limits>
+#include <span>
 #include <string>
 #include <variant>
 
+#include "core/enum_names.h"
 #include "math/vec.h"
 
 namespace lucerna {
@@ -52,6 +54,13 @@ struct AreaLight {
 
 using LightShape = std::variant<DirectionalLight, PointLight, SpotLight, AreaLight>;
 
+// The kind of a LightShape, by name: the `type` of a light in scene files and saved views.
+enum class LightType { Directional, Point, Spot, Area };  // LightShape's order
+constexpr LightType lightTypeOf(const LightShape& shape) { return LightType(shape.index()); }
+static_assert(std::variant_size_v<LightShape> == 4 &&
+              std::is_same_v<std::variant_alternative_t<size_t(LightType::Area), LightShape>,
+                             AreaLight>);
+
 // Distance attenuation att(d), optionally times the range window
 // clamp(1 − (d/range)⁴, 0, 1)² (glTF KHR_lights_punctual) when `range` is finite, so that a
 // light contributes exactly zero beyond its range.
@@ -69,6 +78,36 @@ struct Attenuation {
 
     bool finiteRange() const { return range < std::numeric_limits<float>::infinity(); }
 };
+
+inline constexpr EnumName<LightType> kLightTypeNames[] = {{LightType::Directional, "directional"},
+                                                         {LightType::Point, "point"},
+                                                         {LightType::Spot, "spot"},
+                                                         {LightType::Area, "area"}};
+constexpr std::span<const EnumName<LightType>> enumNames(LightType) { return kLightTypeNames; }
+constexpr const char* enumKind(LightType) { return "light type"; }
+
+inline constexpr EnumName<SpotLight::Cone> kSpotConeNames[] = {{SpotLight::Cone::OpenGL, "opengl"},
+                                                               {SpotLight::Cone::Smooth, "smooth"}};
+constexpr std::span<const EnumName<SpotLight::Cone>> enumNames(SpotLight::Cone) {
+    return kSpotConeNames;
+}
+constexpr const char* enumKind(SpotLight::Cone) { return "spot cone"; }
+
+inline constexpr EnumName<AreaLight::Shape> kAreaShapeNames[] = {
+    {AreaLight::Shape::Rectangle, "rectangle"}, {AreaLight::Shape::Disk, "disk"}};
+constexpr std::span<const EnumName<AreaLight::Shape>> enumNames(AreaLight::Shape) {
+    return kAreaShapeNames;
+}
+constexpr const char* enumKind(AreaLight::Shape) { return "area light shape"; }
+
+inline constexpr EnumName<Attenuation::Model> kAttenuationNames[] = {
+    {Attenuation::Model::None, "none"},
+    {Attenuation::Model::InverseSquare, "inverse-square"},
+    {Attenuation::Model::Polynomial, "polynomial"}};
+constexpr std::span<const EnumName<Attenuation::Model>> enumNames(Attenuation::Model) {
+    return kAttenuationNames;
+}
+constexpr const char* enumKind(Attenuation::Model) { return "attenuation model"; }
 
 struct Light {
     std::string name;
