@@ -356,6 +356,9 @@ TEST(TomlScene, UnknownNamesListTheValidOnes) {
     std::string msg = parseError(kCamera + "[[lights]]\ntype = \"pont\"\n");
     EXPECT_THAT(msg, HasSubstr("bad.toml:4:8: lights[0].type: unknown light type 'pont', "
                                "expected one of: directional, point, spot, area"));
+    msg = parseError(kCamera + "[[lights]]\ntype = \"spot\"\ncone = \"hard\"\n");
+    EXPECT_THAT(msg, HasSubstr("lights[0].cone: unknown spot cone 'hard', expected one of: "
+                               "opengl, smooth"));
     msg = parseError(kCamera + "[[objects]]\nshape = \"cube\"\n");
     EXPECT_THAT(msg, HasSubstr("objects[0].shape: unknown shape 'cube'"));
     msg = parseError(kCamera + "[fog]\nmode = \"exp3\"\n");
@@ -403,6 +406,10 @@ TEST(TomlScene, NonFiniteAndOutOfRangeNumbersAreErrors) {
     EXPECT_THAT(msg, HasSubstr("ambient: expected a number >= 0, got inf"));
     msg = parseError(kCamera + "[[objects]]\nshape = \"box\"\ntranslate = [0, -inf, 0]\n");
     EXPECT_THAT(msg, HasSubstr("objects[0].translate[1]: expected a finite number, got -inf"));
+    msg = parseError(kCamera + "[[objects]]\nshape = \"plane\"\nsize = 1e39\n");
+    EXPECT_THAT(msg, HasSubstr("objects[0].size: expected a number > 0 that fits a 32-bit float"));
+    msg = parseError(kCamera + "[[objects]]\nshape = \"plane\"\nsize = 1e-50\n");
+    EXPECT_THAT(msg, HasSubstr("objects[0].size: expected a number > 0, got 1e-50"));
     msg = parseError(kCamera + "[[objects]]\nshape = \"plane\"\nsize = -1\n");
     EXPECT_THAT(msg, HasSubstr("bad.toml:5:8: objects[0].size: expected a number > 0, got -1"));
     msg = parseError(kCamera + "[[objects]]\nshape = \"sphere\"\nsegments = 2\n");
