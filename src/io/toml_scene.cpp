@@ -15,13 +15,11 @@
 //   `rotate = [x, y, z]` (degrees) turn about the fixed world x axis first, then y, then z.
 #include <toml++/toml.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
-#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
