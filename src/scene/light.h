@@ -2,6 +2,7 @@
 // intensity and attenuation every light shares. Directions point the way light travels.
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <span>
 #include <string>
@@ -123,5 +124,26 @@ struct Light {
 
     void setColor(Color3f c) { diffuse = specular = c; }
 };
+
+// The light as one homogeneous world point, the centre of a hard shadow (shadow volumes, planar
+// projection): (position, 1) for point and spot lights and an area light's centre, (unit
+// direction towards the light, 0) for a directional one. Throws Error naming `technique` and
+// the light's index for a zero or non-finite direction or a non-finite position.
+inline Vec4f homogeneousPosition(const Light& light, int index, const char* technique) {
+    if (const auto* d = std::get_if<DirectionalLight>(&light.shape)) {
+        const float len = length(d->direction);
+        if (!(len > 0.0f) || !std::isfinite(len))
+            fail("{}: directional light {} has a zero or non-finite direction", technique, index);
+        const Vec3f towards = d->direction * (-1.0f / len);
+        return {towards.x, towards.y, towards.z, 0.0f};
+    }
+    Vec3f p;
+    if (const auto* pl = std::get_if<PointLight>(&light.shape)) p = pl->position;
+    else if (const auto* s = std::get_if<SpotLight>(&light.shape)) p = s->position;
+    else p = std::get<AreaLight>(light.shape).position;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        fail("{}: light {} has a non-finite position", technique, index);
+    return {p.x, p.y, p.z, 1.0f};
+}
 
 }  // namespace lucerna

@@ -16,23 +16,6 @@ constexpr float kPlanarTolerance = 1e-5f;  // relative to the mesh's bounding-bo
 
 float dot4(Vec4f a, Vec4f b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
 
-Vec4f homogeneousLight(const Light& light, int source) {
-    if (const auto* d = std::get_if<DirectionalLight>(&light.shape)) {
-        const float len = length(d->direction);
-        if (!(len > 0.0f) || !std::isfinite(len))
-            fail("planar shadows: directional light {} has a zero or non-finite direction",
-                 source);
-        const Vec3f t = d->direction * (-1.0f / len);
-        return {t.x, t.y, t.z, 0.0f};
-    }
-    Vec3f p;
-    if (const auto* pl = std::get_if<PointLight>(&light.shape)) p = pl->position;
-    else if (const auto* s = std::get_if<SpotLight>(&light.shape)) p = s->position;
-    else p = std::get<AreaLight>(light.shape).position;  // hard shadow from the centre
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-        fail("planar shadows: light {} has a non-finite position", source);
-    return {p.x, p.y, p.z, 1.0f};
-}
 
 }  // namespace
 
@@ -84,7 +67,7 @@ void PlanarShadows::computeMask(const ScreenInputs& frame, int source, std::span
              frame.target.height(), samples.width, samples.height);
     std::fill(out.begin(), out.end(), 1.0f);
     if (samples.pixelCount() == 0) return;
-    const Vec4f light = homogeneousLight(scene.lights[size_t(source)], source);
+    const Vec4f light = homogeneousPosition(scene.lights[size_t(source)], source, "planar shadows");
     const Vec3f lightXyz{light.x, light.y, light.z};
     const size_t objects = scene.objects.size();
 

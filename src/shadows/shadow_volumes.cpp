@@ -72,24 +72,6 @@ bool inside(const Bounds3f& b, Vec3f p) {
            p.z <= b.hi.z;
 }
 
-// The light as a homogeneous world point: (position, 1), or (towards the light, 0).
-Vec4f homogeneousLight(const Light& light, int source) {
-    if (const auto* d = std::get_if<DirectionalLight>(&light.shape)) {
-        const float len = length(d->direction);
-        if (!(len > 0.0f) || !std::isfinite(len))
-            fail("shadow volumes: directional light {} has a zero or non-finite direction",
-                 source);
-        const Vec3f towards = d->direction * (-1.0f / len);
-        return {towards.x, towards.y, towards.z, 0.0f};
-    }
-    Vec3f p;
-    if (const auto* pl = std::get_if<PointLight>(&light.shape)) p = pl->position;
-    else if (const auto* s = std::get_if<SpotLight>(&light.shape)) p = s->position;
-    else p = std::get<AreaLight>(light.shape).position;  // hard shadow from the centre
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-        fail("shadow volumes: light {} has a non-finite position", source);
-    return {p.x, p.y, p.z, 1.0f};
-}
 
 Vec3f xyz(Vec4f v) { return {v.x, v.y, v.z}; }
 
@@ -217,7 +199,7 @@ void ShadowVolumes::computeMask(const ScreenInputs& frame, int source, std::span
     if (samples.pixelCount() == 0) return;
 
     VolumeLight light;
-    light.world = homogeneousLight(scene.lights[size_t(source)], source);
+    light.world = homogeneousPosition(scene.lights[size_t(source)], source, "shadow volumes");
     light.position = xyz(light.world);
     const Mat4f& camera = frame.clipFromWorld;
     light.perspective = camera.m[3][0] != 0 || camera.m[3][1] != 0 || camera.m[3][2] != 0;
