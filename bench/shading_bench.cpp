@@ -37,6 +37,7 @@
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "shading/fast_math.h"
+#include "simd/float_mode.h"
 #include "shading/illumination.h"
 
 using namespace lucerna;
@@ -111,8 +112,7 @@ void run(benchmark::State& state, Variant variant) {
     const Color3f sA{0.02f};
     for (auto _ : state) {
         pool.parallelFor(points, 4096, [&](int64_t begin, int64_t end) {
-            const bool ftz = variant != Variant::Lanes4NoFtz;
-            const unsigned saved = ftz ? enableFlushToZero() : 0u;
+            const simd::FlushDenormals ftz(variant != Variant::Lanes4NoFtz);
             switch (variant) {
                 case Variant::Scalar:
                     shadePointsScalar(in, begin, end, sA, lights, SpecularModel::Blinn, out);
@@ -127,7 +127,6 @@ void run(benchmark::State& state, Variant variant) {
                                 LightLoop::Interleaved4, out);
                     break;
             }
-            if (ftz) restoreFloatControl(saved);
         });
         benchmark::DoNotOptimize(gbuffer.out[0].data());
         benchmark::ClobberMemory();

@@ -736,14 +736,14 @@ TEST(Packets, SixteenLaneQueriesEqualSingleRayQueries) {
             tf[i] = r.tfar;
         }
         RayL rays;
-        rays.origin = {FloatL(ox, simd::stdx::element_aligned),
-                       FloatL(oy, simd::stdx::element_aligned),
-                       FloatL(oz, simd::stdx::element_aligned)};
-        rays.direction = {FloatL(dx, simd::stdx::element_aligned),
-                          FloatL(dy, simd::stdx::element_aligned),
-                          FloatL(dz, simd::stdx::element_aligned)};
+        rays.origin = {simd::loadUnaligned(ox),
+                       simd::loadUnaligned(oy),
+                       simd::loadUnaligned(oz)};
+        rays.direction = {simd::loadUnaligned(dx),
+                          simd::loadUnaligned(dy),
+                          simd::loadUnaligned(dz)};
         rays.tnear = FloatL(0.0f);
-        rays.tfar = FloatL(tf, simd::stdx::element_aligned);
+        rays.tfar = simd::loadUnaligned(tf);
         const uint32_t bits = pack % 3 == 0 ? 0xFFFFu : rng.next() & 0xFFFFu;
         const MaskL active = simd::maskFromBits(bits);
         const uint32_t got = simd::bitsFromMask(rt.occluded(rays, active, pack % 2 == 0));
@@ -768,9 +768,9 @@ TEST(Packets, SixteenLaneQueriesEqualSingleRayQueries) {
         for (const PreparedLight& pl : shading::prepareLights(std::span<const Light>(&light, 1))) {
             for (int64_t i = 0; i + 16 <= view.count; i += 16) {
                 const auto pack = [&](const shading::InputChannels& c) {
-                    return Vec3T<FloatL>{FloatL(c.x + i, simd::stdx::element_aligned),
-                                         FloatL(c.y + i, simd::stdx::element_aligned),
-                                         FloatL(c.z + i, simd::stdx::element_aligned)};
+                    return Vec3T<FloatL>{simd::loadUnaligned(c.x + i),
+                                         simd::loadUnaligned(c.y + i),
+                                         simd::loadUnaligned(c.z + i)};
                 };
                 const Vec3T<FloatL> p = pack(view.position), n = pack(view.normal);
                 const RayL lanes = shadowRay(p, n, pl, rt.triangleScale());

@@ -440,15 +440,15 @@ TEST(FastMath, LaneHelpersMatchCmath) {
                               1.0f,   1.4999999f, 1.5f,  2.0f,       3.0f,  1e10f,
                               7e-39f, 0.999f,     1.25f, FLT_MAX / 2};
     const FloatL x(xs, std::experimental::element_aligned);
-    const FloatL e = lanes::exponentOf(x), m = lanes::mantissaNear1(x);
-    const FloatL r = lanes::reciprocal(x), q = lanes::rsqrt(x);
+    const FloatL e = simd::exponentOf(x), m = simd::mantissaNear1(x);
+    const FloatL r = simd::reciprocal(x), q = simd::rsqrt(x);
     for (int i = 0; i < kLanes; ++i) {
         const float xi = xs[i];
         EXPECT_GE(float(m[i]), 0.75f) << xi;
         EXPECT_LT(float(m[i]), 1.5f) << xi;
-        EXPECT_EQ(std::scalbn(float(m[i]), int(e[i]) - int(lanes::exponentOf(float(m[i])))), xi);
-        EXPECT_EQ(float(e[i]), lanes::exponentOf(xi)) << xi;
-        EXPECT_EQ(float(m[i]), lanes::mantissaNear1(xi)) << xi;
+        EXPECT_EQ(std::scalbn(float(m[i]), int(e[i]) - int(simd::exponentOf(float(m[i])))), xi);
+        EXPECT_EQ(float(e[i]), simd::exponentOf(xi)) << xi;
+        EXPECT_EQ(float(m[i]), simd::mantissaNear1(xi)) << xi;
         if (xi > 1e-37f && xi < 1e37f) {                       // 1/x a normal float
             EXPECT_NEAR(float(r[i]) * xi, 1.0f, 4e-7f) << xi;  // estimate + Newton: ~2 ulp
             EXPECT_NEAR(float(q[i]) * std::sqrt(xi), 1.0f, 4e-7f) << xi;
@@ -457,11 +457,11 @@ TEST(FastMath, LaneHelpersMatchCmath) {
     const float ts[kLanes] = {-200.0f, -160.5f, -130.25f, -126.0f, -1.5f,  -0.25f, 0.0f,  0.25f,
                               0.999f,  1.0f,    7.75f,    100.0f,  126.5f, 127.0f, -3.0f, 2.5f};
     const FloatL t(ts, std::experimental::element_aligned);
-    const FloatL frac = lanes::fractionOf(t), scaled = lanes::scaleByPow2(FloatL(1.5f), t);
+    const FloatL frac = simd::fractionOf(t), scaled = simd::scaleByPow2(FloatL(1.5f), t);
     for (int i = 0; i < kLanes; ++i) {
         EXPECT_EQ(float(frac[i]), ts[i] - std::floor(ts[i])) << ts[i];
         EXPECT_EQ(float(scaled[i]), std::scalbn(1.5f, int(std::floor(ts[i])))) << ts[i];
-        EXPECT_EQ(float(scaled[i]), lanes::scaleByPow2(1.5f, ts[i])) << ts[i];
+        EXPECT_EQ(float(scaled[i]), simd::scaleByPow2(1.5f, ts[i])) << ts[i];
     }
 }
 
@@ -477,24 +477,24 @@ TEST(FastMath, NativeLaneHelpersMatchCmath) {
                           0.999f,  1.0f,    7.75f,    100.0f,  126.5f, 127.0f, -3.0f, 2.5f};
     for (int base = 0; base < 16; base += W) {
         const FloatH x(xs + base, std::experimental::element_aligned);
-        const FloatH e = lanes::exponentOf(x), m = lanes::mantissaNear1(x);
-        const FloatH en = lanes::exponentNear1(x);
+        const FloatH e = simd::exponentOf(x), m = simd::mantissaNear1(x);
+        const FloatH en = simd::exponentNear1(x);
         const FloatH t(ts + base, std::experimental::element_aligned);
-        const FloatH frac = lanes::fractionOf(t), scaled = lanes::scaleByPow2(FloatH(1.5f), t);
+        const FloatH frac = simd::fractionOf(t), scaled = simd::scaleByPow2(FloatH(1.5f), t);
         for (int i = 0; i < W; ++i) {
             const float xi = xs[base + i], ti = ts[base + i];
             EXPECT_EQ(float(e[i]), std::logb(xi)) << xi;
-            EXPECT_EQ(float(m[i]), lanes::mantissaNear1(xi)) << xi;
-            EXPECT_EQ(float(en[i]), std::logb(xi) - std::logb(lanes::mantissaNear1(xi))) << xi;
+            EXPECT_EQ(float(m[i]), simd::mantissaNear1(xi)) << xi;
+            EXPECT_EQ(float(en[i]), std::logb(xi) - std::logb(simd::mantissaNear1(xi))) << xi;
             EXPECT_EQ(std::scalbn(float(m[i]), int(en[i])), xi);
             EXPECT_EQ(float(frac[i]), ti - std::floor(ti)) << ti;
             EXPECT_EQ(float(scaled[i]), std::scalbn(1.5f, int(std::floor(ti)))) << ti;
         }
     }
     const FloatL xl(xs, std::experimental::element_aligned);
-    const FloatL enl = lanes::exponentNear1(xl), ml = lanes::mantissaNear1(xl);
+    const FloatL enl = simd::exponentNear1(xl), ml = simd::mantissaNear1(xl);
     for (int i = 0; i < kLanes; ++i) {
-        EXPECT_EQ(float(enl[i]), lanes::exponentNear1(xs[i])) << xs[i];
+        EXPECT_EQ(float(enl[i]), simd::exponentNear1(xs[i])) << xs[i];
         EXPECT_EQ(std::scalbn(float(ml[i]), int(enl[i])), xs[i]);
     }
 }
@@ -537,12 +537,12 @@ TEST(FastMath, NewtonRefinedEstimatesAreWithin4e7) {
     };
     for (int i = 0; i < n; i += kLanes) {
         const FloatL x(xs.data() + i, std::experimental::element_aligned);
-        const FloatL r = lanes::reciprocal(x), q = lanes::rsqrt(x);
+        const FloatL r = simd::reciprocal(x), q = simd::rsqrt(x);
         for (int j = 0; j < kLanes; ++j) check(0, i + j, r[j], q[j]);
     }
     for (int i = 0; i < n; i += int(FloatH::size())) {
         const FloatH x(xs.data() + i, std::experimental::element_aligned);
-        const FloatH r = lanes::reciprocal(x), q = lanes::rsqrt(x);
+        const FloatH r = simd::reciprocal(x), q = simd::rsqrt(x);
         for (int j = 0; j < int(FloatH::size()); ++j) check(1, i + j, r[j], q[j]);
     }
     std::printf("1/x, 1/sqrt(x): FloatL %.3g, %.3g; FloatH %.3g, %.3g (%s)\n", worst[0][0],

@@ -432,8 +432,8 @@ TEST(ShadowMap, ScalarAndLaneLookupsAgree) {
                 px[i] = -2.0f + 4.0f * float((pack * 16 + i) % 37) / 36.0f;
                 pz[i] = -2.0f + 4.0f * float((pack * 16 + i) / 37) / 28.0f;
             }
-            const shading::Vec3T<FloatL> p{FloatL(px, simd::stdx::element_aligned), FloatL(0.0f),
-                                           FloatL(pz, simd::stdx::element_aligned)};
+            const shading::Vec3T<FloatL> p{simd::loadUnaligned(px), FloatL(0.0f),
+                                           simd::loadUnaligned(pz)};
             const shading::Vec3T<FloatL> n{FloatL(0.0f), FloatL(1.0f), FloatL(0.0f)};
             const FloatL v = shadows::shadowMapVisibility<FloatL>(m, o, p, n, MaskL(true));
             for (int i = 0; i < 16; ++i) {

@@ -112,9 +112,9 @@ void ClusteredPipeline::markOccupied(const ThreadPool& pool, const raster::Frame
                             // The block's slices, lo to hi (a few more than its pixels hold at
                             // most: only ever extra clusters).
                             const float lo =
-                                simd::stdx::hmin(simd::select(covered, d, FloatL(kInf)));
+                                simd::hmin(simd::select(covered, d, FloatL(kInf)));
                             const float hi =
-                                simd::stdx::hmax(simd::select(covered, d, FloatL(-kInf)));
+                                simd::hmax(simd::select(covered, d, FloatL(-kInf)));
                             bits |= slices(sliceOf(lo), sliceOf(hi));
                             farthest = std::max(farthest, hi);
                         }

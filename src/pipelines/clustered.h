@@ -92,8 +92,8 @@ struct ClusterLightLists {
             size_t(f.y / ClusteredPipeline::kTileSize) * size_t(clusters->tilesX()) +
             size_t(f.x / ClusteredPipeline::kTileSize);
         const size_t first = tile * ClusteredPipeline::kSlices;
-        const float lo = simd::stdx::hmin(simd::select(f.active, f.depth, FloatL(kInf)));
-        const float hi = simd::stdx::hmax(simd::select(f.active, f.depth, FloatL(-kInf)));
+        const float lo = simd::hmin(simd::select(f.active, f.depth, FloatL(kInf)));
+        const float hi = simd::hmax(simd::select(f.active, f.depth, FloatL(-kInf)));
         const int s0 = clusters->sliceOf(lo), s1 = clusters->sliceOf(hi);
         if (s0 == s1) {
             fn(clusters->gathered(first + size_t(s0)), f.active);

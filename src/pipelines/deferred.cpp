@@ -56,6 +56,7 @@
 #include "core/timer.h"
 #include "pipelines/forward.h"
 #include "shading/fast_math.h"
+#include "simd/float_mode.h"
 
 namespace lucerna::pipelines {
 
@@ -99,9 +100,7 @@ Vec3L loadVec3(const float* x, const float* y, const float* z, int offset, const
 
 // p[i] = v[i] for the lanes of m (a 64-byte aligned block of 16 floats).
 void storeMasked(float* p, const FloatL& v, const MaskL& m) {
-    FloatL old = simd::load(p);
-    simd::stdx::where(m, old) = v;
-    simd::store(old, p);
+    simd::store(simd::select(m, v, simd::load(p)), p);
 }
 
 Vec3L broadcastL(Vec3f v) {
@@ -274,7 +273,7 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
     using namespace raster;
 
     frame.pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-        const unsigned mxcsr = shading::enableFlushToZero();  // DESIGN §8: denormal specular
+        const simd::FlushDenormals ftz;  // on this worker, for the kernel (float_mode.h)
         TileLights tl;
         for (int64_t tileIndex = begin; tileIndex < end; ++tileIndex) {
             const int tile = int(tileIndex);
@@ -293,7 +292,7 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
                 lo = simd::min(lo, simd::select(covered, d, FloatL(kInf)));
                 hi = simd::max(hi, simd::select(covered, d, FloatL(-kInf)));
             }
-            const float tileLo = simd::stdx::hmin(lo), tileHi = simd::stdx::hmax(hi);
+            const float tileLo = simd::hmin(lo), tileHi = simd::hmax(hi);
             if (!(tileLo <= tileHi)) continue;  // nothing covered
 
             // The tile's lights: depth bounds that meet the tile's range, in light order.
@@ -338,8 +337,8 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
 
                     // Light volumes against the pack: rectangle, then depth bounds (scalar on
                     // the pack's range first, per pixel where the bounds cut through it).
-                    const float packLo = simd::stdx::hmin(simd::select(covered, d, FloatL(kInf)));
-                    const float packHi = simd::stdx::hmax(simd::select(covered, d, FloatL(-kInf)));
+                    const float packLo = simd::hmin(simd::select(covered, d, FloatL(kInf)));
+                    const float packHi = simd::hmax(simd::select(covered, d, FloatL(-kInf)));
                     int passing = allFull ? count : 0;
                     for (int j = 0; j < count && !allFull; ++j) {
                         bool in = tl.full[size_t(j)];
@@ -411,7 +410,6 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
                     storeMasked(cb + offset, c.z, covered);
                 }
         }
-        shading::restoreFloatControl(mxcsr);
     });
     frame.log.add("lighting", timer.elapsedMs());
 }
@@ -461,10 +459,10 @@ void DeferredPipeline::gbufferView(FrameContext& frame) {
                                                         offset, covered));
                     tileLo[size_t(t)] =
                         std::min(tileLo[size_t(t)],
-                                 simd::stdx::hmin(simd::select(covered, d, FloatL(kInf))));
+                                 simd::hmin(simd::select(covered, d, FloatL(kInf))));
                     tileHi[size_t(t)] =
                         std::max(tileHi[size_t(t)],
-                                 simd::stdx::hmax(simd::select(covered, d, FloatL(-kInf))));
+                                 simd::hmax(simd::select(covered, d, FloatL(-kInf))));
                 }
             }
         });

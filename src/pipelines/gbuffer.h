@@ -178,9 +178,7 @@ struct GBufferProgram {
             if (full) {
                 simd::store(v, plane);
             } else {
-                FloatL old = simd::load(plane);
-                simd::stdx::where(f.active, old) = v;
-                simd::store(old, plane);
+                simd::store(simd::select(f.active, v, simd::load(plane)), plane);
             }
             plane += raster::kPixelsPerTile;
         };

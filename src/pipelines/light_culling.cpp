@@ -334,7 +334,7 @@ void tileDepths(const ThreadPool& pool, const raster::Framebuffer& fb, int tileS
                         }
                     TileDepth& t =
                         out[size_t(y0 / tileSize) * size_t(tilesX) + size_t(x0 / tileSize)];
-                    const float tileLo = simd::stdx::hmin(lo), tileHi = simd::stdx::hmax(hi);
+                    const float tileLo = simd::hmin(lo), tileHi = simd::hmax(hi);
                     if (tileLo <= tileHi) t.min = tileLo, t.max = tileHi;
                     t.background = background;
                 }

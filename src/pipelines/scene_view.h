@@ -46,15 +46,15 @@ struct ObjectVertices {
             f.b0 * a.z + f.b1 * b.z + f.b2 * c.z};
 }
 
-// v/|v|, 0 for v = 0: 1/|v| from the 1/√x estimate and one Newton step (shading::lanes::rsqrt,
+// v/|v|, 0 for v = 0: 1/|v| from the 1/√x estimate and one Newton step (simd::rsqrt,
 // ~2 ulp; a square root and a division cost ~15 cycles per 8 lanes on Zen 3, and the shading
 // does two normalisations per pack). With AVX2 on the pack's two native halves, where the compare and
 // select stay vector masks.
 template <class F>
 [[gnu::always_inline]] inline void normalizeLanes(F& x, F& y, F& z) {
     const F len2 = x * x + y * y + z * z;
-    F inv = shading::lanes::rsqrt(len2);
-    simd::stdx::where(!(len2 > F(0.0f)), inv) = F(0.0f);
+    F inv = simd::rsqrt(len2);
+    inv = simd::select(!(len2 > F(0.0f)), F(0.0f), inv);
     x *= inv;
     y *= inv;
     z *= inv;

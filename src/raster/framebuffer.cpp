@@ -1,6 +1,7 @@
 #include "raster/framebuffer.h"
 
 #include <algorithm>
+#include <array>
 
 #include "core/error.h"
 #include "scene/render_settings.h"
@@ -95,38 +96,29 @@ void Framebuffer::resolveColor(const ThreadPool& pool, Image& image) const {
 namespace {
 
 // One block's 16 pixels (lanes in block order, planes r, g, b, a) to the image's RGBA rows:
-// `rows[y]` is the block's row y; w × h of its 4 × 4 pixels are inside the image. Full blocks
-// with AVX: a 4 × 8 transpose per half (two quads, two rows), stored 32 bytes at a time,
-// non-temporal with `stream` (rows 32-byte aligned).
+// `rows[y]` is the block's row y; w × h of its 4 × 4 pixels are inside the image. Full blocks:
+// eight lanes at a time (two quads, two rows) transposed to RGBA (simd::interleave4) and
+// stored 32 bytes at a time, non-temporal with `stream` (rows 32-byte aligned).
 void writeBlock(const float* const plane[4], Vec4f* const rows[4], int w, int h, bool stream) {
-#if defined(__AVX__)
     if (w == kBlockSize && h == kBlockSize) {
         for (int half = 0; half < 2; ++half) {
-            const __m256 r = _mm256_load_ps(plane[0] + 8 * half), g = _mm256_load_ps(plane[1] + 8 * half),
-                         b = _mm256_load_ps(plane[2] + 8 * half), a = _mm256_load_ps(plane[3] + 8 * half);
-            // Lanes 0..7 of the half are pixels (0,0) (1,0) (0,1) (1,1) (2,0) (3,0) (2,1) (3,1).
-            const __m256 rg0 = _mm256_unpacklo_ps(r, g), rg1 = _mm256_unpackhi_ps(r, g);
-            const __m256 ba0 = _mm256_unpacklo_ps(b, a), ba1 = _mm256_unpackhi_ps(b, a);
-            const __m256 p04 = _mm256_shuffle_ps(rg0, ba0, 0x44), p15 = _mm256_shuffle_ps(rg0, ba0, 0xEE);
-            const __m256 p26 = _mm256_shuffle_ps(rg1, ba1, 0x44), p37 = _mm256_shuffle_ps(rg1, ba1, 0xEE);
+            // Lanes 0..7 of the half are pixels (0,0) (1,0) (0,1) (1,1) (2,0) (3,0) (2,1) (3,1):
+            // pairs 0 and 2 of the interleaved pixels are the top row, 1 and 3 the bottom one.
+            const std::array<simd::Float8, 4> pairs = simd::interleave4(
+                simd::load8(plane[0] + 8 * half), simd::load8(plane[1] + 8 * half),
+                simd::load8(plane[2] + 8 * half), simd::load8(plane[3] + 8 * half));
             float* top = &rows[2 * half]->x;
             float* bottom = &rows[2 * half + 1]->x;
-            const __m256 out[4] = {_mm256_permute2f128_ps(p04, p15, 0x20),
-                                   _mm256_permute2f128_ps(p04, p15, 0x31),
-                                   _mm256_permute2f128_ps(p26, p37, 0x20),
-                                   _mm256_permute2f128_ps(p26, p37, 0x31)};
-            float* const to[4] = {top, top + 8, bottom, bottom + 8};
+            float* const to[4] = {top, bottom, top + 8, bottom + 8};
             for (int k = 0; k < 4; ++k) {
                 if (stream)
-                    _mm256_stream_ps(to[k], out[k]);
+                    simd::streamStore(pairs[size_t(k)], to[k]);
                 else
-                    _mm256_storeu_ps(to[k], out[k]);
+                    simd::store8Unaligned(pairs[size_t(k)], to[k]);
             }
         }
         return;
     }
-#endif
-    (void)stream;
     for (int lane = 0; lane < simd::kLanes; ++lane) {
         const int x = laneX(lane), y = laneY(lane);
         if (x < w && y < h)
@@ -175,9 +167,7 @@ void Framebuffer::resolveColor(const ThreadPool& pool, Image& image, const TileF
                     for (int y = by; y < by + bh; ++y) rows(y0 + y, x0, w);
             }
         }
-#if defined(__AVX__)
-        if (stream) _mm_sfence();  // this thread's streaming stores before the join
-#endif
+        if (stream) simd::storeFence();  // this thread's streaming stores before the join
     });
 }
 

@@ -278,22 +278,22 @@ void projectPack(const ClipVertices& cv, size_t base, const Viewport& vp, Screen
     // Outcodes: view frustum in bits 0–5, guard band in bits 8–13, not finite in bit 15.
     IntL code(0);
     for (int plane = 0; plane < 6; ++plane) {
-        simd::stdx::where(simd::toIntMask(!(planeDistance(plane, x, y, z, w, 1.0f, 1.0f) >= 0.0f)),
-                          code) |= 1 << plane;
-        simd::stdx::where(
-            simd::toIntMask(!(planeDistance(plane, x, y, z, w, vp.guardX, vp.guardY) >= 0.0f)),
-            code) |= 1 << (plane + 8);
+        const MaskL outside = !(planeDistance(plane, x, y, z, w, 1.0f, 1.0f) >= 0.0f);
+        code = simd::select(simd::toIntMask(outside), code | (1 << plane), code);
+        const MaskL outsideGuard =
+            !(planeDistance(plane, x, y, z, w, vp.guardX, vp.guardY) >= 0.0f);
+        code = simd::select(simd::toIntMask(outsideGuard), code | (1 << (plane + 8)), code);
     }
-    const MaskL finite = simd::stdx::abs(x) <= 3.0e38f && simd::stdx::abs(y) <= 3.0e38f &&
-                         simd::stdx::abs(z) <= 3.0e38f && simd::stdx::abs(w) <= 3.0e38f;
-    simd::stdx::where(simd::toIntMask(!finite), code) |= int(kNotFinite);
+    const MaskL finite = simd::abs(x) <= 3.0e38f && simd::abs(y) <= 3.0e38f &&
+                         simd::abs(z) <= 3.0e38f && simd::abs(w) <= 3.0e38f;
+    code = simd::select(simd::toIntMask(!finite), code | int(kNotFinite), code);
     // Screen position, only meaningful inside the guard band; the same operations as project().
     const MaskL inside = simd::toMask((code & int(kOutsideGuard | kNotFinite)) == 0);
     const FloatL safeW = simd::select(inside, w, FloatL(1.0f));
     const FloatL invW = 1.0f / safeW;
-    const FloatL px = simd::stdx::fma(x, invW, FloatL(1.0f)) * vp.halfW * float(kSubpixelScale);
-    const FloatL py = simd::stdx::fma(-y, invW, FloatL(1.0f)) * vp.halfH * float(kSubpixelScale);
-    const FloatL wz = simd::stdx::fma(0.5f * z, invW, FloatL(0.5f));
+    const FloatL px = simd::fma(x, invW, FloatL(1.0f)) * vp.halfW * float(kSubpixelScale);
+    const FloatL py = simd::fma(-y, invW, FloatL(1.0f)) * vp.halfH * float(kSubpixelScale);
+    const FloatL wz = simd::fma(0.5f * z, invW, FloatL(0.5f));
     const IntL sx = simd::toInt(simd::select(inside, simd::nearbyint(px), FloatL(0.0f)));
     const IntL sy = simd::toInt(simd::select(inside, simd::nearbyint(py), FloatL(0.0f)));
     simd::storeInt(sx, sv.x.data() + base);

@@ -159,86 +159,67 @@ template <bool kStencil>
         MaskL stencilPass = coverage && simd::toMask(compare(ss.func, ref, s & int(ss.readMask)));
         const StencilFaceOps& ops = frontFacing ? ss.front : ss.back;
         IntL next = s;
-        simd::stdx::where(simd::toIntMask(coverage && !stencilPass), next) =
-            applyStencilOp(ops.stencilFail, s, ss.ref);
-        simd::stdx::where(simd::toIntMask(stencilPass && !depthPass), next) =
-            applyStencilOp(ops.depthFail, s, ss.ref);
-        simd::stdx::where(simd::toIntMask(stencilPass && depthPass), next) =
-            applyStencilOp(ops.pass, s, ss.ref);
+        next = simd::select(simd::toIntMask(coverage && !stencilPass),
+                            applyStencilOp(ops.stencilFail, s, ss.ref), next);
+        next = simd::select(simd::toIntMask(stencilPass && !depthPass),
+                            applyStencilOp(ops.depthFail, s, ss.ref), next);
+        next = simd::select(simd::toIntMask(stencilPass && depthPass),
+                            applyStencilOp(ops.pass, s, ss.ref), next);
         next = (s & ~int(ss.writeMask)) | (next & int(ss.writeMask));
         for (int i = 0; i < simd::kLanes; ++i) stencilBlock[i] = uint8_t(next[i]);
         pass = pass && stencilPass;
     }
-    if (st.depthWrite) {
-        simd::stdx::where(pass, d) = z;
-        simd::store(d, depthBlock);
-    }
+    if (st.depthWrite) simd::store(simd::select(pass, z, d), depthBlock);
     return pass;
 }
 
 // The block of a pass that shades nothing and has no stencil (depth pre-passes, shadow maps),
-// on AVX2's native registers: GCC 12's fixed_size<16> keeps masks as bitsets there, and the
-// generic block rebuilt a vector mask from bits for every select (a vmovmskps, a broadcast and
-// a compare per half: a quarter of the pre-pass walk's time, perf). Same lanes, same depths.
-#if defined(__AVX2__) && !defined(__AVX512F__)
+// on native registers (FloatH) where the pack is several of them (AVX2, simd::kSplitKernels):
+// GCC 12's fixed_size<16> keeps masks as bitsets there, and the generic block rebuilt a vector
+// mask from bits for every select (a vmovmskps, a broadcast and a compare per half: a quarter
+// of the pre-pass walk's time, perf). Same lanes, same depths.
+inline constexpr bool kNativeDepthBlocks = simd::kSplitKernels;
 struct NativeLanes {
-    __m256i step[3][2];  // the edges' lane steps, per half
-    __m256 zLane[2];     // the depth plane's lane steps, per half
+    using FloatH = simd::FloatH;
+    using IntH = simd::IntH;
+    IntH step[3][simd::kParts];  // the edges' lane steps, per part
+    FloatH zLane[simd::kParts];  // the depth plane's lane steps, per part
     NativeLanes(const IntL (&steps)[3], const FloatL& z) {
-        alignas(64) int32_t si[simd::kLanes];
-        alignas(64) float zf[simd::kLanes];
-        for (int e = 0; e < 3; ++e) {
-            simd::storeInt(steps[e], si);
-            for (int h = 0; h < 2; ++h)
-                step[e][h] = _mm256_load_si256(reinterpret_cast<const __m256i*>(si + 8 * h));
+        for (int h = 0; h < simd::kParts; ++h) {
+            for (int e = 0; e < 3; ++e) step[e][h] = simd::part(steps[e], h);
+            zLane[h] = simd::part(z, h);
         }
-        simd::store(z, zf);
-        for (int h = 0; h < 2; ++h) zLane[h] = _mm256_load_ps(zf + 8 * h);
     }
 };
-[[gnu::always_inline]] inline __m256 compareNative(CompareFunc func, __m256 a, __m256 b) {
-    switch (func) {  // as the simd operators: ordered compares, != unordered
-        case CompareFunc::Never: return _mm256_setzero_ps();
-        case CompareFunc::Less: return _mm256_cmp_ps(a, b, _CMP_LT_OQ);
-        case CompareFunc::LessEqual: return _mm256_cmp_ps(a, b, _CMP_LE_OQ);
-        case CompareFunc::Equal: return _mm256_cmp_ps(a, b, _CMP_EQ_OQ);
-        case CompareFunc::Greater: return _mm256_cmp_ps(a, b, _CMP_GT_OQ);
-        case CompareFunc::GreaterEqual: return _mm256_cmp_ps(a, b, _CMP_GE_OQ);
-        case CompareFunc::NotEqual: return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ);
-        case CompareFunc::Always: break;
-    }
-    return _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-}
 // Covered (edge values e, all lanes when `full`), depth-tested lanes of the block, written to
 // depth (depthWrite) and, with `shown`, recorded as triangle `ref`; returns them as bits.
 [[gnu::always_inline]] inline uint32_t depthOnlyBlock(const NativeLanes& l, CompareFunc func,
                                                       bool depthWrite, const int32_t (&e)[3],
                                                       bool full, float zBlock, float* depth,
                                                       int32_t* shown, int32_t ref) {
+    using simd::FloatH, simd::IntH, simd::MaskH;
+    constexpr int kPartLanes = int(FloatH::size());
     uint32_t bits = 0;
-    for (int h = 0; h < 2; ++h) {
-        __m256 pass = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    for (int h = 0; h < simd::kParts; ++h) {
+        MaskH pass(true);
         if (!full) {
-            const __m256i c = _mm256_or_si256(
-                _mm256_or_si256(_mm256_add_epi32(_mm256_set1_epi32(e[0]), l.step[0][h]),
-                                _mm256_add_epi32(_mm256_set1_epi32(e[1]), l.step[1][h])),
-                _mm256_add_epi32(_mm256_set1_epi32(e[2]), l.step[2][h]));
-            pass = _mm256_castsi256_ps(_mm256_cmpgt_epi32(c, _mm256_set1_epi32(-1)));
+            const IntH c = (IntH(e[0]) + l.step[0][h]) | (IntH(e[1]) + l.step[1][h]) |
+                           (IntH(e[2]) + l.step[2][h]);
+            pass = simd::toMask(c > IntH(-1));
         }
-        const __m256 d = _mm256_load_ps(depth + 8 * h);
-        const __m256 z = _mm256_add_ps(_mm256_set1_ps(zBlock), l.zLane[h]);
-        pass = _mm256_and_ps(pass, compareNative(func, z, d));
-        if (depthWrite) _mm256_store_ps(depth + 8 * h, _mm256_blendv_ps(d, z, pass));
+        float* d = depth + kPartLanes * h;
+        const FloatH old = simd::loadH(d);
+        const FloatH z = FloatH(zBlock) + l.zLane[h];
+        pass = pass && compare(func, z, old);
+        if (depthWrite) simd::storeH(simd::select(pass, z, old), d);
         if (shown) {
-            __m256i* s = reinterpret_cast<__m256i*>(shown + 8 * h);
-            _mm256_store_si256(s, _mm256_blendv_epi8(_mm256_load_si256(s), _mm256_set1_epi32(ref),
-                                                     _mm256_castps_si256(pass)));
+            int32_t* s = shown + kPartLanes * h;
+            simd::storeIntH(simd::select(simd::toIntMask(pass), IntH(ref), simd::loadIntH(s)), s);
         }
-        bits |= uint32_t(_mm256_movemask_ps(pass)) << (8 * h);
+        bits |= simd::bitsFromMask(pass) << (kPartLanes * h);
     }
     return bits;
 }
-#endif
 
 [[gnu::always_inline]] inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
                           float* g, float* b, float* a) {
@@ -252,8 +233,7 @@ struct NativeLanes {
             case BlendMode::Alpha: out = *values[c] * src.a + dst * (1.0f - src.a); break;
             case BlendMode::Additive: out = dst + *values[c]; break;
         }
-        simd::stdx::where(active, dst) = out;
-        simd::store(dst, planes[c]);
+        simd::store(simd::select(active, out, dst), planes[c]);
     }
 }
 
@@ -368,11 +348,9 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
     float* depthTile = fb.depth(tile);
     uint8_t* stencilTile = fb.stencil(tile);
     size_t fragments = 0;
-#if defined(__AVX2__) && !defined(__AVX512F__)
-    constexpr bool kNative = !P::kShades && !kStencil;
+    constexpr bool kNative = kNativeDepthBlocks && !P::kShades && !kStencil;
     std::optional<NativeLanes> native;
     if constexpr (kNative) native.emplace(tt.laneStep, zLane);
-#endif
     for (int by = by0; by <= by1; ++by) {
         const int py = oy + by * kBlockSize;
         int32_t e0 = tt.edgeAtOrigin[0] + b0 * (by * kBlockSize) + a0 * (bx0 * kBlockSize);
@@ -382,7 +360,6 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
         for (int bx = bx0; bx <= bx1;
              ++bx, e0 += a0 * kBlockSize, e1 += a1 * kBlockSize, e2 += a2 * kBlockSize) {
             const int px = ox + bx * kBlockSize;
-#if defined(__AVX2__) && !defined(__AVX512F__)
             if constexpr (kNative) {
                 if (!rowOutside && px + kBlockSize <= width) {
                     const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
@@ -396,7 +373,6 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
                     continue;
                 }
             }
-#endif
             MaskL coverage(true);
             if (!full)
                 coverage = simd::toMask(((IntL(e0) + step0) | (IntL(e1) + step1) |
@@ -416,9 +392,10 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
             fragments += size_t(simd::popcount(active));
             if constexpr (kRecords<P>) {
                 // Packed pass: the lanes now show this triangle.
-                IntL shown = simd::loadInt(program.shown + offset);
-                simd::stdx::where(simd::toIntMask(active), shown) = IntL(program.ref);
-                simd::storeInt(shown, program.shown + offset);
+                int32_t* shown = program.shown + offset;
+                simd::storeInt(
+                    simd::select(simd::toIntMask(active), IntL(program.ref), simd::loadInt(shown)),
+                    shown);
             }
             if constexpr (P::kShades) {
                 if (simd::none(active)) continue;
@@ -530,7 +507,7 @@ struct PackedRun {
             const FloatL z = blockDepth(depthAtOrigin(t, ox, oy), t.zdx, t.zdy,
                                         t.zdx * laneXf() + t.zdy * laneYf(), bx, by);
             if (r == 0) f.depth = z;
-            else simd::stdx::where(simd::maskFromBits(runs[r].lanes), f.depth) = z;
+            else f.depth = simd::select(simd::maskFromBits(runs[r].lanes), z, f.depth);
         }
     }
     f.b0 = f.b1 = f.b2 = FloatL(0.0f);
@@ -549,9 +526,9 @@ struct PackedRun {
         Fragments g;
         blockBarycentrics(*runs[r].triangle, runs[r].clip, f.x, f.y, g);
         const MaskL m = simd::maskFromBits(runs[r].lanes);
-        simd::stdx::where(m, f.b0) = g.b0;
-        simd::stdx::where(m, f.b1) = g.b1;
-        simd::stdx::where(m, f.b2) = g.b2;
+        f.b0 = simd::select(m, g.b0, f.b0);
+        f.b1 = simd::select(m, g.b1, f.b1);
+        f.b2 = simd::select(m, g.b2, f.b2);
     }
 }
 
@@ -646,10 +623,10 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
             if (firstGroup) {
                 firstGroup = false;
             } else {
-                simd::stdx::where(f.active, color.r) = c.r;
-                simd::stdx::where(f.active, color.g) = c.g;
-                simd::stdx::where(f.active, color.b) = c.b;
-                simd::stdx::where(f.active, color.a) = c.a;
+                color.r = simd::select(f.active, c.r, color.r);
+                color.g = simd::select(f.active, c.g, color.g);
+                color.b = simd::select(f.active, c.b, color.b);
+                color.a = simd::select(f.active, c.a, color.a);
             }
         }
         if (!st.colorWrite) continue;

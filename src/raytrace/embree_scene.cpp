@@ -210,9 +210,7 @@ simd::MaskL EmbreeScene::occluded(const RayL& r, const simd::MaskL& active, bool
     context.flags =
         coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     RTCRay16 ray;  // 64-byte aligned by its declaration
-    const auto put = [](const FloatL& v, float* out) {
-        v.copy_to(out, simd::stdx::element_aligned);
-    };
+    const auto put = [](const FloatL& v, float* out) { simd::storeUnaligned(v, out); };
     put(r.origin.x, ray.org_x), put(r.origin.y, ray.org_y), put(r.origin.z, ray.org_z);
     put(r.direction.x, ray.dir_x), put(r.direction.y, ray.dir_y), put(r.direction.z, ray.dir_z);
     put(r.tnear, ray.tnear), put(r.tfar, ray.tfar), put(FloatL(0.0f), ray.time);
@@ -224,7 +222,7 @@ simd::MaskL EmbreeScene::occluded(const RayL& r, const simd::MaskL& active, bool
     }
     rtcOccluded16(validLanes, impl_->scene, &context, &ray);
     impl_->check("tracing a packet of shadow rays");
-    const FloatL tfar(ray.tfar, simd::stdx::element_aligned);
+    const FloatL tfar = simd::loadUnaligned(ray.tfar);
     return valid && (tfar == FloatL(-std::numeric_limits<float>::infinity()));
 }
 

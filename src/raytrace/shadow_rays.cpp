@@ -30,9 +30,9 @@ Vec3f loadPoint(const shading::InputChannels& c, int64_t i) {
 Vec3L loadPack(const shading::InputChannels& c, int64_t i, int64_t count) {
     const int64_t n = count - i;
     if (n >= simd::kLanes)
-        return {FloatL(c.x + i, simd::stdx::element_aligned),
-                FloatL(c.y + i, simd::stdx::element_aligned),
-                FloatL(c.z + i, simd::stdx::element_aligned)};
+        return {simd::loadUnaligned(c.x + i),
+                simd::loadUnaligned(c.y + i),
+                simd::loadUnaligned(c.z + i)};
     const auto lane = [&](const float* a) {
         return FloatL([&](auto k) { return int64_t(k) < n ? a[i + int64_t(k)] : 0.0f; });
     };
@@ -46,7 +46,7 @@ MaskL firstLanes(int64_t n) {
 void storePack(const FloatL& v, float* out, int64_t i, int64_t count) {
     const int64_t n = std::min<int64_t>(simd::kLanes, count - i);
     if (n == simd::kLanes) {
-        v.copy_to(out + i, simd::stdx::element_aligned);
+        simd::storeUnaligned(v, out + i);
         return;
     }
     for (int64_t k = 0; k < n; ++k) out[i + k] = v[size_t(k)];
@@ -187,12 +187,12 @@ namespace detail {
 
 template <class F>
 inline Vec3T<F> unitNormal(const Vec3T<F>& ng) {
-    using namespace shading::lanes;
+    using namespace simd;
     return ng * (F(1.0f) / sqrt(max(dot(ng, ng), F(1e-30f))));
 }
 template <class F>
-inline F sideSign(const shading::lanes::Mask<F>& positive) {
-    return shading::lanes::select(positive, F(1.0f), F(-1.0f));
+inline F sideSign(const simd::Mask<F>& positive) {
+    return simd::select(positive, F(1.0f), F(-1.0f));
 }
 
 // The segment from p (on a surface with unit normal n) to the point `target` (per lane).
@@ -200,7 +200,7 @@ inline F sideSign(const shading::lanes::Mask<F>& positive) {
 template <class F>
 inline RayT<F> rayToPoint(const Vec3T<F>& p, const Vec3T<F>& n, const Vec3T<F>& target,
                           const Vec3f* emitter, float triangleScale) {
-    using namespace shading::lanes;
+    using namespace simd;
     const F zero(0.0f);
     const F deltaP = offsetDistance(p, triangleScale);
     const F deltaT = offsetDistance(target, triangleScale);
@@ -332,9 +332,9 @@ void softShadows(const EmbreeScene& scene, const ShadowPoints& points, const Lig
                 const Vec3L pp = shading::broadcast<FloatL>(p);
                 const Vec3L nn = shading::broadcast<FloatL>(ng);
                 for (int j = 0; j < n; j += simd::kLanes) {
-                    const Vec3L x{FloatL(xs.data() + j, simd::stdx::element_aligned),
-                                  FloatL(ys.data() + j, simd::stdx::element_aligned),
-                                  FloatL(zs.data() + j, simd::stdx::element_aligned)};
+                    const Vec3L x{simd::loadUnaligned(xs.data() + j),
+                                  simd::loadUnaligned(ys.data() + j),
+                                  simd::loadUnaligned(zs.data() + j)};
                     const RayL ray = shadowRayToArea(pp, nn, x, frame.normal, scale);
                     const MaskL lanes = firstLanes(n - j);
                     const MaskL traced = lanes && (ray.tfar > ray.tnear);

@@ -110,7 +110,7 @@ struct SoftShadowOptions {
 // δ(x) = 2⁻¹⁶·(|x|∞ + triangleScale), in world units.
 template <class F>
 inline F offsetDistance(const Vec3T<F>& x, float triangleScale) {
-    using shading::lanes::max;
+    using simd::max;
     const F m = max(max(max(x.x, -x.x), max(x.y, -x.y)), max(x.z, -x.z));
     return F(kOffsetRelative) * (m + F(triangleScale));
 }
@@ -120,7 +120,7 @@ inline float offsetDistance(Vec3f x, float triangleScale) {
 
 // Lanes that hold a surface point: finite position, non-zero finite normal.
 template <class F>
-inline shading::lanes::Mask<F> isSurface(const Vec3T<F>& p, const Vec3T<F>& ng) {
+inline simd::Mask<F> isSurface(const Vec3T<F>& p, const Vec3T<F>& ng) {
     const F big(std::numeric_limits<float>::max());
     const F n2 = dot(ng, ng);
     return (p.x * 0.0f == F(0.0f)) && (p.y * 0.0f == F(0.0f)) && (p.z * 0.0f == F(0.0f)) &&
@@ -192,7 +192,7 @@ struct ShadowLookup {
             return *row;
         } else {
             const int64_t n = count - first;
-            if (n >= simd::kLanes) return F(row, simd::stdx::element_aligned);
+            if (n >= simd::kLanes) return simd::loadUnaligned(row);
             return F([&](auto i) { return int64_t(i) < n ? row[int64_t(i)] : 1.0f; });
         }
     }

@@ -62,11 +62,11 @@ inline constexpr float kExpMax = 88.0f;         // keeps n ≤ 127 so 2^n is a n
 
 template <class F>
 F expPolynomial(F x) {
-    using I = lanes::Int<F>;
+    using I = simd::Int<F>;
     const auto underflow = x < F(kExpMin);
-    x = lanes::min(lanes::max(x, F(kExpMin)), F(kExpMax));
+    x = simd::min(simd::max(x, F(kExpMin)), F(kExpMax));
     // Range reduction: n = round(x / ln2), r = x − n·ln2, ln2 = C1 + C2 (C1 exact in 9 bits).
-    const F n = lanes::nearbyint(x * F(1.44269504088896341f));
+    const F n = simd::nearbyint(x * F(1.44269504088896341f));
     const F r = (x - n * F(0.693359375f)) - n * F(-2.12194440e-4f);
     // e^r = 1 + r + r²·P(r).
     F p = F(1.9875691500e-4f);
@@ -77,8 +77,8 @@ F expPolynomial(F x) {
     p = p * r + F(5.0000001201e-1f);
     const F er = p * (r * r) + r + F(1.0f);
     // 2^n from its exponent field; n ∈ [−126, 127] after the clamp.
-    const F scale = lanes::floatFromBits(I((lanes::toInt(n) + I(127)) << 23));
-    return lanes::select(underflow, F(0.0f), er * scale);
+    const F scale = simd::floatFromBits(I((simd::toInt(n) + I(127)) << 23));
+    return simd::select(underflow, F(0.0f), er * scale);
 }
 
 // The exp that fogFactor uses: std::exp for float (the readable reference), the polynomial for
@@ -119,28 +119,28 @@ inline float fogFactorReference(const Fog& fog, float distance) {
 // is uniform across lanes (one switch per call); everything per lane is masks.
 template <class F>
 F clampFogFactor(const F& f) {  // to [0, 1]; NaN → 0
-    return lanes::select(f > F(0.0f), lanes::select(f < F(1.0f), f, F(1.0f)), F(0.0f));
+    return simd::select(f > F(0.0f), simd::select(f < F(1.0f), f, F(1.0f)), F(0.0f));
 }
 
 template <class F>
 F fogFactor(const Fog& fog, const F& distance) {
-    const F z = lanes::select(distance > F(0.0f), distance, F(0.0f));
+    const F z = simd::select(distance > F(0.0f), distance, F(0.0f));
     switch (fog.mode) {
         case Fog::Mode::None: return F(1.0f);
         case Fog::Mode::Linear:
-            if (!(fog.start < fog.end)) return lanes::select(z < F(fog.start), F(1.0f), F(0.0f));
+            if (!(fog.start < fog.end)) return simd::select(z < F(fog.start), F(1.0f), F(0.0f));
             return clampFogFactor((F(fog.end) - z) / F(fog.end - fog.start));
         case Fog::Mode::Exponential: {
             if (!(fog.density > 0.0f)) return F(1.0f);
             const F a = F(-fog.density) * z;
             // a = NaN (∞·0) → 0 → f = 1; a < kExpMin → 0 inside fogExp's clamp.
-            return clampFogFactor(fogExp(lanes::select(a < F(0.0f), a, F(0.0f))));
+            return clampFogFactor(fogExp(simd::select(a < F(0.0f), a, F(0.0f))));
         }
         case Fog::Mode::Exponential2: {
             if (!(fog.density > 0.0f)) return F(1.0f);
             const F dz = F(fog.density) * z;
             const F a = -(dz * dz);
-            return clampFogFactor(fogExp(lanes::select(a < F(0.0f), a, F(0.0f))));
+            return clampFogFactor(fogExp(simd::select(a < F(0.0f), a, F(0.0f))));
         }
     }
     return F(1.0f);
@@ -151,7 +151,7 @@ F fogFactor(const Fog& fog, const F& distance) {
 template <class F>
 F fogDistance(const Fog& fog, const F& viewX, const F& viewY, const F& viewZ) {
     if (fog.distance == Fog::Distance::Plane) return -viewZ;
-    return lanes::sqrt(viewX * viewX + viewY * viewY + viewZ * viewZ);
+    return simd::sqrt(viewX * viewX + viewY * viewY + viewZ * viewZ);
 }
 
 // c = f·cs + (1 − f)·cf, per channel. C is float, FloatL, Color3f (with F = float) or

@@ -293,12 +293,12 @@ inline Vec3T<F> lightPart(const Vec3T<PerLight<F, N>>& a, int j) {
 template <class F>
 inline F spotFactor(const PreparedLight& light, const Vec3T<F>& L, const F& invD) {
     F c = -dot(L, broadcast<F>(light.axis)) * invD;
-    if (light.twoSided) c = lanes::max(c, -c);
-    const F t = lanes::clamp01(c * F(light.coneScale) + F(light.coneOffset));
+    if (light.twoSided) c = simd::max(c, -c);
+    const F t = simd::clamp01(c * F(light.coneScale) + F(light.coneOffset));
     const F spot = light.coneExponent == 1.0f   ? t
                    : light.coneExponent == 2.0f ? t * t
                                                 : fastPow(t, F(light.coneExponent));
-    return lanes::select(c >= F(light.cosCutoff), spot, F(0.0f));
+    return simd::select(c >= F(light.cosCutoff), spot, F(0.0f));
 }
 
 // Adds lights [begin, end) to `out`, N at a time (N = 1 or 4, end − begin a multiple of N), all
@@ -310,7 +310,7 @@ inline F spotFactor(const PreparedLight& light, const Vec3T<F>& L, const F& invD
 // are only excluded from the early-out; whatever they sum is discarded by shadeImpl.
 //
 // Per light, no square root and no division (each ~5 cycles of a single unit per 16 lanes on
-// Zen 5, against 2 FMAs per cycle): 1/d = rsqrt(d²) (estimate + Newton, lanes::rsqrt); the unit
+// Zen 5, against 2 FMAs per cycle): 1/d = rsqrt(d²) (estimate + Newton, simd::rsqrt); the unit
 // l is never formed, only n·l = (n·L)/d; Blinn's σ = n·ĥ = (n·l + n·v)/|l + v|, so σ² needs one
 // reciprocal and pow(σ², h/2) = σ^h needs no square root; Phong's v·r = 2(n·l)(n·v) − v·l.
 // Not inlined into shadeImpl: one flattened function per (N, model, kind) keeps compile time and
@@ -318,7 +318,7 @@ inline F spotFactor(const PreparedLight& light, const Vec3T<F>& L, const F& invD
 template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
 [[gnu::noinline]] LUCERNA_FLATTEN void accumulateLights(const PreparedLight* lights, int begin,
                                                         int end, const PackTerms<F>& s,
-                                                        const lanes::Mask<F>& active,
+                                                        const simd::Mask<F>& active,
                                                         const Shadow& shadow, LightSums<F>& out) {
     using G = PerLight<F, N>;  // one F per light of the group
     using P = PreparedLight;
@@ -338,17 +338,17 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
         }
         const G d2 = dot(L, L);
         const G range2 = perLight<F, N>(lk, &P::range2);
-        if (!lanes::any(lanes::Mask<G>(active) && d2 < range2)) continue;
+        if (!simd::any(simd::Mask<G>(active) && d2 < range2)) continue;
 
         // 1/d with d ≥ kMinDistance (no inf at the light), and n·l.
-        const G d2c = lanes::max(d2, G(kMinDenominator));
-        const G invD = lanes::rsqrt(d2c);
+        const G d2c = simd::max(d2, G(kMinDenominator));
+        const G invD = simd::rsqrt(d2c);
         const G nl = dot(forEachLight<N>(s.normal), L) * invD;
 
         // Attenuation 1/max(kc + kl·d + kq·d², 1e-8) (inverse square: (1/d)², the same clamp)
         // times the range window clamp(1 − (d²/range²)², 0, 1)².
         const G q = d2 * perLight<F, N>(lk, &P::invRange2);
-        const G window = lanes::max(one - q * q, zero);
+        const G window = simd::max(one - q * q, zero);
         G attenuation;
         if constexpr (Kind == GroupKind::Point) {
             const G windowByD = window * invD;  // (window/d)², one multiply fewer
@@ -360,9 +360,9 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
             const G denom = perLight<F, N>(lk, &P::kc) + perLight<F, N>(lk, &P::kl) * d +
                             perLight<F, N>(lk, &P::kq) * d2;
             attenuation =
-                window * window * lanes::reciprocal(lanes::max(denom, G(kMinDenominator)));
+                window * window * simd::reciprocal(simd::max(denom, G(kMinDenominator)));
         }
-        G factor = lanes::select(d2 < range2, attenuation, zero);  // exactly 0 beyond the range
+        G factor = simd::select(d2 < range2, attenuation, zero);  // exactly 0 beyond the range
         for (int j = 0; j < N; ++j) {
             if constexpr (Kind == GroupKind::General)
                 if (lk[j].cone != P::Cone::None)
@@ -372,7 +372,7 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
         }
 
         // Ambient and diffuse.
-        const G diffuse = factor * lanes::max(nl, zero);
+        const G diffuse = factor * simd::max(nl, zero);
         for (int j = 0; j < N; ++j) {
             if (lk[j].hasAmbient) addScaled(sums.ambient, lk[j].ambient, factor.v[j]);
             addScaled(sums.diffuse, lk[j].diffuse, diffuse.v[j]);
@@ -385,14 +385,14 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
             // 1 + 2·v·l + v·v: that loses ~1e-7/|l + v|² relative where l ≈ −v (grazing back
             // light), which h = 256 would magnify past the tolerance.
             const Vec3T<G> hv = L * invD + forEachLight<N>(s.view);
-            const G hh = lanes::max(dot(hv, hv), G(1e-30f));  // v = −l: 0
-            const G nh = lanes::max(nl + G(s.nv), zero);      // n·(l + v) = |l + v|·σ
-            x = lanes::min(nh * nh * lanes::reciprocal(hh), one);
+            const G hh = simd::max(dot(hv, hv), G(1e-30f));  // v = −l: 0
+            const G nh = simd::max(nl + G(s.nv), zero);      // n·(l + v) = |l + v|·σ
+            x = simd::min(nh * nh * simd::reciprocal(hh), one);
         } else {
             const G vl = dot(forEachLight<N>(s.view), L) * invD;  // v·r = 2(n·l)(n·v) − v·l
-            x = lanes::clamp01((nl + nl) * G(s.nv) - vl);
+            x = simd::clamp01((nl + nl) * G(s.nv) - vl);
         }
-        const G spec = lanes::select(nl > zero, factor * fastPow(x, G(s.exponent)), zero);
+        const G spec = simd::select(nl > zero, factor * fastPow(x, G(s.exponent)), zero);
         for (int j = 0; j < N; ++j) addScaled(sums.specular, lk[j].specular, spec.v[j]);
     }
     out = sums;
@@ -402,7 +402,7 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
 // index from which fewer than N lights are left).
 template <int N, SpecularModel M, class F, class Shadow>
 inline int accumulateRuns(const PreparedLight* lights, int k, int count, const PackTerms<F>& s,
-                          const lanes::Mask<F>& active, const Shadow& shadow, LightSums<F>& sums) {
+                          const simd::Mask<F>& active, const Shadow& shadow, LightSums<F>& sums) {
     while (k + N <= count) {
         const GroupKind kind = groupKind<N>(lights + k);
         int end = k + N;
@@ -431,7 +431,7 @@ inline PackTerms<F> packTerms(const SurfaceT<F>& s) {
 // than two, two 1.3× faster than one).
 template <SpecularModel M, class F, class Shadow>
 inline void accumulate(const PreparedLight* lights, int begin, int end, const PackTerms<F>& pack,
-                       const lanes::Mask<F>& active, LightLoop loop, const Shadow& shadow,
+                       const simd::Mask<F>& active, LightLoop loop, const Shadow& shadow,
                        LightSums<F>& sums) {
     int k = begin;
     if (loop == LightLoop::Interleaved4)
@@ -442,7 +442,7 @@ inline void accumulate(const PreparedLight* lights, int begin, int end, const Pa
 // The material colours times the sums; inactive lanes come out as 0.
 template <class F>
 inline ShadeTerms<F> finish(const SurfaceT<F>& s, Color3f sceneAmbient, const LightSums<F>& sums,
-                            const lanes::Mask<F>& active) {
+                            const simd::Mask<F>& active) {
     const F zero(0.0f);
     ShadeTerms<F> out;
     out.ambient = s.ambient * (broadcast<F>(sceneAmbient) + sums.ambient);
@@ -450,9 +450,9 @@ inline ShadeTerms<F> finish(const SurfaceT<F>& s, Color3f sceneAmbient, const Li
     out.specular = s.specular * sums.specular;
     out.emission = s.emission;
     const auto mask = [&](Vec3T<F>& t) {
-        t.x = lanes::select(active, t.x, zero);
-        t.y = lanes::select(active, t.y, zero);
-        t.z = lanes::select(active, t.z, zero);
+        t.x = simd::select(active, t.x, zero);
+        t.y = simd::select(active, t.y, zero);
+        t.z = simd::select(active, t.z, zero);
     };
     mask(out.ambient);
     mask(out.diffuse);
@@ -464,7 +464,7 @@ inline ShadeTerms<F> finish(const SurfaceT<F>& s, Color3f sceneAmbient, const Li
 template <SpecularModel M, class F, class Shadow>
 LUCERNA_FLATTEN ShadeTerms<F> shadeImpl(const SurfaceT<F>& s, Color3f sceneAmbient,
                                         std::span<const PreparedLight> lights,
-                                        const lanes::Mask<F>& active, LightLoop loop,
+                                        const simd::Mask<F>& active, LightLoop loop,
                                         const Shadow& shadow) {
     LightSums<F> sums;
     accumulate<M>(lights.data(), 0, int(lights.size()), packTerms<M>(s), active, loop, shadow,
@@ -586,7 +586,7 @@ LUCERNA_FLATTEN ShadeTerms<simd::FloatL> shadeParts(const SurfaceT<simd::FloatL>
 template <class F, class Shadow = Unshadowed>
 ShadeTerms<F> shade(const SurfaceT<F>& s, Color3f sceneAmbient,
                     std::span<const PreparedLight> lights, SpecularModel model,
-                    const lanes::Mask<F>& active, LightLoop loop = LightLoop::Interleaved4,
+                    const simd::Mask<F>& active, LightLoop loop = LightLoop::Interleaved4,
                     const Shadow& shadow = {}) {
     if constexpr (std::is_same_v<F, simd::FloatL> && simd::kSplitKernels) {
         return model == SpecularModel::Phong ? detail::shadeParts<SpecularModel::Phong>(

@@ -88,7 +88,7 @@ Vec3T<F> centred(const Vec3T<F>& p, const Frame& f) {  // d ∈ [−1, 1]³ insi
 
 template <class F>
 F abs(F x) {
-    return lanes::select(x < F(0.0f), -x, x);
+    return simd::select(x < F(0.0f), -x, x);
 }
 
 constexpr float kInvTwoPi = 0.159154943091895336f;
@@ -102,8 +102,8 @@ template <class F>
 F fastAtan2(F y, F x) {
     using mapping_detail::abs;
     const F ax = abs(x), ay = abs(y);
-    const F hi = lanes::max(ax, ay), lo = lanes::min(ax, ay);
-    const F a = lo / lanes::select(hi > F(0.0f), hi, F(1.0f));  // [0, 1]
+    const F hi = simd::max(ax, ay), lo = simd::min(ax, ay);
+    const F a = lo / simd::select(hi > F(0.0f), hi, F(1.0f));  // [0, 1]
     const F s = a * a;
     F r = F(-0.0117212f);
     r = r * s + F(0.05265332f);
@@ -112,15 +112,15 @@ F fastAtan2(F y, F x) {
     r = r * s + F(-0.33262347f);
     r = r * s + F(0.99997726f);
     r = r * a;
-    r = lanes::select(ay > ax, F(1.57079632679f) - r, r);
-    r = lanes::select(x < F(0.0f), F(3.14159265359f) - r, r);
-    return lanes::select(y < F(0.0f), -r, r);
+    r = simd::select(ay > ax, F(1.57079632679f) - r, r);
+    r = simd::select(x < F(0.0f), F(3.14159265359f) - r, r);
+    return simd::select(y < F(0.0f), -r, r);
 }
 
 // A derivative of a Repeat-wrapped coordinate taken across a seam: d − round(d) ∈ [−½, ½].
 template <class F>
 F seamDerivative(F d) {
-    return d - lanes::nearbyint(d);
+    return d - simd::nearbyint(d);
 }
 
 template <class F>
@@ -143,7 +143,7 @@ template <class F>
 UvT<F> sphericalMapping(const Vec3T<F>& p, [[maybe_unused]] const Vec3T<F>& n,
                         const Bounds3f& bounds) {
     const Vec3T<F> d = mapping_detail::centred(p, mapping_detail::frameOf(bounds));
-    const F theta = fastAtan2(lanes::sqrt(d.x * d.x + d.z * d.z), d.y);  // [0, π]
+    const F theta = fastAtan2(simd::sqrt(d.x * d.x + d.z * d.z), d.y);  // [0, π]
     return {fastAtan2(d.x, d.z) * F(mapping_detail::kInvTwoPi) + F(0.5f),
             F(1.0f) - theta * F(mapping_detail::kInvPi)};
 }
@@ -157,12 +157,12 @@ UvT<F> boxMapping(const Vec3T<F>& p, const Vec3T<F>& n, const Bounds3f& bounds) 
     const auto useY = !useX && (ay >= az);
     const F one(1.0f), zero(0.0f);
     // Face z by default, then overwritten by y and x where they dominate.
-    F u = lanes::select(n.z >= zero, q.x, one - q.x);
+    F u = simd::select(n.z >= zero, q.x, one - q.x);
     F v = q.y;
-    u = lanes::select(useY, q.x, u);
-    v = lanes::select(useY, lanes::select(n.y >= zero, one - q.z, q.z), v);
-    u = lanes::select(useX, lanes::select(n.x >= zero, one - q.z, q.z), u);
-    v = lanes::select(useX, q.y, v);
+    u = simd::select(useY, q.x, u);
+    v = simd::select(useY, simd::select(n.y >= zero, one - q.z, q.z), v);
+    u = simd::select(useX, simd::select(n.x >= zero, one - q.z, q.z), u);
+    v = simd::select(useX, q.y, v);
     return {u, v};
 }
 

@@ -78,7 +78,7 @@ using lucerna::TextureFilter;  // scene/render_settings.h: Nearest, Bilinear, Tr
 namespace texture_detail {
 
 template <class F>
-using Int = lanes::Int<F>;
+using Int = simd::Int<F>;
 
 inline int32_t selectInt(bool m, int32_t a, int32_t b) { return m ? a : b; }
 inline simd::IntL selectInt(const simd::IntMaskL& m, const simd::IntL& a, const simd::IntL& b) {
@@ -94,11 +94,11 @@ inline simd::IntL maxInt(const simd::IntL& a, const simd::IntL& b) { return simd
 // AVX-512 path trips -Wmaybe-uninitialized inside the compiler's own header.)
 template <class F>
 F floorOf(F x) {
-    const auto small = lanes::max(x, -x) < F(8388608.0f);  // |x| < 2^23; false for NaN, inf
-    const F xs = lanes::select(small, x, F(0.0f));
-    const F t = lanes::toFloat(lanes::toInt(xs));  // truncation towards zero
-    const F down = lanes::select(t > xs, t - F(1.0f), t);
-    return lanes::select(small, down, x);  // |x| ≥ 2^23 is already an integer
+    const auto small = simd::max(x, -x) < F(8388608.0f);  // |x| < 2^23; false for NaN, inf
+    const F xs = simd::select(small, x, F(0.0f));
+    const F t = simd::toFloat(simd::toInt(xs));  // truncation towards zero
+    const F down = simd::select(t > xs, t - F(1.0f), t);
+    return simd::select(small, down, x);  // |x| ≥ 2^23 is already an integer
 }
 
 template <class F>
@@ -158,13 +158,13 @@ inline RgbaT<simd::FloatL> gather(const Vec4f* texels, const simd::IntL& index) 
 template <class F>
 F repeatCoordinate(F u) {
     const F f = u - floorOf(u);
-    return lanes::select((f >= F(0.0f)) && (f <= F(1.0f)), f, F(0.0f));
+    return simd::select((f >= F(0.0f)) && (f <= F(1.0f)), f, F(0.0f));
 }
 // uv clamped to [0, 1]; NaN gives 0.
 template <class F>
 F clampCoordinate(F u) {
-    const F c = lanes::select(u > F(0.0f), u, F(0.0f));
-    return lanes::select(c < F(1.0f), c, F(1.0f));
+    const F c = simd::select(u > F(0.0f), u, F(0.0f));
+    return simd::select(c < F(1.0f), c, F(1.0f));
 }
 
 // The texel index along one axis of size n for nearest filtering.
@@ -172,10 +172,10 @@ template <class F>
 Int<F> nearestTap(F u, const Int<F>& n, const F& nf, TextureWrap wrap) {
     using I = Int<F>;
     if (wrap == TextureWrap::Repeat) {
-        const I i = lanes::toInt(floorOf(repeatCoordinate(u) * nf));  // [0, n]
+        const I i = simd::toInt(floorOf(repeatCoordinate(u) * nf));  // [0, n]
         return selectInt(i >= n, i - n, i);
     }
-    return minInt(lanes::toInt(floorOf(clampCoordinate(u) * nf)), n - I(1));
+    return minInt(simd::toInt(floorOf(clampCoordinate(u) * nf)), n - I(1));
 }
 
 // The two texel indices along one axis of size n for linear filtering, and the weight of i1.
@@ -190,7 +190,7 @@ LinearTaps<F> linearTaps(F u, const Int<F>& n, const F& nf, TextureWrap wrap) {
     const bool repeat = wrap == TextureWrap::Repeat;
     const F s = (repeat ? repeatCoordinate(u) : clampCoordinate(u)) * nf - F(0.5f);
     const F s0 = floorOf(s);  // [−1, n − 1]
-    I i0 = lanes::toInt(s0);
+    I i0 = simd::toInt(s0);
     I i1 = i0 + I(1);
     if (repeat) {
         i0 = selectInt(i0 < I(0), i0 + n, i0);
@@ -259,11 +259,11 @@ public:
     F lod(F dudx, F dvdx, F dudy, F dvdy) const {
         const F w(levels_[0].widthF), h(levels_[0].heightF);
         const F ax = dudx * w, ay = dvdx * h, bx = dudy * w, by = dvdy * h;
-        F rho2 = lanes::max(ax * ax + ay * ay, bx * bx + by * by);
-        rho2 = lanes::select(rho2 < F(1e30f), rho2, F(1e30f));  // inf, NaN: coarsest level
-        rho2 = lanes::select(rho2 > F(1.0f), rho2, F(1.0f));    // magnification: λ = 0
+        F rho2 = simd::max(ax * ax + ay * ay, bx * bx + by * by);
+        rho2 = simd::select(rho2 < F(1e30f), rho2, F(1e30f));  // inf, NaN: coarsest level
+        rho2 = simd::select(rho2 > F(1.0f), rho2, F(1.0f));    // magnification: λ = 0
         const F lambda = F(0.5f) * fastLog2(rho2);               // log2 ρ = ½ log2 ρ²
-        return lanes::min(lanes::max(lambda, F(0.0f)), F(float(levels() - 1)));
+        return simd::min(simd::max(lambda, F(0.0f)), F(float(levels() - 1)));
     }
 
     // Trilinear (LINEAR_MIPMAP_LINEAR) sample with the LOD from the uv derivatives.
@@ -271,11 +271,11 @@ public:
     RgbaT<F> sampleTrilinear(F u, F v, F dudx, F dvdx, F dudy, F dvdy, TextureWrap wrap) const {
         using I = texture_detail::Int<F>;
         const F lambda = lod(dudx, dvdx, dudy, dvdy);
-        const I l0 = lanes::toInt(lambda);  // λ ≥ 0: truncation is ⌊λ⌋
-        const F t = lambda - lanes::toFloat(l0);
+        const I l0 = simd::toInt(lambda);  // λ ≥ 0: truncation is ⌊λ⌋
+        const F t = lambda - simd::toFloat(l0);
         const RgbaT<F> c0 = texture_detail::bilinear(
             texture_detail::levelLanes(levels_.data(), l0), texels_.data(), u, v, wrap);
-        if (!lanes::any(t > F(0.0f))) return c0;
+        if (!simd::any(t > F(0.0f))) return c0;
         const I l1 = texture_detail::minInt(l0 + I(1), I(levels() - 1));
         const RgbaT<F> c1 = texture_detail::bilinear(
             texture_detail::levelLanes(levels_.data(), l1), texels_.data(), u, v, wrap);

@@ -54,13 +54,13 @@ inline float exposureScale(float stops) {
 // [0, kToneMapMax] with NaN → 0: the domain every operator works on.
 template <class F>
 F sanitizeRadiance(const F& x) {
-    return lanes::select(x > F(0.0f), lanes::min(x, F(kToneMapMax)), F(0.0f));
+    return simd::select(x > F(0.0f), simd::min(x, F(kToneMapMax)), F(0.0f));
 }
 
 // clamp: x saturated to [0, 1].
 template <class F>
 F saturate(const F& x) {
-    return lanes::min(sanitizeRadiance(x), F(1.0f));
+    return simd::min(sanitizeRadiance(x), F(1.0f));
 }
 
 // reinhard: x / (1 + x) per channel.
@@ -76,7 +76,7 @@ F aces(const F& x) {
     const F c = sanitizeRadiance(x);
     const F num = c * (F(2.51f) * c + F(0.03f));
     const F den = c * (F(2.43f) * c + F(0.59f)) + F(0.14f);
-    return lanes::min(num / den, F(1.0f));
+    return simd::min(num / den, F(1.0f));
 }
 
 // One channel: operator(x · exposure), exposure the multiplier from exposureScale. The operator
@@ -123,9 +123,9 @@ LUCERNA_FLATTEN size_t toneMapPlanes(const float* const src[4], float* const dst
     for (int i = 0; i < count; i += simd::kLanes)
         for (int c = 0; c < 4; ++c) {
             FloatL y = simd::load(dst[c] + i);
-            const simd::MaskL nonFinite = !(simd::stdx::abs(y) <= FloatL(3.4028235e38f));
+            const simd::MaskL nonFinite = !(simd::abs(y) <= FloatL(3.4028235e38f));
             bad += size_t(simd::popcount(nonFinite));
-            simd::stdx::where(nonFinite, y) = FloatL(0.0f);
+            y = simd::select(nonFinite, FloatL(0.0f), y);
             simd::store(y, dst[c] + i);
         }
     return bad;

@@ -10,7 +10,6 @@
 
 namespace lucerna::shadows {
 
-namespace lanes = shading::lanes;
 using shading::Vec3T;
 
 namespace {
@@ -152,7 +151,7 @@ inline FloatL gather(const float* data, const simd::IntL& i) {
 
 template <class F>
 inline F absF(const F& x) {
-    return lanes::max(x, F(0.0f) - x);
+    return simd::max(x, F(0.0f) - x);
 }
 
 // A receiver projected into one view.
@@ -161,7 +160,7 @@ struct Receiver {
     F x, y;          // continuous texel coordinates (texel (i, j) spans [i, i+1) × [j, j+1))
     F depth;         // linear depth from the light, after the normal offset
     F texel;         // world size of a texel at that depth
-    lanes::Mask<F> inside;
+    simd::Mask<F> inside;
 };
 
 template <class F>
@@ -173,7 +172,7 @@ Receiver<F> project(const LightView& v, const ShadowOptions& o, const Vec3T<F>& 
     };
     Receiver<F> r;
     const F d0 = depthOf(p);
-    const F tw = v.perspective ? F(v.texelScale) * lanes::max(d0, F(v.zNear)) : F(v.texelScale);
+    const F tw = v.perspective ? F(v.texelScale) * simd::max(d0, F(v.zNear)) : F(v.texelScale);
     const Vec3T<F> q = p + n * (tw * F(o.normalBias));
     const Mat4f& M = v.clipFromWorld;
     const F cx = q.x * M(0, 0) + q.y * M(0, 1) + q.z * M(0, 2) + M(0, 3);
@@ -181,7 +180,7 @@ Receiver<F> project(const LightView& v, const ShadowOptions& o, const Vec3T<F>& 
     F nx = cx, ny = cy;
     r.depth = depthOf(q);
     if (v.perspective) {
-        const F w = lanes::max(r.depth, F(v.zNear * 1e-3f));
+        const F w = simd::max(r.depth, F(v.zNear * 1e-3f));
         const F inv = F(1.0f) / w;
         nx = cx * inv;
         ny = cy * inv;
@@ -194,8 +193,8 @@ Receiver<F> project(const LightView& v, const ShadowOptions& o, const Vec3T<F>& 
     r.inside = r.x >= F(0.0f) && r.x < hi && r.y >= F(0.0f) && r.y < hi && r.depth > F(0.0f);
     if (v.perspective) r.inside = r.inside && r.depth < F(v.zFar);
     if (clampToView) {
-        r.x = lanes::min(lanes::max(r.x, F(0.0f)), hi - F(0.5f));
-        r.y = lanes::min(lanes::max(r.y, F(0.0f)), hi - F(0.5f));
+        r.x = simd::min(simd::max(r.x, F(0.0f)), hi - F(0.5f));
+        r.y = simd::min(simd::max(r.y, F(0.0f)), hi - F(0.5f));
         r.inside = r.depth > F(0.0f);
     }
     return r;
@@ -205,9 +204,9 @@ Receiver<F> project(const LightView& v, const ShadowOptions& o, const Vec3T<F>& 
 template <class F>
 inline F tap(const LightView& v, const F& x, const F& y) {
     const F hi(float(v.size) - 0.5f);
-    const F cx = lanes::min(lanes::max(x, F(0.0f)), hi);
-    const F cy = lanes::min(lanes::max(y, F(0.0f)), hi);
-    const auto ix = lanes::toInt(cx), iy = lanes::toInt(cy);
+    const F cx = simd::min(simd::max(x, F(0.0f)), hi);
+    const F cy = simd::min(simd::max(y, F(0.0f)), hi);
+    const auto ix = simd::toInt(cx), iy = simd::toInt(cy);
     return gather(v.depth.data(), iy * v.size + ix);
 }
 
@@ -220,7 +219,7 @@ F pcf(const LightView& v, const Receiver<F>& r, const F& depth, int taps, const 
     for (int j = 0; j < taps; ++j)
         for (int i = 0; i < taps; ++i) {
             const F d = tap(v, r.x + step * F(float(i) - c), r.y + step * F(float(j) - c));
-            lit = lit + lanes::select(depth <= d, F(1.0f), F(0.0f));
+            lit = lit + simd::select(depth <= d, F(1.0f), F(0.0f));
         }
     return lit * F(1.0f / float(taps * taps));
 }
@@ -229,18 +228,18 @@ F pcf(const LightView& v, const Receiver<F>& r, const F& depth, int taps, const 
 template <class F>
 F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
                  const Vec3T<F>& p, const Vec3T<F>& n, const F& tanTheta,
-                 const lanes::Mask<F>& active) {
+                 const simd::Mask<F>& active) {
     const Receiver<F> r = project(v, o, p, n, m.kind == ShadowMap::Kind::Cube);
-    const lanes::Mask<F> use = active && r.inside;
-    if (!lanes::any(use)) return F(1.0f);
+    const simd::Mask<F> use = active && r.inside;
+    if (!simd::any(use)) return F(1.0f);
     const F slope = F(o.slopeBias) * tanTheta;
     F vis;
     if (m.lightSize > 0.0f && o.soft && v.perspective) {
         // PCSS (Fernando 2005). 1. Blocker search over the part of the map that can hide the
         // light (blockers down to a third of the receiver's depth): radius w/(d_r·s) texels.
         const F perDepth(v.texelScale);
-        const F radius = lanes::min(
-            lanes::max(F(m.lightSize) / (r.depth * perDepth), F(1.0f)), F(kMaxSearchTexels));
+        const F radius = simd::min(
+            simd::max(F(m.lightSize) / (r.depth * perDepth), F(1.0f)), F(kMaxSearchTexels));
         const F searchDepth = r.depth - r.texel * (F(o.constantBias) + slope * (F(1.0f) + radius));
         F sum(0.0f), count(0.0f);
         const F step = radius * F(2.0f / float(kSearchTaps - 1));
@@ -249,26 +248,26 @@ F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
             for (int i = 0; i < kSearchTaps; ++i) {
                 const F d = tap(v, r.x + step * F(float(i) - c), r.y + step * F(float(j) - c));
                 const auto blocker = d < searchDepth;
-                sum = sum + lanes::select(blocker, d, F(0.0f));
-                count = count + lanes::select(blocker, F(1.0f), F(0.0f));
+                sum = sum + simd::select(blocker, d, F(0.0f));
+                count = count + simd::select(blocker, F(1.0f), F(0.0f));
             }
         const auto none = count == F(0.0f);
-        const F blocker = sum / lanes::max(count, F(1.0f));
+        const F blocker = sum / simd::max(count, F(1.0f));
         // 2. Penumbra width at the receiver, w_p = w·(d_r − d_b)/d_b, and 3. PCF over it.
-        const F wp = F(m.lightSize) * lanes::max(r.depth - blocker, F(0.0f)) /
-                     lanes::max(blocker, F(v.zNear));
-        const F filter = lanes::min(lanes::max(F(0.5f) * wp / r.texel, F(0.5f)),
+        const F wp = F(m.lightSize) * simd::max(r.depth - blocker, F(0.0f)) /
+                     simd::max(blocker, F(v.zNear));
+        const F filter = simd::min(simd::max(F(0.5f) * wp / r.texel, F(0.5f)),
                                     F(kMaxFilterTexels));
         const F depth = r.depth - r.texel * (F(o.constantBias) + slope * (F(1.0f) + filter));
         vis = pcf(v, r, depth, kFilterTaps, filter * F(2.0f / float(kFilterTaps - 1)));
-        vis = lanes::select(none, F(1.0f), vis);
+        vis = simd::select(none, F(1.0f), vis);
     } else {
         const int radius = (o.pcf - 1) / 2;
         const F depth =
             r.depth - r.texel * (F(o.constantBias) + slope * F(1.0f + float(radius)));
         vis = pcf(v, r, depth, o.pcf, F(1.0f));
     }
-    return lanes::select(use, vis, F(1.0f));
+    return simd::select(use, vis, F(1.0f));
 }
 
 }  // namespace
@@ -281,30 +280,30 @@ size_t ShadowMap::memoryBytes() const {
 
 template <class F>
 F shadowMapVisibility(const ShadowMap& m, const ShadowOptions& o, const Vec3T<F>& p,
-                      const Vec3T<F>& ng, const lanes::Mask<F>& active) {
+                      const Vec3T<F>& ng, const simd::Mask<F>& active) {
     if (m.views.empty()) return F(1.0f);
     // Non-surfaces: non-finite positions or zero normals.
     const F n2 = dot(ng, ng);
-    lanes::Mask<F> live = active && n2 > F(0.0f) && n2 < F(std::numeric_limits<float>::max()) &&
+    simd::Mask<F> live = active && n2 > F(0.0f) && n2 < F(std::numeric_limits<float>::max()) &&
                           p.x * F(0.0f) == F(0.0f) && p.y * F(0.0f) == F(0.0f) &&
                           p.z * F(0.0f) == F(0.0f);
-    if (!lanes::any(live)) return F(1.0f);
+    if (!simd::any(live)) return F(1.0f);
     // The unit normal turned towards the light, and tanθ.
     Vec3T<F> toLight;
     if (m.kind == ShadowMap::Kind::Orthographic) {
         toLight = shading::broadcast<F>(m.towardsLight);
     } else {
         toLight = shading::broadcast<F>(m.position) - p;
-        const F len2 = lanes::max(dot(toLight, toLight), F(1e-30f));
-        toLight = toLight * lanes::rsqrt(len2);
+        const F len2 = simd::max(dot(toLight, toLight), F(1e-30f));
+        toLight = toLight * simd::rsqrt(len2);
     }
-    Vec3T<F> n = ng * lanes::rsqrt(lanes::max(n2, F(1e-30f)));
+    Vec3T<F> n = ng * simd::rsqrt(simd::max(n2, F(1e-30f)));
     F cosT = dot(n, toLight);
-    const F sign = lanes::select(cosT < F(0.0f), F(-1.0f), F(1.0f));
+    const F sign = simd::select(cosT < F(0.0f), F(-1.0f), F(1.0f));
     n = n * sign;
-    cosT = lanes::max(cosT * sign, F(1e-3f));
-    const F sinT = lanes::sqrt(lanes::max(F(1.0f) - cosT * cosT, F(0.0f)));
-    const F tanT = lanes::min(sinT / cosT, F(kMaxTan));
+    cosT = simd::max(cosT * sign, F(1e-3f));
+    const F sinT = simd::sqrt(simd::max(F(1.0f) - cosT * cosT, F(0.0f)));
+    const F tanT = simd::min(sinT / cosT, F(kMaxTan));
     if (m.kind != ShadowMap::Kind::Cube)
         return viewVisibility(m, m.views[0], o, p, n, tanT, live);
 
@@ -314,14 +313,14 @@ F shadowMapVisibility(const ShadowMap& m, const ShadowOptions& o, const Vec3T<F>
     const auto isX = ax >= ay && ax >= az;
     const auto isY = !isX && ay >= az;
     const auto isZ = !isX && !isY;
-    const lanes::Mask<F> faces[6] = {isX && d.x >= F(0.0f), isX && d.x < F(0.0f),
+    const simd::Mask<F> faces[6] = {isX && d.x >= F(0.0f), isX && d.x < F(0.0f),
                                      isY && d.y >= F(0.0f), isY && d.y < F(0.0f),
                                      isZ && d.z >= F(0.0f), isZ && d.z < F(0.0f)};
     F vis(1.0f);
     for (int f = 0; f < 6; ++f) {
-        const lanes::Mask<F> on = live && faces[f];
-        if (!lanes::any(on)) continue;
-        vis = lanes::select(on, viewVisibility(m, m.views[size_t(f)], o, p, n, tanT, on), vis);
+        const simd::Mask<F> on = live && faces[f];
+        if (!simd::any(on)) continue;
+        vis = simd::select(on, viewVisibility(m, m.views[size_t(f)], o, p, n, tanT, on), vis);
     }
     return vis;
 }

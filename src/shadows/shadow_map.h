@@ -100,7 +100,7 @@ struct ShadowMap {
 template <class F>
 F shadowMapVisibility(const ShadowMap& map, const ShadowOptions& options,
                       const shading::Vec3T<F>& p, const shading::Vec3T<F>& ng,
-                      const shading::lanes::Mask<F>& active);
+                      const simd::Mask<F>& active);
 
 // The frame's shadow maps: one ShadowMap per light that casts shadows (Light::castsShadows), at
 // most ShadowOptions::maxLights, built by build(); the raster scratch is kept between frames.

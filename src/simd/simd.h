@@ -9,16 +9,24 @@
 // back into a vector mask, and long kernels spill. The hottest kernel (the illumination model)
 // therefore runs on kParts native parts of the pack (kSplitKernels); part() and setPart() are
 // the free conversions, and the estimate and exponent tools below exist for FloatH too.
+//
+// The lane vocabulary (select, any, max, min, clamp01, sqrt, reciprocal, rsqrt, the bit casts
+// and the exponent tools) has one name for `float` and every float simd type, so kernels written
+// once over F (STYLE principle 5) read the same for the scalar reference and for lanes; Mask<F>
+// is bool for float and F::mask_type for lanes. PerLight<F, N> (src/simd/per_light.h) adds N
+// values side by side; src/simd/float_mode.h holds the flush-to-zero guard.
 #pragma once
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <experimental/simd>
 #include <type_traits>
 
-#include <immintrin.h>  // only for FloatH's max/min and the estimate wrappers below
+#include <immintrin.h>  // only for the wrappers below that name an instruction
 
 // [[gnu::flatten]] for the SIMD hot paths (GCC 12's fixed_size simd is built of small lambdas
 // its inliner gives up on in big functions; see src/shading/fast_math.h). Sanitizer builds go
@@ -95,6 +103,18 @@ inline void setPart(FloatL& x, int i, const FloatH& v) {
         x = FloatL(t, stdx::vector_aligned);
     }
 }
+inline IntH part(const IntL& x, int i) {
+    if constexpr (sizeof(IntL) == kParts * sizeof(IntH)) {
+        IntH r;
+        std::memcpy(static_cast<void*>(&r), reinterpret_cast<const char*>(&x) + i * sizeof(IntH),
+                    sizeof(IntH));
+        return r;
+    } else {
+        alignas(64) int32_t t[kLanes];
+        x.copy_to(t, stdx::vector_aligned);
+        return IntH(t + i * int(IntH::size()), stdx::vector_aligned);
+    }
+}
 // The active lanes of each part (a bitset under AVX2 becomes kParts vector masks).
 inline std::array<MaskH, kParts> parts(const FloatL::mask_type& m) {
     bool t[kLanes];
@@ -117,6 +137,23 @@ inline bool none(const MaskL& m) { return stdx::none_of(m); }
 inline bool all(const MaskL& m) { return stdx::all_of(m); }
 inline int popcount(const MaskL& m) { return stdx::popcount(m); }
 
+// The same conversions for one native register.
+using IntMaskH = IntH::mask_type;
+inline MaskH toMask(const IntMaskH& m) { return stdx::__proposed::static_simd_cast<MaskH>(m); }
+inline IntMaskH toIntMask(const MaskH& m) {
+    return stdx::__proposed::static_simd_cast<IntMaskH>(m);
+}
+// Bit i set where lane i of m is: one vmovmskps with AVX (vector masks), a loop elsewhere.
+inline uint32_t bitsFromMask(const MaskH& m) {
+#if defined(__AVX__) && !defined(__AVX512F__)
+    return uint32_t(_mm256_movemask_ps(static_cast<__m256>(m)));
+#else
+    uint32_t bits = 0;
+    for (int i = 0; i < int(MaskH::size()); ++i) bits |= uint32_t(bool(m[i])) << i;
+    return bits;
+#endif
+}
+
 // Bit i set where p[i] == v, for the kLanes values at p (64-byte aligned): one compare per
 // register (the raster's packed shading groups a block's lanes by triangle with it).
 inline uint32_t equalBits(const int32_t* p, int32_t v) {
@@ -136,6 +173,14 @@ inline uint32_t equalBits(const int32_t* p, int32_t v) {
 #endif
 }
 
+// Orders this thread's earlier non-temporal stores (streamStore, streamFill) before its later
+// stores (sfence): a thread that streamed calls it before others may read what it wrote.
+inline void storeFence() {
+#if defined(__AVX__)
+    _mm_sfence();
+#endif
+}
+
 // p[0, n) = v with non-temporal stores where the target has them (p 32-byte aligned, n a
 // multiple of 8): for large buffers that are overwritten before they are read again, so the
 // fill neither reads the lines first nor evicts what the caches hold. Ends with a store fence.
@@ -143,9 +188,57 @@ inline void streamFill(float* p, size_t n, float v) {
 #if defined(__AVX__)
     const __m256 x = _mm256_set1_ps(v);
     for (size_t i = 0; i < n; i += 8) _mm256_stream_ps(p + i, x);
-    _mm_sfence();
+    storeFence();
 #else
     std::fill_n(p, n, v);
+#endif
+}
+
+// Eight floats (one __m256 with AVX; GCC's own split elsewhere): two RGBA pixels, or half a
+// block's lanes. For the resolve's transpose from the tile's colour planes to RGBA rows.
+using Float8 = stdx::simd<float, stdx::simd_abi::deduce_t<float, 8>>;
+
+// 8 floats at p (32-byte aligned) and back.
+inline Float8 load8(const float* p) { return Float8(p, stdx::vector_aligned); }
+inline void store8(const Float8& v, float* p) { v.copy_to(p, stdx::vector_aligned); }
+inline void store8Unaligned(const Float8& v, float* p) { v.copy_to(p, stdx::element_aligned); }
+// Stores v to p (32-byte aligned) without bringing the line into the caches where the target
+// has non-temporal stores (vmovntps; call storeFence before others read it); a store elsewhere.
+inline void streamStore(const Float8& v, float* p) {
+#if defined(__AVX__)
+    _mm256_stream_ps(p, static_cast<__m256>(v));
+#else
+    store8(v, p);
+#endif
+}
+
+// Four planes of 8 lanes to 8 interleaved RGBA pixels: out[k] holds pixels 2k and 2k + 1, i.e.
+// out[k][4j + c] = plane c's lane 2k + j. With AVX two unpacks, two shuffles and a 128-bit
+// permute per output (a 4×8 transpose in registers); elsewhere lane by lane.
+inline std::array<Float8, 4> interleave4(const Float8& r, const Float8& g, const Float8& b,
+                                         const Float8& a) {
+#if defined(__AVX__)
+    {
+        const __m256 vr = static_cast<__m256>(r), vg = static_cast<__m256>(g);
+        const __m256 vb = static_cast<__m256>(b), va = static_cast<__m256>(a);
+        const __m256 rg0 = _mm256_unpacklo_ps(vr, vg), rg1 = _mm256_unpackhi_ps(vr, vg);
+        const __m256 ba0 = _mm256_unpacklo_ps(vb, va), ba1 = _mm256_unpackhi_ps(vb, va);
+        // pKL: pixel K in the low 128 bits, pixel L in the high ones.
+        const __m256 p04 = _mm256_shuffle_ps(rg0, ba0, 0x44);
+        const __m256 p15 = _mm256_shuffle_ps(rg0, ba0, 0xEE);
+        const __m256 p26 = _mm256_shuffle_ps(rg1, ba1, 0x44);
+        const __m256 p37 = _mm256_shuffle_ps(rg1, ba1, 0xEE);
+        return {Float8(_mm256_permute2f128_ps(p04, p15, 0x20)),
+                Float8(_mm256_permute2f128_ps(p26, p37, 0x20)),
+                Float8(_mm256_permute2f128_ps(p04, p15, 0x31)),
+                Float8(_mm256_permute2f128_ps(p26, p37, 0x31))};
+    }
+#else
+    const Float8* planes[4] = {&r, &g, &b, &a};
+    std::array<Float8, 4> out;
+    for (int k = 0; k < 4; ++k)
+        out[size_t(k)] = Float8([&](auto i) { return (*planes[int(i) % 4])[2 * k + int(i) / 4]; });
+    return out;
 #endif
 }
 
@@ -177,7 +270,16 @@ inline FloatH select(const MaskH& m, const FloatH& a, const FloatH& b) {
     stdx::where(m, r) = a;
     return r;
 }
+inline IntH select(const IntMaskH& m, const IntH& a, const IntH& b) {
+    IntH r = b;
+    stdx::where(m, r) = a;
+    return r;
+}
 inline bool any(const MaskH& m) { return stdx::any_of(m); }
+
+// The smallest and largest lane (horizontal reductions).
+inline float hmin(const FloatL& x) { return stdx::hmin(x); }
+inline float hmax(const FloatL& x) { return stdx::hmax(x); }
 
 inline FloatL load(const float* p) { return FloatL(p, stdx::vector_aligned); }
 inline void store(const FloatL& v, float* p) { v.copy_to(p, stdx::vector_aligned); }
@@ -188,6 +290,11 @@ inline IntL loadInt(const int32_t* p) { return IntL(p, stdx::vector_aligned); }
 // Hint: bring the cache line at p towards L1 (no fault on any address).
 inline void prefetch(const void* p) { __builtin_prefetch(p); }
 inline void storeInt(const IntL& v, int32_t* p) { v.copy_to(p, stdx::vector_aligned); }
+// One native register at p (aligned to its size) and back.
+inline FloatH loadH(const float* p) { return FloatH(p, stdx::vector_aligned); }
+inline void storeH(const FloatH& v, float* p) { v.copy_to(p, stdx::vector_aligned); }
+inline IntH loadIntH(const int32_t* p) { return IntH(p, stdx::vector_aligned); }
+inline void storeIntH(const IntH& v, int32_t* p) { v.copy_to(p, stdx::vector_aligned); }
 
 using stdx::max;
 using stdx::min;
@@ -219,9 +326,14 @@ inline FloatH min(const FloatH& a, const FloatH& b) {
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline FloatL sqrt(const FloatL& x) { return stdx::sqrt(x); }
+// One native register's (vsqrtps): the vertex stage's unit normals.
+inline FloatH sqrt(const FloatH& x) { return stdx::sqrt(x); }
 // Round to nearest, ties to even (the current rounding mode, like std::lrint).
 inline FloatL nearbyint(const FloatL& x) { return stdx::nearbyint(x); }
 #pragma GCC diagnostic pop
+// |x| and x·y + z rounded once, per lane.
+inline FloatL abs(const FloatL& x) { return stdx::abs(x); }
+inline FloatL fma(const FloatL& x, const FloatL& y, const FloatL& z) { return stdx::fma(x, y, z); }
 
 // ---------------------------------------------------------------------------------------------
 // Estimates and exponent tools for hot kernels (the illumination kernel's pow, 1/x, 1/√x), for
@@ -409,6 +521,117 @@ inline V scaleByPow2(const V& p, const V& e) {
 #endif
 }
 #pragma GCC diagnostic pop
+
+// ---------------------------------------------------------------------------------------------
+// The lane vocabulary: the same name for `float` and every float simd type (FloatL, FloatH), so
+// a kernel written once over F reads like scalar math (STYLE principle 5). The simd versions are
+// templates over the simd ABI (a non-template overload above wins for its own type: the same
+// operation). Mask<F> is bool for float and F::mask_type for lanes; Int<F> is int32_t or the
+// int lanes of F.
+template <class Abi>
+using FloatOf = stdx::simd<float, Abi>;
+template <class Abi>
+using IntLanesOf = Rebind<int32_t, FloatOf<Abi>>;
+
+template <class F>
+using Mask = decltype(F() < F());
+
+inline float select(bool m, float a, float b) { return m ? a : b; }
+template <class Abi>
+inline FloatOf<Abi> select(const typename FloatOf<Abi>::mask_type& m, const FloatOf<Abi>& a,
+                           const FloatOf<Abi>& b) {
+    FloatOf<Abi> r = b;
+    stdx::where(m, r) = a;
+    return r;
+}
+// max/min of floats as the simd ones: a > b ? a : b (so the second operand where either is NaN).
+inline float max(float a, float b) { return a > b ? a : b; }
+inline float min(float a, float b) { return a < b ? a : b; }
+inline float clamp01(float x) { return min(max(x, 0.0f), 1.0f); }
+template <class Abi>
+inline FloatOf<Abi> clamp01(const FloatOf<Abi>& x) {
+    return min(max(x, FloatOf<Abi>(0.0f)), FloatOf<Abi>(1.0f));
+}
+inline float sqrt(float x) { return std::sqrt(x); }
+inline float nearbyint(float x) { return std::nearbyint(x); }  // ties to even
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <class Abi>
+inline FloatOf<Abi> sqrt(const FloatOf<Abi>& x) {
+    return stdx::sqrt(x);
+}
+template <class Abi>
+inline FloatOf<Abi> nearbyint(const FloatOf<Abi>& x) {  // ties to even, like std::nearbyint
+    return stdx::nearbyint(x);
+}
+#pragma GCC diagnostic pop
+inline bool any(bool m) { return m; }
+template <class T, class Abi>
+inline bool any(const stdx::simd_mask<T, Abi>& m) {
+    return stdx::any_of(m);
+}
+
+// IEEE-754 bits of a float (lane-wise) and back.
+inline int32_t bitsOf(float x) { return std::bit_cast<int32_t>(x); }
+template <class Abi>
+inline IntLanesOf<Abi> bitsOf(const FloatOf<Abi>& x) {
+    return stdx::__proposed::simd_bit_cast<IntLanesOf<Abi>>(x);
+}
+inline float floatFromBits(int32_t b) { return std::bit_cast<float>(b); }
+template <class Abi>
+inline auto floatFromBits(const stdx::simd<int32_t, Abi>& b) {
+    using F = Rebind<float, stdx::simd<int32_t, Abi>>;
+    return stdx::__proposed::simd_bit_cast<F>(b);
+}
+inline int32_t toInt(float x) { return int32_t(x); }  // truncates
+template <class Abi>
+inline IntLanesOf<Abi> toInt(const FloatOf<Abi>& x) {  // truncates
+    return stdx::static_simd_cast<IntLanesOf<Abi>>(x);
+}
+inline float toFloat(int32_t i) { return float(i); }
+template <class Abi>
+inline auto toFloat(const stdx::simd<int32_t, Abi>& i) {
+    using F = Rebind<float, stdx::simd<int32_t, Abi>>;
+    return stdx::static_simd_cast<F>(i);
+}
+
+template <class F>
+using Int = decltype(bitsOf(F()));
+
+// 1/x and 1/√x: exact for float; for lanes the estimate above refined by one Newton step, 2 and
+// 4 FMA-class operations instead of a divide or a square root (each ~5 cycles of a single unit
+// per 16 lanes on Zen 5). Relative error about 2 ulp after 14 bits, below 3e-7 after 12
+// (tests/shading_test.cpp, FastMath.NativeLaneEstimates); x > 0 finite.
+inline float reciprocal(float x) { return 1.0f / x; }
+template <class Abi>
+inline FloatOf<Abi> reciprocal(const FloatOf<Abi>& x) {
+    return refinedReciprocal(x);
+}
+inline float rsqrt(float x) { return 1.0f / std::sqrt(x); }
+template <class Abi>
+inline FloatOf<Abi> rsqrt(const FloatOf<Abi>& x) {
+    using F = FloatOf<Abi>;
+    const F r = rsqrtEstimate(x);
+    return r * (F(1.5f) - (F(0.5f) * x) * (r * r));  // Newton: ε → 1.5ε²
+}
+
+// The exponent tools for float, through <cmath> (logb, scalbn), exact like the instructions.
+inline float exponentOf(float x) { return std::logb(x); }
+inline float mantissaNear1(float x) {
+    // Outside the contract (0, negative, inf, NaN) ilogb has no usable exponent
+    // (INT_MIN for 0, whose negation overflows): return 1; callers select their own answer there.
+    if (!(x > 0.0f) || !std::isfinite(x)) return 1.0f;
+    const float m = std::scalbn(x, -std::ilogb(x));  // [1, 2)
+    return m >= 1.5f ? 0.5f * m : m;
+}
+inline float exponentNear1(float x) { return std::logb(x) - std::logb(mantissaNear1(x)); }
+// x − ⌊x⌋ ∈ [0, 1), exact; x finite.
+inline float fractionOf(float x) { return x - std::floor(x); }
+// p · 2^⌊e⌋, rounded once; e finite.
+inline float scaleByPow2(float p, float e) {
+    return std::scalbn(p, int(std::floor(min(max(e, -300.0f), 300.0f))));
+}
 
 // Name of the instruction set this binary was built for (`lucerna info`).
 constexpr const char* targetName() {
