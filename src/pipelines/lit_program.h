@@ -114,6 +114,9 @@ struct AllLights {
 template <ShadingMode kMode, class Lights = AllLights>
 struct LitProgram {
     static constexpr bool kShades = true;
+    // Per-pixel shading runs the illumination kernel: its passes run under FTZ/DAZ
+    // (simd::FlushDenormals, taken by the rasterizer on every worker; DESIGN §8).
+    static constexpr bool kFlushDenormals = kMode == ShadingMode::Phong;
     SceneView view;
     const ShadingContext* ctx;
     const Lights* lights;  // per-pixel shading only; Gouraud and flat were lit per vertex

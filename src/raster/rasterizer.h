@@ -8,7 +8,9 @@
 //   static constexpr bool kShades;              // false: depth/stencil only, colour untouched
 //   void shade(const Fragments&, ColorL&) const; // colour of the active lanes
 // Depth and stencil are tested before shading (early z), so P is called only for blocks with
-// at least one visible fragment.
+// at least one visible fragment. A program that runs the illumination kernel also defines
+//   static constexpr bool kFlushDenormals = true;
+// and the pass's workers then rasterize its tiles under simd::FlushDenormals (float_mode.h).
 #pragma once
 
 #include <algorithm>
@@ -22,6 +24,7 @@
 #include "raster/framebuffer.h"
 #include "raster/geometry.h"
 #include "raster/pass_state.h"
+#include "simd/float_mode.h"
 
 namespace lucerna::raster {
 
@@ -248,6 +251,8 @@ struct VisibilityRecorder {
 };
 template <class P>
 inline constexpr bool kRecords = requires { requires P::kRecords; };
+template <class P>
+inline constexpr bool kFlushesDenormals = requires { requires P::kFlushDenormals; };
 
 // Per triangle, per tile: the values that are constant over the walk.
 struct TriangleInTile {
@@ -826,7 +831,7 @@ public:
             forEachTile(pool, fb, [&](int tile) {
                 return detail::shadeShown(binned_, tile, state, program, fb,
                                           shown_.data() + size_t(tile) * kPixelsPerTile, true);
-            });
+            }, detail::kFlushesDenormals<P>);
         });
         return stats;
     }
@@ -875,9 +880,12 @@ private:
     }
 
     // tileFn(tile) for every tile, in parallel; its fragment counts add to tileFragments_.
+    // flushDenormals: each worker runs its tiles under simd::FlushDenormals.
     template <class TileFn>
-    void forEachTile(const ThreadPool& pool, const Framebuffer& fb, const TileFn& tileFn) {
+    void forEachTile(const ThreadPool& pool, const Framebuffer& fb, const TileFn& tileFn,
+                     bool flushDenormals = false) {
         pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            const simd::FlushDenormals ftz(flushDenormals);
             for (int64_t tile = begin; tile < end; ++tile)
                 tileFragments_[size_t(tile)] += tileFn(int(tile));
         });
@@ -891,9 +899,10 @@ private:
             if (detail::runsPacked(binned_, state))
                 return forEachTile(pool, fb, [&](int tile) {
                     return detail::rasterizeTilePacked(binned_, tile, state, program, fb);
-                });
+                }, detail::kFlushesDenormals<P>);
         forEachTile(pool, fb,
-                    [&](int tile) { return detail::rasterizeTile(binned_, tile, state, program, fb); });
+                    [&](int tile) { return detail::rasterizeTile(binned_, tile, state, program, fb); },
+                    detail::kFlushesDenormals<P>);
     }
 
     // What the kept geometry was set up from.
