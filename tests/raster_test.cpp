@@ -268,9 +268,10 @@ TEST(Clipping, LongTrianglesCutByTheNearPlaneInterpolateOnThePixelRay) {
     std::printf("worst distance of the interpolated point from its pixel: %.2e px\n", worst);
 }
 
-TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheDrawsDiffer) {
+TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheHandleIsOutdated) {
     // A depth pre-pass kept with drawRetained, then an EQUAL colour pass by redraw: the same
-    // image and fragment count as two ordinary draws; redraw of other draws is a plain draw.
+    // image and fragment count as two ordinary draws; redraw with a handle the rasterizer no
+    // longer holds is a plain draw.
     const int w = 200, h = 150;
     ThreadPool pool(2);
     Rng rng(77);
@@ -295,9 +296,10 @@ TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheDrawsDiffer) {
         fb.clearColor({0, 0, 0, 0});
         fb.clearDepth(1);
         Rasterizer r;
-        if (retained) r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
+        RetainedPass kept;
+        if (retained) r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, kept);
         else r.draw(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
-        const RasterStats s = retained ? r.redraw(pool, draws, equal, DrawColorProgram{}, fb)
+        const RasterStats s = retained ? r.redraw(pool, kept, draws, equal, DrawColorProgram{}, fb)
                                        : r.draw(pool, draws, equal, DrawColorProgram{}, fb);
         if (retained) {
             EXPECT_EQ(s.setupMs, 0.0);
@@ -310,21 +312,33 @@ TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheDrawsDiffer) {
     EXPECT_EQ(fragmentsKept, fragmentsTwice);
     for (size_t i = 0; i < twice.pixels().size(); ++i)
         ASSERT_EQ(kept.pixels()[i], twice.pixels()[i]) << i;
-    // Other draws than the kept ones: redraw sets them up (a plain draw).
+    // A handle outdated by a later pass's set-up: redraw sets the draws up (a plain draw).
     Framebuffer fb(w, h);
     fb.clearColor({0, 0, 0, 0});
     fb.clearDepth(1);
     Rasterizer r;
-    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
-    const std::vector<DrawCall> other = draws;
+    RetainedPass handle;
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, handle);
+    r.draw(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
     fb.clearDepth(1);
-    const RasterStats s = r.redraw(pool, other, PassState{}, DrawColorProgram{}, fb);
+    const RasterStats s = r.redraw(pool, handle, draws, PassState{}, DrawColorProgram{}, fb);
     EXPECT_GT(s.fragments, size_t(w * h / 4));
     EXPECT_GT(s.setupMs, 0.0);
-    // After forgetRetained (a new frame), redraw sets up again too.
-    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
-    r.forgetRetained();
-    EXPECT_GT(r.redraw(pool, draws, equal, DepthOnlyProgram{}, fb).setupMs, 0.0);
+    // So does a handle that keeps nothing, one outdated by a later drawRetained, and one for a
+    // frame buffer of another size.
+    EXPECT_GT(r.redraw(pool, RetainedPass{}, draws, equal, DepthOnlyProgram{}, fb).setupMs, 0.0);
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, handle);
+    RetainedPass newer;
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, newer);
+    EXPECT_GT(r.redraw(pool, handle, draws, equal, DepthOnlyProgram{}, fb).setupMs, 0.0);
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, handle);
+    Framebuffer wider(w + 70, h);
+    wider.clearDepth(1);
+    EXPECT_GT(r.redraw(pool, handle, draws, equal, DepthOnlyProgram{}, wider).setupMs, 0.0);
+    // The current handle: nothing is set up again, however often it is passed back.
+    r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, handle);
+    EXPECT_EQ(r.redraw(pool, handle, draws, equal, DepthOnlyProgram{}, fb).setupMs, 0.0);
+    EXPECT_EQ(r.redraw(pool, handle, draws, equal, DepthOnlyProgram{}, fb).setupMs, 0.0);
 }
 
 TEST(Clipping, TriangleBehindTheCameraRendersNothing) {
@@ -696,8 +710,9 @@ TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
     fb.clearColor({0, 0, 0, 0});
     fb.clearDepth(1);
     Rasterizer r;
-    r.drawRetained(pool, s.draws, PassState{}, DepthOnlyProgram{}, fb);
-    const RasterStats st = r.redraw(pool, s.draws, equal, program, fb);
+    RetainedPass kept;
+    r.drawRetained(pool, s.draws, PassState{}, DepthOnlyProgram{}, fb, kept);
+    const RasterStats st = r.redraw(pool, kept, s.draws, equal, program, fb);
     size_t covered = 0;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
@@ -711,7 +726,7 @@ TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
     PassState additive = countState();
     additive.packFragments = true;
     fb.clearColor({0, 0, 0, 0});
-    r.redraw(pool, s.draws, additive, CountProgram{}, fb);
+    r.redraw(pool, kept, s.draws, additive, CountProgram{}, fb);
     const Framebuffer counted = countCoverage(pool, s.draws, w, h);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) ASSERT_EQ(fb.pixel(x, y).x, counted.pixel(x, y).x);
@@ -749,13 +764,14 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     };
     Framebuffer twice = fresh();
     Rasterizer r;
-    r.drawRetained(pool, s.draws, lequal, DepthOnlyProgram{}, twice);
-    const RasterStats again = r.redraw(pool, s.draws, equal, program, twice);
+    RetainedPass handle;
+    r.drawRetained(pool, s.draws, lequal, DepthOnlyProgram{}, twice, handle);
+    const RasterStats again = r.redraw(pool, handle, s.draws, equal, program, twice);
 
     Framebuffer kept = fresh();
-    const RasterStats pre = r.prepassVisible(pool, s.draws, lequal, kept);
+    const RasterStats pre = r.prepassVisible(pool, s.draws, lequal, kept, handle);
     EXPECT_GT(r.visibilityBytes(), size_t(w * h * 4) - 1);
-    const RasterStats shaded = r.shadeVisible(pool, s.draws, program, kept);
+    const RasterStats shaded = r.shadeVisible(pool, handle, s.draws, program, kept);
     EXPECT_GT(multi.load(), 500);
     EXPECT_GT(pre.fragments, size_t(w * h / 2));
     EXPECT_EQ(shaded.setupMs, 0.0);
@@ -773,11 +789,12 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     EXPECT_EQ(shaded.fragments, covered);
     EXPECT_GT(again.fragments, shaded.fragments);
 
-    // Other draws: a plain redraw (set up again) with the same image.
-    const std::vector<DrawCall> other = s.draws;
-    Framebuffer viaDraw = fresh();
-    r.prepassVisible(pool, s.draws, lequal, viaDraw);
-    EXPECT_GT(r.shadeVisible(pool, other, program, viaDraw).setupMs, 0.0);
+    // A handle outdated by a later pre-pass: a plain redraw (set up again) with the same image.
+    Framebuffer scratch = fresh(), viaDraw = fresh();
+    RetainedPass outdated, current;
+    r.prepassVisible(pool, s.draws, lequal, scratch, outdated);
+    r.prepassVisible(pool, s.draws, lequal, viaDraw, current);
+    EXPECT_GT(r.shadeVisible(pool, outdated, s.draws, program, viaDraw).setupMs, 0.0);
     const std::vector<float> c = image(viaDraw);
     for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(c[i], a[i]) << i;
 }

@@ -222,7 +222,8 @@ void ClusteredPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     const bool withPrepass = options.depthPrepass || heatmap;
-    if (withPrepass) depthPrepass(frame, "depth prepass", frame.opaque);
+    raster::RetainedPass prepass;
+    if (withPrepass) prepass = depthPrepass(frame, "depth prepass", frame.opaque);
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
     cull(frame.pool, frame.shading.lights, view, withPrepass ? &fb : nullptr,
@@ -244,7 +245,7 @@ void ClusteredPipeline::render(FrameContext& frame) {
     const ClusterLightLists lights{this};
     withLitProgram(frame, lights, [&](const auto& program) {
         if (withPrepass)
-            shadeVisible(frame, "lighting", frame.opaque, program);
+            shadeVisible(frame, prepass, "lighting", frame.opaque, program);
         else
             frame.pass("lighting", frame.opaque, raster::PassState{}, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);

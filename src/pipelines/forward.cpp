@@ -83,11 +83,12 @@ void ForwardPipeline::render(FrameContext& frame) {
         opaque = sorted_;
     }
 
-    if (opt.depthPrepass) depthPrepass(frame, "depth prepass", opaque);
+    raster::RetainedPass prepass;
+    if (opt.depthPrepass) prepass = depthPrepass(frame, "depth prepass", opaque);
     const ObjectLightLists lights{&lists_};
     withLitProgram(frame, lights, [&](const auto& program) {
         if (opt.depthPrepass)
-            shadeVisible(frame, "lighting", opaque, program);
+            shadeVisible(frame, prepass, "lighting", opaque, program);
         else
             frame.pass("lighting", opaque, raster::PassState{}, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);

@@ -90,7 +90,7 @@ void ForwardPlusPipeline::cull(const ThreadPool& pool,
 
 void ForwardPlusPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
-    depthPrepass(frame, "depth prepass", frame.opaque);
+    const raster::RetainedPass prepass = depthPrepass(frame, "depth prepass", frame.opaque);
 
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     Timer cullTimer;
@@ -112,7 +112,7 @@ void ForwardPlusPipeline::render(FrameContext& frame) {
 
     const TileLightLists opaque = selector(0);
     withLitProgram(frame, opaque, [&](const auto& program) {
-        shadeVisible(frame, "lighting", frame.opaque, program);
+        shadeVisible(frame, prepass, "lighting", frame.opaque, program);
     });
     if (!frame.transparent.empty()) {
         const TileLightLists transparent = selector(1);

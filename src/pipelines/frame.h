@@ -72,7 +72,8 @@ struct FrameContext {
 
 // (FrameContext continued) A depth pre-pass and then the shading pass of the fragments it
 // found visible, over the same draws (Forward+, clustered, forward's --depth-prepass). The
-// pre-pass sets the triangles up once and keeps them (the shading pass sets up nothing). By
+// pre-pass sets the triangles up once and keeps them (the shading pass sets up nothing):
+// depthPrepass returns the handle (raster::RetainedPass) that shadeVisible takes. By
 // default it also keeps, per pixel, the triangle its depth came from, and the shading pass
 // shades those (Rasterizer::prepassVisible, shadeVisible: no second walk over the triangles);
 // with RenderSettings::rasterizeTwice the shading pass rasterizes the objects again with depth
@@ -83,22 +84,26 @@ inline raster::PassState prepassState() {
     s.depthFunc = raster::CompareFunc::LessEqual;
     return s;
 }
-inline void depthPrepass(FrameContext& frame, const std::string& name,
-                         std::span<const raster::DrawCall> draws) {
-    if (draws.empty()) return;
+inline raster::RetainedPass depthPrepass(FrameContext& frame, const std::string& name,
+                                         std::span<const raster::DrawCall> draws) {
+    raster::RetainedPass kept;
+    if (draws.empty()) return kept;
     raster::Rasterizer& r = frame.rasterizer;
     frame.log.record(name,
                      frame.settings.rasterizeTwice
                          ? r.drawRetained(frame.pool, draws, prepassState(),
-                                          raster::DepthOnlyProgram{}, frame.framebuffer)
-                         : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer),
+                                          raster::DepthOnlyProgram{}, frame.framebuffer, kept)
+                         : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer,
+                                            kept),
                      false);
     if (!frame.settings.rasterizeTwice)
         frame.log.memory.emplace_back("visibility", r.visibilityBytes());
+    return kept;
 }
 template <raster::FragmentProgram P>
-void shadeVisible(FrameContext& frame, const std::string& name,
-                  std::span<const raster::DrawCall> draws, const P& program) {
+void shadeVisible(FrameContext& frame, const raster::RetainedPass& prepass,
+                  const std::string& name, std::span<const raster::DrawCall> draws,
+                  const P& program) {
     if (draws.empty()) return;
     raster::Rasterizer& r = frame.rasterizer;
     raster::PassState equal;
@@ -107,8 +112,8 @@ void shadeVisible(FrameContext& frame, const std::string& name,
     equal.packFragments = true;  // one fragment per pixel: shaded in full packs
     frame.log.record(name,
                      frame.settings.rasterizeTwice
-                         ? r.redraw(frame.pool, draws, equal, program, frame.framebuffer)
-                         : r.shadeVisible(frame.pool, draws, program, frame.framebuffer),
+                         ? r.redraw(frame.pool, prepass, draws, equal, program, frame.framebuffer)
+                         : r.shadeVisible(frame.pool, prepass, draws, program, frame.framebuffer),
                      P::kShades);
 }
 

@@ -726,6 +726,23 @@ size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, c
 inline FloatL Fragments::pixelX() const { return float(x) + 0.5f + detail::laneXf(); }
 inline FloatL Fragments::pixelY() const { return float(y) + 0.5f + detail::laneYf(); }
 
+// The set-up of one pass kept for later passes over the same draws: Rasterizer::drawRetained
+// and prepassVisible fill one, redraw and shadeVisible take it back. The caller owns it and
+// passes it on within the frame; it names what the rasterizer kept by a serial number, not by
+// the draws' address. It stays valid until that rasterizer next sets up geometry (any draw,
+// drawRetained or prepassVisible); a pass given a handle that is no longer valid (or an empty
+// one) sets its draws up again, so it costs time, never a wrong image.
+class RetainedPass {
+public:
+    RetainedPass() = default;  // keeps nothing
+
+private:
+    friend class Rasterizer;
+    uint64_t serial_ = 0;  // the rasterizer's set-up it names; 0: none
+    int width_ = 0, height_ = 0;
+    bool visible_ = false;  // prepassVisible kept the shown triangles
+};
+
 // Runs the geometry stage and then the raster stage of one pass into `fb`. Keeps its binning
 // buffers between calls.
 class Rasterizer {
@@ -735,7 +752,7 @@ public:
     template <FragmentProgram P>
     RasterStats draw(const ThreadPool& pool, std::span<const DrawCall> draws,
                      const PassState& state, const P& program, Framebuffer& fb) {
-        retained_ = {};
+        ++serial_;  // the binned geometry is replaced: earlier handles no longer name it
         RasterStats stats;
         tileFragments_.assign(size_t(fb.tileCount()), 0);
         // The pass runs in waves of kWaveTriangles: set up and bin a wave, rasterize it, go on.
@@ -762,27 +779,29 @@ public:
         return stats;
     }
 
-    // Like draw, but the whole pass is set up in one wave and its binned geometry is kept, so
-    // that redraw() rasterizes the same draws again without the geometry stage: a depth
-    // pre-pass and then a shading pass over the same objects (Forward+, clustered, forward's
-    // --depth-prepass) set up each triangle once. Costs about 136 bytes per set-up triangle
-    // held until the next draw (25 MB for the 205,704-triangle atrium).
+    // Like draw, but the whole pass is set up in one wave and its binned geometry is kept
+    // (`kept` names it), so that redraw() rasterizes the same draws again without the geometry
+    // stage: a depth pre-pass and then a shading pass over the same objects (Forward+,
+    // clustered, forward's --depth-prepass) set up each triangle once. Costs about 136 bytes
+    // per set-up triangle held until the next pass (25 MB for the 205,704-triangle atrium).
     template <FragmentProgram P>
     RasterStats drawRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
-                             const PassState& state, const P& program, Framebuffer& fb) {
-        RasterStats stats = setUpRetained(pool, draws, fb);
+                             const PassState& state, const P& program, Framebuffer& fb,
+                             RetainedPass& kept) {
+        RasterStats stats = setUpRetained(pool, draws, fb, kept);
         rasterizeRetained(pool, state, program, fb, stats);
         return stats;
     }
 
-    // Rasterizes the geometry kept by the last drawRetained of these same draws (unchanged
-    // since, into a frame buffer of the same size) with another state and program; otherwise
-    // it is draw(). setupMs is 0: no triangle is set up again.
+    // Rasterizes the geometry `kept` names (set up by drawRetained or prepassVisible from these
+    // same draws, unchanged since, into a frame buffer of the same size) with another state and
+    // program; setupMs is 0: no triangle is set up again. A handle that is no longer valid
+    // (RetainedPass) makes it draw().
     template <FragmentProgram P>
-    RasterStats redraw(const ThreadPool& pool, std::span<const DrawCall> draws,
-                       const PassState& state, const P& program, Framebuffer& fb) {
-        const Retained want{draws.data(), draws.size(), fb.width(), fb.height(), retained_.visible};
-        if (!(retained_ == want) || draws.empty()) return draw(pool, draws, state, program, fb);
+    RasterStats redraw(const ThreadPool& pool, const RetainedPass& kept,
+                       std::span<const DrawCall> draws, const PassState& state, const P& program,
+                       Framebuffer& fb) {
+        if (!holds(kept, fb) || draws.empty()) return draw(pool, draws, state, program, fb);
         RasterStats stats;
         rasterizeRetained(pool, state, program, fb, stats);
         return stats;
@@ -794,8 +813,8 @@ public:
     // Equal would leave there. shadeVisible() then shades those without walking the triangles
     // again. Memory: 4 bytes per pixel of the padded tiles (3.9 MB at 1280×720), kept.
     RasterStats prepassVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
-                               const PassState& state, Framebuffer& fb) {
-        RasterStats stats = setUpRetained(pool, draws, fb);
+                               const PassState& state, Framebuffer& fb, RetainedPass& kept) {
+        RasterStats stats = setUpRetained(pool, draws, fb, kept);
         if (!detail::referencesFit(binned_)) {
             rasterizeRetained(pool, state, DepthOnlyProgram{}, fb, stats);
             return stats;
@@ -809,23 +828,24 @@ public:
                                              detail::VisibilityRecorder{shown, 0}, fb);
             });
         });
-        retained_.visible = true;
+        kept.visible_ = true;
         return stats;
     }
 
-    // Shades with `program` each pixel's fragment kept by the last prepassVisible of these same
-    // draws (into the same frame buffer, its depth unchanged since), in packed calls
+    // Shades with `program` each pixel's fragment that `kept` names (kept by prepassVisible of
+    // these same draws, into the same frame buffer, its depth unchanged since), in packed calls
     // (PassState::packFragments): what redraw() with depth test Equal, no depth writes and
-    // packing gives, without walking a triangle. Otherwise it is that redraw.
+    // packing gives, without walking a triangle. Otherwise (no visibility kept, or a handle no
+    // longer valid) it is that redraw.
     template <FragmentProgram P>
-    RasterStats shadeVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
-                             const P& program, Framebuffer& fb) {
+    RasterStats shadeVisible(const ThreadPool& pool, const RetainedPass& kept,
+                             std::span<const DrawCall> draws, const P& program, Framebuffer& fb) {
         PassState state;
         state.depthFunc = CompareFunc::Equal;
         state.depthWrite = false;
         state.packFragments = true;
-        Retained want{draws.data(), draws.size(), fb.width(), fb.height(), true};
-        if (!(retained_ == want) || draws.empty()) return redraw(pool, draws, state, program, fb);
+        if (!holds(kept, fb) || !kept.visible_ || draws.empty())
+            return redraw(pool, kept, draws, state, program, fb);
         RasterStats stats;
         overRetained(fb, stats, [&] {
             forEachTile(pool, fb, [&](int tile) {
@@ -836,27 +856,34 @@ public:
         return stats;
     }
 
-    // Drops the kept geometry (the renderer calls it at the start of each frame: the draws of
-    // a new frame may sit at the same addresses with new vertices).
-    void forgetRetained() { retained_ = {}; }
-
     // Bytes held for the kept visibility (prepassVisible).
     size_t visibilityBytes() const { return shown_.capacity() * sizeof(int32_t); }
 
     const BinnedGeometry& binned() const { return binned_; }
 
 private:
-    // The geometry stage of the whole pass in one wave, kept (drawRetained, prepassVisible).
+    // The geometry stage of the whole pass in one wave, kept and named by `kept`
+    // (drawRetained, prepassVisible).
     RasterStats setUpRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
-                              const Framebuffer& fb) {
-        retained_ = {};
+                              const Framebuffer& fb, RetainedPass& kept) {
+        ++serial_;
         RasterStats stats;
         Timer setupTimer;
         projectVertices(pool, draws, fb.width(), fb.height(), binned_);
         setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
         stats.setupMs = setupTimer.elapsedMs();
-        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        kept = {};
+        kept.serial_ = serial_;
+        kept.width_ = fb.width();
+        kept.height_ = fb.height();
         return stats;
+    }
+
+    // Whether the binned geometry is still the set-up `kept` names, for a frame buffer of fb's
+    // size.
+    bool holds(const RetainedPass& kept, const Framebuffer& fb) const {
+        return kept.serial_ != 0 && kept.serial_ == serial_ && kept.width_ == fb.width() &&
+               kept.height_ == fb.height();
     }
 
     template <FragmentProgram P>
@@ -900,22 +927,14 @@ private:
                 return forEachTile(pool, fb, [&](int tile) {
                     return detail::rasterizeTilePacked(binned_, tile, state, program, fb);
                 }, detail::kFlushesDenormals<P>);
-        forEachTile(pool, fb,
-                    [&](int tile) { return detail::rasterizeTile(binned_, tile, state, program, fb); },
-                    detail::kFlushesDenormals<P>);
+        forEachTile(pool, fb, [&](int tile) {
+            return detail::rasterizeTile(binned_, tile, state, program, fb);
+        }, detail::kFlushesDenormals<P>);
     }
 
-    // What the kept geometry was set up from.
-    struct Retained {
-        const DrawCall* draws = nullptr;
-        size_t count = 0;
-        int width = 0, height = 0;
-        bool visible = false;  // prepassVisible kept the shown triangles in shown_
-        bool operator==(const Retained&) const = default;
-    };
     BinnedGeometry binned_;
     AlignedVector<int32_t> shown_;  // prepassVisible: per pixel, tile by tile
-    Retained retained_;
+    uint64_t serial_ = 0;           // counts the set-ups of binned_ (RetainedPass)
     std::vector<size_t> tileFragments_;
 };
 

@@ -379,7 +379,6 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     settings.validate();
     Impl& r = *impl_;
     Timer frameTimer;
-    r.rasterizer.forgetRetained();  // nothing set up in an earlier frame is valid now
     frame.stats = {};
     FrameStats& stats = frame.stats;
     stats.threads = r.pool.threadCount();
