@@ -268,6 +268,64 @@ TEST(Clipping, LongTrianglesCutByTheNearPlaneInterpolateOnThePixelRay) {
     std::printf("worst distance of the interpolated point from its pixel: %.2e px\n", worst);
 }
 
+// The depth-only block on native registers (detail::depthOnlyBlock, what the walk runs where
+// simd::kNativeDepthBlocks: AVX2) against the generic block (depthStencil), built and compared
+// in every build: random edges, depths and references, every compare function, with and
+// without depth writes, full blocks and recorded triangles.
+TEST(Raster, NativeDepthOnlyBlockMatchesTheGenericBlock) {
+    Rng rng(2024);
+    const CompareFunc funcs[] = {CompareFunc::Never,   CompareFunc::Less,
+                                 CompareFunc::LessEqual, CompareFunc::Equal,
+                                 CompareFunc::Greater, CompareFunc::GreaterEqual,
+                                 CompareFunc::NotEqual, CompareFunc::Always};
+    for (int trial = 0; trial < 100; ++trial) {
+        IntL steps[3];
+        for (auto& st : steps) st = IntL([&](int) { return int32_t(rng.uniform(-3000, 3000)); });
+        const FloatL zLane([&](int) { return rng.uniform(-0.01f, 0.01f); });
+        const float zBlock = rng.uniform(0.0f, 1.0f);
+        const int32_t e[3] = {int32_t(rng.uniform(-2000, 2000)), int32_t(rng.uniform(-2000, 2000)),
+                              int32_t(rng.uniform(-2000, 2000))};
+        alignas(64) float depth[simd::kLanes];
+        alignas(64) int32_t shown[simd::kLanes];
+        for (int i = 0; i < simd::kLanes; ++i) {
+            // Some lanes hold exactly the fragment's depth, for the Equal tests.
+            depth[i] = i % 5 == 0 ? zBlock + float(zLane[i]) : rng.uniform(0.0f, 1.0f);
+            shown[i] = i - 3;
+        }
+        const detail::NativeLanes lanes(steps, zLane);
+        for (const CompareFunc func : funcs)
+            for (const bool depthWrite : {false, true})
+                for (const bool full : {false, true})
+                    for (const bool record : {false, true}) {
+                        alignas(64) float d1[simd::kLanes], d2[simd::kLanes];
+                        alignas(64) int32_t s1[simd::kLanes], s2[simd::kLanes];
+                        std::memcpy(d1, depth, sizeof depth);
+                        std::memcpy(d2, depth, sizeof depth);
+                        std::memcpy(s1, shown, sizeof shown);
+                        std::memcpy(s2, shown, sizeof shown);
+                        const uint32_t bits =
+                            detail::depthOnlyBlock(lanes, func, depthWrite, e, full, zBlock, d1,
+                                                   record ? s1 : nullptr, 77);
+                        const IntL edges = (IntL(e[0]) + steps[0]) | (IntL(e[1]) + steps[1]) |
+                                           (IntL(e[2]) + steps[2]);
+                        const MaskL coverage = full ? MaskL(true) : simd::toMask(edges >= 0);
+                        PassState st;
+                        st.depthFunc = func;
+                        st.depthWrite = depthWrite;
+                        const MaskL active = detail::depthStencil<false>(
+                            st, true, coverage, zBlock + zLane, d2, nullptr);
+                        if (record)
+                            simd::storeInt(simd::select(simd::toIntMask(active), IntL(77),
+                                                        simd::loadInt(s2)), s2);
+                        ASSERT_EQ(bits, simd::bitsFromMask(active)) << trial << " " << int(func);
+                        for (int i = 0; i < simd::kLanes; ++i) {
+                            ASSERT_EQ(d1[i], d2[i]) << trial << " lane " << i;
+                            ASSERT_EQ(s1[i], s2[i]) << trial << " lane " << i;
+                        }
+                    }
+    }
+}
+
 TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheHandleIsOutdated) {
     // A depth pre-pass kept with drawRetained, then an EQUAL colour pass by redraw: the same
     // image and fragment count as two ordinary draws; redraw with a handle the rasterizer no

@@ -300,7 +300,11 @@ using stdx::max;
 using stdx::min;
 // max/min of one native register: vmaxps/vminps (a > b ? a : b, like stdx::max, also for NaN).
 // GCC 12's stdx::max for native_simd carries [[gnu::optimize("finite-math-only")]], which
-// blocks inlining into the [[gnu::flatten]] kernels: each max would be a call.
+// blocks inlining into the [[gnu::flatten]] kernels: each max would be a call. The AVX-512
+// intrinsics read _mm512_undefined_ps() (the false positive of sqrt below).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline FloatH max(const FloatH& a, const FloatH& b) {
 #if defined(__AVX512F__)
     return FloatH(_mm512_max_ps(static_cast<__m512>(a), static_cast<__m512>(b)));
@@ -319,6 +323,7 @@ inline FloatH min(const FloatH& a, const FloatH& b) {
     return FloatH(_mm_min_ps(static_cast<__m128>(a), static_cast<__m128>(b)));
 #endif
 }
+#pragma GCC diagnostic pop
 
 // GCC 12's AVX-512 sqrt intrinsic reads _mm512_undefined_ps() and trips -Wuninitialized
 // (a false positive in the compiler's own header); silence it here, once.
@@ -333,6 +338,7 @@ inline FloatL nearbyint(const FloatL& x) { return stdx::nearbyint(x); }
 #pragma GCC diagnostic pop
 // |x| and x·y + z rounded once, per lane.
 inline FloatL abs(const FloatL& x) { return stdx::abs(x); }
+inline FloatH abs(const FloatH& x) { return stdx::abs(x); }
 inline FloatL fma(const FloatL& x, const FloatL& y, const FloatL& z) { return stdx::fma(x, y, z); }
 
 // ---------------------------------------------------------------------------------------------
