@@ -258,17 +258,160 @@ void DeferredPipeline::cullLights(FrameContext& frame) {
     frame.log.add("culling", timer.elapsedMs());
 }
 
+// ---------------------------------------------------------------------------------------------
+// The lighting pass (step 3 above) in its steps, per tile and per 4×4 pack.
+
+namespace {
+
+// The G-buffer planes of one tile the lighting reads, and the tile's colour (E, then lit).
+struct TilePlanes {
+    const float* windowDepth;
+    const float *posX, *posY, *posZ;
+    const float *nx, *ny, *nz;
+    const float *dr, *dg, *db;
+    const float *sr, *sg, *sb, *sh;
+    const float *ar, *ag, *ab;  // mA; nullptr when the G-buffer has none
+    const float *gx, *gy, *gz;  // the geometric normal (shadows)
+    float *cr, *cg, *cb;
+    TilePlanes(const GBuffer& g, raster::Framebuffer& fb, int tile, bool hasAmbient) {
+        const auto planeOf = [&](GChannel c) { return g.plane(tile, c); };
+        windowDepth = fb.depth(tile);
+        posX = planeOf(GChannel::PositionX), posY = planeOf(GChannel::PositionY);
+        posZ = planeOf(GChannel::PositionZ);
+        nx = planeOf(GChannel::NormalX), ny = planeOf(GChannel::NormalY);
+        nz = planeOf(GChannel::NormalZ);
+        dr = planeOf(GChannel::DiffuseR), dg = planeOf(GChannel::DiffuseG);
+        db = planeOf(GChannel::DiffuseB);
+        sr = planeOf(GChannel::SpecularR), sg = planeOf(GChannel::SpecularG);
+        sb = planeOf(GChannel::SpecularB), sh = planeOf(GChannel::Shininess);
+        ar = ag = ab = nullptr;
+        if (hasAmbient) {
+            ar = planeOf(GChannel::AmbientR), ag = planeOf(GChannel::AmbientG);
+            ab = planeOf(GChannel::AmbientB);
+        }
+        gx = gy = gz = nullptr;
+        cr = fb.color(tile, 0), cg = fb.color(tile, 1), cb = fb.color(tile, 2);
+    }
+};
+
+// Step 3a. The tile's view-depth range over its covered pixels; lo > hi when none is covered.
+std::pair<float, float> tileDepthRange(const TilePlanes& t, const ViewDepth& viewDepth) {
+    using raster::kBlocksPerTileSide;
+    FloatL lo(kInf), hi(-kInf);
+    for (int b = 0; b < kBlocksPerTileSide * kBlocksPerTileSide; ++b) {
+        const MaskL covered = simd::load(t.windowDepth + b * simd::kLanes) < 1.0f;
+        if (simd::none(covered)) continue;
+        const FloatL d = viewDepth(loadVec3(t.posX, t.posY, t.posZ, b * simd::kLanes, covered));
+        lo = simd::min(lo, simd::select(covered, d, FloatL(kInf)));
+        hi = simd::max(hi, simd::select(covered, d, FloatL(-kInf)));
+    }
+    return {simd::hmin(lo), simd::hmax(hi)};
+}
+
+// Step 3b. The tile's lights: of those binned to it, the ones whose depth bounds meet the
+// tile's range [tileLo, tileHi], in light order, each marked full when its volume holds the
+// whole tile (pixels [ox, tx1] × [oy, ty1]). Returns whether every one is full.
+bool gatherTileLights(std::span<const uint32_t> binned, std::span<const LightVolume> volumes,
+                      std::span<const PreparedLight> lights, int ox, int oy, int tx1, int ty1,
+                      float tileLo, float tileHi, TileLights& tl) {
+    tl.clear();
+    for (uint32_t k : binned) {
+        const LightVolume& v = volumes[k];
+        if (v.zMax < tileLo || v.zMin > tileHi) continue;
+        tl.lights.push_back(lights[k]);
+        tl.x0.push_back(v.x0), tl.y0.push_back(v.y0);
+        tl.x1.push_back(v.x1), tl.y1.push_back(v.y1);
+        tl.zMin.push_back(v.zMin), tl.zMax.push_back(v.zMax);
+        tl.full.push_back(v.x0 <= ox && v.y0 <= oy && v.x1 >= tx1 && v.y1 >= ty1 &&
+                          v.zMin <= tileLo && v.zMax >= tileHi);
+    }
+    tl.pass.resize(tl.lights.size());
+    return std::all_of(tl.full.begin(), tl.full.end(), [](uint8_t f) { return f != 0; });
+}
+
+// Step 3c. Light volumes against the pack at pixel (px, py) with view depths d: rectangle,
+// then depth bounds (scalar on the pack's range first, per pixel where the bounds cut through
+// it). Writes tl.pass, returns the number of passing lights.
+int testPackLights(TileLights& tl, const MaskL& covered, const FloatL& d, int px, int py) {
+    using raster::kBlockSize;
+    const float packLo = simd::hmin(simd::select(covered, d, FloatL(kInf)));
+    const float packHi = simd::hmax(simd::select(covered, d, FloatL(-kInf)));
+    int passing = 0;
+    for (size_t j = 0; j < tl.lights.size(); ++j) {
+        bool in = tl.full[j];
+        if (!in && tl.x0[j] <= px + kBlockSize - 1 && tl.x1[j] >= px &&
+            tl.y0[j] <= py + kBlockSize - 1 && tl.y1[j] >= py) {
+            const float zLo = tl.zMin[j], zHi = tl.zMax[j];
+            if (zLo <= packLo && zHi >= packHi)
+                in = true;
+            else if (zHi >= packLo && zLo <= packHi)
+                in = simd::any(covered && d >= zLo && d <= zHi);
+        }
+        tl.pass[j] = in;
+        passing += in;
+    }
+    return passing;
+}
+
+// Step 3d. The pack's surface from the G-buffer at its world positions p.
+shading::SurfaceT<FloatL> packSurface(const TilePlanes& t, int offset, const MaskL& covered,
+                                      const Vec3L& p, const ShadingContext& ctx) {
+    shading::SurfaceT<FloatL> s;
+    s.position = p;
+    s.normal = loadVec3(t.nx, t.ny, t.nz, offset, covered);
+    s.view = ctx.orthographic ? broadcastL(ctx.towardsViewer)
+                              : normalizeL(broadcastL(ctx.eye) - p);
+    s.diffuse = loadVec3(t.dr, t.dg, t.db, offset, covered);
+    s.specular = loadVec3(t.sr, t.sg, t.sb, offset, covered);
+    s.shininess = simd::select(covered, simd::load(t.sh + offset), FloatL(0.0f));
+    const FloatL zero(0.0f);
+    s.ambient = t.ar ? loadVec3(t.ar, t.ag, t.ab, offset, covered) : Vec3L{zero, zero, zero};
+    s.emission = {zero, zero, zero};  // in E already
+    return s;
+}
+
+// Step 3e. The runs of passing lights (tl.pass; a gap of up to maxGap failing lights stays in
+// a run) shaded for the pack and added to c in light order; with shadows, each run gets a
+// PackShadow over the pack's positions p and geometric normals ng.
+Vec3L addLightRuns(Vec3L c, const TileLights& tl, int maxGap,
+                   const shading::SurfaceT<FloatL>& s, const ShadingContext& ctx, const Vec3L& p,
+                   const Vec3L& ng, const MaskL& covered, int px, int py, int width, int height) {
+    const int count = int(tl.lights.size());
+    for (int j = 0; j < count;) {
+        if (!tl.pass[size_t(j)]) {
+            ++j;
+            continue;
+        }
+        const int first = j;
+        int last = j;
+        for (++j; j < count && j - last <= maxGap; ++j)
+            if (tl.pass[size_t(j)]) last = j;
+        j = last + 1;
+        const std::span<const PreparedLight> run(tl.lights.data() + first,
+                                                 size_t(last + 1 - first));
+        if (ctx.shadows) {
+            const shadows::PackShadow shadow{ctx.shadows, run, &p, &ng, covered,
+                                             shadows::blockPixels(px, py, width, height)};
+            c = c + ctx.selected(shading::shade(s, Color3f(0.0f), run, ctx.specular, covered,
+                                                shading::LightLoop::Interleaved4, shadow));
+        } else {
+            c = c + ctx.selected(shading::shade(s, Color3f(0.0f), run, ctx.specular, covered));
+        }
+    }
+    return c;
+}
+
+}  // namespace
+
 void DeferredPipeline::lightingPass(FrameContext& frame) {
     Timer timer;
     raster::Framebuffer& fb = frame.framebuffer;
     const ShadingContext& ctx = frame.shading;
-    const std::span<const PreparedLight> lights = frame.shading.lights;
     const ViewDepth viewDepth(frame.viewFromWorld);
     const bool fogged = ctx.fogged();
     const bool hasAmbient = gbuffer_.has(GChannel::AmbientR);
-    const shadows::ShadowProvider* shadowProvider = ctx.shadows;
     // Shadowed lights cost a lookup each, reached or not: no failing lights inside runs then.
-    const int maxGap = shadowProvider ? 0 : kMaxGap;
+    const int maxGap = ctx.shadows ? 0 : kMaxGap;
     const int tilesX = fb.tilesX(), width = fb.width(), height = fb.height();
     using namespace raster;
 
@@ -278,136 +421,48 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
         for (int64_t tileIndex = begin; tileIndex < end; ++tileIndex) {
             const int tile = int(tileIndex);
             const int ox = (tile % tilesX) * kTileSize, oy = (tile / tilesX) * kTileSize;
-            const float* windowDepth = fb.depth(tile);
-            const float* posX = gbuffer_.plane(tile, GChannel::PositionX);
-            const float* posY = gbuffer_.plane(tile, GChannel::PositionY);
-            const float* posZ = gbuffer_.plane(tile, GChannel::PositionZ);
-
-            // The tile's depth range over its covered pixels.
-            FloatL lo(kInf), hi(-kInf);
-            for (int b = 0; b < kBlocksPerTileSide * kBlocksPerTileSide; ++b) {
-                const MaskL covered = simd::load(windowDepth + b * simd::kLanes) < 1.0f;
-                if (simd::none(covered)) continue;
-                const FloatL d = viewDepth(loadVec3(posX, posY, posZ, b * simd::kLanes, covered));
-                lo = simd::min(lo, simd::select(covered, d, FloatL(kInf)));
-                hi = simd::max(hi, simd::select(covered, d, FloatL(-kInf)));
-            }
-            const float tileLo = simd::hmin(lo), tileHi = simd::hmax(hi);
+            TilePlanes t(gbuffer_, fb, tile, hasAmbient);
+            const auto [tileLo, tileHi] = tileDepthRange(t, viewDepth);
             if (!(tileLo <= tileHi)) continue;  // nothing covered
 
-            // The tile's lights: depth bounds that meet the tile's range, in light order.
-            tl.clear();
             const int tx1 = std::min(ox + kTileSize, width) - 1;
             const int ty1 = std::min(oy + kTileSize, height) - 1;
-            for (uint32_t k : tileLights_[size_t(tile)]) {
-                const LightVolume& v = volumes_[k];
-                if (v.zMax < tileLo || v.zMin > tileHi) continue;
-                tl.lights.push_back(lights[k]);
-                tl.x0.push_back(v.x0), tl.y0.push_back(v.y0);
-                tl.x1.push_back(v.x1), tl.y1.push_back(v.y1);
-                tl.zMin.push_back(v.zMin), tl.zMax.push_back(v.zMax);
-                tl.full.push_back(v.x0 <= ox && v.y0 <= oy && v.x1 >= tx1 && v.y1 >= ty1 &&
-                                  v.zMin <= tileLo && v.zMax >= tileHi);
-            }
+            const bool allFull = gatherTileLights(tileLights_[size_t(tile)], volumes_,
+                                                  frame.shading.lights, ox, oy, tx1, ty1, tileLo,
+                                                  tileHi, tl);
             const int count = int(tl.lights.size());
             if (count == 0 && !fogged) continue;  // the colour already holds E
-            tl.pass.resize(size_t(count));
             // Every volume holds the whole tile (large lights): no per-pack test.
-            const bool allFull =
-                std::all_of(tl.full.begin(), tl.full.end(), [](uint8_t f) { return f != 0; });
             if (allFull) std::fill(tl.pass.begin(), tl.pass.end(), uint8_t(1));
-
-            const auto planeOf = [&](GChannel c) { return gbuffer_.plane(tile, c); };
-            const float *nx = planeOf(GChannel::NormalX), *ny = planeOf(GChannel::NormalY),
-                        *nz = planeOf(GChannel::NormalZ);
-            const float *dr = planeOf(GChannel::DiffuseR), *dg = planeOf(GChannel::DiffuseG),
-                        *db = planeOf(GChannel::DiffuseB);
-            const float *sr = planeOf(GChannel::SpecularR), *sg = planeOf(GChannel::SpecularG),
-                        *sb = planeOf(GChannel::SpecularB), *sh = planeOf(GChannel::Shininess);
-            float *cr = fb.color(tile, 0), *cg = fb.color(tile, 1), *cb = fb.color(tile, 2);
+            if (ctx.shadows) {
+                t.gx = gbuffer_.plane(tile, GChannel::GeometricX);
+                t.gy = gbuffer_.plane(tile, GChannel::GeometricY);
+                t.gz = gbuffer_.plane(tile, GChannel::GeometricZ);
+            }
 
             for (int by = 0; by < kBlocksPerTileSide; ++by)
                 for (int bx = 0; bx < kBlocksPerTileSide; ++bx) {
                     const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
-                    const MaskL covered = simd::load(windowDepth + offset) < 1.0f;
+                    const MaskL covered = simd::load(t.windowDepth + offset) < 1.0f;
                     if (simd::none(covered)) continue;
-                    const Vec3L p = loadVec3(posX, posY, posZ, offset, covered);
+                    const Vec3L p = loadVec3(t.posX, t.posY, t.posZ, offset, covered);
                     const FloatL d = viewDepth(p);
                     const int px = ox + bx * kBlockSize, py = oy + by * kBlockSize;
-
-                    // Light volumes against the pack: rectangle, then depth bounds (scalar on
-                    // the pack's range first, per pixel where the bounds cut through it).
-                    const float packLo = simd::hmin(simd::select(covered, d, FloatL(kInf)));
-                    const float packHi = simd::hmax(simd::select(covered, d, FloatL(-kInf)));
-                    int passing = allFull ? count : 0;
-                    for (int j = 0; j < count && !allFull; ++j) {
-                        bool in = tl.full[size_t(j)];
-                        if (!in && tl.x0[size_t(j)] <= px + kBlockSize - 1 &&
-                            tl.x1[size_t(j)] >= px && tl.y0[size_t(j)] <= py + kBlockSize - 1 &&
-                            tl.y1[size_t(j)] >= py) {
-                            const float zLo = tl.zMin[size_t(j)], zHi = tl.zMax[size_t(j)];
-                            if (zLo <= packLo && zHi >= packHi)
-                                in = true;
-                            else if (zHi >= packLo && zLo <= packHi)
-                                in = simd::any(covered && d >= zLo && d <= zHi);
-                        }
-                        tl.pass[size_t(j)] = in;
-                        passing += in;
-                    }
+                    const int passing =
+                        allFull ? count : testPackLights(tl, covered, d, px, py);
                     if (passing == 0 && !fogged) continue;
 
-                    // The pack's surface from the G-buffer.
-                    shading::SurfaceT<FloatL> s;
-                    s.position = p;
-                    s.normal = loadVec3(nx, ny, nz, offset, covered);
-                    s.view = ctx.orthographic ? broadcastL(ctx.towardsViewer)
-                                              : normalizeL(broadcastL(ctx.eye) - p);
-                    s.diffuse = loadVec3(dr, dg, db, offset, covered);
-                    s.specular = loadVec3(sr, sg, sb, offset, covered);
-                    s.shininess = simd::select(covered, simd::load(sh + offset), FloatL(0.0f));
+                    const shading::SurfaceT<FloatL> s = packSurface(t, offset, covered, p, ctx);
                     const FloatL zero(0.0f);
-                    s.ambient = hasAmbient ? loadVec3(planeOf(GChannel::AmbientR),
-                                                      planeOf(GChannel::AmbientG),
-                                                      planeOf(GChannel::AmbientB), offset, covered)
-                                           : Vec3L{zero, zero, zero};
-                    s.emission = {zero, zero, zero};  // in E already
-                    const Vec3L ng =
-                        shadowProvider
-                            ? loadVec3(planeOf(GChannel::GeometricX), planeOf(GChannel::GeometricY),
-                                       planeOf(GChannel::GeometricZ), offset, covered)
-                            : Vec3L{zero, zero, zero};
-
-                    // Runs of passing lights, added to E in light order.
-                    Vec3L c = loadVec3(cr, cg, cb, offset, covered);
-                    for (int j = 0; j < count;) {
-                        if (!tl.pass[size_t(j)]) {
-                            ++j;
-                            continue;
-                        }
-                        const int first = j;
-                        int last = j;
-                        for (++j; j < count && j - last <= maxGap; ++j)
-                            if (tl.pass[size_t(j)]) last = j;
-                        j = last + 1;
-                        const std::span<const PreparedLight> run(tl.lights.data() + first,
-                                                                 size_t(last + 1 - first));
-                        if (shadowProvider) {
-                            const shadows::PackShadow shadow{
-                                shadowProvider, run, &p, &ng, covered,
-                                shadows::blockPixels(px, py, width, height)};
-                            c = c + ctx.selected(
-                                        shading::shade(s, Color3f(0.0f), run, ctx.specular, covered,
-                                                       shading::LightLoop::Interleaved4, shadow));
-                        } else {
-                            c = c + ctx.selected(shading::shade(s, Color3f(0.0f), run, ctx.specular,
-                                                                covered));
-                        }
-                    }
+                    const Vec3L ng = ctx.shadows ? loadVec3(t.gx, t.gy, t.gz, offset, covered)
+                                                 : Vec3L{zero, zero, zero};
+                    Vec3L c = addLightRuns(loadVec3(t.cr, t.cg, t.cb, offset, covered), tl,
+                                           maxGap, s, ctx, p, ng, covered, px, py, width, height);
                     if (fogged)
                         c = shading::applyFog(ctx.fogFactor(p), c, broadcastL(ctx.fog.color));
-                    storeMasked(cr + offset, c.x, covered);
-                    storeMasked(cg + offset, c.y, covered);
-                    storeMasked(cb + offset, c.z, covered);
+                    storeMasked(t.cr + offset, c.x, covered);
+                    storeMasked(t.cg + offset, c.y, covered);
+                    storeMasked(t.cb + offset, c.z, covered);
                 }
         }
     });
