@@ -433,8 +433,8 @@ TEST(FastPow, ExactSpecialCases) {
         }
 }
 
-// The lane helpers behind fastPow and the kernel (estimate instructions with AVX-512, portable
-// code otherwise) against <cmath>, lane by lane, the scalar overloads too.
+// simd.h's lane vocabulary behind fastPow and the kernel (estimate instructions with AVX-512,
+// portable code otherwise) against <cmath>, lane by lane, the scalar overloads too.
 TEST(FastMath, LaneHelpersMatchCmath) {
     const float xs[kLanes] = {1e-40f, FLT_MIN,    1e-6f, 0.3f,       0.75f, 0.74999994f,
                               1.0f,   1.4999999f, 1.5f,  2.0f,       3.0f,  1e10f,

@@ -34,7 +34,7 @@
 //    away the N samples add up to one point light of the same intensity.
 //
 // Kernel (detail::accumulateLights): lights go in groups of four, computed side by side as
-// PerLight<F, 4> values (fast_math.h), so the out-of-order core always has four independent
+// PerLight<F, 4> values (simd/per_light.h), so the out-of-order core always has four independent
 // chains (+30% over one light at a time, LightLoop::OneByOne); one range test and
 // early-out per group. Groups of four point lights with no cone take a shorter path when they
 // share inverse-square attenuation (GroupKind::Point: attenuation (1/d)²) or have none but the
@@ -49,7 +49,7 @@
 // masks as bitsets (a vmovmskps per compare, a bits-to-vector conversion per select) and spills
 // the four-light interleave; so shade<FloatL> splits the pack into two 8-lane native registers
 // (simd::FloatH), runs the same kernel on each and joins the results. The estimates are 12-bit
-// there (vrcpps, vrsqrtps; one Newton step still lands within 2e-7, see fast_math.h), the
+// there (vrcpps, vrsqrtps; one Newton step still lands within 2e-7, see simd.h), the
 // exponent tools bit fields. The Shadow callback still answers per FloatL pack: both halves read
 // one cached answer per light, asked only for lights some half needs.
 //
