@@ -143,16 +143,10 @@ inline MaskH toMask(const IntMaskH& m) { return stdx::__proposed::static_simd_ca
 inline IntMaskH toIntMask(const MaskH& m) {
     return stdx::__proposed::static_simd_cast<IntMaskH>(m);
 }
-// Bit i set where lane i of m is: one vmovmskps with AVX (vector masks), a loop elsewhere.
-inline uint32_t bitsFromMask(const MaskH& m) {
-#if defined(__AVX__) && !defined(__AVX512F__)
-    return uint32_t(_mm256_movemask_ps(static_cast<__m256>(m)));
-#else
-    uint32_t bits = 0;
-    for (int i = 0; i < int(MaskH::size()); ++i) bits |= uint32_t(bool(m[i])) << i;
-    return bits;
-#endif
-}
+// Bit i set where lane i of m is: GCC's own conversion to bits (vmovmskps for AVX's vector
+// masks, the mask register itself with AVX-512). GCC 12's conversion of an AVX2 mask to __m256
+// does not compile (it returns the int vector it stores), hence its __to_bitset.
+inline uint32_t bitsFromMask(const MaskH& m) { return uint32_t(m.__to_bitset().to_ulong()); }
 
 // Bit i set where p[i] == v, for the kLanes values at p (64-byte aligned): one compare per
 // register (the raster's packed shading groups a block's lanes by triangle with it).
