@@ -112,9 +112,9 @@ void ClusteredPipeline::markOccupied(const ThreadPool& pool, const raster::Frame
                             // The block's slices, lo to hi (a few more than its pixels hold at
                             // most: only ever extra clusters).
                             const float lo =
-                                simd::stdx::hmin(simd::select(covered, d, FloatL(kInf)));
+                                simd::hmin(simd::select(covered, d, FloatL(kInf)));
                             const float hi =
-                                simd::stdx::hmax(simd::select(covered, d, FloatL(-kInf)));
+                                simd::hmax(simd::select(covered, d, FloatL(-kInf)));
                             bits |= slices(sliceOf(lo), sliceOf(hi));
                             farthest = std::max(farthest, hi);
                         }
@@ -222,7 +222,8 @@ void ClusteredPipeline::render(FrameContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     const bool withPrepass = options.depthPrepass || heatmap;
-    if (withPrepass) depthPrepass(frame, "depth prepass", frame.opaque);
+    raster::RetainedPass prepass;
+    if (withPrepass) prepass = depthPrepass(frame, "depth prepass", frame.opaque);
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
     cull(frame.pool, frame.shading.lights, view, withPrepass ? &fb : nullptr,
@@ -244,7 +245,7 @@ void ClusteredPipeline::render(FrameContext& frame) {
     const ClusterLightLists lights{this};
     withLitProgram(frame, lights, [&](const auto& program) {
         if (withPrepass)
-            shadeVisible(frame, "lighting", frame.opaque, program);
+            shadeVisible(frame, prepass, "lighting", frame.opaque, program);
         else
             frame.pass("lighting", frame.opaque, raster::PassState{}, program);
         frame.pass("transparent", frame.transparent, blendedState(), program);

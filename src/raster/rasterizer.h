@@ -8,7 +8,9 @@
 //   static constexpr bool kShades;              // false: depth/stencil only, colour untouched
 //   void shade(const Fragments&, ColorL&) const; // colour of the active lanes
 // Depth and stencil are tested before shading (early z), so P is called only for blocks with
-// at least one visible fragment.
+// at least one visible fragment. A program that runs the illumination kernel also defines
+//   static constexpr bool kFlushDenormals = true;
+// and the pass's workers then rasterize its tiles under simd::FlushDenormals (float_mode.h).
 #pragma once
 
 #include <algorithm>
@@ -22,6 +24,7 @@
 #include "raster/framebuffer.h"
 #include "raster/geometry.h"
 #include "raster/pass_state.h"
+#include "simd/float_mode.h"
 
 namespace lucerna::raster {
 
@@ -159,86 +162,67 @@ template <bool kStencil>
         MaskL stencilPass = coverage && simd::toMask(compare(ss.func, ref, s & int(ss.readMask)));
         const StencilFaceOps& ops = frontFacing ? ss.front : ss.back;
         IntL next = s;
-        simd::stdx::where(simd::toIntMask(coverage && !stencilPass), next) =
-            applyStencilOp(ops.stencilFail, s, ss.ref);
-        simd::stdx::where(simd::toIntMask(stencilPass && !depthPass), next) =
-            applyStencilOp(ops.depthFail, s, ss.ref);
-        simd::stdx::where(simd::toIntMask(stencilPass && depthPass), next) =
-            applyStencilOp(ops.pass, s, ss.ref);
+        next = simd::select(simd::toIntMask(coverage && !stencilPass),
+                            applyStencilOp(ops.stencilFail, s, ss.ref), next);
+        next = simd::select(simd::toIntMask(stencilPass && !depthPass),
+                            applyStencilOp(ops.depthFail, s, ss.ref), next);
+        next = simd::select(simd::toIntMask(stencilPass && depthPass),
+                            applyStencilOp(ops.pass, s, ss.ref), next);
         next = (s & ~int(ss.writeMask)) | (next & int(ss.writeMask));
         for (int i = 0; i < simd::kLanes; ++i) stencilBlock[i] = uint8_t(next[i]);
         pass = pass && stencilPass;
     }
-    if (st.depthWrite) {
-        simd::stdx::where(pass, d) = z;
-        simd::store(d, depthBlock);
-    }
+    if (st.depthWrite) simd::store(simd::select(pass, z, d), depthBlock);
     return pass;
 }
 
 // The block of a pass that shades nothing and has no stencil (depth pre-passes, shadow maps),
-// on AVX2's native registers: GCC 12's fixed_size<16> keeps masks as bitsets there, and the
-// generic block rebuilt a vector mask from bits for every select (a vmovmskps, a broadcast and
-// a compare per half: a quarter of the pre-pass walk's time, perf). Same lanes, same depths.
-#if defined(__AVX2__) && !defined(__AVX512F__)
+// on native registers (FloatH) where the pack is several of them (AVX2, simd::kSplitKernels):
+// GCC 12's fixed_size<16> keeps masks as bitsets there, and the generic block rebuilt a vector
+// mask from bits for every select (a vmovmskps, a broadcast and a compare per half: a quarter
+// of the pre-pass walk's time, perf). Same lanes, same depths.
+inline constexpr bool kNativeDepthBlocks = simd::kSplitKernels;
 struct NativeLanes {
-    __m256i step[3][2];  // the edges' lane steps, per half
-    __m256 zLane[2];     // the depth plane's lane steps, per half
+    using FloatH = simd::FloatH;
+    using IntH = simd::IntH;
+    IntH step[3][simd::kParts];  // the edges' lane steps, per part
+    FloatH zLane[simd::kParts];  // the depth plane's lane steps, per part
     NativeLanes(const IntL (&steps)[3], const FloatL& z) {
-        alignas(64) int32_t si[simd::kLanes];
-        alignas(64) float zf[simd::kLanes];
-        for (int e = 0; e < 3; ++e) {
-            simd::storeInt(steps[e], si);
-            for (int h = 0; h < 2; ++h)
-                step[e][h] = _mm256_load_si256(reinterpret_cast<const __m256i*>(si + 8 * h));
+        for (int h = 0; h < simd::kParts; ++h) {
+            for (int e = 0; e < 3; ++e) step[e][h] = simd::part(steps[e], h);
+            zLane[h] = simd::part(z, h);
         }
-        simd::store(z, zf);
-        for (int h = 0; h < 2; ++h) zLane[h] = _mm256_load_ps(zf + 8 * h);
     }
 };
-[[gnu::always_inline]] inline __m256 compareNative(CompareFunc func, __m256 a, __m256 b) {
-    switch (func) {  // as the simd operators: ordered compares, != unordered
-        case CompareFunc::Never: return _mm256_setzero_ps();
-        case CompareFunc::Less: return _mm256_cmp_ps(a, b, _CMP_LT_OQ);
-        case CompareFunc::LessEqual: return _mm256_cmp_ps(a, b, _CMP_LE_OQ);
-        case CompareFunc::Equal: return _mm256_cmp_ps(a, b, _CMP_EQ_OQ);
-        case CompareFunc::Greater: return _mm256_cmp_ps(a, b, _CMP_GT_OQ);
-        case CompareFunc::GreaterEqual: return _mm256_cmp_ps(a, b, _CMP_GE_OQ);
-        case CompareFunc::NotEqual: return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ);
-        case CompareFunc::Always: break;
-    }
-    return _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-}
 // Covered (edge values e, all lanes when `full`), depth-tested lanes of the block, written to
 // depth (depthWrite) and, with `shown`, recorded as triangle `ref`; returns them as bits.
 [[gnu::always_inline]] inline uint32_t depthOnlyBlock(const NativeLanes& l, CompareFunc func,
                                                       bool depthWrite, const int32_t (&e)[3],
                                                       bool full, float zBlock, float* depth,
                                                       int32_t* shown, int32_t ref) {
+    using simd::FloatH, simd::IntH, simd::MaskH;
+    constexpr int kPartLanes = int(FloatH::size());
     uint32_t bits = 0;
-    for (int h = 0; h < 2; ++h) {
-        __m256 pass = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    for (int h = 0; h < simd::kParts; ++h) {
+        MaskH pass(true);
         if (!full) {
-            const __m256i c = _mm256_or_si256(
-                _mm256_or_si256(_mm256_add_epi32(_mm256_set1_epi32(e[0]), l.step[0][h]),
-                                _mm256_add_epi32(_mm256_set1_epi32(e[1]), l.step[1][h])),
-                _mm256_add_epi32(_mm256_set1_epi32(e[2]), l.step[2][h]));
-            pass = _mm256_castsi256_ps(_mm256_cmpgt_epi32(c, _mm256_set1_epi32(-1)));
+            const IntH c = (IntH(e[0]) + l.step[0][h]) | (IntH(e[1]) + l.step[1][h]) |
+                           (IntH(e[2]) + l.step[2][h]);
+            pass = simd::toMask(c > IntH(-1));
         }
-        const __m256 d = _mm256_load_ps(depth + 8 * h);
-        const __m256 z = _mm256_add_ps(_mm256_set1_ps(zBlock), l.zLane[h]);
-        pass = _mm256_and_ps(pass, compareNative(func, z, d));
-        if (depthWrite) _mm256_store_ps(depth + 8 * h, _mm256_blendv_ps(d, z, pass));
+        float* d = depth + kPartLanes * h;
+        const FloatH old = simd::loadH(d);
+        const FloatH z = FloatH(zBlock) + l.zLane[h];
+        pass = pass && compare(func, z, old);
+        if (depthWrite) simd::storeH(simd::select(pass, z, old), d);
         if (shown) {
-            __m256i* s = reinterpret_cast<__m256i*>(shown + 8 * h);
-            _mm256_store_si256(s, _mm256_blendv_epi8(_mm256_load_si256(s), _mm256_set1_epi32(ref),
-                                                     _mm256_castps_si256(pass)));
+            int32_t* s = shown + kPartLanes * h;
+            simd::storeIntH(simd::select(simd::toIntMask(pass), IntH(ref), simd::loadIntH(s)), s);
         }
-        bits |= uint32_t(_mm256_movemask_ps(pass)) << (8 * h);
+        bits |= simd::bitsFromMask(pass) << (kPartLanes * h);
     }
     return bits;
 }
-#endif
 
 [[gnu::always_inline]] inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
                           float* g, float* b, float* a) {
@@ -252,8 +236,7 @@ struct NativeLanes {
             case BlendMode::Alpha: out = *values[c] * src.a + dst * (1.0f - src.a); break;
             case BlendMode::Additive: out = dst + *values[c]; break;
         }
-        simd::stdx::where(active, dst) = out;
-        simd::store(dst, planes[c]);
+        simd::store(simd::select(active, out, dst), planes[c]);
     }
 }
 
@@ -268,6 +251,8 @@ struct VisibilityRecorder {
 };
 template <class P>
 inline constexpr bool kRecords = requires { requires P::kRecords; };
+template <class P>
+inline constexpr bool kFlushesDenormals = requires { requires P::kFlushDenormals; };
 
 // Per triangle, per tile: the values that are constant over the walk.
 struct TriangleInTile {
@@ -368,11 +353,9 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
     float* depthTile = fb.depth(tile);
     uint8_t* stencilTile = fb.stencil(tile);
     size_t fragments = 0;
-#if defined(__AVX2__) && !defined(__AVX512F__)
-    constexpr bool kNative = !P::kShades && !kStencil;
+    constexpr bool kNative = kNativeDepthBlocks && !P::kShades && !kStencil;
     std::optional<NativeLanes> native;
     if constexpr (kNative) native.emplace(tt.laneStep, zLane);
-#endif
     for (int by = by0; by <= by1; ++by) {
         const int py = oy + by * kBlockSize;
         int32_t e0 = tt.edgeAtOrigin[0] + b0 * (by * kBlockSize) + a0 * (bx0 * kBlockSize);
@@ -382,7 +365,6 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
         for (int bx = bx0; bx <= bx1;
              ++bx, e0 += a0 * kBlockSize, e1 += a1 * kBlockSize, e2 += a2 * kBlockSize) {
             const int px = ox + bx * kBlockSize;
-#if defined(__AVX2__) && !defined(__AVX512F__)
             if constexpr (kNative) {
                 if (!rowOutside && px + kBlockSize <= width) {
                     const int offset = (by * kBlocksPerTileSide + bx) * simd::kLanes;
@@ -396,7 +378,6 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
                     continue;
                 }
             }
-#endif
             MaskL coverage(true);
             if (!full)
                 coverage = simd::toMask(((IntL(e0) + step0) | (IntL(e1) + step1) |
@@ -416,9 +397,10 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
             fragments += size_t(simd::popcount(active));
             if constexpr (kRecords<P>) {
                 // Packed pass: the lanes now show this triangle.
-                IntL shown = simd::loadInt(program.shown + offset);
-                simd::stdx::where(simd::toIntMask(active), shown) = IntL(program.ref);
-                simd::storeInt(shown, program.shown + offset);
+                int32_t* shown = program.shown + offset;
+                simd::storeInt(
+                    simd::select(simd::toIntMask(active), IntL(program.ref), simd::loadInt(shown)),
+                    shown);
             }
             if constexpr (P::kShades) {
                 if (simd::none(active)) continue;
@@ -530,7 +512,7 @@ struct PackedRun {
             const FloatL z = blockDepth(depthAtOrigin(t, ox, oy), t.zdx, t.zdy,
                                         t.zdx * laneXf() + t.zdy * laneYf(), bx, by);
             if (r == 0) f.depth = z;
-            else simd::stdx::where(simd::maskFromBits(runs[r].lanes), f.depth) = z;
+            else f.depth = simd::select(simd::maskFromBits(runs[r].lanes), z, f.depth);
         }
     }
     f.b0 = f.b1 = f.b2 = FloatL(0.0f);
@@ -549,9 +531,9 @@ struct PackedRun {
         Fragments g;
         blockBarycentrics(*runs[r].triangle, runs[r].clip, f.x, f.y, g);
         const MaskL m = simd::maskFromBits(runs[r].lanes);
-        simd::stdx::where(m, f.b0) = g.b0;
-        simd::stdx::where(m, f.b1) = g.b1;
-        simd::stdx::where(m, f.b2) = g.b2;
+        f.b0 = simd::select(m, g.b0, f.b0);
+        f.b1 = simd::select(m, g.b1, f.b1);
+        f.b2 = simd::select(m, g.b2, f.b2);
     }
 }
 
@@ -646,10 +628,10 @@ size_t shadeShown(const BinnedGeometry& geo, int tile, const PassState& st, cons
             if (firstGroup) {
                 firstGroup = false;
             } else {
-                simd::stdx::where(f.active, color.r) = c.r;
-                simd::stdx::where(f.active, color.g) = c.g;
-                simd::stdx::where(f.active, color.b) = c.b;
-                simd::stdx::where(f.active, color.a) = c.a;
+                color.r = simd::select(f.active, c.r, color.r);
+                color.g = simd::select(f.active, c.g, color.g);
+                color.b = simd::select(f.active, c.b, color.b);
+                color.a = simd::select(f.active, c.a, color.a);
             }
         }
         if (!st.colorWrite) continue;
@@ -744,6 +726,23 @@ size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, c
 inline FloatL Fragments::pixelX() const { return float(x) + 0.5f + detail::laneXf(); }
 inline FloatL Fragments::pixelY() const { return float(y) + 0.5f + detail::laneYf(); }
 
+// The set-up of one pass kept for later passes over the same draws: Rasterizer::drawRetained
+// and prepassVisible fill one, redraw and shadeVisible take it back. The caller owns it and
+// passes it on within the frame; it names what the rasterizer kept by a serial number, not by
+// the draws' address. It stays valid until that rasterizer next sets up geometry (any draw,
+// drawRetained or prepassVisible); a pass given a handle that is no longer valid (or an empty
+// one) sets its draws up again, so it costs time, never a wrong image.
+class RetainedPass {
+public:
+    RetainedPass() = default;  // keeps nothing
+
+private:
+    friend class Rasterizer;
+    uint64_t serial_ = 0;  // the rasterizer's set-up it names; 0: none
+    int width_ = 0, height_ = 0;
+    bool visible_ = false;  // prepassVisible kept the shown triangles
+};
+
 // Runs the geometry stage and then the raster stage of one pass into `fb`. Keeps its binning
 // buffers between calls.
 class Rasterizer {
@@ -753,7 +752,7 @@ public:
     template <FragmentProgram P>
     RasterStats draw(const ThreadPool& pool, std::span<const DrawCall> draws,
                      const PassState& state, const P& program, Framebuffer& fb) {
-        retained_ = {};
+        ++serial_;  // the binned geometry is replaced: earlier handles no longer name it
         RasterStats stats;
         tileFragments_.assign(size_t(fb.tileCount()), 0);
         // The pass runs in waves of kWaveTriangles: set up and bin a wave, rasterize it, go on.
@@ -780,27 +779,29 @@ public:
         return stats;
     }
 
-    // Like draw, but the whole pass is set up in one wave and its binned geometry is kept, so
-    // that redraw() rasterizes the same draws again without the geometry stage: a depth
-    // pre-pass and then a shading pass over the same objects (Forward+, clustered, forward's
-    // --depth-prepass) set up each triangle once. Costs about 136 bytes per set-up triangle
-    // held until the next draw (25 MB for the 205,704-triangle atrium).
+    // Like draw, but the whole pass is set up in one wave and its binned geometry is kept
+    // (`kept` names it), so that redraw() rasterizes the same draws again without the geometry
+    // stage: a depth pre-pass and then a shading pass over the same objects (Forward+,
+    // clustered, forward's --depth-prepass) set up each triangle once. Costs about 136 bytes
+    // per set-up triangle held until the next pass (25 MB for the 205,704-triangle atrium).
     template <FragmentProgram P>
     RasterStats drawRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
-                             const PassState& state, const P& program, Framebuffer& fb) {
-        RasterStats stats = setUpRetained(pool, draws, fb);
+                             const PassState& state, const P& program, Framebuffer& fb,
+                             RetainedPass& kept) {
+        RasterStats stats = setUpRetained(pool, draws, fb, kept);
         rasterizeRetained(pool, state, program, fb, stats);
         return stats;
     }
 
-    // Rasterizes the geometry kept by the last drawRetained of these same draws (unchanged
-    // since, into a frame buffer of the same size) with another state and program; otherwise
-    // it is draw(). setupMs is 0: no triangle is set up again.
+    // Rasterizes the geometry `kept` names (set up by drawRetained or prepassVisible from these
+    // same draws, unchanged since, into a frame buffer of the same size) with another state and
+    // program; setupMs is 0: no triangle is set up again. A handle that is no longer valid
+    // (RetainedPass) makes it draw().
     template <FragmentProgram P>
-    RasterStats redraw(const ThreadPool& pool, std::span<const DrawCall> draws,
-                       const PassState& state, const P& program, Framebuffer& fb) {
-        const Retained want{draws.data(), draws.size(), fb.width(), fb.height(), retained_.visible};
-        if (!(retained_ == want) || draws.empty()) return draw(pool, draws, state, program, fb);
+    RasterStats redraw(const ThreadPool& pool, const RetainedPass& kept,
+                       std::span<const DrawCall> draws, const PassState& state, const P& program,
+                       Framebuffer& fb) {
+        if (!holds(kept, fb) || draws.empty()) return draw(pool, draws, state, program, fb);
         RasterStats stats;
         rasterizeRetained(pool, state, program, fb, stats);
         return stats;
@@ -812,8 +813,8 @@ public:
     // Equal would leave there. shadeVisible() then shades those without walking the triangles
     // again. Memory: 4 bytes per pixel of the padded tiles (3.9 MB at 1280×720), kept.
     RasterStats prepassVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
-                               const PassState& state, Framebuffer& fb) {
-        RasterStats stats = setUpRetained(pool, draws, fb);
+                               const PassState& state, Framebuffer& fb, RetainedPass& kept) {
+        RasterStats stats = setUpRetained(pool, draws, fb, kept);
         if (!detail::referencesFit(binned_)) {
             rasterizeRetained(pool, state, DepthOnlyProgram{}, fb, stats);
             return stats;
@@ -827,36 +828,33 @@ public:
                                              detail::VisibilityRecorder{shown, 0}, fb);
             });
         });
-        retained_.visible = true;
+        kept.visible_ = true;
         return stats;
     }
 
-    // Shades with `program` each pixel's fragment kept by the last prepassVisible of these same
-    // draws (into the same frame buffer, its depth unchanged since), in packed calls
+    // Shades with `program` each pixel's fragment that `kept` names (kept by prepassVisible of
+    // these same draws, into the same frame buffer, its depth unchanged since), in packed calls
     // (PassState::packFragments): what redraw() with depth test Equal, no depth writes and
-    // packing gives, without walking a triangle. Otherwise it is that redraw.
+    // packing gives, without walking a triangle. Otherwise (no visibility kept, or a handle no
+    // longer valid) it is that redraw.
     template <FragmentProgram P>
-    RasterStats shadeVisible(const ThreadPool& pool, std::span<const DrawCall> draws,
-                             const P& program, Framebuffer& fb) {
+    RasterStats shadeVisible(const ThreadPool& pool, const RetainedPass& kept,
+                             std::span<const DrawCall> draws, const P& program, Framebuffer& fb) {
         PassState state;
         state.depthFunc = CompareFunc::Equal;
         state.depthWrite = false;
         state.packFragments = true;
-        Retained want{draws.data(), draws.size(), fb.width(), fb.height(), true};
-        if (!(retained_ == want) || draws.empty()) return redraw(pool, draws, state, program, fb);
+        if (!holds(kept, fb) || !kept.visible_ || draws.empty())
+            return redraw(pool, kept, draws, state, program, fb);
         RasterStats stats;
         overRetained(fb, stats, [&] {
             forEachTile(pool, fb, [&](int tile) {
                 return detail::shadeShown(binned_, tile, state, program, fb,
                                           shown_.data() + size_t(tile) * kPixelsPerTile, true);
-            });
+            }, detail::kFlushesDenormals<P>);
         });
         return stats;
     }
-
-    // Drops the kept geometry (the renderer calls it at the start of each frame: the draws of
-    // a new frame may sit at the same addresses with new vertices).
-    void forgetRetained() { retained_ = {}; }
 
     // Bytes held for the kept visibility (prepassVisible).
     size_t visibilityBytes() const { return shown_.capacity() * sizeof(int32_t); }
@@ -864,17 +862,28 @@ public:
     const BinnedGeometry& binned() const { return binned_; }
 
 private:
-    // The geometry stage of the whole pass in one wave, kept (drawRetained, prepassVisible).
+    // The geometry stage of the whole pass in one wave, kept and named by `kept`
+    // (drawRetained, prepassVisible).
     RasterStats setUpRetained(const ThreadPool& pool, std::span<const DrawCall> draws,
-                              const Framebuffer& fb) {
-        retained_ = {};
+                              const Framebuffer& fb, RetainedPass& kept) {
+        ++serial_;
         RasterStats stats;
         Timer setupTimer;
         projectVertices(pool, draws, fb.width(), fb.height(), binned_);
         setupAndBinRange(pool, draws, 0, totalTriangles(draws), binned_);
         stats.setupMs = setupTimer.elapsedMs();
-        retained_ = {draws.data(), draws.size(), fb.width(), fb.height()};
+        kept = {};
+        kept.serial_ = serial_;
+        kept.width_ = fb.width();
+        kept.height_ = fb.height();
         return stats;
+    }
+
+    // Whether the binned geometry is still the set-up `kept` names, for a frame buffer of fb's
+    // size.
+    bool holds(const RetainedPass& kept, const Framebuffer& fb) const {
+        return kept.serial_ != 0 && kept.serial_ == serial_ && kept.width_ == fb.width() &&
+               kept.height_ == fb.height();
     }
 
     template <FragmentProgram P>
@@ -898,9 +907,12 @@ private:
     }
 
     // tileFn(tile) for every tile, in parallel; its fragment counts add to tileFragments_.
+    // flushDenormals: each worker runs its tiles under simd::FlushDenormals.
     template <class TileFn>
-    void forEachTile(const ThreadPool& pool, const Framebuffer& fb, const TileFn& tileFn) {
+    void forEachTile(const ThreadPool& pool, const Framebuffer& fb, const TileFn& tileFn,
+                     bool flushDenormals = false) {
         pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+            const simd::FlushDenormals ftz(flushDenormals);
             for (int64_t tile = begin; tile < end; ++tile)
                 tileFragments_[size_t(tile)] += tileFn(int(tile));
         });
@@ -914,22 +926,15 @@ private:
             if (detail::runsPacked(binned_, state))
                 return forEachTile(pool, fb, [&](int tile) {
                     return detail::rasterizeTilePacked(binned_, tile, state, program, fb);
-                });
-        forEachTile(pool, fb,
-                    [&](int tile) { return detail::rasterizeTile(binned_, tile, state, program, fb); });
+                }, detail::kFlushesDenormals<P>);
+        forEachTile(pool, fb, [&](int tile) {
+            return detail::rasterizeTile(binned_, tile, state, program, fb);
+        }, detail::kFlushesDenormals<P>);
     }
 
-    // What the kept geometry was set up from.
-    struct Retained {
-        const DrawCall* draws = nullptr;
-        size_t count = 0;
-        int width = 0, height = 0;
-        bool visible = false;  // prepassVisible kept the shown triangles in shown_
-        bool operator==(const Retained&) const = default;
-    };
     BinnedGeometry binned_;
     AlignedVector<int32_t> shown_;  // prepassVisible: per pixel, tile by tile
-    Retained retained_;
+    uint64_t serial_ = 0;           // counts the set-ups of binned_ (RetainedPass)
     std::vector<size_t> tileFragments_;
 };
 
