@@ -46,7 +46,7 @@ void worldPositionsAndNormals(const Mat4f& w, const Mat4f& nm, const Mesh& mesh,
         FloatH nz = nm.m[2][0] * qx + nm.m[2][1] * qy + nm.m[2][2] * qz;
         // normalize(): the zero vector stays zero.
         const FloatH len2 = nx * nx + ny * ny + nz * nz;
-        const FloatH inv = FloatH(1.0f) / simd::stdx::sqrt(len2);
+        const FloatH inv = FloatH(1.0f) / simd::sqrt(len2);
         const auto positive = len2 > FloatH(0.0f);
         nx = simd::select(positive, nx * inv, FloatH(0.0f));
         ny = simd::select(positive, ny * inv, FloatH(0.0f));
