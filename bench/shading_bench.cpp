@@ -37,8 +37,8 @@
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "shading/fast_math.h"
-#include "simd/float_mode.h"
 #include "shading/illumination.h"
+#include "simd/float_mode.h"
 
 using namespace lucerna;
 using namespace lucerna::shading;

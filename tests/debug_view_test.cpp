@@ -91,8 +91,8 @@ TEST(DebugViewTable, ColumnsAgreeWithTheCategories) {
 TEST(DebugViewTable, ValidateEnforcesWhatTheTableSays) {
     for (const DebugViewInfo& v : kDebugViews) {
         for (PipelineKind pipeline : kPipelines) {
-            for (ShadingMode shading : {ShadingMode::Flat, ShadingMode::Gouraud,
-                                        ShadingMode::Phong}) {
+            for (ShadingMode shading :
+                 {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong}) {
                 RenderSettings s;
                 s.view = v.view;
                 s.pipeline = pipeline;

@@ -45,9 +45,14 @@ Fog makeFog(Fog::Mode mode, float start = 0.0f, float end = 100.0f, float densit
 double openglFog(const Fog& fog, double c) {
     double f = 1.0;
     switch (fog.mode) {
-        case Fog::Mode::None: return 1.0;
-        case Fog::Mode::Linear: f = (fog.end - c) / (double(fog.end) - fog.start); break;
-        case Fog::Mode::Exponential: f = std::exp(-double(fog.density) * c); break;
+        case Fog::Mode::None:
+            return 1.0;
+        case Fog::Mode::Linear:
+            f = (fog.end - c) / (double(fog.end) - fog.start);
+            break;
+        case Fog::Mode::Exponential:
+            f = std::exp(-double(fog.density) * c);
+            break;
         case Fog::Mode::Exponential2: {
             const double dc = double(fog.density) * c;
             f = std::exp(-dc * dc);
@@ -61,10 +66,12 @@ FloatL lanesOf(const std::vector<float>& v, size_t first) {
     return FloatL([&](auto i) { return v[first + size_t(i)]; });
 }
 
-bool inUnit(float f) { return std::isfinite(f) && f >= 0.0f && f <= 1.0f; }
+bool inUnit(float f) {
+    return std::isfinite(f) && f >= 0.0f && f <= 1.0f;
+}
 
-const std::vector<Fog::Mode> kModes = {Fog::Mode::None, Fog::Mode::Linear,
-                                       Fog::Mode::Exponential, Fog::Mode::Exponential2};
+const std::vector<Fog::Mode> kModes = {Fog::Mode::None, Fog::Mode::Linear, Fog::Mode::Exponential,
+                                       Fog::Mode::Exponential2};
 
 }  // namespace
 
@@ -73,8 +80,7 @@ const std::vector<Fog::Mode> kModes = {Fog::Mode::None, Fog::Mode::Linear,
 
 TEST(Fog, NoneIsOne) {
     const Fog fog = makeFog(Fog::Mode::None);
-    for (float z : {0.0f, 1.0f, 50.0f, 1e30f, kInf, -5.0f})
-        EXPECT_EQ(fogFactor(fog, z), 1.0f) << z;
+    for (float z : {0.0f, 1.0f, 50.0f, 1e30f, kInf, -5.0f}) EXPECT_EQ(fogFactor(fog, z), 1.0f) << z;
 }
 
 TEST(Fog, LinearMatchesClosedFormAndOpenGL) {
@@ -117,9 +123,9 @@ TEST(Fog, LinearStartEqualsEndIsAStepAtStart) {
 TEST(Fog, ExponentialKnownValues) {
     const Fog fog = makeFog(Fog::Mode::Exponential, 0, 0, 0.5f);
     EXPECT_EQ(fogFactor(fog, 0.0f), 1.0f);
-    EXPECT_NEAR(fogFactor(fog, 2.0f), 0.36787944, 1e-7);     // e^−1
-    EXPECT_NEAR(fogFactor(fog, 4.0f), 0.13533528, 1e-7);     // e^−2
-    EXPECT_NEAR(fogFactor(fog, 1.3862944f), 0.5, 1e-7);      // ln 4 · 0.5 = ln 2
+    EXPECT_NEAR(fogFactor(fog, 2.0f), 0.36787944, 1e-7);  // e^−1
+    EXPECT_NEAR(fogFactor(fog, 4.0f), 0.13533528, 1e-7);  // e^−2
+    EXPECT_NEAR(fogFactor(fog, 1.3862944f), 0.5, 1e-7);   // ln 4 · 0.5 = ln 2
     for (float z : {0.1f, 1.0f, 7.5f, 30.0f})
         EXPECT_NEAR(fogFactor(fog, z), openglFog(fog, z), 1e-7) << z;
     EXPECT_EQ(fogFactor(fog, 1e30f), 0.0f);
@@ -128,9 +134,9 @@ TEST(Fog, ExponentialKnownValues) {
 TEST(Fog, ExponentialSquaredKnownValues) {
     const Fog fog = makeFog(Fog::Mode::Exponential2, 0, 0, 0.5f);
     EXPECT_EQ(fogFactor(fog, 0.0f), 1.0f);
-    EXPECT_NEAR(fogFactor(fog, 2.0f), 0.36787944, 1e-7);     // e^−1
-    EXPECT_NEAR(fogFactor(fog, 4.0f), 0.018315639, 1e-8);    // e^−4
-    EXPECT_NEAR(fogFactor(fog, 1.6651092f), 0.5, 1e-7);      // (0.5z)² = ln 2
+    EXPECT_NEAR(fogFactor(fog, 2.0f), 0.36787944, 1e-7);   // e^−1
+    EXPECT_NEAR(fogFactor(fog, 4.0f), 0.018315639, 1e-8);  // e^−4
+    EXPECT_NEAR(fogFactor(fog, 1.6651092f), 0.5, 1e-7);    // (0.5z)² = ln 2
     for (float z : {0.1f, 1.0f, 3.3f, 6.0f})
         EXPECT_NEAR(fogFactor(fog, z), openglFog(fog, z), 1e-7) << z;
     EXPECT_EQ(fogFactor(fog, 1e20f), 0.0f);  // (d·z)² overflows to ∞: f = 0, not NaN
@@ -266,13 +272,13 @@ TEST(Fog, LanesMatchScalarReference) {
 }
 
 TEST(Fog, NeverNaNOnDegenerateInput) {
-    const std::vector<float> distances = {0.0f, -0.0f, 1e-40f, 1.0f, 1e20f, 3e38f, kInf,
-                                          -1.0f, -kInf, kNaN};
+    const std::vector<float> distances = {0.0f,  -0.0f, 1e-40f, 1.0f,  1e20f,
+                                          3e38f, kInf,  -1.0f,  -kInf, kNaN};
     struct Params {
         float start, end, density;
     };
     const std::vector<Params> params = {
-        {0, 100, 0.02f},  {20, 20, 0},       {30, 10, 1},     {-3e38f, 3e38f, 1e30f},
+        {0, 100, 0.02f},   {20, 20, 0},        {30, 10, 1},      {-3e38f, 3e38f, 1e30f},
         {0, 1e-40f, kInf}, {kNaN, kNaN, kNaN}, {0, kInf, -kInf}, {-kInf, kInf, 1e-40f},
     };
     for (Fog::Mode mode : kModes) {
@@ -284,8 +290,7 @@ TEST(Fog, NeverNaNOnDegenerateInput) {
                 const float l = fogFactor(fog, FloatL(z))[kLanes - 1];
                 EXPECT_TRUE(inUnit(s) && inUnit(r) && inUnit(l))
                     << "mode " << int(mode) << " start " << p.start << " end " << p.end
-                    << " density " << p.density << " z " << z << ": " << s << " " << r << " "
-                    << l;
+                    << " density " << p.density << " z " << z << ": " << s << " " << r << " " << l;
             }
         }
     }
@@ -390,9 +395,8 @@ TEST(ToneMap, NeverNaN) {
             for (float exposure : {1.0f, exposureScale(64.0f), exposureScale(-64.0f)}) {
                 const float s = toneMap(op, x, exposure);
                 const float l = toneMap(op, FloatL(x), FloatL(exposure))[5];
-                EXPECT_TRUE(inUnit(s) && inUnit(l))
-                    << toString(op) << " x " << x << " exposure " << exposure << ": " << s << " "
-                    << l;
+                EXPECT_TRUE(inUnit(s) && inUnit(l)) << toString(op) << " x " << x << " exposure "
+                                                    << exposure << ": " << s << " " << l;
             }
         }
         EXPECT_EQ(toneMap(op, kInf, 1.0f), 1.0f) << toString(op);
@@ -409,8 +413,9 @@ TEST(ToneMap, PlanesAreTheCurvesAndNonFiniteValuesBecomeZeroAndAreCounted) {
     for (ToneMap op : {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces})
         for (int bad : {-1, 0, 7, kCount - 1}) {
             // simd::load and store want aligned lanes.
-            AlignedVector<float> in[4] = {AlignedVector<float>(kCount), AlignedVector<float>(kCount),
-                                          AlignedVector<float>(kCount), AlignedVector<float>(kCount)};
+            AlignedVector<float> in[4] = {
+                AlignedVector<float>(kCount), AlignedVector<float>(kCount),
+                AlignedVector<float>(kCount), AlignedVector<float>(kCount)};
             AlignedVector<float> out[4] = {in[0], in[1], in[2], in[3]};
             for (int c = 0; c < 4; ++c) {
                 for (float& v : in[c]) v = rng.uniform(0.0f, 3.0f);
@@ -438,9 +443,9 @@ TEST(ToneMap, PlanesAreTheCurvesAndNonFiniteValuesBecomeZeroAndAreCounted) {
 }
 
 TEST(ToneMap, Names) {
-    for (const auto& [op, name] : {std::pair{ToneMap::Clamp, "clamp"},
-                                   std::pair{ToneMap::Reinhard, "reinhard"},
-                                   std::pair{ToneMap::Aces, "aces"}}) {
+    for (const auto& [op, name] :
+         {std::pair{ToneMap::Clamp, "clamp"}, std::pair{ToneMap::Reinhard, "reinhard"},
+          std::pair{ToneMap::Aces, "aces"}}) {
         EXPECT_EQ(parseEnum<ToneMap>(name), op);
         EXPECT_STREQ(toString(op), name);
     }

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -478,8 +478,8 @@ TEST(Tiled, RasterizingTwiceGivesTheSameImage) {
     addTransparentObjects(scene);
     const Scene demo = makeBuiltinScene("demo");
     for (const Scene* sc : {static_cast<const Scene*>(&scene), &demo})
-        for (PipelineKind kind : {PipelineKind::ForwardPlus, PipelineKind::Clustered,
-                                  PipelineKind::Forward}) {
+        for (PipelineKind kind :
+             {PipelineKind::ForwardPlus, PipelineKind::Clustered, PipelineKind::Forward}) {
             RenderSettings s = settingsFor(kind, 250, 141);
             s.forward.depthPrepass = true;
             Renderer r(2);

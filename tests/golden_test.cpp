@@ -1,6 +1,7 @@
 // Golden images (DESIGN §6): the demo scene's views, the shading frequencies, each light type and
-// each fog mode; small renders compared with tests/golden/*.png. Tolerance: at most 0.1% of pixels may differ by more than 2/255.
-// Approve new goldens with tools/approve-goldens after looking at them.
+// each fog mode; small renders compared with tests/golden/*.png. Tolerance: at most 0.1% of pixels
+// may differ by more than 2/255. Approve new goldens with tools/approve-goldens after looking at
+// them.
 #include <gtest/gtest.h>
 
 #include "render/renderer.h"
@@ -22,16 +23,21 @@ void expectGolden(const char* scene, DebugView view, const std::string& name,
     s.view = view;
     s.shading = shading;
     Frame f = r.render(makeBuiltinScene(scene), s);
-    test::GoldenResult g =
-        test::compareWithGolden(f.image, name, {2, 0.001}, f.encoding);
+    test::GoldenResult g = test::compareWithGolden(f.image, name, {2, 0.001}, f.encoding);
     EXPECT_TRUE(g.passed) << g.message;
 }
 
 }  // namespace
 
-TEST(Golden, DemoDepth) { expectGolden("demo", DebugView::Depth, "demo_depth"); }
-TEST(Golden, DemoNormal) { expectGolden("demo", DebugView::Normal, "demo_normal"); }
-TEST(Golden, DemoPrimitiveId) { expectGolden("demo", DebugView::PrimitiveId, "demo_primitive_id"); }
+TEST(Golden, DemoDepth) {
+    expectGolden("demo", DebugView::Depth, "demo_depth");
+}
+TEST(Golden, DemoNormal) {
+    expectGolden("demo", DebugView::Normal, "demo_normal");
+}
+TEST(Golden, DemoPrimitiveId) {
+    expectGolden("demo", DebugView::PrimitiveId, "demo_primitive_id");
+}
 
 // The illumination model at each shading frequency: three spheres over a plane.
 TEST(Golden, SpheresFlat) {
@@ -43,7 +49,9 @@ TEST(Golden, SpheresGouraud) {
 TEST(Golden, SpheresPhong) {
     expectGolden("spheres", DebugView::Shaded, "spheres_phong", ShadingMode::Phong);
 }
-TEST(Golden, DemoShaded) { expectGolden("demo", DebugView::Shaded, "demo_shaded"); }
+TEST(Golden, DemoShaded) {
+    expectGolden("demo", DebugView::Shaded, "demo_shaded");
+}
 
 // ---------------------------------------------------------------------------------------------
 // One golden per light type and per fog mode: a sphere, a box and a torus on a plane,
@@ -54,9 +62,12 @@ Scene stage() {
     Scene s;
     s.ambient = Color3f{0.03f};
     s.background = {0.02f, 0.02f, 0.03f};
-    const int floor = s.addMaterial(makePhongMaterial("floor", {0.6f, 0.6f, 0.6f}, Color3f{0.1f}, 16.0f));
-    const int red = s.addMaterial(makePhongMaterial("red", {0.7f, 0.1f, 0.08f}, Color3f{0.7f}, 64.0f));
-    const int blue = s.addMaterial(makePhongMaterial("blue", {0.1f, 0.2f, 0.7f}, Color3f{0.3f}, 16.0f));
+    const int floor =
+        s.addMaterial(makePhongMaterial("floor", {0.6f, 0.6f, 0.6f}, Color3f{0.1f}, 16.0f));
+    const int red =
+        s.addMaterial(makePhongMaterial("red", {0.7f, 0.1f, 0.08f}, Color3f{0.7f}, 64.0f));
+    const int blue =
+        s.addMaterial(makePhongMaterial("blue", {0.1f, 0.2f, 0.7f}, Color3f{0.3f}, 16.0f));
     s.addObject(s.addMesh(makePlane(12.0f, 24)), floor, Mat4f::identity(), "floor");
     s.addObject(s.addMesh(makeSphere(0.7f, 48, 24)), red, translate({0.6f, 0.7f, 0}), "sphere");
     s.addObject(s.addMesh(makeBox({0.9f, 0.9f, 0.9f})), blue,
@@ -100,7 +111,8 @@ Scene stageWithPointLight() {
 
 TEST(Golden, LightDirectional) {
     Scene s = stage();
-    s.lights.push_back(light(DirectionalLight{normalize(Vec3f{-0.5f, -1.0f, -0.4f})}, {1, 0.95f, 0.9f}, 1.0f));
+    s.lights.push_back(
+        light(DirectionalLight{normalize(Vec3f{-0.5f, -1.0f, -0.4f})}, {1, 0.95f, 0.9f}, 1.0f));
     expectStageGolden(s, "light_directional");
 }
 TEST(Golden, LightPointWithRange) {
@@ -180,8 +192,12 @@ Scene foggy(Fog::Mode mode, Fog::Distance distance = Fog::Distance::Plane) {
     return s;
 }
 }  // namespace
-TEST(Golden, FogLinear) { expectStageGolden(foggy(Fog::Mode::Linear), "fog_linear"); }
-TEST(Golden, FogExponential) { expectStageGolden(foggy(Fog::Mode::Exponential), "fog_exp"); }
+TEST(Golden, FogLinear) {
+    expectStageGolden(foggy(Fog::Mode::Linear), "fog_linear");
+}
+TEST(Golden, FogExponential) {
+    expectStageGolden(foggy(Fog::Mode::Exponential), "fog_exp");
+}
 TEST(Golden, FogExponentialSquared) {
     expectStageGolden(foggy(Fog::Mode::Exponential2), "fog_exp2");
 }

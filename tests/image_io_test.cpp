@@ -202,7 +202,8 @@ TEST(SrgbEncoding, MatchesTheTransferFunctionEverywhere) {
     for (int i = 0; i < n; ++i) {
         const double x = 255.0 * double(linearToSrgb(sweep.at(i, 0).x));
         if (std::abs(x - std::floor(x) - 0.5) < 1e-3) continue;  // at a boundary
-        ASSERT_EQ(int(s[size_t(i) * 4]), int(std::lround(std::min(x, 255.0)))) << "v " << sweep.at(i, 0).x;
+        ASSERT_EQ(int(s[size_t(i) * 4]), int(std::lround(std::min(x, 255.0))))
+            << "v " << sweep.at(i, 0).x;
         ++checked;
     }
     EXPECT_GT(checked, n * 99 / 100);

@@ -28,10 +28,16 @@ Scene floorScene() {
     s.cameras.push_back(screen_fixture::perspectiveCamera({3.0f, 4.0f, 5.0f}, {0, 0.3f, 0}));
     return s;
 }
-Scene boxOnPlane() { return screen_fixture::withBox(floorScene()); }
-Scene spheresOverPlane() { return screen_fixture::withSpheres(floorScene(), 48, 24); }
+Scene boxOnPlane() {
+    return screen_fixture::withBox(floorScene());
+}
+Scene spheresOverPlane() {
+    return screen_fixture::withSpheres(floorScene(), 48, 24);
+}
 // A torus tilted towards the light shadows its own inner side and the floor.
-Scene torusOnPlane() { return screen_fixture::withTorus(floorScene(), 0.9f, 60.0f); }
+Scene torusOnPlane() {
+    return screen_fixture::withTorus(floorScene(), 0.9f, 60.0f);
+}
 
 struct MaskCase {
     const char* name;
@@ -115,14 +121,16 @@ TEST_P(IzbMask, MatchesRayTracedHardShadow) {
     screen_fixture::writeMask(std::string("izb_") + c.name, pass.samples, mask, &truth);
     const screen_fixture::Comparison cmp = screen_fixture::compare(pass.samples, mask, truth);
     size_t shadowed = 0;
-    for (size_t i = 0; i < truth.size(); ++i) shadowed += pass.samples.covered[i] && truth[i] < 0.5f;
+    for (size_t i = 0; i < truth.size(); ++i)
+        shadowed += pass.samples.covered[i] && truth[i] < 0.5f;
     // The scene has a shadow to get right, and the IZB did work on it.
     EXPECT_GT(shadowed, cmp.covered / 50) << c.name;
     EXPECT_GT(izb.counters().tests, 0);
-    std::printf("%s: %zu of %zu covered pixels differ (%zu off an edge), %zu shadowed; %lld "
-                "tests, %lld triangle-cells\n",
-                c.name, cmp.differ, cmp.covered, cmp.offEdge, shadowed,
-                (long long)izb.counters().tests, (long long)izb.counters().triangleCells);
+    std::printf(
+        "%s: %zu of %zu covered pixels differ (%zu off an edge), %zu shadowed; %lld "
+        "tests, %lld triangle-cells\n",
+        c.name, cmp.differ, cmp.covered, cmp.offEdge, shadowed, (long long)izb.counters().tests,
+        (long long)izb.counters().triangleCells);
     EXPECT_LE(cmp.fraction(), 0.0005) << c.name << ": " << cmp.differ << " of " << cmp.covered;
     EXPECT_EQ(cmp.offEdge, 0u) << c.name;
 }
@@ -291,6 +299,7 @@ TEST(Golden, ShadowTechniquesBox) {
 TEST(Golden, IzbBox) {
     Renderer r(2);
     const Frame f = r.render(litBox(), renderSettings(ShadowTechnique::Izb, PipelineKind::Forward));
-    const test::GoldenResult g = test::compareWithGolden(f.image, "izb_box", {2, 0.001}, f.encoding);
+    const test::GoldenResult g =
+        test::compareWithGolden(f.image, "izb_box", {2, 0.001}, f.encoding);
     EXPECT_TRUE(g.passed) << g.message;
 }

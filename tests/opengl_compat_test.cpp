@@ -17,9 +17,9 @@
 // triangle's edges may differ by a pixel (each rasterizer snaps vertices to its own sub-pixel
 // grid), interiors may not. The mask must hold at least kMinInteriorFraction of the pixels the
 // objects cover, so the test cannot pass on an empty comparison.
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,7 +43,9 @@ using namespace lucerna;
 // it creates in each OSMesaMakeCurrent, and state-tracker bookkeeping, past
 // OSMesaDestroyContext until exit (a minimal create / make current / destroy program shows the
 // same leaks). Allocations made inside libOSMesa are suppressed; everything else is checked.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:libOSMesa.so\n";
+}
 
 namespace {
 
@@ -165,12 +167,14 @@ void loadMatrix(const Mat4f& m) {
 
 void setColor(GLenum face, GLenum name, Color3f c, GLenum light = 0) {
     const float v[4] = {c.x, c.y, c.z, 1.0f};
-    if (light) glLightfv(light, name, v);
-    else glMaterialfv(face, name, v);
+    if (light)
+        glLightfv(light, name, v);
+    else
+        glMaterialfv(face, name, v);
 }
 
 struct GlImage {
-    Image image;       // RGB from GL; alpha 1 where GL covered the pixel, 0 elsewhere
+    Image image;  // RGB from GL; alpha 1 where GL covered the pixel, 0 elsewhere
     bool ok = false;
     std::string error;
 };
@@ -344,10 +348,14 @@ std::vector<bool> interiorMask(const Image& ids, const Image& gl, size_t& covere
 
 const char* fogName(Fog::Mode mode) {
     switch (mode) {
-        case Fog::Mode::None: return "nofog";
-        case Fog::Mode::Linear: return "linear";
-        case Fog::Mode::Exponential: return "exp";
-        case Fog::Mode::Exponential2: return "exp2";
+        case Fog::Mode::None:
+            return "nofog";
+        case Fog::Mode::Linear:
+            return "linear";
+        case Fog::Mode::Exponential:
+            return "exp";
+        case Fog::Mode::Exponential2:
+            return "exp2";
     }
     return "?";
 }
@@ -402,11 +410,11 @@ Comparison compare(const Scene& scene, const RenderSettings& settings, const std
                 result.maxDifference8 = std::max(result.maxDifference8, std::abs(l8 - g8));
             }
         }
-    std::printf("%s: max |Lucerna - GL| = %.6f (%.3f/255) float, %d/255 8-bit, over %zu interior "
-                "pixels (%.0f%% of %zu covered)\n",
-                name.c_str(), double(result.maxDifference), double(result.maxDifference) * 255.0,
-                result.maxDifference8, result.compared, 100.0 * result.fraction(),
-                result.covered);
+    std::printf(
+        "%s: max |Lucerna - GL| = %.6f (%.3f/255) float, %d/255 8-bit, over %zu interior "
+        "pixels (%.0f%% of %zu covered)\n",
+        name.c_str(), double(result.maxDifference), double(result.maxDifference) * 255.0,
+        result.maxDifference8, result.compared, 100.0 * result.fraction(), result.covered);
     if ((writeOnFailure && !result.withinTolerance()) || std::getenv("LUCERNA_WRITE_IMAGES")) {
         writeImage(test::testOutputPath(name + "-lucerna.png"), lucerna.image, Encoding::Linear);
         writeImage(test::testOutputPath(name + "-gl.png"), gl.image, Encoding::Linear);
@@ -429,14 +437,16 @@ void expectMatch(ShadingMode shading, Fog::Mode fog, int floorDivisions = 12) {
     EXPECT_GT(r.compared, size_t(kWidth) * kHeight / 3) << name;
     const Vec4f a = r.worstLucerna, b = r.worstGl;
     EXPECT_LE(r.maxDifference, kTolerance)
-        << name << ": worst pixel (" << r.worstX << ", " << r.worstY << "): Lucerna " << a.x
-        << " " << a.y << " " << a.z << ", GL " << b.x << " " << b.y << " " << b.z;
+        << name << ": worst pixel (" << r.worstX << ", " << r.worstY << "): Lucerna " << a.x << " "
+        << a.y << " " << a.z << ", GL " << b.x << " " << b.y << " " << b.z;
     EXPECT_LE(r.maxDifference8, kTolerance8) << name;
 }
 
 }  // namespace
 
-TEST(OpenGLCompat, GouraudLighting) { expectMatch(ShadingMode::Gouraud, Fog::Mode::None); }
+TEST(OpenGLCompat, GouraudLighting) {
+    expectMatch(ShadingMode::Gouraud, Fog::Mode::None);
+}
 // Both interpolate colours perspective-correctly (GL 2.1 §3.5.1; PERSPECTIVE_CORRECTION_HINT
 // would let GL interpolate colours affinely, Mesa never does): two floor triangles spanning
 // eye depths 2.5 to 13 under the point light. The test first shows that affine interpolation
@@ -458,10 +468,11 @@ TEST(OpenGLCompat, GouraudLargeTriangles) {
             w[k] = clip.w;
             screen[k] = {(clip.x / clip.w * 0.5f + 0.5f) * kWidth,
                          (0.5f - clip.y / clip.w * 0.5f) * kHeight, 0.0f};
-            const shading::SurfacePoint s{p, {0, 1, 0}, normalize(camera.eye - p), m.ambient,
-                                          m.diffuse, m.specular, m.emission, m.shininess};
-            const Color3f c = shading::shadeScalar(s, scene.ambient, lights, SpecularModel::Blinn)
-                                  .total();
+            const shading::SurfacePoint s{p,          {0, 1, 0},  normalize(camera.eye - p),
+                                          m.ambient,  m.diffuse,  m.specular,
+                                          m.emission, m.shininess};
+            const Color3f c =
+                shading::shadeScalar(s, scene.ambient, lights, SpecularModel::Blinn).total();
             color[k] = min(max(c, Color3f(0.0f)), Color3f(1.0f));
         }
         const auto edge = [](Vec3f a, Vec3f b, float x, float y) {
@@ -479,8 +490,8 @@ TEST(OpenGLCompat, GouraudLargeTriangles) {
                 const Vec3f perspective =
                     (color[0] * q0 + color[1] * q1 + color[2] * q2) * (1.0f / sum);
                 const Vec3f affine = color[0] * l0 + color[1] * l1 + color[2] * l2;
-                affineError = std::max(affineError, maxComponent(max(perspective - affine,
-                                                                     affine - perspective)));
+                affineError = std::max(
+                    affineError, maxComponent(max(perspective - affine, affine - perspective)));
             }
     }
     std::printf("affine instead of perspective-correct colour interpolation: up to %.2f/255\n",
@@ -488,13 +499,27 @@ TEST(OpenGLCompat, GouraudLargeTriangles) {
     EXPECT_GT(affineError, 4.0f / 255.0f);
     expectMatch(ShadingMode::Gouraud, Fog::Mode::None, 1);
 }
-TEST(OpenGLCompat, FlatLighting) { expectMatch(ShadingMode::Flat, Fog::Mode::None); }
-TEST(OpenGLCompat, GouraudLinearFog) { expectMatch(ShadingMode::Gouraud, Fog::Mode::Linear); }
-TEST(OpenGLCompat, GouraudExpFog) { expectMatch(ShadingMode::Gouraud, Fog::Mode::Exponential); }
-TEST(OpenGLCompat, GouraudExp2Fog) { expectMatch(ShadingMode::Gouraud, Fog::Mode::Exponential2); }
-TEST(OpenGLCompat, FlatLinearFog) { expectMatch(ShadingMode::Flat, Fog::Mode::Linear); }
-TEST(OpenGLCompat, FlatExpFog) { expectMatch(ShadingMode::Flat, Fog::Mode::Exponential); }
-TEST(OpenGLCompat, FlatExp2Fog) { expectMatch(ShadingMode::Flat, Fog::Mode::Exponential2); }
+TEST(OpenGLCompat, FlatLighting) {
+    expectMatch(ShadingMode::Flat, Fog::Mode::None);
+}
+TEST(OpenGLCompat, GouraudLinearFog) {
+    expectMatch(ShadingMode::Gouraud, Fog::Mode::Linear);
+}
+TEST(OpenGLCompat, GouraudExpFog) {
+    expectMatch(ShadingMode::Gouraud, Fog::Mode::Exponential);
+}
+TEST(OpenGLCompat, GouraudExp2Fog) {
+    expectMatch(ShadingMode::Gouraud, Fog::Mode::Exponential2);
+}
+TEST(OpenGLCompat, FlatLinearFog) {
+    expectMatch(ShadingMode::Flat, Fog::Mode::Linear);
+}
+TEST(OpenGLCompat, FlatExpFog) {
+    expectMatch(ShadingMode::Flat, Fog::Mode::Exponential);
+}
+TEST(OpenGLCompat, FlatExp2Fog) {
+    expectMatch(ShadingMode::Flat, Fog::Mode::Exponential2);
+}
 
 // The comparison can fail: undo one setting of the preset at a time and it must (so each
 // setting is needed, and the scenes exercise it).
@@ -524,10 +549,10 @@ TEST(OpenGLCompat, EachPresetSettingIsNeeded) {
     for (const Case& c : cases) {
         RenderSettings settings = presetSettings(c.shading);
         c.undo(settings);
-        const Comparison r = compare(makeTestScene(c.fog), settings,
-                                     std::string("opengl-without-") + c.name, false);
-        EXPECT_FALSE(r.withinTolerance()) << "without the preset's " << c.name
-                                          << " Lucerna still matches OpenGL";
+        const Comparison r =
+            compare(makeTestScene(c.fog), settings, std::string("opengl-without-") + c.name, false);
+        EXPECT_FALSE(r.withinTolerance())
+            << "without the preset's " << c.name << " Lucerna still matches OpenGL";
     }
 }
 

@@ -16,7 +16,9 @@ namespace {
 constexpr int kSize = 256;
 constexpr double kMaxMismatch = 0.0005;
 
-Scene floorScene() { return shadowFloor(0.0f, 4); }
+Scene floorScene() {
+    return shadowFloor(0.0f, 4);
+}
 
 // Samples restricted to the floor (y = 0, normal up): the only receiver.
 shadows::CameraSamples floorOnly(const shadows::CameraSamples& s) {
@@ -66,8 +68,8 @@ TEST(PlanarShadows, ProjectionMatrixInClosedForm) {
     const Vec4f floor{0, 1, 0, 0};  // y = 0
     // Point light at (0, 4, 0): (1, 2, 0) projects to (2, 0, 0), (1, 3, -1) to (4, 0, -4).
     const Mat4f m = shadows::planarProjection(floor, {0, 4, 0, 1});
-    for (auto [in, want] : {std::pair{Vec3f{1, 2, 0}, Vec3f{2, 0, 0}},
-                            std::pair{Vec3f{1, 3, -1}, Vec3f{4, 0, -4}}}) {
+    for (auto [in, want] :
+         {std::pair{Vec3f{1, 2, 0}, Vec3f{2, 0, 0}}, std::pair{Vec3f{1, 3, -1}, Vec3f{4, 0, -4}}}) {
         const Vec4f p = m * Vec4f{in.x, in.y, in.z, 1};
         EXPECT_NEAR(p.x / p.w, want.x, 1e-5f);
         EXPECT_NEAR(p.y / p.w, want.y, 1e-5f);
@@ -119,8 +121,8 @@ TEST(PlanarShadows, BoxOnPlaneMatchesRayTracedOnThePlane) {
 TEST(PlanarShadows, CastersBelowThePlaneOrAboveTheLightCastNothing) {
     Scene scene = floorScene();
     const int box = scene.addMesh(makeBox({1, 1, 1}));
-    scene.addObject(box, 0, translate({0.3f, -1.5f, 0}), "below");       // under the floor
-    scene.addObject(box, 0, translate({0.8f, 4.0f, 0.5f}), "above");      // above the light
+    scene.addObject(box, 0, translate({0.3f, -1.5f, 0}), "below");    // under the floor
+    scene.addObject(box, 0, translate({0.8f, 4.0f, 0.5f}), "above");  // above the light
     scene.lights = {point({0.5f, 2.5f, 0.3f})};
     const Result r = run(scene, "nothing-cast", perspectiveCamera({2, 6, 4}, {0, 0, 0}));
     EXPECT_EQ(r.shadowed, 0u);

@@ -100,8 +100,10 @@ TEST(FillRule, JitteredGridCoversEveryPixelExactlyOnce) {
         for (int i = 0; i < n; ++i) {
             uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
             // Alternate the diagonal so both edge directions occur.
-            if ((i + j) % 2) m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
-            else m.indices.insert(m.indices.end(), {a, c, d, a, d, b});
+            if ((i + j) % 2)
+                m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+            else
+                m.indices.insert(m.indices.end(), {a, c, d, a, d, b});
         }
     ThreadPool pool(2);
     DrawCall d = m.draw();
@@ -201,8 +203,11 @@ TEST(Clipping, TriangleCrossingTheNearPlaneMatchesRayCasting) {
                 float t = -eye.y / dir.y;
                 Vec3f q = eye + dir * t;
                 float viewZ = -viewFromWorld.point(q).z;
-                auto side = [&](Vec3f a, Vec3f b) { return (b.x - a.x) * (q.z - a.z) - (b.z - a.z) * (q.x - a.x); };
-                float s0 = side(tri[0], tri[1]), s1 = side(tri[1], tri[2]), s2 = side(tri[2], tri[0]);
+                auto side = [&](Vec3f a, Vec3f b) {
+                    return (b.x - a.x) * (q.z - a.z) - (b.z - a.z) * (q.x - a.x);
+                };
+                float s0 = side(tri[0], tri[1]), s1 = side(tri[1], tri[2]),
+                      s2 = side(tri[2], tri[0]);
                 bool inside = (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
                 hit = inside && viewZ >= zNear && viewZ <= zFar;
             }
@@ -236,11 +241,11 @@ TEST(Clipping, LongTrianglesCutByTheNearPlaneInterpolateOnThePixelRay) {
     // sub-triangle put it up to pixels away; the homogeneous planes keep it within 1e-3 pixel.
     const int w = 1280, h = 720;
     const Vec3f eye{0.3f, 1.7f, 0};
-    const Mat4f clipFromWorld = perspective(60, float(w) / h, 0.05f, 500) *
-                                lookAt(eye, {1.1f, 1.2f, -10}, {0, 1, 0});
-    std::vector<Vec3f> positions = {{-40, 0, 60},   {40, 0, 60},    {0, 0, -400},   // floor
-                                    {-3, -1, 80},   {-3, -1, -300}, {-3, 30, -300},  // wall
-                                    {30, 9, 70},    {-30, 9, 70},   {0, 9, -250}};   // ceiling
+    const Mat4f clipFromWorld =
+        perspective(60, float(w) / h, 0.05f, 500) * lookAt(eye, {1.1f, 1.2f, -10}, {0, 1, 0});
+    std::vector<Vec3f> positions = {{-40, 0, 60}, {40, 0, 60},    {0, 0, -400},    // floor
+                                    {-3, -1, 80}, {-3, -1, -300}, {-3, 30, -300},  // wall
+                                    {30, 9, 70},  {-30, 9, 70},   {0, 9, -250}};   // ceiling
     std::vector<uint32_t> indices = {0, 1, 2, 3, 4, 5, 6, 7, 8};
     ThreadPool pool(2);
     ClipVertices cv;
@@ -274,10 +279,10 @@ TEST(Clipping, LongTrianglesCutByTheNearPlaneInterpolateOnThePixelRay) {
 // without depth writes, full blocks and recorded triangles.
 TEST(Raster, NativeDepthOnlyBlockMatchesTheGenericBlock) {
     Rng rng(2024);
-    const CompareFunc funcs[] = {CompareFunc::Never,   CompareFunc::Less,
+    const CompareFunc funcs[] = {CompareFunc::Never,     CompareFunc::Less,
                                  CompareFunc::LessEqual, CompareFunc::Equal,
-                                 CompareFunc::Greater, CompareFunc::GreaterEqual,
-                                 CompareFunc::NotEqual, CompareFunc::Always};
+                                 CompareFunc::Greater,   CompareFunc::GreaterEqual,
+                                 CompareFunc::NotEqual,  CompareFunc::Always};
     for (int trial = 0; trial < 100; ++trial) {
         IntL steps[3];
         for (auto& st : steps) st = IntL([&](int) { return int32_t(rng.uniform(-3000, 3000)); });
@@ -315,8 +320,9 @@ TEST(Raster, NativeDepthOnlyBlockMatchesTheGenericBlock) {
                         const MaskL active = detail::depthStencil<false>(
                             st, true, coverage, zBlock + zLane, d2, nullptr);
                         if (record)
-                            simd::storeInt(simd::select(simd::toIntMask(active), IntL(77),
-                                                        simd::loadInt(s2)), s2);
+                            simd::storeInt(
+                                simd::select(simd::toIntMask(active), IntL(77), simd::loadInt(s2)),
+                                s2);
                         ASSERT_EQ(bits, simd::bitsFromMask(active)) << trial << " " << int(func);
                         for (int i = 0; i < simd::kLanes; ++i) {
                             ASSERT_EQ(d1[i], d2[i]) << trial << " lane " << i;
@@ -339,7 +345,8 @@ TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheHandleIsOutdated) {
         const Vec3f c{rng.uniform(-3, 3), rng.uniform(-2, 2), rng.uniform(-9, -3)};
         for (int k = 0; k < 3; ++k) {
             indices.push_back(uint32_t(positions.size()));
-            positions.push_back(c + Vec3f{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+            positions.push_back(c +
+                                Vec3f{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
         }
     }
     const Mat4f clipFromWorld = perspective(60, float(w) / h, 0.5f, 50);
@@ -355,8 +362,10 @@ TEST(Retained, RedrawEqualsASecondDrawAndFallsBackWhenTheHandleIsOutdated) {
         fb.clearDepth(1);
         Rasterizer r;
         RetainedPass kept;
-        if (retained) r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, kept);
-        else r.draw(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
+        if (retained)
+            r.drawRetained(pool, draws, PassState{}, DepthOnlyProgram{}, fb, kept);
+        else
+            r.draw(pool, draws, PassState{}, DepthOnlyProgram{}, fb);
         const RasterStats s = retained ? r.redraw(pool, kept, draws, equal, DrawColorProgram{}, fb)
                                        : r.draw(pool, draws, equal, DrawColorProgram{}, fb);
         if (retained) {
@@ -592,8 +601,10 @@ TEST(Determinism, SameImageForAnyThreadCount) {
     for (int i = 0; i < 30000; ++i) {
         float cx = rng.uniform(-20, w + 20), cy = rng.uniform(-20, h + 20), z = rng.uniform(-1, 1);
         for (int k = 0; k < 3; ++k)
-            m.add(cx + rng.uniform(-15, 15), cy + rng.uniform(-15, 15), w, h, z + rng.uniform(-0.1f, 0.1f));
-        m.indices.insert(m.indices.end(), {uint32_t(3 * i), uint32_t(3 * i + 1), uint32_t(3 * i + 2)});
+            m.add(cx + rng.uniform(-15, 15), cy + rng.uniform(-15, 15), w, h,
+                  z + rng.uniform(-0.1f, 0.1f));
+        m.indices.insert(m.indices.end(),
+                         {uint32_t(3 * i), uint32_t(3 * i + 1), uint32_t(3 * i + 2)});
     }
     std::vector<std::vector<float>> results;
     for (int threads : {1, 2, 7}) {
@@ -757,7 +768,8 @@ TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
     ThreadPool pool(2);
     PackedScene s = packedScene(pool, w, h);
     const std::span<const uint32_t> first(s.indices.data(), 9000 * 3);
-    s.draws = {DrawCall{&s.clip, first, CullMode::None, 0}, DrawCall{&s.clip, first, CullMode::None, 1}};
+    s.draws = {DrawCall{&s.clip, first, CullMode::None, 0},
+               DrawCall{&s.clip, first, CullMode::None, 1}};
     std::atomic<int> multi{0};
     const PositionProgram<true> program{&s.positions, &s.indices, &multi};
     PassState equal;
@@ -899,8 +911,8 @@ TEST(Depth, DepthOnlyPassesMatchShadingPassesForEveryCompareFunction) {
             const auto [shaded, shadedFragments] = run(NoColorProgram{});
             EXPECT_EQ(depthOnlyFragments, shadedFragments) << int(func) << " " << write;
             ASSERT_EQ(depthOnly.size(), shaded.size());
-            EXPECT_EQ(std::memcmp(depthOnly.data(), shaded.data(), depthOnly.size() * sizeof(float)),
-                      0)
+            EXPECT_EQ(
+                std::memcmp(depthOnly.data(), shaded.data(), depthOnly.size() * sizeof(float)), 0)
                 << int(func) << " " << write;
             if (func == CompareFunc::Less && write) {
                 EXPECT_GT(std::count_if(depthOnly.begin(), depthOnly.end(),
@@ -925,8 +937,8 @@ TEST(Resolve, EveryPixelAndItsFilteredValuesReachTheImage) {
             }
         Image plain, filtered;
         fb.resolveColor(pool, plain);
-        const Framebuffer::TileFilter doubled = [&](const float* const src[4],
-                                                    float* const dst[4], int count) {
+        const Framebuffer::TileFilter doubled = [&](const float* const src[4], float* const dst[4],
+                                                    int count) {
             EXPECT_EQ(count % (kTileSize * kBlockSize), 0);  // whole block rows
             EXPECT_GT(count, 0);
             EXPECT_LE(count, kPixelsPerTile);

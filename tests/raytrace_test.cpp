@@ -736,11 +736,8 @@ TEST(Packets, SixteenLaneQueriesEqualSingleRayQueries) {
             tf[i] = r.tfar;
         }
         RayL rays;
-        rays.origin = {simd::loadUnaligned(ox),
-                       simd::loadUnaligned(oy),
-                       simd::loadUnaligned(oz)};
-        rays.direction = {simd::loadUnaligned(dx),
-                          simd::loadUnaligned(dy),
+        rays.origin = {simd::loadUnaligned(ox), simd::loadUnaligned(oy), simd::loadUnaligned(oz)};
+        rays.direction = {simd::loadUnaligned(dx), simd::loadUnaligned(dy),
                           simd::loadUnaligned(dz)};
         rays.tnear = FloatL(0.0f);
         rays.tfar = simd::loadUnaligned(tf);
@@ -768,8 +765,7 @@ TEST(Packets, SixteenLaneQueriesEqualSingleRayQueries) {
         for (const PreparedLight& pl : shading::prepareLights(std::span<const Light>(&light, 1))) {
             for (int64_t i = 0; i + 16 <= view.count; i += 16) {
                 const auto pack = [&](const shading::InputChannels& c) {
-                    return Vec3T<FloatL>{simd::loadUnaligned(c.x + i),
-                                         simd::loadUnaligned(c.y + i),
+                    return Vec3T<FloatL>{simd::loadUnaligned(c.x + i), simd::loadUnaligned(c.y + i),
                                          simd::loadUnaligned(c.z + i)};
                 };
                 const Vec3T<FloatL> p = pack(view.position), n = pack(view.normal);

@@ -234,17 +234,20 @@ TEST(Shading, PhongShadingMatchesTheScalarReferenceAtEveryPixel) {
         for (int x = 0; x < 120; ++x) {
             const Vec4f c = f.image.at(x, y);
             if (c.xyz() == scene.background) continue;
-            Vec4f far = worldFromClip * Vec4f(2 * (x + 0.5f) / 120 - 1, 1 - 2 * (y + 0.5f) / 80, 1, 1);
+            Vec4f far =
+                worldFromClip * Vec4f(2 * (x + 0.5f) / 120 - 1, 1 - 2 * (y + 0.5f) / 80, 1, 1);
             Vec3f dir = far.xyz() / far.w - cam.eye;
             Vec3f p = cam.eye + dir * (-cam.eye.y / dir.y);
             if (std::fabs(p.x) > 1.95f || std::fabs(p.z) > 1.95f) continue;  // skip the border
             const Material& m = scene.materials[0];
-            shading::SurfacePoint sp{p, {0, 1, 0}, normalize(cam.eye - p), m.ambient, m.diffuse,
-                                     m.specular, m.emission, m.shininess};
+            shading::SurfacePoint sp{p,          {0, 1, 0},  normalize(cam.eye - p),
+                                     m.ambient,  m.diffuse,  m.specular,
+                                     m.emission, m.shininess};
             // The default tone map (clamp) saturates the formula's value.
-            Color3f ref = min(shading::shadeScalar(sp, scene.ambient, lights,
-                                                   shading::SpecularModel::Blinn).total(),
-                              Color3f(1.0f));
+            Color3f ref =
+                min(shading::shadeScalar(sp, scene.ambient, lights, shading::SpecularModel::Blinn)
+                        .total(),
+                    Color3f(1.0f));
             worst = std::max({worst, double(std::fabs(c.x - ref.x)), double(std::fabs(c.y - ref.y)),
                               double(std::fabs(c.z - ref.z))});
             ++checked;
@@ -308,9 +311,10 @@ TEST(Fog, APlaneInConstantFogMatchesTheFormulaPerPixelAndPerVertex) {
         Fog::Mode mode;
         float expected;  // f at distance 6
     };
-    for (const Case& c : {Case{Fog::Mode::Linear, (10.0f - 6.0f) / (10.0f - 2.0f)},
-                          Case{Fog::Mode::Exponential, std::exp(-0.15f * 6.0f)},
-                          Case{Fog::Mode::Exponential2, std::exp(-(0.15f * 6.0f) * (0.15f * 6.0f))}}) {
+    for (const Case& c :
+         {Case{Fog::Mode::Linear, (10.0f - 6.0f) / (10.0f - 2.0f)},
+          Case{Fog::Mode::Exponential, std::exp(-0.15f * 6.0f)},
+          Case{Fog::Mode::Exponential2, std::exp(-(0.15f * 6.0f) * (0.15f * 6.0f))}}) {
         scene.fog.mode = c.mode;
         scene.fog.distance = Fog::Distance::Plane;
         scene.fog.start = 2.0f;
@@ -343,12 +347,12 @@ TEST(ToneMapping, ExposureAndCurvesApplyToTheShadedView) {
     Vec4f clamp = r.render(scene, s).image.at(8, 8);
     EXPECT_NEAR(clamp.x, 0.2f, 1e-6f);
     EXPECT_NEAR(clamp.z, 1.0f, 1e-6f);  // saturated
-    s.exposure = 1.0f;  // one stop: twice the light
+    s.exposure = 1.0f;                  // one stop: twice the light
     EXPECT_NEAR(r.render(scene, s).image.at(8, 8).x, 0.4f, 1e-6f);
     s.exposure = 0.0f;
     s.toneMap = ToneMap::Reinhard;
     Vec4f rh = r.render(scene, s).image.at(8, 8);
-    EXPECT_NEAR(rh.y, 0.5f, 1e-6f);          // 1 / (1 + 1)
+    EXPECT_NEAR(rh.y, 0.5f, 1e-6f);         // 1 / (1 + 1)
     EXPECT_NEAR(rh.z, 3.0f / 4.0f, 1e-6f);  // 3 / (1 + 3)
 }
 
@@ -362,7 +366,8 @@ TEST(Robustness, DegenerateInputNeverProducesNaNOrInfinity) {
     s.ambient = Color3f{0.1f};
     Mesh bad;
     bad.positions = {{-1, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {0, 1, 0}};
-    bad.normals = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {1e-30f, 0, 0}};
+    bad.normals = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0},     {0, 0, 1},
+                   {0, 0, 1}, {0, 0, 1}, {1e-30f, 0, 0}};
     bad.indices = {0, 1, 2,   // normals of zero length
                    3, 4, 5,   // collinear: zero area
                    2, 2, 6,   // repeated vertex
@@ -383,11 +388,15 @@ TEST(Robustness, DegenerateInputNeverProducesNaNOrInfinity) {
     onSurface.attenuation.model = Attenuation::Model::InverseSquare;
     s.lights.push_back(onSurface);
     Light needle;
-    needle.shape = SpotLight{.position = {0, 2, 0}, .direction = {0, -1, 0},
-                             .cone = SpotLight::Cone::Smooth, .innerDeg = 0.0f, .outerDeg = 0.0f};
+    needle.shape = SpotLight{.position = {0, 2, 0},
+                             .direction = {0, -1, 0},
+                             .cone = SpotLight::Cone::Smooth,
+                             .innerDeg = 0.0f,
+                             .outerDeg = 0.0f};
     s.lights.push_back(needle);
     Light tiny;
-    tiny.shape = AreaLight{.position = {1, 1, 1}, .halfWidth = 0.0f, .halfHeight = 0.0f, .samples = 1};
+    tiny.shape =
+        AreaLight{.position = {1, 1, 1}, .halfWidth = 0.0f, .halfHeight = 0.0f, .samples = 1};
     s.lights.push_back(tiny);
     s.fog.mode = Fog::Mode::Exponential2;
     s.fog.density = 0.3f;
@@ -398,9 +407,9 @@ TEST(Robustness, DegenerateInputNeverProducesNaNOrInfinity) {
 
     Renderer r(2);
     for (ShadingMode mode : {ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong})
-        for (DebugView view : {DebugView::Shaded, DebugView::Ambient, DebugView::Diffuse,
-                               DebugView::Specular, DebugView::Emission, DebugView::Albedo,
-                               DebugView::Normal, DebugView::Depth}) {
+        for (DebugView view :
+             {DebugView::Shaded, DebugView::Ambient, DebugView::Diffuse, DebugView::Specular,
+              DebugView::Emission, DebugView::Albedo, DebugView::Normal, DebugView::Depth}) {
             RenderSettings rs = small(view, 96, 64);
             rs.shading = mode;
             rs.toneMap = ToneMap::Reinhard;  // passes large values through instead of clamping

@@ -1,7 +1,7 @@
 // Test fixture of the shadow techniques (shadow maps, IZB, shadow volumes, planar shadows):
-// the scenes and lights they share, the camera pass (renderCameraSamples, built as the renderer builds its draws), the ray-traced
-// hard mask at the same samples (the ground truth), the comparison "differ only on exact edges"
-// and PNG output of the masks to LUCERNA_TEST_OUTPUT.
+// the scenes and lights they share, the camera pass (renderCameraSamples, built as the renderer
+// builds its draws), the ray-traced hard mask at the same samples (the ground truth), the
+// comparison "differ only on exact edges" and PNG output of the masks to LUCERNA_TEST_OUTPUT.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -133,8 +133,8 @@ inline std::vector<float> rayTracedMask(const Scene& scene, CameraPass& pass, in
     std::vector<float> out(pass.samples.pixelCount(), 1.0f);
     for (size_t i = 0; i < out.size(); ++i)
         if (pass.samples.covered[i])
-            out[i] = raytrace::visibility(embree, pass.samples.position[i],
-                                          pass.samples.normal[i], *light);
+            out[i] = raytrace::visibility(embree, pass.samples.position[i], pass.samples.normal[i],
+                                          *light);
     return out;
 }
 

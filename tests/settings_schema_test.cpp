@@ -25,8 +25,8 @@ namespace {
 // One non-default value of a setting, in the three spellings.
 struct Sample {
     std::string key;
-    RenderSettings settings;  // the defaults with this one value changed
-    std::string toml;         // the value as TOML
+    RenderSettings settings;       // the defaults with this one value changed
+    std::string toml;              // the value as TOML
     std::vector<std::string> cli;  // the arguments that set it
 };
 
@@ -39,7 +39,9 @@ bool valid(const RenderSettings& s) {
     }
 }
 
-std::string text(float v) { return fmt::format("{}", v); }
+std::string text(float v) {
+    return fmt::format("{}", v);
+}
 
 // Every setting as "key=value", floats exact (hexadecimal): a comparison that does not go
 // through any front end's own code.
@@ -69,12 +71,11 @@ std::vector<std::string> describe(const RenderSettings& s) {
 // default and in the middle of the range; those validate() accepts with the other defaults.
 template <class T>
 std::vector<std::pair<T, std::pair<std::string, std::string>>> candidates(const SettingSpec& spec,
-                                                                        const T& def) {
+                                                                          const T& def) {
     std::vector<std::pair<T, std::pair<std::string, std::string>>> out;  // value, (toml, cli)
     if constexpr (IsOptional<T>::value) {
         using V = typename T::value_type;
-        for (auto& [v, t] : candidates<V>(spec, def ? *def : V{}))
-            out.push_back({T(v), t});
+        for (auto& [v, t] : candidates<V>(spec, def ? *def : V{})) out.push_back({T(v), t});
     } else if constexpr (std::is_same_v<T, bool>) {
         out.push_back({!def, {!def ? "true" : "false", ""}});
     } else if constexpr (std::is_same_v<T, int>) {
@@ -111,9 +112,9 @@ std::vector<Sample> samples() {
             if (!valid(s.settings)) continue;
             s.toml = spelled.first;
             if constexpr (std::is_same_v<T, bool>)
-                s.cli = {value ? std::string(spec.flag)
-                               : spec.negation ? std::string(spec.negation)
-                                               : "--no-" + std::string(spec.flag).substr(2)};
+                s.cli = {value           ? std::string(spec.flag)
+                         : spec.negation ? std::string(spec.negation)
+                                         : "--no-" + std::string(spec.flag).substr(2)};
             else
                 s.cli = {spec.flag, spelled.second};
             out.push_back(std::move(s));
@@ -150,7 +151,9 @@ TEST(SettingsSchema, KeysAndFlagsAreUnique) {
     EXPECT_GE(settingCount(), 38);
 }
 
-TEST(SettingsSchema, DefaultsAreValid) { RenderSettings{}.validate(); }
+TEST(SettingsSchema, DefaultsAreValid) {
+    RenderSettings{}.validate();
+}
 
 TEST(SettingsSchema, EveryValueRoundTripsThroughCliTomlAndJson) {
     const std::vector<Sample> all = samples();
@@ -184,7 +187,8 @@ TEST(SettingsSchema, HelpListsEveryEnumValue) {
     const RenderSettings defaults;
     visitSettings(defaults, [&](const SettingSpec& spec, const auto& value) {
         using T = std::decay_t<decltype(value)>;
-        using V = typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
+        using V =
+            typename std::conditional_t<IsOptional<T>::value, T, std::optional<T>>::value_type;
         EXPECT_THAT(help, HasSubstr(spec.flag));
         if constexpr (NamedEnum<V>) {
             for (const EnumName<V>& n : namesOf<V>()) {

@@ -471,8 +471,8 @@ TEST(FastMath, LaneHelpersMatchCmath) {
 TEST(FastMath, NativeLaneHelpersMatchCmath) {
     using simd::FloatH;
     constexpr int W = int(FloatH::size());
-    const float xs[16] = {1e-40f, FLT_MIN,    1e-6f, 0.3f,  0.75f, 0.74999994f, 1.0f,  1.4999999f,
-                          1.5f,   2.0f,       3.0f,  1e10f, 7e-39f, 0.999f,     1.25f, FLT_MAX / 2};
+    const float xs[16] = {1e-40f, FLT_MIN, 1e-6f, 0.3f,  0.75f,  0.74999994f, 1.0f,  1.4999999f,
+                          1.5f,   2.0f,    3.0f,  1e10f, 7e-39f, 0.999f,      1.25f, FLT_MAX / 2};
     const float ts[16] = {-200.0f, -160.5f, -130.25f, -126.0f, -1.5f,  -0.25f, 0.0f,  0.25f,
                           0.999f,  1.0f,    7.75f,    100.0f,  126.5f, 127.0f, -3.0f, 2.5f};
     for (int base = 0; base < 16; base += W) {
@@ -560,9 +560,8 @@ TEST(FastPow, NativeLanesMatchScalarAndPow) {
     double worst = 0;
     for (float h : {0.5f, 1.0f, 7.3f, 32.0f, 100.0f, 256.0f}) {
         for (int i = 0; i < samples; i += W) {
-            const FloatH x([&](int j) {
-                return float(std::pow(10.0, -6.0 + 6.0 * double(i + j) / samples));
-            });
+            const FloatH x(
+                [&](int j) { return float(std::pow(10.0, -6.0 + 6.0 * double(i + j) / samples)); });
             const FloatH y = fastPow(x, FloatH(h));
             for (int j = 0; j < W; ++j) {
                 const float scalar = fastPow(float(x[j]), h);
@@ -726,8 +725,8 @@ TEST(Illumination, ShadowFactorsPerLaneAndOneCallPerLight) {
                 ++calls.at(size_t(k));
                 return FloatL([&](int lane) { return factor(k, lane); });
             };
-            const ShadeTerms<FloatL> t = shade(broadcastPoint(p), Color3f{0.0f}, lights, model,
-                                               simd::MaskL(true), loop, fn);
+            const ShadeTerms<FloatL> t =
+                shade(broadcastPoint(p), Color3f{0.0f}, lights, model, simd::MaskL(true), loop, fn);
             for (int i = 0; i < kLanes; ++i) {
                 std::vector<float> shadow(static_cast<size_t>(count));
                 for (int k = 0; k < count; ++k) shadow[size_t(k)] = factor(k, i);
@@ -770,10 +769,10 @@ TEST(IlluminationSimd, InactiveLanesAndEmptyHalvesAreZero) {
         for (bool shadowed : {false, true}) {
             const simd::MaskL mask = simd::maskFromBits(bits);
             const ShadeTerms<FloatL> t =
-                shadowed ? shade(broadcastPoint(p), Color3f{0.1f}, lights, SpecularModel::Blinn,
-                                 mask, LightLoop::Interleaved4, fn)
-                         : shade(broadcastPoint(p), Color3f{0.1f}, lights, SpecularModel::Blinn,
-                                 mask);
+                shadowed
+                    ? shade(broadcastPoint(p), Color3f{0.1f}, lights, SpecularModel::Blinn, mask,
+                            LightLoop::Interleaved4, fn)
+                    : shade(broadcastPoint(p), Color3f{0.1f}, lights, SpecularModel::Blinn, mask);
             for (int i = 0; i < kLanes; ++i) {
                 if ((bits >> i) & 1u)
                     EXPECT_TRUE(vecNear(lane(t.total(), i), ref.total(), kRelTol)) << i;

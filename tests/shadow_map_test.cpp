@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "render/renderer.h"
-#include "screen_shadow_fixture.h"
 #include "scene/primitives.h"
+#include "screen_shadow_fixture.h"
 #include "shadows/shadow_map.h"
 
 using namespace lucerna;
@@ -47,8 +47,12 @@ Scene baseScene(float planeSize = 10.0f) {
     s.cameras.push_back(topDown(4.0f));
     return s;
 }
-Scene boxOnPlane() { return withBox(baseScene()); }
-Scene spheresOverPlane() { return withSpheres(baseScene()); }
+Scene boxOnPlane() {
+    return withBox(baseScene());
+}
+Scene spheresOverPlane() {
+    return withSpheres(baseScene());
+}
 Light area(Vec3f pos, float half, int samples) {
     Light l;
     AreaLight a;
@@ -168,8 +172,8 @@ TEST(ShadowMap, LitPlaneHasNoAcne) {
         const float a = deg * float(M_PI) / 180.0f;
         lights.push_back(directional({std::sin(a), -std::cos(a), 0.3f * std::sin(a)}));
     }
-    lights.push_back(spot({-6, 1.5f, 0}, {0, 0, 0}, 30));    // about 76° at the centre
-    lights.push_back(point({0.5f, 0.6f, 0.2f}));              // up to 79° at the corners
+    lights.push_back(spot({-6, 1.5f, 0}, {0, 0, 0}, 30));  // about 76° at the centre
+    lights.push_back(point({0.5f, 0.6f, 0.2f}));           // up to 79° at the corners
     for (const Light& l : lights)
         for (int pcf : {1, 3}) {
             scene.lights = {l};
@@ -182,8 +186,8 @@ TEST(ShadowMap, LitPlaneHasNoAcne) {
 }
 
 TEST(ShadowMap, BoxShadowTouchesItsBase) {
-    // Sun at 45° travelling along +x: the unit box's shadow covers x ∈ [0.5, 1.5], z ∈ [−0.5, 0.5]. Along
-    // rows through the box, the first shadowed pixel past the box's +x face must lie within 2
+    // Sun at 45° travelling along +x: the unit box's shadow covers x ∈ [0.5, 1.5], z ∈ [−0.5, 0.5].
+    // Along rows through the box, the first shadowed pixel past the box's +x face must lie within 2
     // pixels (0.025 world units at 80 px per unit) of the ray-traced one.
     Renderer r(2);
     Scene scene = boxOnPlane();
@@ -236,8 +240,7 @@ TEST(ShadowMap, PcfIsFractionalOnlyNearEdges) {
                 }
             far += !edge;
         }
-    std::printf("PCF 5x5 at 1024²: %zu fractional pixels, %zu away from edges\n", fractional,
-                far);
+    std::printf("PCF 5x5 at 1024²: %zu fractional pixels, %zu away from edges\n", fractional, far);
     EXPECT_GT(fractional, 100u);
     EXPECT_EQ(far, 0u);
 }
@@ -271,9 +274,10 @@ TEST(ShadowMap, PcssPenumbraWidensWithBlockerHeightAndTracksRayTraced) {
         }
         err /= double(pcss.size());
         width[i] = double(penumbra);
-        std::printf("PCSS plate at h = %.1f: penumbra %zu px (ray traced %zu px), mean |error| "
-                    "%.4f\n",
-                    heights[i], penumbra, truthPenumbra, err);
+        std::printf(
+            "PCSS plate at h = %.1f: penumbra %zu px (ray traced %zu px), mean |error| "
+            "%.4f\n",
+            heights[i], penumbra, truthPenumbra, err);
         EXPECT_LT(err, 0.03) << heights[i];
     }
     EXPECT_GT(width[1], 2.0 * width[0]);
@@ -310,9 +314,10 @@ TEST(ShadowMap, MultiMapSoftShadowsWidenWithBlockerHeightAndTrackRayTraced) {
         }
         err /= double(maps.size());
         width[i] = double(penumbra);
-        std::printf("multi-map plate at h = %.1f: penumbra %zu px, mean |error| %.4f, %.3f%% of "
-                    "pixels more than one sample off\n",
-                    heights[i], penumbra, err, 100.0 * double(differ) / double(maps.size()));
+        std::printf(
+            "multi-map plate at h = %.1f: penumbra %zu px, mean |error| %.4f, %.3f%% of "
+            "pixels more than one sample off\n",
+            heights[i], penumbra, err, 100.0 * double(differ) / double(maps.size()));
         EXPECT_LT(err, 0.01) << heights[i];
         EXPECT_LT(double(differ) / double(maps.size()), 0.002) << heights[i];
     }
@@ -369,7 +374,8 @@ TEST(ShadowMap, RayTracedImageHasTheClosedFormShadow) {
                 const float wx = (float(x) + 0.5f - kSize / 2) / ppu;
                 const float wz = (float(y) + 0.5f - kSize / 2) / ppu;
                 if (std::abs(wx) < 0.5f + 2 / ppu && std::abs(wz) < 0.5f + 2 / ppu) continue;
-                // Shadow of the unit box under a 45° sun travelling along +x: x ∈ [0.5, 1.5], |z| ≤ 0.5.
+                // Shadow of the unit box under a 45° sun travelling along +x: x ∈ [0.5, 1.5], |z| ≤
+                // 0.5.
                 const float inside = std::min({wx - 0.5f, 1.5f - wx, 0.5f - std::abs(wz)});
                 if (std::abs(inside) < 2 / ppu) continue;  // within 2 px of the edge
                 ++checked;
@@ -437,8 +443,8 @@ TEST(ShadowMap, ScalarAndLaneLookupsAgree) {
             const shading::Vec3T<FloatL> n{FloatL(0.0f), FloatL(1.0f), FloatL(0.0f)};
             const FloatL v = shadows::shadowMapVisibility<FloatL>(m, o, p, n, MaskL(true));
             for (int i = 0; i < 16; ++i) {
-                const float s = shadows::shadowMapVisibility<float>(
-                    m, o, {px[i], 0.0f, pz[i]}, {0.0f, 1.0f, 0.0f}, true);
+                const float s = shadows::shadowMapVisibility<float>(m, o, {px[i], 0.0f, pz[i]},
+                                                                    {0.0f, 1.0f, 0.0f}, true);
                 EXPECT_NEAR(v[i], s, 1e-5f) << pack << " " << i;
             }
         }

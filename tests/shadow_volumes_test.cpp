@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "screen_shadow_fixture.h"
 #include "scene/builtin_scenes.h"
+#include "screen_shadow_fixture.h"
 #include "shadows/shadow_volumes.h"
 
 using namespace lucerna;
@@ -18,10 +18,18 @@ constexpr int kSize = 256;
 // At most 0.05% of the covered pixels differ, each within one pixel of a mask edge.
 constexpr double kMaxMismatch = 0.0005;
 
-Scene floorScene() { return shadowFloor(); }
-Scene boxOnPlane() { return withBox(shadowFloor()); }
-Scene spheresOverPlane() { return withSpheres(shadowFloor()); }
-Scene selfShadowing() { return withTorus(shadowFloor(), 1.2f, 55.0f); }
+Scene floorScene() {
+    return shadowFloor();
+}
+Scene boxOnPlane() {
+    return withBox(shadowFloor());
+}
+Scene spheresOverPlane() {
+    return withSpheres(shadowFloor());
+}
+Scene selfShadowing() {
+    return withTorus(shadowFloor(), 1.2f, 55.0f);
+}
 
 struct Result {
     Comparison c;
@@ -118,8 +126,8 @@ TEST(ShadowVolumes, CameraInsideAVolumeMatchesRayTraced) {
         EXPECT_EQ(raytrace::visibility(embree, inside, {0, 1, 0}, prepared[0]), 0.0f);
     }
     const Result in = run(scene, perspectiveCamera(inside, target, 70), "camera-inside");
-    const Result out = run(scene, perspectiveCamera({-0.6f, 1.4f, 0.0f}, target, 70),
-                           "camera-outside");
+    const Result out =
+        run(scene, perspectiveCamera({-0.6f, 1.4f, 0.0f}, target, 70), "camera-outside");
     std::printf("inside: %zu of %zu differ; outside: %zu of %zu\n", in.c.differ, in.c.covered,
                 out.c.differ, out.c.covered);
 }
@@ -129,8 +137,7 @@ TEST(ShadowVolumes, OpenMeshesCastTheirShadow) {
     for (int flip = 0; flip < 2; ++flip) {
         Scene scene = floorScene();
         scene.addObject(scene.addMesh(makePlane(1.2f, 1)), 0,
-                        translate({0, 1.2f, 0}) * rotate(flip ? 160.0f : 20.0f, {1, 0, 0}),
-                        "quad");
+                        translate({0, 1.2f, 0}) * rotate(flip ? 160.0f : 20.0f, {1, 0, 0}), "quad");
         scene.lights = {point({0.5f, 4.0f, 0.5f})};
         const Result r = run(scene, perspectiveCamera({3, 4, 5}, {0, 0.3f, 0}),
                              flip ? "quad-back" : "quad-front");
@@ -156,8 +163,8 @@ TEST(ShadowVolumes, OneObjectServesScenesWhoseMeshesChange) {
     Mesh open = makeBox();
     std::vector<bool> moved(open.positions.size(), false);  // split normals: the face's own
     for (size_t k = open.indices.size() - 6; k < open.indices.size(); ++k)
-        if (!moved[open.indices[k]]) open.positions[open.indices[k]].y += 0.25f,
-                                     moved[open.indices[k]] = true;
+        if (!moved[open.indices[k]])
+            open.positions[open.indices[k]].y += 0.25f, moved[open.indices[k]] = true;
     for (int step = 0; step < 3; ++step) {
         Scene scene = floorScene();
         scene.addObject(scene.addMesh(step == 1 ? open : makeBox()), 0,
@@ -182,8 +189,7 @@ TEST(ShadowVolumes, LightInsideAClosedMesh) {
     m.doubleSided = true;
     scene.addMaterial(m);
     scene.addObject(scene.addMesh(makeSphere(3.0f, 64, 32)), 0, Mat4f{}, "room");
-    scene.addObject(scene.addMesh(makeBox({0.6f, 0.6f, 0.6f})), 0, translate({0.8f, 0, 0}),
-                    "box");
+    scene.addObject(scene.addMesh(makeBox({0.6f, 0.6f, 0.6f})), 0, translate({0.8f, 0, 0}), "box");
     scene.lights = {point({-0.5f, 0.5f, 0.2f})};
     const Result r = run(scene, perspectiveCamera({-1.0f, 1.2f, 1.8f}, {2.5f, -0.3f, -0.8f}, 80),
                          "light-inside");
@@ -235,9 +241,9 @@ TEST(ShadowVolumes, DISABLED_AtriumTiming) {
     const std::vector<float> truth = rayTracedMask(scene, pass, 0);
     const Comparison c = compare(pass.samples, mask, truth);
     writeMask("volumes-atrium", pass.samples, mask, &truth);
-    std::printf("atrium: closed %d open %d, caps %zu, sides %zu, %zu volume triangles; "
-                "%.1f ms (depth %.1f, volumes %.1f); %zu of %zu differ (%zu off edges)\n",
-                s.closedMeshes, s.openMeshes, s.capTriangles, s.silhouetteEdges,
-                s.volumeTriangles, s.totalMs, s.depthMs, s.volumeMs, c.differ, c.covered,
-                c.offEdge);
+    std::printf(
+        "atrium: closed %d open %d, caps %zu, sides %zu, %zu volume triangles; "
+        "%.1f ms (depth %.1f, volumes %.1f); %zu of %zu differ (%zu off edges)\n",
+        s.closedMeshes, s.openMeshes, s.capTriangles, s.silhouetteEdges, s.volumeTriangles,
+        s.totalMs, s.depthMs, s.volumeMs, c.differ, c.covered, c.offEdge);
 }

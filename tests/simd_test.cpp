@@ -30,14 +30,21 @@ constexpr int kH = int(FloatH::size());
 void fillValues(float* v, uint64_t seed) {
     Rng rng(seed);
     const float special[] = {0.0f, -0.0f, 1e-40f, -FLT_MIN, 0.5f, -1.5f, 2.5f, 1e30f};
-    for (int i = 0; i < kLanes; ++i)
-        v[i] = i < 8 ? special[i] : rng.uniform(-100.0f, 100.0f);
+    for (int i = 0; i < kLanes; ++i) v[i] = i < 8 ? special[i] : rng.uniform(-100.0f, 100.0f);
 }
 
 // Volatile, so the compiler cannot fold the product at compile time (under its own mode).
 float multiplyAtRunTime(float a, float b) {
     volatile float x = a, y = b;
     return x * y;
+}
+
+// Out of line, as the shadow maps' lookups call them.
+[[gnu::noinline]] FloatL maxOf(const FloatL& a, const FloatL& b) {
+    return simd::max(a, b);
+}
+[[gnu::noinline]] FloatL minOf(const FloatL& a, const FloatL& b) {
+    return simd::min(a, b);
 }
 
 }  // namespace
@@ -59,6 +66,34 @@ TEST(Simd, ReductionsAbsFmaMatchScalar) {
             EXPECT_EQ(std::bit_cast<uint32_t>(out[i]), std::bit_cast<uint32_t>(std::fabs(a[i])));
         simd::storeUnaligned(simd::fma(x, y, z), out);
         for (int i = 0; i < kLanes; ++i) EXPECT_EQ(out[i], std::fma(a[i], b[i], c[i])) << i;
+    }
+}
+
+// max and min of packs and of native registers are a > b ? a : b and a < b ? a : b on every
+// lane, infinities and signed zeros included.
+TEST(Simd, MaxMinMatchScalar) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        alignas(64) float a[kLanes], b[kLanes], out[kLanes];
+        fillValues(a, seed);
+        fillValues(b, seed + 100);
+        a[1] = kInf, b[2] = -kInf, a[3] = -kInf, b[4] = kInf, b[5] = -0.0f;
+        const FloatL x = simd::loadUnaligned(a), y = simd::loadUnaligned(b);
+        simd::storeUnaligned(maxOf(x, y), out);
+        for (int i = 0; i < kLanes; ++i)
+            EXPECT_EQ(std::bit_cast<uint32_t>(out[i]),
+                      std::bit_cast<uint32_t>(a[i] > b[i] ? a[i] : b[i]))
+                << "max, lane " << i;
+        simd::storeUnaligned(minOf(x, y), out);
+        for (int i = 0; i < kLanes; ++i)
+            EXPECT_EQ(std::bit_cast<uint32_t>(out[i]),
+                      std::bit_cast<uint32_t>(a[i] < b[i] ? a[i] : b[i]))
+                << "min, lane " << i;
+        alignas(64) float h[kH];
+        simd::storeH(simd::max(simd::loadH(a), simd::loadH(b)), h);
+        for (int i = 0; i < kH; ++i) EXPECT_EQ(h[i], a[i] > b[i] ? a[i] : b[i]) << i;
+        simd::storeH(simd::min(simd::loadH(a), simd::loadH(b)), h);
+        for (int i = 0; i < kH; ++i) EXPECT_EQ(h[i], a[i] < b[i] ? a[i] : b[i]) << i;
     }
 }
 

@@ -176,8 +176,7 @@ TEST(TexturedRender, SphericalMappingSeamDoesNotReadAsMinification) {
     m.mapping = TextureMapping::Spherical;
     // Moved by one pixel (0.0227 units at this distance) so the seam runs through the middle of
     // a column of 2×2 quads instead of between two.
-    s.addObject(s.addMesh(makeSphere(1.0f, 128, 64)), s.addMaterial(m),
-                translate({0.0227f, 0, 0}));
+    s.addObject(s.addMesh(makeSphere(1.0f, 128, 64)), s.addMaterial(m), translate({0.0227f, 0, 0}));
     Camera c;  // looking at the seam (x = 0, z < 0) from −z
     c.eye = {0, 0, -4};
     c.target = {0, 0, 0};

@@ -32,10 +32,16 @@ Image randomImage(int w, int h, uint32_t seed) {
     return makeImage(w, h, [&](int, int) { return Vec4f(d(rng), d(rng), d(rng), d(rng)); });
 }
 
-Vec4f gray(float r) { return {r, r, r, 1}; }
+Vec4f gray(float r) {
+    return {r, r, r, 1};
+}
 
-Vec4f toVec(const RgbaT<float>& c) { return {c.r, c.g, c.b, c.a}; }
-Vec4f laneOf(const RgbaT<FloatL>& c, int i) { return {c.r[i], c.g[i], c.b[i], c.a[i]}; }
+Vec4f toVec(const RgbaT<float>& c) {
+    return {c.r, c.g, c.b, c.a};
+}
+Vec4f laneOf(const RgbaT<FloatL>& c, int i) {
+    return {c.r[i], c.g[i], c.b[i], c.a[i]};
+}
 
 float maxDiff(Vec4f a, Vec4f b) {
     float m = 0;
@@ -81,7 +87,8 @@ TEST(MipChain, OddSizesUseTheExactBoxFilter) {
     EXPECT_NEAR(row.texel(2, 0, 0).x, 2.0f, 1e-6f);
 
     // 3×3 → 1×1 is the plain mean of nine texels.
-    const MipTexture square(makeImage(3, 3, [](int x, int y) { return gray(float(x * x + 3 * y)); }));
+    const MipTexture square(
+        makeImage(3, 3, [](int x, int y) { return gray(float(x * x + 3 * y)); }));
     ASSERT_EQ(square.levels(), 2);
     EXPECT_NEAR(square.texel(1, 0, 0).x, (0 + 1 + 4 + 3 + 4 + 7 + 6 + 7 + 10) / 9.0f, 1e-6f);
 
@@ -118,10 +125,10 @@ TEST(MipChain, EmptyImageIsOneWhiteTexel) {
     const MipTexture tex{Image()};
     ASSERT_EQ(tex.levels(), 1);
     EXPECT_EQ(tex.texel(0, 0, 0), Vec4f(1, 1, 1, 1));
-    EXPECT_LT(maxDiff(toVec(tex.sampleTrilinear(0.3f, 0.7f, 1.0f, 0.0f, 0.0f, 1.0f,
-                                                TextureWrap::Repeat)),
-                      Vec4f(1, 1, 1, 1)),
-              1e-6f);
+    EXPECT_LT(
+        maxDiff(toVec(tex.sampleTrilinear(0.3f, 0.7f, 1.0f, 0.0f, 0.0f, 1.0f, TextureWrap::Repeat)),
+                Vec4f(1, 1, 1, 1)),
+        1e-6f);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -129,7 +136,8 @@ TEST(MipChain, EmptyImageIsOneWhiteTexel) {
 
 TEST(Sampling, KnownAnswersAtAndBetweenTexelCentres) {
     // 4×2 texture, texel (s, t) = 10·t + s (t from the bottom).
-    const MipTexture tex(makeImage(4, 2, [](int x, int y) { return gray(float(10 * (1 - y) + x)); }));
+    const MipTexture tex(
+        makeImage(4, 2, [](int x, int y) { return gray(float(10 * (1 - y) + x)); }));
     for (TextureWrap wrap : {TextureWrap::Repeat, TextureWrap::Clamp})
         for (int t = 0; t < 2; ++t)
             for (int s = 0; s < 4; ++s) {
@@ -168,14 +176,13 @@ TEST(Sampling, RepeatAndClampAtAndBeyondTheEdges) {
     EXPECT_FLOAT_EQ(nea(1.0f, R), 0.0f);
     EXPECT_FLOAT_EQ(nea(1.0f, C), 3.0f);
     EXPECT_FLOAT_EQ(nea(-3.6f, R), 1.0f);  // −3.6 ≡ 0.4 → texel 1
-    EXPECT_FLOAT_EQ(nea(1e20f, R), 0.0f);   // huge uv are integers: texel 0
+    EXPECT_FLOAT_EQ(nea(1e20f, R), 0.0f);  // huge uv are integers: texel 0
 }
 
 TEST(Sampling, VIsUpFromTheLowerLeft) {
     // Image row 0 (the top) red, row 1 (the bottom) green.
-    const MipTexture tex(makeImage(1, 2, [](int, int y) {
-        return y == 0 ? Vec4f(1, 0, 0, 1) : Vec4f(0, 1, 0, 1);
-    }));
+    const MipTexture tex(
+        makeImage(1, 2, [](int, int y) { return y == 0 ? Vec4f(1, 0, 0, 1) : Vec4f(0, 1, 0, 1); }));
     for (TextureWrap wrap : {TextureWrap::Repeat, TextureWrap::Clamp}) {
         EXPECT_EQ(toVec(tex.sampleNearest(0, 0.5f, 0.25f, wrap)), Vec4f(0, 1, 0, 1));
         EXPECT_EQ(toVec(tex.sampleNearest(0, 0.5f, 0.75f, wrap)), Vec4f(1, 0, 0, 1));
@@ -211,7 +218,7 @@ TEST_F(Trilinear, TwoToTheKTexelsPerPixelIsLevelK) {
     for (int k = 0; k < tex.levels(); ++k) {
         const float d = std::ldexp(kTexel, k);
         EXPECT_EQ(tex.lod(d, 0.0f, 0.0f, d), float(k));
-        EXPECT_EQ(tex.lod(0.0f, d, 0.0f, 0.0f), float(k));    // from ∂v/∂x alone
+        EXPECT_EQ(tex.lod(0.0f, d, 0.0f, 0.0f), float(k));      // from ∂v/∂x alone
         EXPECT_EQ(tex.lod(0.5f * d, 0.0f, 0.0f, d), float(k));  // the larger of the two axes
         EXPECT_LT(maxDiff(toVec(tri(0.37f, 0.81f, d, 0, 0, d)), bil(k, 0.37f, 0.81f)), 1e-6f)
             << "k = " << k;
@@ -245,24 +252,24 @@ TEST_F(Trilinear, LodBeyondTheChainIsClamped) {
 
 TEST(TrilinearAliasing, MinifiedCheckerAveragesToGrey) {
     // A 256² checker of one-texel cells: every level ≥ 1 is exactly 0.5.
-    const MipTexture tex(makeImage(256, 256, [](int x, int y) { return gray(float((x + y) & 1)); }));
+    const MipTexture tex(
+        makeImage(256, 256, [](int x, int y) { return gray(float((x + y) & 1)); }));
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> uv(-2.0f, 2.0f);
     for (float texelsPerPixel : {3.0f, 6.5f, 32.0f, 1000.0f}) {
         const float d = texelsPerPixel / 256;
         for (int i = 0; i < 64; ++i) {
             const FloatL u([&](auto) { return uv(rng); }), v([&](auto) { return uv(rng); });
-            const RgbaT<FloatL> c = tex.sampleTrilinear(u, v, FloatL(d), FloatL(0.0f),
-                                                        FloatL(0.0f), FloatL(d),
-                                                        TextureWrap::Repeat);
+            const RgbaT<FloatL> c = tex.sampleTrilinear(u, v, FloatL(d), FloatL(0.0f), FloatL(0.0f),
+                                                        FloatL(d), TextureWrap::Repeat);
             for (int l = 0; l < kLanes; ++l) ASSERT_NEAR(c.r[l], 0.5f, 1e-6f) << texelsPerPixel;
         }
     }
     // Level 0 of the same texture aliases: nearest sampling at texel centres is black or white.
     float lo = 1, hi = 0;
     for (int i = 0; i < 64; ++i) {
-        const float r = tex.sampleNearest(0, (float(i * 37 % 256) + 0.5f) / 256, 0.3f,
-                                          TextureWrap::Repeat).r;
+        const float r =
+            tex.sampleNearest(0, (float(i * 37 % 256) + 0.5f) / 256, 0.3f, TextureWrap::Repeat).r;
         lo = std::min(lo, r);
         hi = std::max(hi, r);
     }
@@ -282,8 +289,8 @@ TEST(Sampling, SlotScaleAndOffset) {
     slot.scale = {2.0f, 2.0f};
     slot.offset = {0.0f, 0.0f};
     const float d = 1.0f / 16;
-    const Vec4f viaSlot = toVec(sampleSlot(tex, slot, TextureFilter::Trilinear, 0.1f, 0.2f, d, 0.0f,
-                                           0.0f, d));
+    const Vec4f viaSlot =
+        toVec(sampleSlot(tex, slot, TextureFilter::Trilinear, 0.1f, 0.2f, d, 0.0f, 0.0f, d));
     const Vec4f direct = toVec(tex.sampleBilinear(1, 0.2f, 0.4f, TextureWrap::Repeat));
     EXPECT_LT(maxDiff(viaSlot, direct), 1e-6f);
     slot.wrap = TextureWrap::Clamp;
@@ -317,7 +324,8 @@ TEST(SamplingLanes, EveryLaneMatchesScalarAndReference) {
                 const int level = iter % tex.levels();
                 const RgbaT<FloatL> n = tex.sampleNearest(level, uL, vL, wrap);
                 const RgbaT<FloatL> b = tex.sampleBilinear(level, uL, vL, wrap);
-                const RgbaT<FloatL> t = tex.sampleTrilinear(uL, vL, dL[0], dL[1], dL[2], dL[3], wrap);
+                const RgbaT<FloatL> t =
+                    tex.sampleTrilinear(uL, vL, dL[0], dL[1], dL[2], dL[3], wrap);
                 const FloatL lodL = tex.lod(dL[0], dL[1], dL[2], dL[3]);
                 for (int l = 0; l < kLanes; ++l) {
                     const Vec4f ns = toVec(tex.sampleNearest(level, u[l], v[l], wrap));
@@ -327,7 +335,8 @@ TEST(SamplingLanes, EveryLaneMatchesScalarAndReference) {
                     ASSERT_EQ(laneOf(n, l), ns) << "lane " << l;
                     ASSERT_LT(maxDiff(laneOf(b, l), bs), 1e-5f) << "lane " << l;
                     ASSERT_LT(maxDiff(laneOf(t, l), ts), 1e-5f) << "lane " << l;
-                    laneErr = std::max({laneErr, maxDiff(laneOf(b, l), bs), maxDiff(laneOf(t, l), ts)});
+                    laneErr =
+                        std::max({laneErr, maxDiff(laneOf(b, l), bs), maxDiff(laneOf(t, l), ts)});
                     refErr = std::max(
                         {refErr, maxDiff(bs, referenceBilinear(tex, level, u[l], v[l], wrap)),
                          maxDiff(ts, referenceTrilinear(tex, u[l], v[l], dd[0][l], dd[1][l],
@@ -340,7 +349,8 @@ TEST(SamplingLanes, EveryLaneMatchesScalarAndReference) {
                                                              dd[2][l], dd[3][l], wrap)),
                               2e-5f);
                     // Nearest is discontinuous: compare away from texel borders only.
-                    const double fs = double(u[l]) * tex.width(level), ft = double(v[l]) * tex.height(level);
+                    const double fs = double(u[l]) * tex.width(level),
+                                 ft = double(v[l]) * tex.height(level);
                     if (std::abs(fs - std::round(fs)) > 1e-3 &&
                         std::abs(ft - std::round(ft)) > 1e-3) {
                         ASSERT_EQ(ns, referenceNearest(tex, level, u[l], v[l], wrap));
@@ -361,7 +371,8 @@ TEST(SamplingLanes, NonFiniteInputsGiveFiniteColours) {
                                    toVec(tex.sampleBilinear(2, a, b, wrap)),
                                    toVec(tex.sampleTrilinear(a, b, a, b, b, a, wrap))};
                 for (const Vec4f& x : c)
-                    for (int ch = 0; ch < 4; ++ch) ASSERT_TRUE(std::isfinite(x[ch])) << a << " " << b;
+                    for (int ch = 0; ch < 4; ++ch)
+                        ASSERT_TRUE(std::isfinite(x[ch])) << a << " " << b;
             }
 }
 
@@ -374,14 +385,18 @@ template <class Map>
 UvT<float> at(Map map, Vec3f p, Vec3f n = {0, 1, 0}, const Bounds3f& b = kCube) {
     return map(Vec3T<float>{p.x, p.y, p.z}, Vec3T<float>{n.x, n.y, n.z}, b);
 }
-const auto planar = [](const auto& p, const auto& n, const Bounds3f& b) { return planarMapping(p, n, b); };
+const auto planar = [](const auto& p, const auto& n, const Bounds3f& b) {
+    return planarMapping(p, n, b);
+};
 const auto cylindrical = [](const auto& p, const auto& n, const Bounds3f& b) {
     return cylindricalMapping(p, n, b);
 };
 const auto spherical = [](const auto& p, const auto& n, const Bounds3f& b) {
     return sphericalMapping(p, n, b);
 };
-const auto box = [](const auto& p, const auto& n, const Bounds3f& b) { return boxMapping(p, n, b); };
+const auto box = [](const auto& p, const auto& n, const Bounds3f& b) {
+    return boxMapping(p, n, b);
+};
 
 ::testing::AssertionResult uvNear(const UvT<float>& uv, float u, float v) {
     if (std::abs(uv.u - u) <= 2e-6f && std::abs(uv.v - v) <= 2e-6f)
@@ -414,8 +429,8 @@ TEST(Mapping, CylindricalAboutY) {
 TEST(Mapping, SphericalAzimuthAndPolarAngle) {
     EXPECT_TRUE(uvNear(at(spherical, {0, 0, 1}), 0.5f, 0.5f));  // equator, front
     EXPECT_TRUE(uvNear(at(spherical, {1, 0, 0}), 0.75f, 0.5f));
-    EXPECT_TRUE(uvNear(at(spherical, {0, 1, 0}), 0.5f, 1.0f));   // north pole
-    EXPECT_TRUE(uvNear(at(spherical, {0, -1, 0}), 0.5f, 0.0f));  // south pole
+    EXPECT_TRUE(uvNear(at(spherical, {0, 1, 0}), 0.5f, 1.0f));         // north pole
+    EXPECT_TRUE(uvNear(at(spherical, {0, -1, 0}), 0.5f, 0.0f));        // south pole
     EXPECT_TRUE(uvNear(at(spherical, {0, 0.5f, 0.5f}), 0.5f, 0.75f));  // 45° above the equator
     // An ellipsoid's bounds normalise it to the sphere.
     const Bounds3f tall{{-1, -4, -1}, {1, 4, 1}};
@@ -423,10 +438,11 @@ TEST(Mapping, SphericalAzimuthAndPolarAngle) {
 }
 
 TEST(Mapping, BoxPicksTheDominantNormalAxis) {
-    EXPECT_TRUE(uvNear(at(box, {1, -1, 1}, {1, 0, 0}), 0.0f, 0.0f));  // +x seen from +x: −z is right
+    EXPECT_TRUE(
+        uvNear(at(box, {1, -1, 1}, {1, 0, 0}), 0.0f, 0.0f));  // +x seen from +x: −z is right
     EXPECT_TRUE(uvNear(at(box, {1, 1, -1}, {1, 0, 0}), 1.0f, 1.0f));
     EXPECT_TRUE(uvNear(at(box, {-1, -1, -1}, {-1, 0, 0}), 0.0f, 0.0f));
-    EXPECT_TRUE(uvNear(at(box, {-1, -1, 1}, {0, 0, 1}), 0.0f, 0.0f));  // +z: x right, y up
+    EXPECT_TRUE(uvNear(at(box, {-1, -1, 1}, {0, 0, 1}), 0.0f, 0.0f));   // +z: x right, y up
     EXPECT_TRUE(uvNear(at(box, {1, -1, -1}, {0, 0, -1}), 0.0f, 0.0f));  // −z: −x right
     EXPECT_TRUE(uvNear(at(box, {-1, 1, 1}, {0, 1, 0}), 0.0f, 0.0f));    // +y = planar
     EXPECT_TRUE(uvNear(at(box, {-1, -1, -1}, {0, -1, 0}), 0.0f, 0.0f));
@@ -439,8 +455,9 @@ TEST(Mapping, BoxPicksTheDominantNormalAxis) {
 
 TEST(Mapping, SeamsPolesAndDegenerateBoundsAreFinite) {
     const Bounds3f flat{{-1, 0, -1}, {1, 0, 1}}, empty{}, point{Vec3f(2.0f), Vec3f(2.0f)};
-    const Vec3f points[] = {{0, 0, 0},  {0, 1, 0},   {0, -1, 0}, {0, 0.3f, -1}, {-0.0f, 0, -1},
-                            {0, 0, -0.0f}, {1e-30f, 0, -1e-30f}, {2, 2, 2}, {1e6f, -1e6f, 3}};
+    const Vec3f points[] = {{0, 0, 0},       {0, 1, 0},     {0, -1, 0},           {0, 0.3f, -1},
+                            {-0.0f, 0, -1},  {0, 0, -0.0f}, {1e-30f, 0, -1e-30f}, {2, 2, 2},
+                            {1e6f, -1e6f, 3}};
     const Vec3f normals[] = {{0, 0, 0}, {0, 1, 0}, {1e-40f, 0, 0}, {-1, -1, -1}};
     for (const Bounds3f& b : {kCube, flat, empty, point})
         for (Vec3f p : points)
@@ -490,7 +507,7 @@ TEST(MappingLanes, EveryLaneMatchesScalarAndReference) {
                     p[k][l] = b.lo[k] + (d(rng) * 0.5f + 0.5f) * (b.hi[k] - b.lo[k]);
                     n[k][l] = d(rng);
                 }
-            const auto lanesOf = [](const float (&a)[3][kLanes]) {
+            const auto lanesOf = [](const float(&a)[3][kLanes]) {
                 return Vec3T<FloatL>{FloatL([&](auto i) { return a[0][i]; }),
                                      FloatL([&](auto i) { return a[1][i]; }),
                                      FloatL([&](auto i) { return a[2][i]; })};

@@ -111,7 +111,8 @@ TEST(CameraControl, OrbitTurnsAboutTheTargetAndDollies) {
     c.reset(lookingDownMinusZ(), kBox);
     c.mode = CameraControl::Mode::Orbit;
     CameraInput in;
-    in.orbitDx = (kHalfTurn / 2) / CameraControl::kRadiansPerPixel;  // carry the eye a quarter right
+    in.orbitDx =
+        (kHalfTurn / 2) / CameraControl::kRadiansPerPixel;  // carry the eye a quarter right
     c.update(in);
     expectNear(c.camera().target, {0, 1, 0}, 1e-4f, "target stays");
     expectNear(c.camera().eye, {5, 1, 0}, 1e-4f, "eye went round to +x");
@@ -273,7 +274,8 @@ TEST(ViewerState, SavedViewReproducesTheFrameExactly) {
     ASSERT_EQ(again.image.height(), shown.image.height());
     size_t differ = 0;
     for (size_t i = 0; i < shown.image.pixels().size(); ++i)
-        for (int c = 0; c < 4; ++c) differ += shown.image.pixels()[i][c] != again.image.pixels()[i][c];
+        for (int c = 0; c < 4; ++c)
+            differ += shown.image.pixels()[i][c] != again.image.pixels()[i][c];
     EXPECT_EQ(differ, 0u);
     // And it is not the unedited scene's image.
     LoadedScene plain = loadScene("builtin:atrium");
@@ -281,7 +283,8 @@ TEST(ViewerState, SavedViewReproducesTheFrameExactly) {
     ps.camera = -1;
     const Frame other = Renderer(2).render(plain.scene, ps);
     size_t changed = 0;
-    for (size_t i = 0; i < other.image.pixels().size(); ++i) changed += other.image.pixels()[i].x != shown.image.pixels()[i].x;
+    for (size_t i = 0; i < other.image.pixels().size(); ++i)
+        changed += other.image.pixels()[i].x != shown.image.pixels()[i].x;
     EXPECT_GT(changed, other.image.pixels().size() / 10);
 }
 
@@ -317,10 +320,14 @@ void checkHeadlessRun(const std::string& prefix, const std::string& name) {
     fs::create_directories(dir);
     const std::string shot = (dir / "shot.png").string();
     // 960×540: the window is the render size, so the texture is shown 1:1.
-    const std::string cmd = kLsan + prefix + " " LUCERNA_CLI " view builtin:demo --size 960x540 --threads 2 "
+    const std::string cmd = kLsan + prefix +
+                            " " LUCERNA_CLI
+                            " view builtin:demo --size 960x540 --threads 2 "
                             "--frames 6 --animate --shadows map --shadow-map-size 512 "
-                            "--screenshot " + shot + " --stats json > " + (dir / "stats.json").string();
-    ASSERT_EQ(std::system(cmd.c_str()) == 0 ? 0 : 1, 0) << cmd << "\n" << readText((dir / "stats.json").string());
+                            "--screenshot " +
+                            shot + " --stats json > " + (dir / "stats.json").string();
+    ASSERT_EQ(std::system(cmd.c_str()) == 0 ? 0 : 1, 0) << cmd << "\n"
+                                                        << readText((dir / "stats.json").string());
     const std::string stats = readText((dir / "stats.json").string());
     EXPECT_NE(stats.find("\"fps_median\""), std::string::npos) << stats;
     EXPECT_NE(stats.find("\"passes_median_ms\""), std::string::npos) << stats;
@@ -338,7 +345,8 @@ void checkHeadlessRun(const std::string& prefix, const std::string& name) {
     // controls at the right), pixel for pixel.
     std::set<uint32_t> colours;
     for (const Vec4f& p : frameBytes.pixels())
-        colours.insert(uint32_t(p.x * 255 + 0.5f) | uint32_t(p.y * 255 + 0.5f) << 8 | uint32_t(p.z * 255 + 0.5f) << 16);
+        colours.insert(uint32_t(p.x * 255 + 0.5f) | uint32_t(p.y * 255 + 0.5f) << 8 |
+                       uint32_t(p.z * 255 + 0.5f) << 16);
     EXPECT_GT(colours.size(), 500u);
     size_t same = 0, total = 0;
     for (int y = 440; y < 540; ++y)
@@ -364,26 +372,30 @@ void checkHeadlessRun(const std::string& prefix, const std::string& name) {
 
     // `lucerna render --settings` reproduces the frame exactly.
     const std::string again = (dir / "again.png").string();
-    ASSERT_EQ(run(LUCERNA_CLI " render --settings " + (dir / "shot.json").string() + " -o " + again), 0)
+    ASSERT_EQ(
+        run(LUCERNA_CLI " render --settings " + (dir / "shot.json").string() + " -o " + again), 0)
         << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
     const Image re = readImage(again, false);
     ASSERT_EQ(re.width(), 960);
     ASSERT_EQ(re.height(), 540);
     size_t differ = 0;
-    for (size_t i = 0; i < re.pixels().size(); ++i) differ += !(re.pixels()[i] == frameBytes.pixels()[i]);
+    for (size_t i = 0; i < re.pixels().size(); ++i)
+        differ += !(re.pixels()[i] == frameBytes.pixels()[i]);
     EXPECT_EQ(differ, 0u) << "render --settings differs from the viewer's frame";
 }
 
 }  // namespace
 
-TEST(ViewerHeadless, DummyVideoDriverScreenshot) { checkHeadlessRun("SDL_VIDEODRIVER=dummy", "dummy"); }
+TEST(ViewerHeadless, DummyVideoDriverScreenshot) {
+    checkHeadlessRun("SDL_VIDEODRIVER=dummy", "dummy");
+}
 
 TEST(ViewerHeadless, XvfbScreenshot) {
 #ifdef LUCERNA_XVFB_RUN
     // Leak checking off for this child: X11's dlopen'ed modules leak into frames LSan cannot
     // name (so cannot suppress); the dummy-driver run checks the viewer's own code for leaks.
-    checkHeadlessRun("ASAN_OPTIONS=detect_leaks=0 " LUCERNA_XVFB_RUN " -a -s '-screen 0 1280x800x24'",
-                     "xvfb");
+    checkHeadlessRun(
+        "ASAN_OPTIONS=detect_leaks=0 " LUCERNA_XVFB_RUN " -a -s '-screen 0 1280x800x24'", "xvfb");
 #else
     GTEST_SKIP() << "xvfb-run not found at configure time (apt-get install xvfb)";
 #endif
@@ -396,11 +408,16 @@ TEST(ViewerHeadless, StartsFromASavedView) {
     fs::remove_all(dir);
     fs::create_directories(dir);
     const std::string first = (dir / "first.png").string(), second = (dir / "second.png").string();
-    ASSERT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:cube --size 160x90 --frames 2 "
-                  "--lights 8 --panels none --screenshot " + first), 0)
+    ASSERT_EQ(
+        run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:cube --size 160x90 --frames 2 "
+            "--lights 8 --panels none --screenshot " +
+            first),
+        0)
         << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
-    ASSERT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view --settings " + (dir / "first.json").string() +
-                  " --frames 1 --panels none --screenshot " + second), 0)
+    ASSERT_EQ(
+        run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view --settings " +
+            (dir / "first.json").string() + " --frames 1 --panels none --screenshot " + second),
+        0)
         << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
     const SavedView a = loadSavedView((dir / "first.json").string());
     const SavedView b = loadSavedView((dir / "second.json").string());
@@ -469,9 +486,11 @@ TEST(ViewerInteractive, EventsOrbitScreenshotAndQuit) {
     // Orbited: the same target and distance, the eye carried 200 px × 0.005 rad = 1 rad round.
     expectNear(v.camera->target, start.target, 1e-3f, "target");
     EXPECT_NEAR(length(v.camera->eye - v.camera->target), length(start.eye - start.target), 1e-3f);
-    const Vec3f a = normalize(start.eye - start.target), b = normalize(v.camera->eye - v.camera->target);
+    const Vec3f a = normalize(start.eye - start.target),
+                b = normalize(v.camera->eye - v.camera->target);
     const float flatA = std::hypot(a.x, a.z), flatB = std::hypot(b.x, b.z);
-    const float turned = std::acos(std::clamp((a.x * b.x + a.z * b.z) / (flatA * flatB), -1.0f, 1.0f));
+    const float turned =
+        std::acos(std::clamp((a.x * b.x + a.z * b.z) / (flatA * flatB), -1.0f, 1.0f));
     EXPECT_NEAR(turned, 200 * CameraControl::kRadiansPerPixel, 1e-3f);
     // The frame written is the one the JSON describes.
     LoadedScene again = loadScene(v.scene);
@@ -483,10 +502,15 @@ TEST(ViewerInteractive, EventsOrbitScreenshotAndQuit) {
 }
 
 TEST(ViewerHeadless, BadOptionsFailBeforeAWindowOpens) {
-    EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --pipeline deferred "
-                  "--shading gouraud"), 2);
-    EXPECT_NE(readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log").find("shading phong"), std::string::npos);
-    EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --light-range 3,1"), 2);
+    EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI
+                  " view builtin:demo --frames 2 --pipeline deferred "
+                  "--shading gouraud"),
+              2);
+    EXPECT_NE(readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log").find("shading phong"),
+              std::string::npos);
+    EXPECT_EQ(
+        run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --light-range 3,1"),
+        2);
     EXPECT_EQ(run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames -1"), 2);
 }
 #endif

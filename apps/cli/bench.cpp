@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "core/statistics.h"
 #include "core/parallel.h"
+#include "core/statistics.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
@@ -20,8 +20,6 @@
 using namespace lucerna;
 
 namespace {
-
-
 
 int benchRaster(const BenchOptions& o, int width, int height) {
     std::vector<std::string> scenes = o.scenes;
@@ -60,9 +58,10 @@ int benchRaster(const BenchOptions& o, int width, int height) {
             double ms = median(total);
             double mtri = double(last.trianglesIn) / (ms * 1e3);
             double mfrag = double(last.fragments) / (ms * 1e3);
-            fmt::print("{:<22} {:>7} {:>10} {:>9.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>10.1f} {:>10.1f}\n",
-                       name, renderer.threadCount(), last.trianglesIn, ms, median(vertex),
-                       median(setup), median(raster), mtri, mfrag);
+            fmt::print(
+                "{:<22} {:>7} {:>10} {:>9.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>10.1f} {:>10.1f}\n",
+                name, renderer.threadCount(), last.trianglesIn, ms, median(vertex), median(setup),
+                median(raster), mtri, mfrag);
             nlohmann::ordered_json j;
             j["scene"] = name;
             j["threads"] = renderer.threadCount();

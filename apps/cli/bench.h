@@ -19,14 +19,14 @@ struct BenchOptions {
     std::vector<std::string> scenes;
     std::string json;
     // pipelines mode
-    std::vector<int> lights;               // light counts (default 1, 16, ..., 16384)
-    std::vector<std::string> ranges;       // small, large
-    std::vector<std::string> pipelines;    // default: all
-    std::string out;                       // directory for CSV, JSON, SVG and PNG
-    double budgetMs = 3000;                // a line ends after a frame slower than this
+    std::vector<int> lights;             // light counts (default 1, 16, ..., 16384)
+    std::vector<std::string> ranges;     // small, large
+    std::vector<std::string> pipelines;  // default: all
+    std::string out;                     // directory for CSV, JSON, SVG and PNG
+    double budgetMs = 3000;              // a line ends after a frame slower than this
     // shadows mode
-    std::vector<std::string> techniques;   // default: map, raytraced
-    int lightsToTest = 2;                  // the scene's first lights, one at a time
+    std::vector<std::string> techniques;  // default: map, raytraced
+    int lightsToTest = 2;                 // the scene's first lights, one at a time
 };
 
 // The frames a bench mode times: one warm-up frame (first-touch allocation, texture mip chains,

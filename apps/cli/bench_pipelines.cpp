@@ -21,9 +21,9 @@
 #include "chart.h"
 #include "core/error.h"
 #include "core/statistics.h"
-#include "io/stats_json.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
+#include "io/stats_json.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/light_generator.h"
@@ -31,7 +31,6 @@
 using namespace lucerna;
 
 namespace {
-
 
 struct RangeSpec {
     std::string name;
@@ -60,19 +59,24 @@ Variant parseVariant(const std::string& name) {
     try {
         return {name, parseEnum<PipelineKind>(name)};
     } catch (const Error&) {
-        fail("--pipelines: unknown pipeline '{}', expected forward, deferred, forward-plus, "
-             "clustered or forward-all-lights",
-             name);
+        fail(
+            "--pipelines: unknown pipeline '{}', expected forward, deferred, forward-plus, "
+            "clustered or forward-all-lights",
+            name);
     }
 }
 
 Color3f pipelineColor(const Variant& v) {
     if (v.allLights) return {0.55f, 0.55f, 0.55f};
     switch (v.kind) {
-        case PipelineKind::Forward: return {0.85f, 0.2f, 0.15f};
-        case PipelineKind::Deferred: return {0.15f, 0.4f, 0.85f};
-        case PipelineKind::ForwardPlus: return {0.1f, 0.65f, 0.25f};
-        case PipelineKind::Clustered: return {0.6f, 0.25f, 0.75f};
+        case PipelineKind::Forward:
+            return {0.85f, 0.2f, 0.15f};
+        case PipelineKind::Deferred:
+            return {0.15f, 0.4f, 0.85f};
+        case PipelineKind::ForwardPlus:
+            return {0.1f, 0.65f, 0.25f};
+        case PipelineKind::Clustered:
+            return {0.6f, 0.25f, 0.75f};
     }
     return {0, 0, 0};
 }
@@ -85,17 +89,20 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
     for (int n : counts)
         if (n < 1 || n > 1000000) fail("--lights: each count must be in 1..1000000, got {}", n);
     std::vector<RangeSpec> ranges;
-    for (const std::string& r : o.ranges.empty() ? std::vector<std::string>{"small", "large"}
-                                                 : o.ranges) {
-        if (r == "small") ranges.push_back({"small", 1.0f, 2.0f});
-        else if (r == "large") ranges.push_back({"large", 35.0f, 40.0f});
-        else fail("--ranges: unknown range '{}', expected small or large", r);
+    for (const std::string& r :
+         o.ranges.empty() ? std::vector<std::string>{"small", "large"} : o.ranges) {
+        if (r == "small")
+            ranges.push_back({"small", 1.0f, 2.0f});
+        else if (r == "large")
+            ranges.push_back({"large", 35.0f, 40.0f});
+        else
+            fail("--ranges: unknown range '{}', expected small or large", r);
     }
     std::vector<Variant> variants;
-    for (const std::string& p : o.pipelines.empty()
-                                    ? std::vector<std::string>{"forward", "deferred",
-                                                               "forward-plus", "clustered"}
-                                    : o.pipelines)
+    for (const std::string& p :
+         o.pipelines.empty()
+             ? std::vector<std::string>{"forward", "deferred", "forward-plus", "clustered"}
+             : o.pipelines)
         variants.push_back(parseVariant(p));
     if (o.frames < 1) fail("--frames must be >= 1, got {}", o.frames);
     const int threads = o.threads.empty() ? 0 : o.threads.front();
@@ -128,8 +135,8 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                 settings.forward.cullLightsPerObject = !variant.allLights;
                 settings.shading = ShadingMode::Phong;
 
-                const TimedFrames timed = timeFrames(renderer, scene, settings, o.frames,
-                                                     o.budgetMs);
+                const TimedFrames timed =
+                    timeFrames(renderer, scene, settings, o.frames, o.budgetMs);
                 const std::vector<double>& frameMs = timed.frameMs;
                 const FrameStats& last = timed.last;
                 Result r;
@@ -144,7 +151,8 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
                 r.memory = last.memory;
                 r.fragments = last.fragments;
                 std::string passText;
-                for (const auto& [name, ms] : r.passes) passText += fmt::format(" {} {:.2f}", name, ms);
+                for (const auto& [name, ms] : r.passes)
+                    passText += fmt::format(" {} {:.2f}", name, ms);
                 fmt::print("{:<18} {:>6} {:>7} {:>10.2f} {}\n", r.pipeline, r.range, n, r.medianMs,
                            passText);
                 std::fflush(stdout);

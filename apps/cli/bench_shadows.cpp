@@ -20,11 +20,7 @@
 
 using namespace lucerna;
 
-namespace {
-
-
-
-}  // namespace
+namespace {}  // namespace
 
 int benchShadows(const BenchOptions& o, int width, int height) {
     if (o.frames < 1) fail("--frames must be >= 1, got {}", o.frames);
@@ -33,9 +29,8 @@ int benchShadows(const BenchOptions& o, int width, int height) {
     const int lightCount = std::min<int>(int(base.lights.size()), o.lightsToTest);
     Renderer renderer(o.threads.empty() ? 0 : o.threads.front());
     std::vector<ShadowTechnique> techniques;
-    for (const std::string& t : o.techniques.empty()
-                                    ? std::vector<std::string>{"map", "raytraced"}
-                                    : o.techniques)
+    for (const std::string& t :
+         o.techniques.empty() ? std::vector<std::string>{"map", "raytraced"} : o.techniques)
         techniques.push_back(parseEnum<ShadowTechnique>(t));
 
     nlohmann::ordered_json results = nlohmann::ordered_json::array();
@@ -56,10 +51,14 @@ int benchShadows(const BenchOptions& o, int width, int height) {
         const char* kind = std::visit(
             [](const auto& s) -> const char* {
                 using T = std::decay_t<decltype(s)>;
-                if constexpr (std::is_same_v<T, DirectionalLight>) return "directional";
-                else if constexpr (std::is_same_v<T, PointLight>) return "point";
-                else if constexpr (std::is_same_v<T, SpotLight>) return "spot";
-                else return "area";
+                if constexpr (std::is_same_v<T, DirectionalLight>)
+                    return "directional";
+                else if constexpr (std::is_same_v<T, PointLight>)
+                    return "point";
+                else if constexpr (std::is_same_v<T, SpotLight>)
+                    return "spot";
+                else
+                    return "area";
             },
             scene.lights[0].shape);
         for (ShadowTechnique t : techniques) {
@@ -78,8 +77,8 @@ int benchShadows(const BenchOptions& o, int width, int height) {
                 if (name == "shadows") shadowMs = samples;
             const std::vector<double>& frameMs = timed.frameMs;
             const double mismatch = covered ? double(differ) / double(covered) : 0.0;
-            fmt::print("{:<10} {:>5} {:<10} {:>11.2f} {:>10.2f} {:>9.3f}%\n", toString(t), li,
-                       kind, median(shadowMs), median(frameMs), 100.0 * mismatch);
+            fmt::print("{:<10} {:>5} {:<10} {:>11.2f} {:>10.2f} {:>9.3f}%\n", toString(t), li, kind,
+                       median(shadowMs), median(frameMs), 100.0 * mismatch);
             std::fflush(stdout);
             nlohmann::ordered_json j;
             j["technique"] = toString(t);

@@ -64,10 +64,14 @@ std::string hex(Color3f c) {
 std::string escape(const std::string& s) {
     std::string out;
     for (char ch : s) {
-        if (ch == '<') out += "&lt;";
-        else if (ch == '>') out += "&gt;";
-        else if (ch == '&') out += "&amp;";
-        else out += ch;
+        if (ch == '<')
+            out += "&lt;";
+        else if (ch == '>')
+            out += "&gt;";
+        else if (ch == '&')
+            out += "&amp;";
+        else
+            out += ch;
     }
     return out;
 }
@@ -99,8 +103,10 @@ struct Canvas {
         }
     }
     void rect(double x0, double y0, double x1, double y1, Color3f c) {
-        for (int y = std::max(0, int(std::floor(y0))); y < std::min(img.height(), int(std::ceil(y1))); ++y)
-            for (int x = std::max(0, int(std::floor(x0))); x < std::min(img.width(), int(std::ceil(x1))); ++x)
+        for (int y = std::max(0, int(std::floor(y0)));
+             y < std::min(img.height(), int(std::ceil(y1))); ++y)
+            for (int x = std::max(0, int(std::floor(x0)));
+                 x < std::min(img.width(), int(std::ceil(x1))); ++x)
                 img.at(x, y) = {c.x, c.y, c.z, 1.0f};
     }
     // Text with its anchor: align 0 left, 0.5 centre, 1 right; `scale` × stb_easy_font's size
@@ -131,7 +137,8 @@ std::string toSvg(const Chart& c) {
     const double width = kPanelWidth * double(std::max<size_t>(1, c.panels.size()));
     const double height = kTitleHeight + kPanelHeight;
     std::string s = fmt::format(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\" "
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
+        "{}\" "
         "font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
         width, height, width, height);
     s += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"18\" text-anchor=\"middle\">{}</text>\n",
@@ -139,15 +146,17 @@ std::string toSvg(const Chart& c) {
     for (size_t i = 0; i < c.panels.size(); ++i) {
         const Mapper m{a, int(i)};
         const Panel& p = c.panels[i];
-        s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
-                         (m.left() + m.right()) / 2, m.top() - 12, escape(p.title));
+        s += fmt::format(
+            "<text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
+            (m.left() + m.right()) / 2, m.top() - 12, escape(p.title));
         // Grid and ticks.
         for (double e = a.y0; e <= a.y1 + 1e-9; e += 1) {
             const double y = m.py(std::pow(10.0, e));
             s += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#ddd\"/>\n",
                              m.left(), y, m.right(), y);
-            s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\" text-anchor=\"end\">{}</text>\n",
-                             m.left() - 6, y + 4, tickLabel(e));
+            s += fmt::format(
+                "<text x=\"{}\" y=\"{}\" font-size=\"12\" text-anchor=\"end\">{}</text>\n",
+                m.left() - 6, y + 4, tickLabel(e));
         }
         for (double e = a.x0; e <= a.x1 + 1e-9; e += 1) {
             const double x = m.px(std::pow(2.0, e));
@@ -161,8 +170,9 @@ std::string toSvg(const Chart& c) {
         s += fmt::format(
             "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n",
             m.left(), m.top(), m.right() - m.left(), m.bottom() - m.top());
-        s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"13\" text-anchor=\"middle\">{}</text>\n",
-                         (m.left() + m.right()) / 2, m.bottom() + 36, escape(c.xLabel));
+        s += fmt::format(
+            "<text x=\"{}\" y=\"{}\" font-size=\"13\" text-anchor=\"middle\">{}</text>\n",
+            (m.left() + m.right()) / 2, m.bottom() + 36, escape(c.xLabel));
         s += fmt::format(
             "<text x=\"{}\" y=\"{}\" font-size=\"13\" text-anchor=\"middle\" "
             "transform=\"rotate(-90 {} {})\">{}</text>\n",
@@ -180,9 +190,10 @@ std::string toSvg(const Chart& c) {
                 s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3.5\" fill=\"{}\"/>\n",
                                  m.px(x), m.py(y), hex(se.color));
             const double ly = m.top() + 16 + 18 * double(k);
-            s += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" "
-                             "stroke-width=\"3\"/>\n",
-                             m.left() + 10, ly, m.left() + 32, ly, hex(se.color));
+            s += fmt::format(
+                "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" "
+                "stroke-width=\"3\"/>\n",
+                m.left() + 10, ly, m.left() + 32, ly, hex(se.color));
             s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\">{}</text>\n", m.left() + 38,
                              ly + 4, escape(se.name));
         }

@@ -1,16 +1,15 @@
 // The `lucerna` command line (conventions of pbrt and Mitsuba): render, bench, info.
 // Exit codes: 0 success, 1 runtime error (bad scene file, failed write), 2 usage error.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <tuple>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "bench.h"
-#include "settings_options.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "io/image_io.h"
@@ -18,6 +17,7 @@
 #include "io/settings_json.h"
 #include "io/stats_json.h"
 #include "render/renderer.h"
+#include "settings_options.h"
 #include "simd/simd.h"
 #ifdef LUCERNA_HAVE_VIEWER
 #include "viewer.h"
@@ -138,7 +138,8 @@ std::pair<int, int> parseSize(const std::string& text, const char* flag) {
     int w = 0, h = 0;
     char x = 0, extra = 0;
     if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
-        throw CLI::ValidationError(flag, "expected WIDTHxHEIGHT, e.g. 1280x720, got '" + text + "'");
+        throw CLI::ValidationError(flag,
+                                   "expected WIDTHxHEIGHT, e.g. 1280x720, got '" + text + "'");
     if (w <= 0 || h <= 0 || w > RenderSettings::kMaxDimension || h > RenderSettings::kMaxDimension)
         throw CLI::ValidationError(flag, fmt::format("each side must be in 1..{}, got {}x{}",
                                                      RenderSettings::kMaxDimension, w, h));
@@ -179,7 +180,7 @@ int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
     o.followWindow = vo.followWindow;
     o.renderScale = vo.scale;
     o.orbit = !vo.fly;
-    o.panels = vo.panels == "all" ? viewer::UiState::Panels::All
+    o.panels = vo.panels == "all"     ? viewer::UiState::Panels::All
                : vo.panels == "stats" ? viewer::UiState::Panels::Stats
                                       : viewer::UiState::Panels::None;
     o.vsync = vo.vsync;
@@ -190,8 +191,9 @@ int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
     return viewer::runViewer(std::move(o));
 #else
     (void)ro, (void)vo, (void)app;
-    fmt::print(stderr, "lucerna view: this build has no viewer (it needs SDL2 and Dear ImGui: "
-                       "apt-get install libsdl2-dev libimgui-dev, then configure again)\n");
+    fmt::print(stderr,
+               "lucerna view: this build has no viewer (it needs SDL2 and Dear ImGui: "
+               "apt-get install libsdl2-dev libimgui-dev, then configure again)\n");
     return kRuntimeError;
 #endif
 }
@@ -237,7 +239,8 @@ void addBenchSceneOptions(CLI::App* cmd, BenchOptions& bo, const char* scenes) {
     cmd->add_option("--size", bo.size, "WIDTHxHEIGHT (default 1280x720)");
     cmd->add_option("--threads", bo.threads, "thread counts to run, e.g. 1,2 (default: 1 and all)")
         ->delimiter(',');
-    cmd->add_option("--frames", bo.frames, "frames per measurement, the median reported (default 15)");
+    cmd->add_option("--frames", bo.frames,
+                    "frames per measurement, the median reported (default 15)");
     cmd->add_option("--scene", bo.scenes, scenes)->delimiter(',');
 }
 
@@ -249,7 +252,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(0, 1);
 
     RenderOptions ro;
-    CLI::App* render = app.add_subcommand("render", "render a scene to an image (default: builtin:demo)");
+    CLI::App* render =
+        app.add_subcommand("render", "render a scene to an image (default: builtin:demo)");
     CLI::Option* renderScene =
         render->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
     render->add_option("-o,--output", ro.output, "output image (.png, .pfm, .exr)");
@@ -257,19 +261,22 @@ int main(int argc, char** argv) {
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
 
     ViewOptions vo;
-    CLI::App* view = app.add_subcommand("view", "an interactive window over the renderer "
-                                                "(--frames N: headless run, then exit)");
+    CLI::App* view = app.add_subcommand("view",
+                                        "an interactive window over the renderer "
+                                        "(--frames N: headless run, then exit)");
     CLI::Option* viewScene =
         view->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
     addRenderOptions(view, ro);
     view->add_option("--window", vo.window, "window WIDTHxHEIGHT (default: the render size)");
-    view->add_flag("--follow-window", vo.followWindow, "render size follows the window (x --scale)");
+    view->add_flag("--follow-window", vo.followWindow,
+                   "render size follows the window (x --scale)");
     view->add_option("--scale", vo.scale, "with --follow-window: render size / window size");
     view->add_flag("--animate", vo.animate, "lights orbit the scene's centre (seeded speeds)");
     view->add_option("--animate-speed", vo.animateSpeed, "fastest light's angular speed, rad/s");
     view->add_flag("--fly", vo.fly, "start in fly mode (default: orbit)");
-    view->add_option("--panels", vo.panels, "what is drawn over the frame: all (controls and "
-                                            "stats, default), stats or none (Tab cycles)")
+    view->add_option("--panels", vo.panels,
+                     "what is drawn over the frame: all (controls and "
+                     "stats, default), stats or none (Tab cycles)")
         ->check(CLI::IsMember({"all", "stats", "none"}));
     view->add_flag("--vsync", vo.vsync, "wait for the display's refresh");
     view->add_option("--frames", vo.frames, "headless: run N frames (scripted camera) and exit");
@@ -294,7 +301,8 @@ int main(int argc, char** argv) {
     addBenchSceneOptions(benchPipelinesCmd, bo, "scene (default builtin:atrium)");
     benchPipelinesCmd->add_option("--lights", bo.lights, "light counts (default 1,16,...,16384)")
         ->delimiter(',');
-    benchPipelinesCmd->add_option("--ranges", bo.ranges, "small (1-2), large (35-40) (default both)")
+    benchPipelinesCmd
+        ->add_option("--ranges", bo.ranges, "small (1-2), large (35-40) (default both)")
         ->delimiter(',');
     benchPipelinesCmd
         ->add_option("--pipelines", bo.pipelines,
@@ -314,8 +322,9 @@ int main(int argc, char** argv) {
                      "shadow techniques: " + enumList<ShadowTechnique>() +
                          " but none (default: map,raytraced)")
         ->delimiter(',');
-    benchShadowsCmd->add_option("--lights-to-test", bo.lightsToTest,
-                                "how many of the scene's lights to time, one at a time (default 2)");
+    benchShadowsCmd->add_option(
+        "--lights-to-test", bo.lightsToTest,
+        "how many of the scene's lights to time, one at a time (default 2)");
 
     RenderOptions fo;
     CLI::App* benchFrameCmd = bench->add_subcommand(
@@ -323,7 +332,8 @@ int main(int argc, char** argv) {
     CLI::Option* frameScene = benchFrameCmd->add_option(
         "scene", fo.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME (default builtin:demo)");
     addRenderOptions(benchFrameCmd, fo);
-    benchFrameCmd->add_option("--frames", bo.frames, "frames timed, the median reported (default 15)");
+    benchFrameCmd->add_option("--frames", bo.frames,
+                              "frames timed, the median reported (default 15)");
     benchFrameCmd->add_option("--json", bo.json, "also write the results as JSON to this file");
 
     bool infoSettings = false;
@@ -355,8 +365,9 @@ int main(int argc, char** argv) {
                 fo.sceneGiven = frameScene->count() > 0;
                 return runBenchFrame(fo, bo, *benchFrameCmd);
             }
-            bo.mode = benchRaster->parsed() ? "raster"
-                      : benchPipelinesCmd->parsed() ? "pipelines" : "shadows";
+            bo.mode = benchRaster->parsed()         ? "raster"
+                      : benchPipelinesCmd->parsed() ? "pipelines"
+                                                    : "shadows";
             auto size = bo.size.empty() ? std::pair{1280, 720} : parseSize(bo.size, "--size");
             return runBench(bo, size.first, size.second);
         }

@@ -21,7 +21,9 @@ namespace {
     throw CLI::ValidationError(flag, message);
 }
 
-std::string number(double v) { return fmt::format("{}", v); }
+std::string number(double v) {
+    return fmt::format("{}", v);
+}
 
 // "an integer in [1, 31]", "an integer >= 0".
 std::string describeInteger(const Range& r) {
@@ -46,7 +48,8 @@ T parseValue(const SettingSpec& spec, const std::string& text) {
     } else if constexpr (std::is_same_v<T, int>) {
         int64_t v = 0;
         const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-        if (ec != std::errc() || end != text.data() + text.size() || !spec.range.contains(double(v)))
+        if (ec != std::errc() || end != text.data() + text.size() ||
+            !spec.range.contains(double(v)))
             invalid(spec.flag,
                     fmt::format("expected {}, got '{}'", describeInteger(spec.range), text));
         return int(v);
@@ -121,7 +124,6 @@ std::string helpText(const SettingSpec& spec, const T& defaultValue) {
                        defaultText(defaultValue));
 }
 
-
 }  // namespace
 
 void SettingsOptions::add(CLI::App* cmd) {
@@ -173,15 +175,14 @@ void SettingsOptions::applyTo(RenderSettings& settings) const {
         if (option->count() == 0) continue;
         float b[3]{};
         char c1 = 0, c2 = 0, rest = 0;
-        if (std::sscanf(text->c_str(), "%f%c%f%c%f%c", &b[0], &c1, &b[1], &c2, &b[2], &rest) !=
-                5 ||
+        if (std::sscanf(text->c_str(), "%f%c%f%c%f%c", &b[0], &c1, &b[1], &c2, &b[2], &rest) != 5 ||
             c1 != ',' || c2 != ',')
             invalid("--shadow-bias",
                     "expected CONSTANT,SLOPE,NORMAL in texels, got '" + *text + "'");
         for (float v : b)
             if (!(v >= 0 && v <= 1000))
-                invalid("--shadow-bias", fmt::format("each bias must be in 0..1000 texels, got '{}'",
-                                                     *text));
+                invalid("--shadow-bias",
+                        fmt::format("each bias must be in 0..1000 texels, got '{}'", *text));
         ShadowOptions& so = settings.shadowOptions;
         so.constantBias = b[0], so.slopeBias = b[1], so.normalBias = b[2];
     }
@@ -191,8 +192,8 @@ void SettingsOptions::applyTo(RenderSettings& settings) const {
             if (e.key != spec.key || e.option->count() == 0) continue;
             if constexpr (std::is_same_v<T, bool>) {
                 if (*e.flagSum == 0)
-                    invalid(spec.flag, fmt::format("given both as {} and {}", spec.flag,
-                                                   negationOf(spec)));
+                    invalid(spec.flag,
+                            fmt::format("given both as {} and {}", spec.flag, negationOf(spec)));
                 value = *e.flagSum > 0;
             } else {
                 value = parseValue<T>(spec, *e.text);
@@ -223,8 +224,7 @@ void LightOptions::add(CLI::App* cmd) {
                     "generated lights' range: small (1-2), large (35-40) or MIN,MAX (default "
                     "small)");
     cmd->add_option("--light-seed", seed, "generated lights' seed (default 2012)");
-    cmd->add_option("--light-intensity", intensity,
-                    "generated lights' intensity (default 1)");
+    cmd->add_option("--light-intensity", intensity, "generated lights' intensity (default 1)");
     cmd->add_flag("--keep-scene-lights", keepSceneLights,
                   "generated lights besides the scene's (default: instead of them)");
 }
@@ -236,8 +236,10 @@ std::pair<float, float> LightOptions::rangeInterval() const {
     char comma = 0, extra = 0;
     if (std::sscanf(range.c_str(), "%f%c%f%c", &lo, &comma, &hi, &extra) != 3 || comma != ',' ||
         !(lo > 0) || !(hi >= lo) || !std::isfinite(hi))
-        invalid("--light-range", "expected small (1-2), large (35-40) or MIN,MAX with 0 < MIN "
-                                 "<= MAX, got '" + range + "'");
+        invalid("--light-range",
+                "expected small (1-2), large (35-40) or MIN,MAX with 0 < MIN "
+                "<= MAX, got '" +
+                    range + "'");
     return {lo, hi};
 }
 

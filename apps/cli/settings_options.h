@@ -30,8 +30,8 @@ private:
     struct Entry {
         std::string key;
         CLI::Option* option = nullptr;
-        std::unique_ptr<std::string> text;     // the value of an option
-        std::unique_ptr<int64_t> flagSum;      // a boolean: +1 per flag, -1 per negation
+        std::unique_ptr<std::string> text;  // the value of an option
+        std::unique_ptr<int64_t> flagSum;   // a boolean: +1 per flag, -1 per negation
     };
     std::vector<Entry> entries_;
     std::vector<std::pair<CLI::Option*, std::unique_ptr<std::string>>> size_, shadowBias_;

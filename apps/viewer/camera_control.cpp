@@ -28,7 +28,9 @@ Vec3f CameraControl::forwardDir() const {
     return a_ * (c * std::cos(yaw_)) + b_ * (c * std::sin(yaw_)) + up_ * std::sin(pitch_);
 }
 
-void CameraControl::turn(float yaw, float pitch) { rotate(yaw, pitch, mode == Mode::Orbit); }
+void CameraControl::turn(float yaw, float pitch) {
+    rotate(yaw, pitch, mode == Mode::Orbit);
+}
 
 void CameraControl::rotate(float yaw, float pitch, bool aboutTarget) {
     const Vec3f target = eye_ + forwardDir() * focus;

@@ -20,8 +20,8 @@ void FrameHistory::add(FrameSample sample) {
     constexpr double kAlpha = 0.1;
     if (sample.loopMs <= 0) sample.loopMs = sample.renderMs;  // the first frame has no interval
     loopMs_ = samples_.empty() ? sample.loopMs : loopMs_ + kAlpha * (sample.loopMs - loopMs_);
-    renderMs_ = samples_.empty() ? sample.renderMs
-                                 : renderMs_ + kAlpha * (sample.renderMs - renderMs_);
+    renderMs_ =
+        samples_.empty() ? sample.renderMs : renderMs_ + kAlpha * (sample.renderMs - renderMs_);
     samples_.push_back(std::move(sample));
     while (samples_.size() > 1 && samples_.back().time - samples_.front().time > kSeconds)
         samples_.pop_front();
@@ -138,7 +138,8 @@ void renderSection(ViewerState& s, UiState& ui) {
             for (auto [w, h] : kSizes) {
                 char name[32];
                 std::snprintf(name, sizeof name, "%dx%d", w, h);
-                if (ImGui::Selectable(name, w == r.width && h == r.height)) r.width = w, r.height = h;
+                if (ImGui::Selectable(name, w == r.width && h == r.height))
+                    r.width = w, r.height = h;
             }
             ImGui::EndCombo();
         }
@@ -153,8 +154,7 @@ void shadowSection(ViewerState& s) {
         ImGui::SliderInt("IZB grid (0: matched)", &o.izbGrid, 0, 4096);
         if (o.izbGrid > 0 && o.izbGrid < 16) o.izbGrid = 16;
     }
-    ImGui::SliderInt("debug light (-1: first)", &o.debugLight, -1,
-                     std::max(0, s.lightCount() - 1));
+    ImGui::SliderInt("debug light (-1: first)", &o.debugLight, -1, std::max(0, s.lightCount() - 1));
 }
 
 void fogSection(ViewerState& s) {
@@ -225,7 +225,8 @@ void lightsSection(ViewerState& s, UiState& ui) {
                 directionEdit("direction", shape.direction);
             } else {
                 vecEdit("position", shape.position, step);
-                if constexpr (std::is_same_v<S, SpotLight>) directionEdit("direction", shape.direction);
+                if constexpr (std::is_same_v<S, SpotLight>)
+                    directionEdit("direction", shape.direction);
             }
         },
         l.shape);
@@ -301,9 +302,10 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
     const ImGuiViewport* vp = ImGui::GetMainViewport();
     ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + 10, vp->WorkPos.y + 10), ImGuiCond_Always);
     ImGui::SetNextWindowBgAlpha(0.6f);
-    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
-                                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
-                                   ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoMove;
+    const ImGuiWindowFlags flags =
+        ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
+        ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
+        ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoMove;
     if (!ImGui::Begin("stats", nullptr, flags)) {
         ImGui::End();
         return;
@@ -329,7 +331,8 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
     for (const FrameSample& f : h.samples()) {
         double acc = 0;
         for (const auto& [name, ms] : f.passes) {
-            dl->AddRectFilled(ImVec2(x, yOf(acc + ms)), ImVec2(x + barW, yOf(acc)), passColor(name));
+            dl->AddRectFilled(ImVec2(x, yOf(acc + ms)), ImVec2(x + barW, yOf(acc)),
+                              passColor(name));
             acc += ms;
         }
         x += barW;
@@ -339,8 +342,8 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
         dl->AddLine(ImVec2(p0.x, y), ImVec2(p0.x + width, y), IM_COL32(255, 255, 255, 90));
     }
     ImGui::Dummy(ImVec2(width, height));
-    ImGui::TextDisabled("passes, last %.0f s (top %.0f ms; lines 30, 60 fps)", FrameHistory::kSeconds,
-                        top);
+    ImGui::TextDisabled("passes, last %.0f s (top %.0f ms; lines 30, 60 fps)",
+                        FrameHistory::kSeconds, top);
     if (info.stats) {
         const FrameStats& st = *info.stats;
         int column = 0;
@@ -357,8 +360,8 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
         ImGui::Text("lights %zu", s.scene().lights.size());
         if (!st.lightListCell.empty()) {
             ImGui::SameLine();
-            ImGui::Text("  per %s: mean %.1f, max %u", st.lightListCell.c_str(), st.lightsPerCellMean,
-                        st.lightsPerCellMax);
+            ImGui::Text("  per %s: mean %.1f, max %u", st.lightListCell.c_str(),
+                        st.lightsPerCellMean, st.lightsPerCellMax);
         }
         ImGui::Text("%dx%d in %dx%d window   %d threads   %s", s.settings.width, s.settings.height,
                     info.windowWidth, info.windowHeight, st.threads, simd::targetName());

@@ -44,8 +44,8 @@ struct UiState {
     int sceneCamera = 0;
     bool followWindow = false;  // render size = window size × renderScale
     float renderScale = 1.0f;
-    std::string error;       // the settings' validation message (the last good frame stays)
-    std::string lastSaved;   // the last screenshot written, or why it failed
+    std::string error;      // the settings' validation message (the last good frame stays)
+    std::string lastSaved;  // the last screenshot written, or why it failed
     // Set by the panels, consumed by the loop.
     bool requestScreenshot = false, requestFrameScene = false, requestCamera = false;
 };

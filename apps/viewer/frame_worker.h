@@ -26,8 +26,8 @@ public:
     // Starts rendering `view` (its lights, camera, fog and ambient set; settings validated).
     // The previous frame must have been waited for.
     void submit(const SavedView& view);
-    bool busy() const;   // a frame was submitted and not waited for yet
-    bool ready() const;  // ... and it is finished: wait() returns at once
+    bool busy() const;                // a frame was submitted and not waited for yet
+    bool ready() const;               // ... and it is finished: wait() returns at once
     bool waitReady(double ms) const;  // ready(), waiting up to `ms` for it
     // Waits for the frame the last submit started and returns it with the view it shows;
     // both stay valid until the next submit. Rethrows the render's Error.

@@ -16,14 +16,14 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "controls.h"
-#include "frame_worker.h"
-#include "core/statistics.h"
 #include "core/error.h"
+#include "core/statistics.h"
 #include "core/timer.h"
+#include "frame_worker.h"
 #include "io/image_io.h"
 #include "io/stats_json.h"
 #include "simd/simd.h"
@@ -44,9 +44,10 @@ using SdlPtr = std::unique_ptr<T, SdlDeleter>;
 struct Session {
     Session() {
         if (SDL_Init(SDL_INIT_VIDEO) != 0)
-            fail("cannot start SDL's video: {} (no display? run under xvfb-run, or set "
-                 "SDL_VIDEODRIVER=dummy)",
-                 SDL_GetError());
+            fail(
+                "cannot start SDL's video: {} (no display? run under xvfb-run, or set "
+                "SDL_VIDEODRIVER=dummy)",
+                SDL_GetError());
     }
     ~Session() {
         if (imgui) {
@@ -85,7 +86,6 @@ void writeWindow(SDL_Renderer* r, const std::string& path) {
     writePng(path, image, Encoding::Linear);  // the bytes as they are
 }
 
-
 // The run's figures for `--stats json`; the first frame (caches, page faults) is left out.
 struct RunStats {
     std::vector<double> loopMs, renderMs, uploadMs, uiMs, presentMs;
@@ -119,14 +119,18 @@ void upload(SDL_Texture* texture, const Frame& frame) {
 class ViewerLoop {
 public:
     explicit ViewerLoop(ViewerOptions options)
-        : o_(std::move(options)), headless_(o_.frames > 0), state_(start(o_)), worker_(state_.scene()) {
+        : o_(std::move(options)),
+          headless_(o_.frames > 0),
+          state_(start(o_)),
+          worker_(state_.scene()) {
         state_.generated = o_.generated;
         state_.animation = o_.animation;
         state_.camera.mode = o_.orbit ? CameraControl::Mode::Orbit : CameraControl::Mode::Fly;
         ui_.panels = o_.panels;
         ui_.followWindow = o_.followWindow;
         ui_.renderScale = std::clamp(o_.renderScale, 0.05f, 1.0f);
-        ui_.sceneCamera = o_.settings.camera >= 0 ? o_.settings.camera : state_.scene().activeCamera;
+        ui_.sceneCamera =
+            o_.settings.camera >= 0 ? o_.settings.camera : state_.scene().activeCamera;
         state_.prepareFrame().validate();  // bad options fail before a window opens
         scriptStart_ = state_.camera;
     }
@@ -152,8 +156,8 @@ private:
         const int winW = o_.windowWidth > 0 ? o_.windowWidth : o_.settings.width;
         const int winH = o_.windowHeight > 0 ? o_.windowHeight : o_.settings.height;
         sdl_->window.reset(SDL_CreateWindow(fmt::format("Lucerna: {}", o_.source).c_str(),
-                                           SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, winW,
-                                           winH, SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI));
+                                            SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, winW,
+                                            winH, SDL_WINDOW_RESIZABLE | SDL_WINDOW_ALLOW_HIGHDPI));
         if (!sdl_->window) fail("cannot open a {}x{} window: {}", winW, winH, SDL_GetError());
         SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "linear");
         // SDL's software renderer unless SDL_RENDER_DRIVER says otherwise: on machines without a
@@ -161,8 +165,8 @@ private:
         // texture and the panels under Xvfb against ~5 ms.
         SDL_SetHintWithPriority(SDL_HINT_RENDER_DRIVER, "software", SDL_HINT_DEFAULT);
         SDL_SetHint(SDL_HINT_RENDER_BATCHING, "1");  // off by default once a driver is named
-        sdl_->renderer.reset(SDL_CreateRenderer(sdl_->window.get(), -1,
-                                               o_.vsync ? SDL_RENDERER_PRESENTVSYNC : 0));
+        sdl_->renderer.reset(
+            SDL_CreateRenderer(sdl_->window.get(), -1, o_.vsync ? SDL_RENDERER_PRESENTVSYNC : 0));
         if (!sdl_->renderer) fail("cannot create an SDL renderer: {}", SDL_GetError());
         sr_ = sdl_->renderer.get();
 
@@ -303,7 +307,8 @@ private:
         ImGui::NewFrame();
         if (ui_.panels == UiState::Panels::All) drawControls(state_, ui_);
         if (ui_.panels != UiState::Panels::None)
-            drawStats(state_, OverlayInfo{shown_ ? &shown_->stats : nullptr, &history_, outW, outH});
+            drawStats(state_,
+                      OverlayInfo{shown_ ? &shown_->stats : nullptr, &history_, outW, outH});
         ImGui::Render();
         SDL_SetRenderDrawColor(sr_, 0, 0, 0, 255);
         SDL_RenderClear(sr_);
@@ -395,7 +400,8 @@ private:
         double total = 0;
         for (double ms : run_.loopMs) total += ms;
         j["fps_mean"] = total > 0 ? 1000.0 * double(run_.loopMs.size()) / total : 0.0;
-        j["frame_ms"] = {{"median", loopMedian}, {"p90", percentile(run_.loopMs, 90)},
+        j["frame_ms"] = {{"median", loopMedian},
+                         {"p90", percentile(run_.loopMs, 90)},
                          {"min", percentile(run_.loopMs, 0)},
                          {"max", percentile(run_.loopMs, 100)}};
         j["render_ms"] = {{"median", median(run_.renderMs)},
@@ -444,6 +450,8 @@ private:
 
 }  // namespace
 
-int runViewer(ViewerOptions o) { return ViewerLoop(std::move(o)).run(); }
+int runViewer(ViewerOptions o) {
+    return ViewerLoop(std::move(o)).run();
+}
 
 }  // namespace lucerna::viewer

@@ -7,8 +7,8 @@
 #include <functional>
 #include <string>
 
-#include "io/scene_loader.h"
 #include "controls.h"
+#include "io/scene_loader.h"
 #include "viewer_state.h"
 
 namespace lucerna::viewer {
@@ -23,7 +23,7 @@ struct ViewerOptions {
     // Render size follows the window: width = window width × scale (height likewise).
     bool followWindow = false;
     float renderScale = 1.0f;
-    bool orbit = true;   // start in orbit mode (false: fly)
+    bool orbit = true;                              // start in orbit mode (false: fly)
     UiState::Panels panels = UiState::Panels::All;  // Tab cycles all → stats → none
     bool vsync = false;
     // Headless: > 0 runs this many frames (camera swinging ±20° about its target, animation

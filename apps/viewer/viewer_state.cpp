@@ -41,7 +41,8 @@ void ViewerState::useSceneCamera(int index) {
 
 int ViewerState::lightCount() const {
     const bool own = !(generated.enabled && generated.replaceSceneLights);
-    return (own ? int(sceneLights_.size()) : 0) + (generated.enabled ? int(generatedLights_.size()) : 0);
+    return (own ? int(sceneLights_.size()) : 0) +
+           (generated.enabled ? int(generatedLights_.size()) : 0);
 }
 
 Light& ViewerState::light(int index) {
@@ -65,14 +66,16 @@ void ViewerState::regenerate() {
 std::vector<Light> ViewerState::animatedLights() const {
     std::vector<Light> lights;
     if (!(generated.enabled && generated.replaceSceneLights)) lights = sceneLights_;
-    if (generated.enabled) lights.insert(lights.end(), generatedLights_.begin(), generatedLights_.end());
+    if (generated.enabled)
+        lights.insert(lights.end(), generatedLights_.begin(), generatedLights_.end());
     if (!animation.enabled || time == 0) return lights;
     const Vec3f axis = camera.camera().up;  // unit
     const Vec3f centre = bounds_.empty() ? Vec3f{0, 0, 0} : bounds_.center();
     Rng rng(animation.seed);
     for (Light& l : lights) {
         // ω in [0.4, 1] × speed, either way round.
-        const float omega = animation.speed * rng.uniform(0.4f, 1.0f) * (rng.next() & 1 ? 1.0f : -1.0f);
+        const float omega =
+            animation.speed * rng.uniform(0.4f, 1.0f) * (rng.next() & 1 ? 1.0f : -1.0f);
         const float angle = float(std::fmod(double(omega) * time, 6.283185307179586));
         auto place = [&](Vec3f& p) { p = centre + rotate(p - centre, axis, angle); };
         std::visit(

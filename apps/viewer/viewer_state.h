@@ -66,7 +66,7 @@ public:
     // camera. Returns the settings to render with (camera pointing at the viewer's camera).
     const RenderSettings& prepareFrame();
     const Scene& scene() const { return scene_; }
-    Fog& fog() { return scene_.fog; }           // edited in place by the controls
+    Fog& fog() { return scene_.fog; }  // edited in place by the controls
     Color3f& ambient() { return scene_.ambient; }
     const std::string& source() const { return source_; }
     Bounds3f bounds() const { return bounds_; }

@@ -46,7 +46,9 @@ struct AlignedAllocator {
             ::operator delete(p, std::align_val_t(Alignment));
     }
     template <class U>
-    bool operator==(const AlignedAllocator<U, Alignment>&) const { return true; }
+    bool operator==(const AlignedAllocator<U, Alignment>&) const {
+        return true;
+    }
 };
 
 template <class T>

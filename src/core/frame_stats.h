@@ -16,13 +16,13 @@ namespace lucerna {
 struct FrameStats {
     double frameMs = 0;
     std::vector<std::pair<std::string, double>> passes;  // name → milliseconds, in order
-    size_t trianglesIn = 0;          // triangles submitted (all objects)
+    size_t trianglesIn = 0;                              // triangles submitted (all objects)
     size_t trianglesRasterized = 0;  // after culling, clipping and zero-coverage rejection
     // Objects wholly outside the view volume, skipped before the vertex stage, and their
     // triangles (not in trianglesIn).
     size_t objectsCulled = 0, trianglesCulled = 0;
-    size_t pixels = 0;               // width × height
-    size_t fragments = 0;            // fragments that passed the depth test and were shaded
+    size_t pixels = 0;     // width × height
+    size_t fragments = 0;  // fragments that passed the depth test and were shaded
     // Pixel channels that came out NaN or infinite before the resolve set them to 0: always 0
     // unless something upstream (a scene value, a bug) produced them. Tests assert it.
     size_t nonFiniteValues = 0;

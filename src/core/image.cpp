@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
-#include <cstdlib>
-#include <limits>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
 
 namespace lucerna {
 
@@ -41,7 +41,7 @@ namespace {
 struct SrgbTable {
     static constexpr uint32_t kLowBits = 113u << 23;  // 2^-14: below it every value is byte 0
     static constexpr size_t kBuckets = 14 * 256;      // exponents 2^-14 .. 2^-1
-    std::array<float, 256> thresholds;  // [255] = +∞: nothing rounds past 255
+    std::array<float, 256> thresholds;                // [255] = +∞: nothing rounds past 255
     std::array<uint8_t, kBuckets> start;
     SrgbTable() {
         for (int b = 0; b < 255; ++b) thresholds[b] = srgbToLinear((float(b) + 0.5f) / 255.0f);

@@ -30,7 +30,9 @@ ThreadPool::ThreadPool(int threads) {
 
 ThreadPool::~ThreadPool() = default;
 
-int ThreadPool::hardwareThreads() { return std::max(1, tbb::info::default_concurrency()); }
+int ThreadPool::hardwareThreads() {
+    return std::max(1, tbb::info::default_concurrency());
+}
 
 void ThreadPool::parallelFor(int64_t count, int64_t grain,
                              const std::function<void(int64_t, int64_t)>& fn) const {

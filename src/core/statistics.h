@@ -18,6 +18,8 @@ inline double percentile(std::vector<double> v, double p) {
     return v[lo] + (rank - double(lo)) * (v[hi] - v[lo]);
 }
 
-inline double median(std::vector<double> v) { return percentile(std::move(v), 50); }
+inline double median(std::vector<double> v) {
+    return percentile(std::move(v), 50);
+}
 
 }  // namespace lucerna

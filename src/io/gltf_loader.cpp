@@ -403,10 +403,8 @@ private:
         slot.texture = loader::findTexture(scene_, key, srgb);
         if (slot.texture < 0) {
             try {
-                slot.texture =
-                    loader::addTexture(scene_, key, srgb,
-                                       loader::decodeGltfImage(file_, path_, size_t(source),
-                                                               srgb));
+                slot.texture = loader::addTexture(
+                    scene_, key, srgb, loader::decodeGltfImage(file_, path_, size_t(source), srgb));
             } catch (const Error& e) {
                 return skip(e.what());
             }

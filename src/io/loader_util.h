@@ -17,10 +17,10 @@
 namespace lucerna::loader {
 
 // Numeric constraints (core/range.h), by their old names.
-using lucerna::Range;
 using lucerna::kAnyNumber;
-using lucerna::kPositive;
 using lucerna::kNonNegative;
+using lucerna::kPositive;
+using lucerna::Range;
 
 // The accepted mesh file extensions, for messages.
 inline constexpr const char* kMeshExtensions = ".obj, .gltf or .glb";

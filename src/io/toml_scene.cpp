@@ -40,18 +40,17 @@ using Reader = loader::TomlReader;
 constexpr Range kUnit{0, 1, false, false};
 
 // Names of the choices that belong to this format alone.
-constexpr EnumName<TextureMapping> kMappingNames[] = {
-    {TextureMapping::Uv, "uv"},
-    {TextureMapping::Planar, "planar"},
-    {TextureMapping::Cylindrical, "cylindrical"},
-    {TextureMapping::Spherical, "spherical"},
-    {TextureMapping::Box, "box"}};
+constexpr EnumName<TextureMapping> kMappingNames[] = {{TextureMapping::Uv, "uv"},
+                                                      {TextureMapping::Planar, "planar"},
+                                                      {TextureMapping::Cylindrical, "cylindrical"},
+                                                      {TextureMapping::Spherical, "spherical"},
+                                                      {TextureMapping::Box, "box"}};
 constexpr EnumName<TextureWrap> kWrapNames[] = {{TextureWrap::Repeat, "repeat"},
-                                                       {TextureWrap::Clamp, "clamp"}};
+                                                {TextureWrap::Clamp, "clamp"}};
 enum class Shape { Plane, Box, Sphere, Cylinder, Cone, Torus };
-constexpr EnumName<Shape> kShapeNames[] = {
-    {Shape::Plane, "plane"},       {Shape::Box, "box"},   {Shape::Sphere, "sphere"},
-    {Shape::Cylinder, "cylinder"}, {Shape::Cone, "cone"}, {Shape::Torus, "torus"}};
+constexpr EnumName<Shape> kShapeNames[] = {{Shape::Plane, "plane"},   {Shape::Box, "box"},
+                                           {Shape::Sphere, "sphere"}, {Shape::Cylinder, "cylinder"},
+                                           {Shape::Cone, "cone"},     {Shape::Torus, "torus"}};
 
 // Limits on procedural tessellation, so that a typo cannot ask for billions of triangles.
 constexpr int kMaxSegments = 4096;

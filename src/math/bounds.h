@@ -12,8 +12,14 @@ struct Bounds3f {
     Vec3f hi{-std::numeric_limits<float>::infinity()};
 
     constexpr bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
-    constexpr void expand(Vec3f p) { lo = min(lo, p); hi = max(hi, p); }
-    constexpr void expand(const Bounds3f& b) { lo = min(lo, b.lo); hi = max(hi, b.hi); }
+    constexpr void expand(Vec3f p) {
+        lo = min(lo, p);
+        hi = max(hi, p);
+    }
+    constexpr void expand(const Bounds3f& b) {
+        lo = min(lo, b.lo);
+        hi = max(hi, b.hi);
+    }
     constexpr Vec3f center() const { return (lo + hi) * 0.5f; }
     constexpr Vec3f extent() const { return hi - lo; }
     // The eight corners, bit i of the index choosing hi for axis i.

@@ -92,9 +92,18 @@ Mat4f lookAt(Vec3f eye, Vec3f target, Vec3f up) {
     Vec3f s = normalize(cross(f, up));
     Vec3f u = cross(s, f);
     Mat4f r;
-    r.m[0][0] = s.x; r.m[0][1] = s.y; r.m[0][2] = s.z; r.m[0][3] = -dot(s, eye);
-    r.m[1][0] = u.x; r.m[1][1] = u.y; r.m[1][2] = u.z; r.m[1][3] = -dot(u, eye);
-    r.m[2][0] = -f.x; r.m[2][1] = -f.y; r.m[2][2] = -f.z; r.m[2][3] = dot(f, eye);
+    r.m[0][0] = s.x;
+    r.m[0][1] = s.y;
+    r.m[0][2] = s.z;
+    r.m[0][3] = -dot(s, eye);
+    r.m[1][0] = u.x;
+    r.m[1][1] = u.y;
+    r.m[1][2] = u.z;
+    r.m[1][3] = -dot(u, eye);
+    r.m[2][0] = -f.x;
+    r.m[2][1] = -f.y;
+    r.m[2][2] = -f.z;
+    r.m[2][3] = dot(f, eye);
     return r;
 }
 

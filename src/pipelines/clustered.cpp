@@ -111,10 +111,8 @@ void ClusteredPipeline::markOccupied(const ThreadPool& pool, const raster::Frame
                             if (simd::none(covered)) continue;
                             // The block's slices, lo to hi (a few more than its pixels hold at
                             // most: only ever extra clusters).
-                            const float lo =
-                                simd::hmin(simd::select(covered, d, FloatL(kInf)));
-                            const float hi =
-                                simd::hmax(simd::select(covered, d, FloatL(-kInf)));
+                            const float lo = simd::hmin(simd::select(covered, d, FloatL(kInf)));
+                            const float hi = simd::hmax(simd::select(covered, d, FloatL(-kInf)));
                             bits |= slices(sliceOf(lo), sliceOf(hi));
                             farthest = std::max(farthest, hi);
                         }

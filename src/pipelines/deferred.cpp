@@ -359,8 +359,7 @@ shading::SurfaceT<FloatL> packSurface(const TilePlanes& t, int offset, const Mas
     shading::SurfaceT<FloatL> s;
     s.position = p;
     s.normal = loadVec3(t.nx, t.ny, t.nz, offset, covered);
-    s.view = ctx.orthographic ? broadcastL(ctx.towardsViewer)
-                              : normalizeL(broadcastL(ctx.eye) - p);
+    s.view = ctx.orthographic ? broadcastL(ctx.towardsViewer) : normalizeL(broadcastL(ctx.eye) - p);
     s.diffuse = loadVec3(t.dr, t.dg, t.db, offset, covered);
     s.specular = loadVec3(t.sr, t.sg, t.sb, offset, covered);
     s.shininess = simd::select(covered, simd::load(t.sh + offset), FloatL(0.0f));
@@ -373,9 +372,9 @@ shading::SurfaceT<FloatL> packSurface(const TilePlanes& t, int offset, const Mas
 // Step 3e. The runs of passing lights (tl.pass; a gap of up to maxGap failing lights stays in
 // a run) shaded for the pack and added to c in light order; with shadows, each run gets a
 // PackShadow over the pack's positions p and geometric normals ng.
-Vec3L addLightRuns(Vec3L c, const TileLights& tl, int maxGap,
-                   const shading::SurfaceT<FloatL>& s, const ShadingContext& ctx, const Vec3L& p,
-                   const Vec3L& ng, const MaskL& covered, int px, int py, int width, int height) {
+Vec3L addLightRuns(Vec3L c, const TileLights& tl, int maxGap, const shading::SurfaceT<FloatL>& s,
+                   const ShadingContext& ctx, const Vec3L& p, const Vec3L& ng, const MaskL& covered,
+                   int px, int py, int width, int height) {
     const int count = int(tl.lights.size());
     for (int j = 0; j < count;) {
         if (!tl.pass[size_t(j)]) {
@@ -390,8 +389,8 @@ Vec3L addLightRuns(Vec3L c, const TileLights& tl, int maxGap,
         const std::span<const PreparedLight> run(tl.lights.data() + first,
                                                  size_t(last + 1 - first));
         if (ctx.shadows) {
-            const shadows::PackShadow shadow{ctx.shadows, run, &p, &ng, covered,
-                                             shadows::blockPixels(px, py, width, height)};
+            const shadows::PackShadow shadow{
+                ctx.shadows, run, &p, &ng, covered, shadows::blockPixels(px, py, width, height)};
             c = c + ctx.selected(shading::shade(s, Color3f(0.0f), run, ctx.specular, covered,
                                                 shading::LightLoop::Interleaved4, shadow));
         } else {
@@ -427,9 +426,9 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
 
             const int tx1 = std::min(ox + kTileSize, width) - 1;
             const int ty1 = std::min(oy + kTileSize, height) - 1;
-            const bool allFull = gatherTileLights(tileLights_[size_t(tile)], volumes_,
-                                                  frame.shading.lights, ox, oy, tx1, ty1, tileLo,
-                                                  tileHi, tl);
+            const bool allFull =
+                gatherTileLights(tileLights_[size_t(tile)], volumes_, frame.shading.lights, ox, oy,
+                                 tx1, ty1, tileLo, tileHi, tl);
             const int count = int(tl.lights.size());
             if (count == 0 && !fogged) continue;  // the colour already holds E
             // Every volume holds the whole tile (large lights): no per-pack test.
@@ -448,16 +447,15 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
                     const Vec3L p = loadVec3(t.posX, t.posY, t.posZ, offset, covered);
                     const FloatL d = viewDepth(p);
                     const int px = ox + bx * kBlockSize, py = oy + by * kBlockSize;
-                    const int passing =
-                        allFull ? count : testPackLights(tl, covered, d, px, py);
+                    const int passing = allFull ? count : testPackLights(tl, covered, d, px, py);
                     if (passing == 0 && !fogged) continue;
 
                     const shading::SurfaceT<FloatL> s = packSurface(t, offset, covered, p, ctx);
                     const FloatL zero(0.0f);
                     const Vec3L ng = ctx.shadows ? loadVec3(t.gx, t.gy, t.gz, offset, covered)
                                                  : Vec3L{zero, zero, zero};
-                    Vec3L c = addLightRuns(loadVec3(t.cr, t.cg, t.cb, offset, covered), tl,
-                                           maxGap, s, ctx, p, ng, covered, px, py, width, height);
+                    Vec3L c = addLightRuns(loadVec3(t.cr, t.cg, t.cb, offset, covered), tl, maxGap,
+                                           s, ctx, p, ng, covered, px, py, width, height);
                     if (fogged)
                         c = shading::applyFog(ctx.fogFactor(p), c, broadcastL(ctx.fog.color));
                     storeMasked(t.cr + offset, c.x, covered);
@@ -512,12 +510,10 @@ void DeferredPipeline::gbufferView(FrameContext& frame) {
                                                         gbuffer_.plane(int(t), GChannel::PositionY),
                                                         gbuffer_.plane(int(t), GChannel::PositionZ),
                                                         offset, covered));
-                    tileLo[size_t(t)] =
-                        std::min(tileLo[size_t(t)],
-                                 simd::hmin(simd::select(covered, d, FloatL(kInf))));
-                    tileHi[size_t(t)] =
-                        std::max(tileHi[size_t(t)],
-                                 simd::hmax(simd::select(covered, d, FloatL(-kInf))));
+                    tileLo[size_t(t)] = std::min(
+                        tileLo[size_t(t)], simd::hmin(simd::select(covered, d, FloatL(kInf))));
+                    tileHi[size_t(t)] = std::max(
+                        tileHi[size_t(t)], simd::hmax(simd::select(covered, d, FloatL(-kInf))));
                 }
             }
         });

@@ -77,9 +77,11 @@ void ForwardPipeline::render(FrameContext& frame) {
         sorted_.assign(frame.opaque.begin(), frame.opaque.end());
         std::vector<float> depth(objects, 0.0f);
         for (const raster::DrawCall& d : sorted_)
-            depth[d.drawId] = -frame.viewFromWorld.point(frame.view.worldBounds(d.drawId).center()).z;
-        std::stable_sort(sorted_.begin(), sorted_.end(),
-                         [&](const auto& a, const auto& b) { return depth[a.drawId] < depth[b.drawId]; });
+            depth[d.drawId] =
+                -frame.viewFromWorld.point(frame.view.worldBounds(d.drawId).center()).z;
+        std::stable_sort(sorted_.begin(), sorted_.end(), [&](const auto& a, const auto& b) {
+            return depth[a.drawId] < depth[b.drawId];
+        });
         opaque = sorted_;
     }
 

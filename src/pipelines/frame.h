@@ -104,21 +104,20 @@ inline raster::RetainedPass depthPrepass(FrameContext& frame, const std::string&
     raster::RetainedPass kept;
     if (draws.empty()) return kept;
     raster::Rasterizer& r = frame.rasterizer;
-    frame.log.record(name,
-                     frame.settings.rasterizeTwice
-                         ? r.drawRetained(frame.pool, draws, prepassState(),
-                                          raster::DepthOnlyProgram{}, frame.framebuffer, kept)
-                         : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer,
-                                            kept),
-                     false);
+    frame.log.record(
+        name,
+        frame.settings.rasterizeTwice
+            ? r.drawRetained(frame.pool, draws, prepassState(), raster::DepthOnlyProgram{},
+                             frame.framebuffer, kept)
+            : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer, kept),
+        false);
     if (!frame.settings.rasterizeTwice)
         frame.log.memory.emplace_back("visibility", r.visibilityBytes());
     return kept;
 }
 template <raster::FragmentProgram P>
-void shadeVisible(FrameContext& frame, const raster::RetainedPass& prepass,
-                  const std::string& name, std::span<const raster::DrawCall> draws,
-                  const P& program) {
+void shadeVisible(FrameContext& frame, const raster::RetainedPass& prepass, const std::string& name,
+                  std::span<const raster::DrawCall> draws, const P& program) {
     if (draws.empty()) return;
     raster::Rasterizer& r = frame.rasterizer;
     raster::PassState equal;

@@ -34,11 +34,16 @@ struct TermSelection {
 };
 inline TermSelection termsOf(DebugView view) {
     switch (view) {
-        case DebugView::Ambient: return {true, false, false, false};
-        case DebugView::Diffuse: return {false, true, false, false};
-        case DebugView::Specular: return {false, false, true, false};
-        case DebugView::Emission: return {false, false, false, true};
-        default: return {};
+        case DebugView::Ambient:
+            return {true, false, false, false};
+        case DebugView::Diffuse:
+            return {false, true, false, false};
+        case DebugView::Specular:
+            return {false, false, true, false};
+        case DebugView::Emission:
+            return {false, false, false, true};
+        default:
+            return {};
     }
 }
 
@@ -174,19 +179,19 @@ struct LitProgram {
     static constexpr size_t kPretestLights = 32;
     [[gnu::noinline]] LUCERNA_FLATTEN bool reaches(const Fragments& f, const Vec3L& p) const {
         bool any = false;
-        lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
-                               const simd::MaskL& mask) {
-            if (any || group.empty()) return;
-            if (group.size() > kPretestLights) {
-                any = true;
-                return;
-            }
-            for (const shading::PreparedLight& light : group)
-                if (canReach(light, p, mask)) {
+        lights->forEach(
+            f, [&](std::span<const shading::PreparedLight> group, const simd::MaskL& mask) {
+                if (any || group.empty()) return;
+                if (group.size() > kPretestLights) {
                     any = true;
                     return;
                 }
-        });
+                for (const shading::PreparedLight& light : group)
+                    if (canReach(light, p, mask)) {
+                        any = true;
+                        return;
+                    }
+            });
         return any;
     }
     // The lights of `group` that can reach one of the lanes `mask` at p, in their order, copied
@@ -223,8 +228,9 @@ struct LitProgram {
             emission = emission * maps.emission;
         }
         ambient = ambient * broadcast<FloatL>(ctx->sceneAmbient);
-        c = zero + ctx->selected(shading::ShadeTerms<FloatL>{select(f.active, ambient, zero), zero,
-                                                             zero, select(f.active, emission, zero)});
+        c = zero +
+            ctx->selected(shading::ShadeTerms<FloatL>{select(f.active, ambient, zero), zero, zero,
+                                                      select(f.active, emission, zero)});
         if (ctx->fogged())
             c = shading::applyFog(ctx->fogFactor(p), c, broadcast<FloatL>(ctx->fog.color));
     }
@@ -232,9 +238,11 @@ struct LitProgram {
     // the material, its maps.
     // (Returned by value, built in place: assigned through a reference, the 1.4 KB went
     // through a memcpy.)
-    [[gnu::noinline]] LUCERNA_FLATTEN shading::SurfaceT<FloatL> phongSurface(
-        const Fragments& f, const Material& m, const Vec3L& p, const MapFactors& maps,
-        bool textured) const {
+    [[gnu::noinline]] LUCERNA_FLATTEN shading::SurfaceT<FloatL> phongSurface(const Fragments& f,
+                                                                             const Material& m,
+                                                                             const Vec3L& p,
+                                                                             const MapFactors& maps,
+                                                                             bool textured) const {
         shading::SurfaceT<FloatL> s = surface(m, p, view.normal(f), *ctx);
         if (textured) {
             s.ambient = s.ambient * maps.diffuse;
@@ -250,12 +258,12 @@ struct LitProgram {
                                                          const shading::SurfaceT<FloatL>& s,
                                                          Vec3L& c) const {
         static thread_local shading::PreparedLight kept[kPretestLights];  // constructed once
-        lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
-                               const simd::MaskL& mask) {
-            c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient,
-                                                 reaching(group, s.position, mask, kept),
-                                                 ctx->specular, mask));
-        });
+        lights->forEach(
+            f, [&](std::span<const shading::PreparedLight> group, const simd::MaskL& mask) {
+                c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient,
+                                                     reaching(group, s.position, mask, kept),
+                                                     ctx->specular, mask));
+            });
     }
 
     void shade(const Fragments& f, ColorL& out) const {
@@ -286,18 +294,21 @@ struct LitProgram {
             if (ctx->shadows) {
                 // Shadows need the triangle's geometric normal (normal offsets, slope bias).
                 const Vec3L ng = view.faceNormal(f);
-                lights->forEach(f, [&](std::span<const shading::PreparedLight> group,
-                                       const simd::MaskL& mask) {
-                    const shadows::PackShadow shadow{
-                        ctx->shadows, group, &p, &ng, mask,
-                        ctx->frameWidth > 0 ? shadows::blockPixels(f.x, f.y, ctx->frameWidth,
-                                                                   ctx->frameHeight)
-                                            : simd::IntL(-1)};
-                    c = c + ctx->selected(shading::shade(s, ctx->sceneAmbient, group,
-                                                         ctx->specular, mask,
-                                                         shading::LightLoop::Interleaved4,
-                                                         shadow));
-                });
+                lights->forEach(
+                    f, [&](std::span<const shading::PreparedLight> group, const simd::MaskL& mask) {
+                        const shadows::PackShadow shadow{
+                            ctx->shadows,
+                            group,
+                            &p,
+                            &ng,
+                            mask,
+                            ctx->frameWidth > 0
+                                ? shadows::blockPixels(f.x, f.y, ctx->frameWidth, ctx->frameHeight)
+                                : simd::IntL(-1)};
+                        c = c + ctx->selected(
+                                    shading::shade(s, ctx->sceneAmbient, group, ctx->specular, mask,
+                                                   shading::LightLoop::Interleaved4, shadow));
+                    });
             } else {
                 unshadowedSum(f, s, c);
             }

@@ -1,6 +1,6 @@
 // A material's texture maps at a fragment pack (issue 3 item 5): where the texture coordinates
-// come from, their screen derivatives, and the factors the maps contribute. Shared by the pipelines in
-// src/pipelines; the sampling itself is src/shading/texture_sampler.h, the mapping functions
+// come from, their screen derivatives, and the factors the maps contribute. Shared by the pipelines
+// in src/pipelines; the sampling itself is src/shading/texture_sampler.h, the mapping functions
 // src/shading/texture_mapping.h.
 //
 // Texture coordinates: Material::mapping = Uv reads the mesh's UVs (interpolated perspective-
@@ -61,8 +61,8 @@ inline bool textureCoordinates(const SceneView& view, const Fragments& f, const 
         const Vec2f a = mesh.uvs[idx[0]], b = mesh.uvs[idx[1]], c = mesh.uvs[idx[2]];
         uv = {f.b0 * a.x + f.b1 * b.x + f.b2 * c.x, f.b0 * a.y + f.b1 * b.y + f.b2 * c.y};
     } else {
-        const Vec3L p = interpolate(f, mesh.positions[idx[0]], mesh.positions[idx[1]],
-                                    mesh.positions[idx[2]]);
+        const Vec3L p =
+            interpolate(f, mesh.positions[idx[0]], mesh.positions[idx[1]], mesh.positions[idx[2]]);
         Vec3L n{FloatL(0.0f), FloatL(0.0f), FloatL(0.0f)};
         if (mesh.normals.size() == mesh.positions.size())
             n = interpolate(f, mesh.normals[idx[0]], mesh.normals[idx[1]], mesh.normals[idx[2]]);
@@ -74,8 +74,8 @@ inline bool textureCoordinates(const SceneView& view, const Fragments& f, const 
     out.dvdx = raster::ddx(uv.v);
     out.dudy = raster::ddy(uv.u);
     out.dvdy = raster::ddy(uv.v);
-    const bool angular = m.mapping == TextureMapping::Cylindrical ||
-                         m.mapping == TextureMapping::Spherical;
+    const bool angular =
+        m.mapping == TextureMapping::Cylindrical || m.mapping == TextureMapping::Spherical;
     if (angular) {
         out.dudx = shading::seamDerivative(out.dudx);
         out.dudy = shading::seamDerivative(out.dudy);

@@ -6,11 +6,20 @@ namespace lucerna::pipelines {
 
 void Pipelines::render(PipelineKind kind, FrameContext& frame) {
     switch (kind) {
-        case PipelineKind::Forward: forward.render(frame); return;
-        case PipelineKind::Deferred: deferred.render(frame); return;
-        case PipelineKind::ForwardPlus: forwardPlus.render(frame); return;
-        case PipelineKind::Clustered: clustered.render(frame); return;
-        default: break;
+        case PipelineKind::Forward:
+            forward.render(frame);
+            return;
+        case PipelineKind::Deferred:
+            deferred.render(frame);
+            return;
+        case PipelineKind::ForwardPlus:
+            forwardPlus.render(frame);
+            return;
+        case PipelineKind::Clustered:
+            clustered.render(frame);
+            return;
+        default:
+            break;
     }
     fail("pipeline {} is not available in this build", toString(kind));
 }

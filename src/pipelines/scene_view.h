@@ -27,8 +27,8 @@ using raster::ObjectVertices;
 
 // v/|v|, 0 for v = 0: 1/|v| from the 1/√x estimate and one Newton step (simd::rsqrt,
 // ~2 ulp; a square root and a division cost ~15 cycles per 8 lanes on Zen 3, and the shading
-// does two normalisations per pack). With AVX2 on the pack's two native halves, where the compare and
-// select stay vector masks.
+// does two normalisations per pack). With AVX2 on the pack's two native halves, where the compare
+// and select stay vector masks.
 template <class F>
 [[gnu::always_inline]] inline void normalizeLanes(F& x, F& y, F& z) {
     const F len2 = x * x + y * y + z * z;
@@ -73,9 +73,7 @@ struct SceneView {
     }
     const Bounds3f& worldBounds(uint32_t drawId) const { return (*vertices)[drawId].worldBounds; }
     const Mesh& mesh(const Fragments& f) const { return scene->meshes[size_t(object(f).mesh)]; }
-    const ObjectVertices& data(const Fragments& f) const {
-        return (*vertices)[f.triangle->drawId];
-    }
+    const ObjectVertices& data(const Fragments& f) const { return (*vertices)[f.triangle->drawId]; }
     const uint32_t* triangle(const Fragments& f) const { return f.triangle->vertices; }
     // An interpolated per-vertex attribute of the fragment's triangle.
     [[gnu::always_inline]] Vec3L attribute(const Fragments& f, const std::vector<Vec3f>& a) const {
@@ -92,15 +90,15 @@ struct SceneView {
     }
     // Packed calls: the lanes of the runs after the first (out of line, flattened: the common
     // call has one triangle, and GCC would leave the simd operators here as calls otherwise).
-    [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f, const std::vector<Vec3f>& a,
-                                                     Vec3L& v) const {
+    [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f,
+                                                     const std::vector<Vec3f>& a, Vec3L& v) const {
         for (size_t r = 1; r < f.runs.size(); ++r) {
             const uint32_t* idx = f.runs[r].triangle->vertices;
             v = select(f.runs[r].lanes, interpolate(f, a[idx[0]], a[idx[1]], a[idx[2]]), v);
         }
     }
-    [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f, const std::vector<float>& a,
-                                                     FloatL& v) const {
+    [[gnu::noinline]] LUCERNA_FLATTEN void otherRuns(const Fragments& f,
+                                                     const std::vector<float>& a, FloatL& v) const {
         for (size_t r = 1; r < f.runs.size(); ++r) {
             const uint32_t* idx = f.runs[r].triangle->vertices;
             v = simd::select(f.runs[r].lanes,

@@ -11,9 +11,9 @@ namespace {
 // the view shows to `colors`; with `split` (a textured material, see lit_program.h) `colors`
 // gets ambient + diffuse and `specular` the specular sum, emission is left to the fragments.
 template <class Fetch>
-void litPoints(const ThreadPool& pool, size_t count, const Material& m,
-               const ShadingContext& ctx, const Fetch& fetch, bool split,
-               std::vector<Color3f>& colors, std::vector<Color3f>& specular) {
+void litPoints(const ThreadPool& pool, size_t count, const Material& m, const ShadingContext& ctx,
+               const Fetch& fetch, bool split, std::vector<Color3f>& colors,
+               std::vector<Color3f>& specular) {
     colors.resize(count);
     specular.resize(split ? count : 0);
     const TermSelection& sel = ctx.terms;
@@ -26,8 +26,8 @@ void litPoints(const ThreadPool& pool, size_t count, const Material& m,
                 fetch(std::min(base + size_t(i), count - 1), p[i], n[i]);
             auto lanes = [&](const Vec3f* v) {
                 return Vec3L{FloatL([&](auto i) { return v[i].x; }),
-                                     FloatL([&](auto i) { return v[i].y; }),
-                                     FloatL([&](auto i) { return v[i].z; })};
+                             FloatL([&](auto i) { return v[i].y; }),
+                             FloatL([&](auto i) { return v[i].z; })};
             };
             const FloatL laneIndex([](auto i) { return float(i); });
             const simd::MaskL active = laneIndex < float(count - base);
@@ -36,12 +36,11 @@ void litPoints(const ThreadPool& pool, size_t count, const Material& m,
             // Gouraud and flat: shadows at the lit points (vertices with their normals, or
             // centroids with the face normal), interpolated or held like the colours.
             const shading::ShadeTerms<FloatL> t =
-                ctx.shadows ? shading::shade(surf, ctx.sceneAmbient, ctx.lights, ctx.specular,
-                                             active, shading::LightLoop::Interleaved4,
-                                             shadows::PackShadow{ctx.shadows, ctx.lights, &lp,
-                                                                 &ln, active})
-                            : shading::shade(surf, ctx.sceneAmbient, ctx.lights, ctx.specular,
-                                             active);
+                ctx.shadows
+                    ? shading::shade(surf, ctx.sceneAmbient, ctx.lights, ctx.specular, active,
+                                     shading::LightLoop::Interleaved4,
+                                     shadows::PackShadow{ctx.shadows, ctx.lights, &lp, &ln, active})
+                    : shading::shade(surf, ctx.sceneAmbient, ctx.lights, ctx.specular, active);
             const FloatL zero(0.0f);
             Vec3L c{zero, zero, zero}, s{zero, zero, zero};
             if (split) {
@@ -83,10 +82,13 @@ void lightVertices(const ThreadPool& pool, const Scene& scene, const RenderSetti
         const auto litSides = [&](size_t count, const auto& fetch) {
             for (int side = 0; side < sides; ++side) {
                 const float flip = side == 0 ? 1.0f : -1.0f;
-                litPoints(pool, count, material, ctx, [&](size_t k, Vec3f& p, Vec3f& n) {
-                    fetch(k, p, n);
-                    n = n * flip;
-                }, split, ov.lit[side].colors, ov.lit[side].specular);
+                litPoints(
+                    pool, count, material, ctx,
+                    [&](size_t k, Vec3f& p, Vec3f& n) {
+                        fetch(k, p, n);
+                        n = n * flip;
+                    },
+                    split, ov.lit[side].colors, ov.lit[side].specular);
                 clampLit(ov.lit[side].colors);
                 clampLit(ov.lit[side].specular);
             }

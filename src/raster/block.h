@@ -23,8 +23,12 @@ inline constexpr int kBlocksPerTileSide = kTileSize / kBlockSize;
 inline constexpr int kPixelsPerTile = kTileSize * kTileSize;
 static_assert(simd::kLanes == kBlockSize * kBlockSize);
 
-constexpr int laneX(int lane) { return (lane & 1) | ((lane >> 1) & 2); }
-constexpr int laneY(int lane) { return ((lane >> 1) & 1) | ((lane >> 2) & 2); }
+constexpr int laneX(int lane) {
+    return (lane & 1) | ((lane >> 1) & 2);
+}
+constexpr int laneY(int lane) {
+    return ((lane >> 1) & 1) | ((lane >> 2) & 2);
+}
 constexpr int laneOf(int x, int y) {
     return (x & 1) | ((y & 1) << 1) | ((x & 2) << 1) | ((y & 2) << 2);
 }

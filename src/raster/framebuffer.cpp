@@ -8,7 +8,9 @@
 
 namespace lucerna::raster {
 
-Framebuffer::Framebuffer(int width, int height) { resize(width, height); }
+Framebuffer::Framebuffer(int width, int height) {
+    resize(width, height);
+}
 
 void Framebuffer::resize(int width, int height) {
     if (width <= 0 || height <= 0 || width > RenderSettings::kMaxDimension ||
@@ -30,9 +32,13 @@ void Framebuffer::clearColor(Vec4f c) {
         for (int ch = 0; ch < 4; ++ch) std::fill_n(color(t, ch), kPixelsPerTile, c[ch]);
 }
 
-void Framebuffer::clearDepth(float d) { std::fill(depth_.begin(), depth_.end(), d); }
+void Framebuffer::clearDepth(float d) {
+    std::fill(depth_.begin(), depth_.end(), d);
+}
 
-void Framebuffer::clearStencil(uint8_t s) { std::fill(stencil_.begin(), stencil_.end(), s); }
+void Framebuffer::clearStencil(uint8_t s) {
+    std::fill(stencil_.begin(), stencil_.end(), s);
+}
 
 Vec4f Framebuffer::pixel(int x, int y) const {
     size_t o = offset(x, y);
@@ -41,16 +47,21 @@ Vec4f Framebuffer::pixel(int x, int y) const {
     return {base[0], base[kPixelsPerTile], base[2 * kPixelsPerTile], base[3 * kPixelsPerTile]};
 }
 
-float Framebuffer::depthAt(int x, int y) const { return depth_[offset(x, y)]; }
+float Framebuffer::depthAt(int x, int y) const {
+    return depth_[offset(x, y)];
+}
 
-uint8_t Framebuffer::stencilAt(int x, int y) const { return stencil_[offset(x, y)]; }
+uint8_t Framebuffer::stencilAt(int x, int y) const {
+    return stencil_[offset(x, y)];
+}
 
 void Framebuffer::clear(const ThreadPool& pool, Vec4f c, float d, uint8_t s) {
     // Colour (three quarters of the bytes) with streaming stores: a frame's passes overwrite
     // most of it before it is read, and the depth and stencil the first pass reads stay cached.
     pool.parallelFor(tileCount(), 8, [&](int64_t begin, int64_t end) {
         for (int64_t t = begin; t < end; ++t) {
-            for (int ch = 0; ch < 4; ++ch) simd::streamFill(color(int(t), ch), kPixelsPerTile, c[ch]);
+            for (int ch = 0; ch < 4; ++ch)
+                simd::streamFill(color(int(t), ch), kPixelsPerTile, c[ch]);
             std::fill_n(depth(int(t)), kPixelsPerTile, d);
             std::fill_n(stencil(int(t)), kPixelsPerTile, s);
         }
@@ -70,8 +81,8 @@ void forEachPixel(const ThreadPool& pool, int width, int height, int tilesX, int
             const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
             for (int by = 0; by < h; by += kBlockSize)
                 for (int bx = 0; bx < w; bx += kBlockSize) {
-                    const int base = ((by / kBlockSize) * kBlocksPerTileSide + bx / kBlockSize) *
-                                     simd::kLanes;
+                    const int base =
+                        ((by / kBlockSize) * kBlocksPerTileSide + bx / kBlockSize) * simd::kLanes;
                     for (int lane = 0; lane < simd::kLanes; ++lane) {
                         int x = bx + laneX(lane), y = by + laneY(lane);
                         if (x < w && y < h) fn(int(tile), x0 + x, y0 + y, base + lane);
@@ -171,7 +182,9 @@ void Framebuffer::resolveColor(const ThreadPool& pool, Image& image, const TileF
     });
 }
 
-Image Framebuffer::resolveColor() const { return resolveColor(ThreadPool(1)); }
+Image Framebuffer::resolveColor() const {
+    return resolveColor(ThreadPool(1));
+}
 
 std::vector<float> Framebuffer::resolveDepth(const ThreadPool& pool) const {
     std::vector<float> out(size_t(width_) * size_t(height_));

@@ -17,7 +17,10 @@ struct Viewport {
     float halfW, halfH;
     float guardX, guardY;  // guard-band planes in NDC units: |x| ≤ guardX·w
     Viewport(int w, int h)
-        : width(w), height(h), halfW(0.5f * float(w)), halfH(0.5f * float(h)),
+        : width(w),
+          height(h),
+          halfW(0.5f * float(w)),
+          halfH(0.5f * float(h)),
           guardX(1.0f + 2.0f * float(kGuardBand) / float(w)),
           guardY(1.0f + 2.0f * float(kGuardBand) / float(h)) {}
 };
@@ -35,12 +38,18 @@ template <class F>
 inline F planeDistance(int plane, const F& x, const F& y, const F& z, const F& w, float gx,
                        float gy) {
     switch (plane) {
-        case 0: return z + w;
-        case 1: return w - z;
-        case 2: return gx * w + x;
-        case 3: return gx * w - x;
-        case 4: return gy * w + y;
-        default: return gy * w - y;
+        case 0:
+            return z + w;
+        case 1:
+            return w - z;
+        case 2:
+            return gx * w + x;
+        case 3:
+            return gx * w - x;
+        case 4:
+            return gy * w + y;
+        default:
+            return gy * w - y;
     }
 }
 
@@ -52,12 +61,24 @@ inline float planeDistance(int plane, const Vec4f& p, float gx, float gy) {
 // coordinate suffers catastrophic cancellation, while the plane itself gives it exactly.
 inline void snapToPlane(int plane, Vec4f& p, float gx, float gy) {
     switch (plane) {
-        case 0: p.z = -p.w; break;
-        case 1: p.z = p.w; break;
-        case 2: p.x = -gx * p.w; break;
-        case 3: p.x = gx * p.w; break;
-        case 4: p.y = -gy * p.w; break;
-        default: p.y = gy * p.w; break;
+        case 0:
+            p.z = -p.w;
+            break;
+        case 1:
+            p.z = p.w;
+            break;
+        case 2:
+            p.x = -gx * p.w;
+            break;
+        case 3:
+            p.x = gx * p.w;
+            break;
+        case 4:
+            p.y = -gy * p.w;
+            break;
+        default:
+            p.y = gy * p.w;
+            break;
     }
 }
 
@@ -104,8 +125,8 @@ public:
             p[k] = cv[idx[k]];
             s[k] = {sv.x[idx[k]], sv.y[idx[k]], sv.z[idx[k]], sv.invW[idx[k]]};
         }
-        clipAndSetup(p, s, uint32_t((o0 | o1 | o2) & kOutsideGuard) >> 8, cull, drawId,
-                     primitiveId, idx);
+        clipAndSetup(p, s, uint32_t((o0 | o1 | o2) & kOutsideGuard) >> 8, cull, drawId, primitiveId,
+                     idx);
     }
 
 private:
@@ -189,13 +210,12 @@ private:
     bool setup(const ScreenVertex v[3], CullMode cull, uint32_t drawId, uint32_t primitiveId,
                const uint32_t idx[3], uint32_t clipIndex) {
         const int32_t X[3] = {v[0].x, v[1].x, v[2].x}, Y[3] = {v[0].y, v[1].y, v[2].y};
-        const int64_t area2 = int64_t(X[1] - X[0]) * (Y[2] - Y[0]) -
-                              int64_t(Y[1] - Y[0]) * (X[2] - X[0]);
+        const int64_t area2 =
+            int64_t(X[1] - X[0]) * (Y[2] - Y[0]) - int64_t(Y[1] - Y[0]) * (X[2] - X[0]);
         if (area2 == 0) return false;
         // Screen y points down, so a counter-clockwise (front) triangle has negative area here.
         const bool front = area2 < 0;
-        if ((cull == CullMode::Back && !front) || (cull == CullMode::Front && front))
-            return false;
+        if ((cull == CullMode::Back && !front) || (cull == CullMode::Front && front)) return false;
 
         // Pixel centres inside the snapped bounding box: i·256 + 128 ∈ [min, max].
         constexpr int kHalf = kSubpixelScale / 2;
@@ -334,8 +354,8 @@ size_t totalTriangles(std::span<const DrawCall> draws) {
     return n;
 }
 
-void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, int width,
-                     int height, BinnedGeometry& out) {
+void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
+                     BinnedGeometry& out) {
     out.width = width;
     out.height = height;
     out.tilesX = (width + kTileSize - 1) / kTileSize;
@@ -374,8 +394,8 @@ void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int wi
     setupAndBinRange(pool, draws, 0, totalTriangles(draws), out);
 }
 
-void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws,
-                      size_t firstTriangle, size_t endTriangle, BinnedGeometry& out) {
+void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws, size_t firstTriangle,
+                      size_t endTriangle, BinnedGeometry& out) {
     const int tileCount = out.tilesX * out.tilesY;
     const Viewport vp(out.width, out.height);
 
@@ -401,15 +421,16 @@ void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws,
             size_t first = firstTriangle + size_t(b) * kBatchSize;
             size_t last = std::min(total, first + kBatchSize);
             size_t d = size_t(std::upper_bound(drawStart.begin(), drawStart.end(), first) -
-                              drawStart.begin()) - 1;
+                              drawStart.begin()) -
+                       1;
             for (size_t g = first; g < last; ++d) {
                 const DrawCall& draw = draws[d];
                 const ClipVertices& cv = *draw.vertices;
                 const ScreenVertices& sv = out.screen[d];
                 size_t localEnd = std::min(last, drawStart[d + 1]) - drawStart[d];
                 for (size_t t = g - drawStart[d]; t < localEnd; ++t, ++g)
-                    builder.addTriangle(cv, sv, draw.indices.data() + 3 * t, draw.cull,
-                                        draw.drawId, uint32_t(t));
+                    builder.addTriangle(cv, sv, draw.indices.data() + 3 * t, draw.cull, draw.drawId,
+                                        uint32_t(t));
             }
             sortBins(batch, tileCount);
         }

@@ -53,13 +53,13 @@ struct TriangleSetup {
     float x0, y0;
     float l1dx, l1dy, l2dx, l2dy;
     float z0, zdx, zdy;
-    float invW[3];           // 1/w of the (possibly clipped) vertices
-    uint32_t drawId;         // DrawCall::drawId
-    uint32_t primitiveId;    // triangle index within the draw call
-    uint32_t vertices[3];    // its vertex indices (DrawCall::indices[3·primitiveId + k]): the
-                             // shading reads the attributes without the index buffer
-    uint32_t clipIndex;      // kNotClipped, or an index into Batch::clipBarycentrics
-    uint32_t frontFacing;    // 1 when counter-clockwise on screen (the front side is seen)
+    float invW[3];         // 1/w of the (possibly clipped) vertices
+    uint32_t drawId;       // DrawCall::drawId
+    uint32_t primitiveId;  // triangle index within the draw call
+    uint32_t vertices[3];  // its vertex indices (DrawCall::indices[3·primitiveId + k]): the
+                           // shading reads the attributes without the index buffer
+    uint32_t clipIndex;    // kNotClipped, or an index into Batch::clipBarycentrics
+    uint32_t frontFacing;  // 1 when counter-clockwise on screen (the front side is seen)
     // Inclusive pixel bounding box, clamped to the viewport.
     int16_t minX, minY, maxX, maxY;
     // Coverage: E_e(i, j) = edgeA[e]·i + edgeB[e]·j + edgeC[e] ≥ 0 at pixel (i, j) for the
@@ -132,13 +132,13 @@ public:
 };
 
 // Projects every draw's vertices for a width × height viewport into out.screen.
-void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, int width,
-                     int height, BinnedGeometry& out);
+void projectVertices(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
+                     BinnedGeometry& out);
 // Clips, culls, sets up and bins the triangles [firstTriangle, endTriangle) of the draws'
 // sequence, whose vertices projectVertices has projected into out.screen. firstTriangle must
 // be a multiple of kBatchSize, so batches never depend on how a pass is cut into waves.
-void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws,
-                      size_t firstTriangle, size_t endTriangle, BinnedGeometry& out);
+void setupAndBinRange(const ThreadPool& pool, std::span<const DrawCall> draws, size_t firstTriangle,
+                      size_t endTriangle, BinnedGeometry& out);
 // Both, for all triangles.
 void setupAndBin(const ThreadPool& pool, std::span<const DrawCall> draws, int width, int height,
                  BinnedGeometry& out);

@@ -8,8 +8,16 @@ namespace lucerna::raster {
 
 enum class CompareFunc { Never, Less, LessEqual, Equal, Greater, GreaterEqual, NotEqual, Always };
 
-enum class StencilOp { Keep, Zero, Replace, IncrementWrap, DecrementWrap, IncrementClamp,
-                       DecrementClamp, Invert };
+enum class StencilOp {
+    Keep,
+    Zero,
+    Replace,
+    IncrementWrap,
+    DecrementWrap,
+    IncrementClamp,
+    DecrementClamp,
+    Invert
+};
 
 struct StencilFaceOps {
     StencilOp stencilFail = StencilOp::Keep;  // stencil test failed

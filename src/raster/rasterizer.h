@@ -49,10 +49,10 @@ struct Fragments {
     // Packed calls only: the lanes of each triangle, disjoint, together covering `active`.
     // Empty: every lane is `triangle`'s.
     std::span<const TriangleRun> runs;
-    int x = 0, y = 0;   // pixel coordinates of the block's top-left pixel
-    MaskL coverage;     // lanes inside the triangle and the viewport
-    MaskL active;       // covered lanes that passed depth and stencil: those written
-    FloatL depth;       // window depth in [0, 1]
+    int x = 0, y = 0;  // pixel coordinates of the block's top-left pixel
+    MaskL coverage;    // lanes inside the triangle and the viewport
+    MaskL active;      // covered lanes that passed depth and stencil: those written
+    FloatL depth;      // window depth in [0, 1]
     // Perspective-correct barycentrics over the draw's original triangle (clipping undone),
     // valid in every lane, also the helper lanes of partly covered quads (for derivatives).
     // Packed: each lane's over its own triangle; lanes outside `active` hold the first run's,
@@ -85,7 +85,9 @@ concept FragmentProgram = requires(const P& p, const Fragments& f, ColorL& c) {
 
 template <class P>
 bool packsDraw(const P& program, uint32_t drawId) {
-    if constexpr (requires { { program.packs(drawId) } -> std::convertible_to<bool>; })
+    if constexpr (requires {
+                      { program.packs(drawId) } -> std::convertible_to<bool>;
+                  })
         return program.packs(drawId);
     return false;
 }
@@ -121,28 +123,44 @@ template <class V>
                                                             const V& b) {
     using Mask = typename V::mask_type;
     switch (func) {
-        case CompareFunc::Never: return Mask(false);
-        case CompareFunc::Less: return a < b;
-        case CompareFunc::LessEqual: return a <= b;
-        case CompareFunc::Equal: return a == b;
-        case CompareFunc::Greater: return a > b;
-        case CompareFunc::GreaterEqual: return a >= b;
-        case CompareFunc::NotEqual: return a != b;
-        case CompareFunc::Always: return Mask(true);
+        case CompareFunc::Never:
+            return Mask(false);
+        case CompareFunc::Less:
+            return a < b;
+        case CompareFunc::LessEqual:
+            return a <= b;
+        case CompareFunc::Equal:
+            return a == b;
+        case CompareFunc::Greater:
+            return a > b;
+        case CompareFunc::GreaterEqual:
+            return a >= b;
+        case CompareFunc::NotEqual:
+            return a != b;
+        case CompareFunc::Always:
+            return Mask(true);
     }
     return Mask(true);
 }
 
 inline IntL applyStencilOp(StencilOp op, const IntL& s, int ref) {
     switch (op) {
-        case StencilOp::Keep: return s;
-        case StencilOp::Zero: return IntL(0);
-        case StencilOp::Replace: return IntL(ref);
-        case StencilOp::IncrementWrap: return (s + 1) & 0xff;
-        case StencilOp::DecrementWrap: return (s - 1) & 0xff;
-        case StencilOp::IncrementClamp: return simd::min(s + 1, IntL(255));
-        case StencilOp::DecrementClamp: return simd::max(s - 1, IntL(0));
-        case StencilOp::Invert: return (~s) & 0xff;
+        case StencilOp::Keep:
+            return s;
+        case StencilOp::Zero:
+            return IntL(0);
+        case StencilOp::Replace:
+            return IntL(ref);
+        case StencilOp::IncrementWrap:
+            return (s + 1) & 0xff;
+        case StencilOp::DecrementWrap:
+            return (s - 1) & 0xff;
+        case StencilOp::IncrementClamp:
+            return simd::min(s + 1, IntL(255));
+        case StencilOp::DecrementClamp:
+            return simd::max(s - 1, IntL(0));
+        case StencilOp::Invert:
+            return (~s) & 0xff;
     }
     return s;
 }
@@ -224,17 +242,23 @@ struct NativeLanes {
     return bits;
 }
 
-[[gnu::always_inline]] inline void blendAndWrite(BlendMode blend, const MaskL& active, const ColorL& src, float* r,
-                          float* g, float* b, float* a) {
+[[gnu::always_inline]] inline void blendAndWrite(BlendMode blend, const MaskL& active,
+                                                 const ColorL& src, float* r, float* g, float* b,
+                                                 float* a) {
     float* planes[4] = {r, g, b, a};
     const FloatL* values[4] = {&src.r, &src.g, &src.b, &src.a};
     for (int c = 0; c < 4; ++c) {
         FloatL dst = simd::load(planes[c]);
         FloatL out = *values[c];
         switch (blend) {
-            case BlendMode::None: break;
-            case BlendMode::Alpha: out = *values[c] * src.a + dst * (1.0f - src.a); break;
-            case BlendMode::Additive: out = dst + *values[c]; break;
+            case BlendMode::None:
+                break;
+            case BlendMode::Alpha:
+                out = *values[c] * src.a + dst * (1.0f - src.a);
+                break;
+            case BlendMode::Additive:
+                out = dst + *values[c];
+                break;
         }
         simd::store(simd::select(active, out, dst), planes[c]);
     }
@@ -250,9 +274,13 @@ struct VisibilityRecorder {
     void shade(const Fragments&, ColorL&) const {}
 };
 template <class P>
-inline constexpr bool kRecords = requires { requires P::kRecords; };
+inline constexpr bool kRecords = requires {
+    requires P::kRecords;
+};
 template <class P>
-inline constexpr bool kFlushesDenormals = requires { requires P::kFlushDenormals; };
+inline constexpr bool kFlushesDenormals = requires {
+    requires P::kFlushDenormals;
+};
 
 // Per triangle, per tile: the values that are constant over the walk.
 struct TriangleInTile {
@@ -380,11 +408,11 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
             }
             MaskL coverage(true);
             if (!full)
-                coverage = simd::toMask(((IntL(e0) + step0) | (IntL(e1) + step1) |
-                                         (IntL(e2) + step2)) >= 0);
+                coverage = simd::toMask(
+                    ((IntL(e0) + step0) | (IntL(e1) + step1) | (IntL(e2) + step2)) >= 0);
             if (rowOutside || px + kBlockSize > width)
-                coverage = coverage &&
-                           simd::toMask(laneXs() + px < width && laneYs() + py < height);
+                coverage =
+                    coverage && simd::toMask(laneXs() + px < width && laneYs() + py < height);
             // Depth-only passes run the block branch-free (a masked store of nothing is
             // free, a mispredicted branch is not); shading passes skip empty blocks early.
             if constexpr (P::kShades || kStencil)
@@ -435,8 +463,10 @@ size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* c
     }
     tt.zLane = t.zdx * laneXf() + t.zdy * laneYf();
     // The triangle's bounding box inside this tile, in blocks.
-    const int x0 = std::max<int>(t.minX, ox) - ox, x1 = std::min<int>(t.maxX, ox + kTileSize - 1) - ox;
-    const int y0 = std::max<int>(t.minY, oy) - oy, y1 = std::min<int>(t.maxY, oy + kTileSize - 1) - oy;
+    const int x0 = std::max<int>(t.minX, ox) - ox,
+              x1 = std::min<int>(t.maxX, ox + kTileSize - 1) - ox;
+    const int y0 = std::max<int>(t.minY, oy) - oy,
+              y1 = std::min<int>(t.maxY, oy + kTileSize - 1) - oy;
     const int bx0 = x0 / kBlockSize, bx1 = x1 / kBlockSize;
     const int by0 = y0 / kBlockSize, by1 = y1 / kBlockSize;
     constexpr int kSub = 4;  // blocks per 16×16 sub-tile side
@@ -452,10 +482,10 @@ size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* c
             for (int e = 0; e < 3 && !reject; ++e) {
                 int32_t a = t.edgeA[e], b = t.edgeB[e];
                 int32_t corner = tt.edgeAtOrigin[e] + a * sx * kSubPixels + b * sy * kSubPixels;
-                int32_t hi = corner + std::max(a, 0) * (kSubPixels - 1) +
-                             std::max(b, 0) * (kSubPixels - 1);
-                int32_t lo = corner + std::min(a, 0) * (kSubPixels - 1) +
-                             std::min(b, 0) * (kSubPixels - 1);
+                int32_t hi =
+                    corner + std::max(a, 0) * (kSubPixels - 1) + std::max(b, 0) * (kSubPixels - 1);
+                int32_t lo =
+                    corner + std::min(a, 0) * (kSubPixels - 1) + std::min(b, 0) * (kSubPixels - 1);
                 if (hi < 0) reject = true;
                 if (lo < 0) full = false;
             }
@@ -470,7 +500,9 @@ size_t rasterizeTriangleInTile(const TriangleSetup& t, const ClipBarycentrics* c
 // A program may define `void prefetch(const TriangleSetup&) const`: packed shading calls it for
 // the triangles of the next block, to fetch what shade() will read for them.
 template <class P>
-concept PrefetchingProgram = requires(const P& p, const TriangleSetup& t) { p.prefetch(t); };
+concept PrefetchingProgram = requires(const P& p, const TriangleSetup& t) {
+    p.prefetch(t);
+};
 
 // Packed shading (PassState::packFragments) of one tile, for P = the pass's program: the
 // tile's triangles through a VisibilityRecorder walk (depth, stencil, the last passing
@@ -491,12 +523,9 @@ struct PackedRun {
 // each run's plane, as the walk computes it (possibly rounded differently: GCC may contract
 // the sums into FMAs differently here). Out of line, as packedBarycentrics: inlined into
 // shadeShown, the flattening no longer applies and GCC left the simd operators as calls (perf).
-[[gnu::noinline]] LUCERNA_FLATTEN inline void packedFragments(std::span<const PackedRun> runs,
-                                                              int ox, int oy, int bx, int by,
-                                                              uint32_t group,
-                                                              const float* depthBlock,
-                                                              TriangleRun* triangles,
-                                                              Fragments& f) {
+[[gnu::noinline]] LUCERNA_FLATTEN inline void packedFragments(
+    std::span<const PackedRun> runs, int ox, int oy, int bx, int by, uint32_t group,
+    const float* depthBlock, TriangleRun* triangles, Fragments& f) {
     const int px = ox + bx * kBlockSize, py = oy + by * kBlockSize;
     const TriangleSetup& t0 = *runs[0].triangle;
     f.triangle = &t0;
@@ -511,8 +540,10 @@ struct PackedRun {
             const TriangleSetup& t = *runs[r].triangle;
             const FloatL z = blockDepth(depthAtOrigin(t, ox, oy), t.zdx, t.zdy,
                                         t.zdx * laneXf() + t.zdy * laneYf(), bx, by);
-            if (r == 0) f.depth = z;
-            else f.depth = simd::select(simd::maskFromBits(runs[r].lanes), z, f.depth);
+            if (r == 0)
+                f.depth = z;
+            else
+                f.depth = simd::select(simd::maskFromBits(runs[r].lanes), z, f.depth);
         }
     }
     f.b0 = f.b1 = f.b2 = FloatL(0.0f);
@@ -542,8 +573,9 @@ struct PackedRun {
 // (a colour that depends on no attribute, such as the unlit path of a tile without lights)
 // shade() gets them as 0.
 template <class P>
-concept BarycentricsOptional =
-    requires(const P& p, const Fragments& f) { { p.needsBarycentrics(f) } -> std::same_as<bool>; };
+concept BarycentricsOptional = requires(const P& p, const Fragments& f) {
+    { p.needsBarycentrics(f) } -> std::same_as<bool>;
+};
 
 template <class P>
 size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, const P& program,
@@ -723,8 +755,12 @@ size_t rasterizeTile(const BinnedGeometry& geo, int tile, const PassState& st, c
 
 }  // namespace detail
 
-inline FloatL Fragments::pixelX() const { return float(x) + 0.5f + detail::laneXf(); }
-inline FloatL Fragments::pixelY() const { return float(y) + 0.5f + detail::laneYf(); }
+inline FloatL Fragments::pixelX() const {
+    return float(x) + 0.5f + detail::laneXf();
+}
+inline FloatL Fragments::pixelY() const {
+    return float(y) + 0.5f + detail::laneYf();
+}
 
 // The set-up of one pass kept for later passes over the same draws: Rasterizer::drawRetained
 // and prepassVisible fill one, redraw and shadeVisible take it back. The caller owns it and
@@ -848,10 +884,13 @@ public:
             return redraw(pool, kept, draws, state, program, fb);
         RasterStats stats;
         overRetained(fb, stats, [&] {
-            forEachTile(pool, fb, [&](int tile) {
-                return detail::shadeShown(binned_, tile, state, program, fb,
-                                          shown_.data() + size_t(tile) * kPixelsPerTile, true);
-            }, detail::kFlushesDenormals<P>);
+            forEachTile(
+                pool, fb,
+                [&](int tile) {
+                    return detail::shadeShown(binned_, tile, state, program, fb,
+                                              shown_.data() + size_t(tile) * kPixelsPerTile, true);
+                },
+                detail::kFlushesDenormals<P>);
         });
         return stats;
     }
@@ -924,12 +963,16 @@ private:
                         Framebuffer& fb) {
         if constexpr (P::kShades)
             if (detail::runsPacked(binned_, state))
-                return forEachTile(pool, fb, [&](int tile) {
-                    return detail::rasterizeTilePacked(binned_, tile, state, program, fb);
-                }, detail::kFlushesDenormals<P>);
-        forEachTile(pool, fb, [&](int tile) {
-            return detail::rasterizeTile(binned_, tile, state, program, fb);
-        }, detail::kFlushesDenormals<P>);
+                return forEachTile(
+                    pool, fb,
+                    [&](int tile) {
+                        return detail::rasterizeTilePacked(binned_, tile, state, program, fb);
+                    },
+                    detail::kFlushesDenormals<P>);
+        forEachTile(
+            pool, fb,
+            [&](int tile) { return detail::rasterizeTile(binned_, tile, state, program, fb); },
+            detail::kFlushesDenormals<P>);
     }
 
     BinnedGeometry binned_;

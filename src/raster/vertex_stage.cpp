@@ -88,9 +88,8 @@ void sortBackToFront(std::span<const ObjectVertices> vertices, const Camera& cam
     auto depth = [&](const DrawCall& d) {
         return -viewFromWorld.point(vertices[d.drawId].worldBounds.center()).z;
     };
-    std::stable_sort(draws.begin(), draws.end(), [&](const auto& a, const auto& b) {
-        return depth(a) > depth(b);
-    });
+    std::stable_sort(draws.begin(), draws.end(),
+                     [&](const auto& a, const auto& b) { return depth(a) > depth(b); });
 }
 
 }  // namespace

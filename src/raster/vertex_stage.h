@@ -27,10 +27,10 @@ namespace lucerna::raster {
 // Per-object output of the vertex stage. Arrays are filled only when the frame needs them.
 struct ObjectVertices {
     ClipVertices clip;
-    std::vector<Vec3f> positions;       // world space
-    std::vector<Vec3f> normals;         // world space, unit length
-    Bounds3f objectBounds;              // the mesh's bounds (texture mapping functions)
-    Bounds3f worldBounds;               // the object's bounds in world space (light culling)
+    std::vector<Vec3f> positions;  // world space
+    std::vector<Vec3f> normals;    // world space, unit length
+    Bounds3f objectBounds;         // the mesh's bounds (texture mapping functions)
+    Bounds3f worldBounds;          // the object's bounds in world space (light culling)
     // Gouraud and flat: the lit colour of every vertex (Gouraud) or triangle (flat), the sums
     // the view shows. For a textured material the vertex stage splits what the maps multiply:
     // `colors` holds ambient + diffuse (× diffuse map per pixel), `specular` the specular sum

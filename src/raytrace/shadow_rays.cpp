@@ -31,8 +31,7 @@ Vec3f loadPoint(const shading::InputChannels& c, int64_t i) {
 Vec3L loadPack(const shading::InputChannels& c, int64_t i, int64_t count) {
     const int64_t n = count - i;
     if (n >= simd::kLanes)
-        return {simd::loadUnaligned(c.x + i),
-                simd::loadUnaligned(c.y + i),
+        return {simd::loadUnaligned(c.x + i), simd::loadUnaligned(c.y + i),
                 simd::loadUnaligned(c.z + i)};
     const auto lane = [&](const float* a) {
         return FloatL([&](auto k) { return int64_t(k) < n ? a[i + int64_t(k)] : 0.0f; });

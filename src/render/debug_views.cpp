@@ -42,7 +42,7 @@ struct ShadowMaskProgram {
     SceneView view;
     const shadows::ShadowProvider* provider;
     std::span<const shading::PreparedLight> samples;  // the light's prepared lights
-    int width = 0, height = 0;                         // the frame's (pixel indices)
+    int width = 0, height = 0;                        // the frame's (pixel indices)
     // With `reference` (the shadow-error view): red where the provider shadows and the
     // reference lights (false shadow), green for the reverse (false light), grey where they
     // agree (0.75 lit, 0.3 shadowed).
@@ -85,11 +85,10 @@ struct ShadowMaskProgram {
         const simd::MaskL lit = v >= 0.5f, litTruth = truth >= 0.5f;
         const simd::MaskL falseShadow = !lit && litTruth, falseLight = lit && !litTruth;
         const FloatL grey = simd::select(lit, FloatL(0.75f), FloatL(0.3f));
-        out = {simd::select(falseShadow, FloatL(1.0f),
-                            simd::select(falseLight, FloatL(0.0f), grey)),
-               simd::select(falseLight, FloatL(1.0f),
-                            simd::select(falseShadow, FloatL(0.0f), grey)),
-               simd::select(falseShadow || falseLight, FloatL(0.0f), grey), FloatL(1.0f)};
+        out = {
+            simd::select(falseShadow, FloatL(1.0f), simd::select(falseLight, FloatL(0.0f), grey)),
+            simd::select(falseLight, FloatL(1.0f), simd::select(falseShadow, FloatL(0.0f), grey)),
+            simd::select(falseShadow || falseLight, FloatL(0.0f), grey), FloatL(1.0f)};
     }
 };
 
@@ -113,8 +112,8 @@ struct CountProgram {
 
 Vec3f izbHeat(uint32_t count) {
     if (count == 0) return {0, 0, 0};
-    static constexpr Vec3f kStops[] = {{0.1f, 0.2f, 0.9f}, {0.1f, 0.8f, 0.3f},
-                                       {0.9f, 0.9f, 0.1f}, {0.9f, 0.1f, 0.1f}, {1, 1, 1}};
+    static constexpr Vec3f kStops[] = {
+        {0.1f, 0.2f, 0.9f}, {0.1f, 0.8f, 0.3f}, {0.9f, 0.9f, 0.1f}, {0.9f, 0.1f, 0.1f}, {1, 1, 1}};
     static constexpr float kAt[] = {1, 4, 8, 12, 16};
     const float n = float(count);
     if (n >= kAt[4]) return kStops[4];
@@ -126,7 +125,7 @@ Vec3f izbHeat(uint32_t count) {
 
 // Overdraw palette: index = fragments per pixel (0 = none); 8 or more is white.
 Vec3f overdrawColor(int count) {
-    static constexpr Vec3f kPalette[] = {{0, 0, 0},     {0.1f, 0.2f, 0.9f}, {0.1f, 0.8f, 0.3f},
+    static constexpr Vec3f kPalette[] = {{0, 0, 0},          {0.1f, 0.2f, 0.9f}, {0.1f, 0.8f, 0.3f},
                                          {0.9f, 0.9f, 0.1f}, {1.0f, 0.5f, 0.0f}, {0.9f, 0.1f, 0.1f},
                                          {0.8f, 0.1f, 0.8f}, {0.6f, 0.6f, 0.6f}};
     if (count < 0) count = 0;
@@ -185,8 +184,7 @@ raster::RasterStats drawShadowMask(const ThreadPool& pool, raster::Rasterizer& r
 
 // Depth view: linear eye depth, normalised over the covered pixels (nearest white, farthest
 // dark); the range needs one pass over the depths first.
-auto depthPixels(const ThreadPool& pool, const DebugViewInputs& in,
-                 const raster::Framebuffer& fb) {
+auto depthPixels(const ThreadPool& pool, const DebugViewInputs& in, const raster::Framebuffer& fb) {
     std::vector<float> depth = fb.resolveDepth(pool);
     float lo = INFINITY, hi = -INFINITY;
     const bool ortho = in.camera.projection == Camera::Projection::Orthographic;
@@ -235,8 +233,7 @@ auto shadowMapPixels(const DebugViewInputs& in) {
 
 // izb-samples view: the light's grid, its counts resampled to the image (nearest cell).
 auto izbSamplePixels(const DebugViewInputs& in) {
-    const shadows::IrregularZBuffer::CellCounts* cells =
-        in.shadows.izbCellCounts(in.shadowLight);
+    const shadows::IrregularZBuffer::CellCounts* cells = in.shadows.izbCellCounts(in.shadowLight);
     const int width = in.width, height = in.height;
     return [cells, width, height](int x, int64_t y, Vec4f& p) {
         Vec3f c{0, 0, 0};
@@ -289,14 +286,20 @@ size_t resolvePixels(const ThreadPool& pool, Frame& frame, const Pixel& pixel) {
 raster::RasterStats drawDebugView(const ThreadPool& pool, raster::Rasterizer& rasterizer,
                                   const DebugViewInputs& in, raster::Framebuffer& fb) {
     switch (in.view) {
-        case DebugView::Normal: return drawNormals(pool, rasterizer, in, fb);
-        case DebugView::PrimitiveId: return drawPrimitiveIds(pool, rasterizer, in, fb);
-        case DebugView::Depth: return drawDepth(pool, rasterizer, in, fb);
-        case DebugView::Overdraw: return drawOverdraw(pool, rasterizer, in, fb);
+        case DebugView::Normal:
+            return drawNormals(pool, rasterizer, in, fb);
+        case DebugView::PrimitiveId:
+            return drawPrimitiveIds(pool, rasterizer, in, fb);
+        case DebugView::Depth:
+            return drawDepth(pool, rasterizer, in, fb);
+        case DebugView::Overdraw:
+            return drawOverdraw(pool, rasterizer, in, fb);
         case DebugView::ShadowMask:
         case DebugView::Penumbra:
-        case DebugView::ShadowError: return drawShadowMask(pool, rasterizer, in, fb);
-        default: return {};  // resampled from data (shadow-map, izb-samples) or a pipeline's
+        case DebugView::ShadowError:
+            return drawShadowMask(pool, rasterizer, in, fb);
+        default:
+            return {};  // resampled from data (shadow-map, izb-samples) or a pipeline's
     }
 }
 
@@ -304,11 +307,16 @@ size_t resolveDebugView(const ThreadPool& pool, const DebugViewInputs& in,
                         const raster::Framebuffer& fb, Frame& frame) {
     fb.resolveColor(pool, frame.image);
     switch (in.view) {
-        case DebugView::Depth: return resolvePixels(pool, frame, depthPixels(pool, in, fb));
-        case DebugView::ShadowMap: return resolvePixels(pool, frame, shadowMapPixels(in));
-        case DebugView::IzbSamples: return resolvePixels(pool, frame, izbSamplePixels(in));
-        case DebugView::Overdraw: return resolvePixels(pool, frame, overdrawPixels());
-        default: return resolvePixels(pool, frame, identityPixels());
+        case DebugView::Depth:
+            return resolvePixels(pool, frame, depthPixels(pool, in, fb));
+        case DebugView::ShadowMap:
+            return resolvePixels(pool, frame, shadowMapPixels(in));
+        case DebugView::IzbSamples:
+            return resolvePixels(pool, frame, izbSamplePixels(in));
+        case DebugView::Overdraw:
+            return resolvePixels(pool, frame, overdrawPixels());
+        default:
+            return resolvePixels(pool, frame, identityPixels());
     }
 }
 

@@ -28,10 +28,10 @@ namespace lucerna {
 struct DebugViewInputs {
     DebugView view;
     pipelines::SceneView scene;
-    std::span<const raster::DrawCall> draws;          // every draw, opaque
-    std::span<const shading::PreparedLight> lights;   // the frame's prepared lights
-    const shadows::Shadows& shadows;                  // built for the view (techniqueFor)
-    int shadowLight = -1;                             // Shadows::viewLight
+    std::span<const raster::DrawCall> draws;         // every draw, opaque
+    std::span<const shading::PreparedLight> lights;  // the frame's prepared lights
+    const shadows::Shadows& shadows;                 // built for the view (techniqueFor)
+    int shadowLight = -1;                            // Shadows::viewLight
     const Camera& camera;
     int width = 0, height = 0;  // the frame's
 };

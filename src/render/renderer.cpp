@@ -50,8 +50,7 @@ TextureKey keyOf(const Image& image) {
 const Camera& frameCamera(const Scene& scene, const RenderSettings& settings) {
     const int index = settings.camera >= 0 ? settings.camera : scene.activeCamera;
     if (index < 0 || size_t(index) >= scene.cameras.size())
-        fail("camera {} does not exist: the scene has {} camera(s)", index,
-             scene.cameras.size());
+        fail("camera {} does not exist: the scene has {} camera(s)", index, scene.cameras.size());
     return scene.cameras[size_t(index)];
 }
 
@@ -142,7 +141,9 @@ struct Renderer::Impl {
 Renderer::Renderer(int threads) : impl_(std::make_unique<Impl>(threads)) {}
 Renderer::~Renderer() = default;
 
-int Renderer::threadCount() const { return impl_->pool.threadCount(); }
+int Renderer::threadCount() const {
+    return impl_->pool.threadCount();
+}
 
 Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
     Frame frame;
@@ -179,8 +180,8 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     stats.objectsCulled = r.vertexStage.stats.objectsCulled;
     stats.trianglesCulled = r.vertexStage.stats.trianglesCulled;
     double vertexMs = vertexTimer.elapsedMs();
-    if (const std::optional<double> shadowMs = r.shadows.build(
-            {scene, settings, r.pool, r.rasterizer, clipFromWorld, r.vertexStage}))
+    if (const std::optional<double> shadowMs =
+            r.shadows.build({scene, settings, r.pool, r.rasterizer, clipFromWorld, r.vertexStage}))
         stats.passes.emplace_back("shadows", *shadowMs);
     ctx.shadows = r.shadows.provider();
     if (view.lighting) {
@@ -199,15 +200,31 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
 
     // The pipeline, or the debug view's own pass.
     const pipelines::SceneView sceneView{&scene, &r.vertexStage.vertices};
-    const DebugViewInputs debug{settings.view, sceneView, r.vertexStage.draws, lights, r.shadows,
+    const DebugViewInputs debug{settings.view,
+                                sceneView,
+                                r.vertexStage.draws,
+                                lights,
+                                r.shadows,
                                 r.shadows.viewLight(scene, settings.shadowOptions.debugLight),
-                                camera, settings.width, settings.height};
+                                camera,
+                                settings.width,
+                                settings.height};
     if (view.pipeline) {
         pipelines::PassLog log(stats);
-        pipelines::FrameContext fc{scene, settings, camera, clipFromWorld, ctx.viewFromWorld,
-                                   camera.clipFromView(aspect), ctx, sceneView,
-                                   r.vertexStage.draws, r.vertexStage.transparentDraws,
-                                   r.pool, r.rasterizer, r.framebuffer, log};
+        pipelines::FrameContext fc{scene,
+                                   settings,
+                                   camera,
+                                   clipFromWorld,
+                                   ctx.viewFromWorld,
+                                   camera.clipFromView(aspect),
+                                   ctx,
+                                   sceneView,
+                                   r.vertexStage.draws,
+                                   r.vertexStage.transparentDraws,
+                                   r.pool,
+                                   r.rasterizer,
+                                   r.framebuffer,
+                                   log};
         r.pipelines.render(settings.pipeline, fc);  // its passes log into stats
     } else {
         r.renderDebugView(debug, stats);

@@ -110,10 +110,10 @@ Scene makeDemo() {
     s.fog.color = s.background;
     s.fog.density = 0.045f;
 
-    s.textures.push_back(makeCheckerTexture("checker", 512, 8, {0.55f, 0.55f, 0.52f},
-                                            {0.2f, 0.2f, 0.21f}));
-    s.textures.push_back(makeTileTexture("tiles", 256, 4, 6, {0.9f, 0.9f, 0.95f},
-                                         {0.25f, 0.22f, 0.2f}));
+    s.textures.push_back(
+        makeCheckerTexture("checker", 512, 8, {0.55f, 0.55f, 0.52f}, {0.2f, 0.2f, 0.21f}));
+    s.textures.push_back(
+        makeTileTexture("tiles", 256, 4, 6, {0.9f, 0.9f, 0.95f}, {0.25f, 0.22f, 0.2f}));
     Material floor = makePhongMaterial("floor", Color3f{1.0f}, Color3f{0.05f}, 8.0f);
     floor.diffuseMap.texture = 0;
     floor.diffuseMap.scale = {4, 4};  // 32 × 32 squares of 0.5 m over the 16 m floor

@@ -21,21 +21,18 @@ void Camera::validate(const std::string& context) const {
     if (dot(forward, forward) == 0)
         fail("{}: camera '{}' has eye == target, expected distinct points", context, name);
     if (length(cross(normalize(forward), normalize(up))) < 1e-6f)
-        fail("{}: camera '{}' up vector is zero or parallel to the view direction", context,
-             name);
+        fail("{}: camera '{}' up vector is zero or parallel to the view direction", context, name);
     if (!(zFar > zNear) || !std::isfinite(zFar))
         fail("{}: camera '{}' far ({}) must be finite and greater than near ({})", context, name,
              zFar, zNear);
     if (projection == Projection::Perspective) {
         if (!(zNear > 0))
-            fail("{}: camera '{}' near must be > 0 for a perspective camera, got {}", context,
-                 name, zNear);
+            fail("{}: camera '{}' near must be > 0 for a perspective camera, got {}", context, name,
+                 zNear);
         if (!(fovYDeg > 0 && fovYDeg < 180))
-            fail("{}: camera '{}' fov must be in (0, 180) degrees, got {}", context, name,
-                 fovYDeg);
+            fail("{}: camera '{}' fov must be in (0, 180) degrees, got {}", context, name, fovYDeg);
     } else if (!(orthoHeight > 0) || !std::isfinite(orthoHeight)) {
-        fail("{}: camera '{}' orthographic height must be > 0, got {}", context, name,
-             orthoHeight);
+        fail("{}: camera '{}' orthographic height must be > 0, got {}", context, name, orthoHeight);
     }
 }
 

@@ -38,6 +38,8 @@ inline constexpr EnumName<Camera::Projection> kProjectionNames[] = {
 constexpr std::span<const EnumName<Camera::Projection>> enumNames(Camera::Projection) {
     return kProjectionNames;
 }
-constexpr const char* enumKind(Camera::Projection) { return "projection"; }
+constexpr const char* enumKind(Camera::Projection) {
+    return "projection";
+}
 
 }  // namespace lucerna

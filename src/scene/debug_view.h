@@ -113,14 +113,14 @@ inline constexpr std::array<DebugViewInfo, 22> kRows{{
     {V::Albedo, "albedo", C::Color, E::Settings, false, false, true, false, false, true, false},
     {V::GBufferDepth, "gbuffer-depth", C::Pipeline, E::Linear, true, true, true, true, true, true,
      false, ViewBuffer::GBuffer},
-    {V::GBufferNormal, "gbuffer-normal", C::Pipeline, E::Linear, true, true, true, true, true,
-     true, false, ViewBuffer::GBuffer},
+    {V::GBufferNormal, "gbuffer-normal", C::Pipeline, E::Linear, true, true, true, true, true, true,
+     false, ViewBuffer::GBuffer},
     {V::GBufferDiffuse, "gbuffer-diffuse", C::Pipeline, E::Linear, true, true, true, true, true,
      true, false, ViewBuffer::GBuffer},
     {V::GBufferSpecular, "gbuffer-specular", C::Pipeline, E::Linear, true, true, true, true, true,
      true, false, ViewBuffer::GBuffer},
-    {V::GBufferShininess, "gbuffer-shininess", C::Pipeline, E::Linear, true, true, true, true,
-     true, true, false, ViewBuffer::GBuffer},
+    {V::GBufferShininess, "gbuffer-shininess", C::Pipeline, E::Linear, true, true, true, true, true,
+     true, false, ViewBuffer::GBuffer},
     {V::GBufferEmission, "gbuffer-emission", C::Pipeline, E::Linear, true, true, true, true, true,
      true, false, ViewBuffer::GBuffer},
     {V::LightHeatmap, "light-heatmap", C::Pipeline, E::Linear, true, true, true, true, true, true,
@@ -147,7 +147,9 @@ static_assert(inEnumOrder(), "one row per DebugView, in the enum's order");
 // Every view, in the enum's order.
 inline constexpr const std::array<DebugViewInfo, 22>& kDebugViews = debug_view_table::kRows;
 
-constexpr const DebugViewInfo& debugViewInfo(DebugView v) { return kDebugViews[size_t(v)]; }
+constexpr const DebugViewInfo& debugViewInfo(DebugView v) {
+    return kDebugViews[size_t(v)];
+}
 
 // Views that show lit (or material) colour: tone-mapped and encoded like the shaded image.
 constexpr bool isColorView(DebugView v) {
@@ -169,7 +171,11 @@ inline constexpr auto kDebugViewNames = [] {
     for (size_t i = 0; i < names.size(); ++i) names[i] = {kDebugViews[i].view, kDebugViews[i].name};
     return names;
 }();
-constexpr std::span<const EnumName<DebugView>> enumNames(DebugView) { return kDebugViewNames; }
-constexpr const char* enumKind(DebugView) { return "view"; }
+constexpr std::span<const EnumName<DebugView>> enumNames(DebugView) {
+    return kDebugViewNames;
+}
+constexpr const char* enumKind(DebugView) {
+    return "view";
+}
 
 }  // namespace lucerna

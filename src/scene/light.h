@@ -43,12 +43,12 @@ struct SpotLight {
 struct AreaLight {
     enum class Shape { Rectangle, Disk };
     Shape shape = Shape::Rectangle;
-    Vec3f position{0, 0, 0};   // centre
-    Vec3f normal{0, -1, 0};    // emitting side
-    Vec3f uAxis{1, 0, 0};      // rectangle: unit direction of its first side (⟂ normal)
-    float halfWidth = 0.5f;    // rectangle: half size along uAxis
-    float halfHeight = 0.5f;   // rectangle: half size along normal × uAxis
-    float radius = 0.5f;       // disk radius
+    Vec3f position{0, 0, 0};  // centre
+    Vec3f normal{0, -1, 0};   // emitting side
+    Vec3f uAxis{1, 0, 0};     // rectangle: unit direction of its first side (⟂ normal)
+    float halfWidth = 0.5f;   // rectangle: half size along uAxis
+    float halfHeight = 0.5f;  // rectangle: half size along normal × uAxis
+    float radius = 0.5f;      // disk radius
     int samples = 16;
     bool twoSided = false;
 };
@@ -57,10 +57,12 @@ using LightShape = std::variant<DirectionalLight, PointLight, SpotLight, AreaLig
 
 // The kind of a LightShape, by name: the `type` of a light in scene files and saved views.
 enum class LightType { Directional, Point, Spot, Area };  // LightShape's order
-constexpr LightType lightTypeOf(const LightShape& shape) { return LightType(shape.index()); }
-static_assert(std::variant_size_v<LightShape> == 4 &&
-              std::is_same_v<std::variant_alternative_t<size_t(LightType::Area), LightShape>,
-                             AreaLight>);
+constexpr LightType lightTypeOf(const LightShape& shape) {
+    return LightType(shape.index());
+}
+static_assert(
+    std::variant_size_v<LightShape> == 4 &&
+    std::is_same_v<std::variant_alternative_t<size_t(LightType::Area), LightShape>, AreaLight>);
 
 // Distance attenuation att(d), optionally times the range window
 // clamp(1 − (d/range)⁴, 0, 1)² (glTF KHR_lights_punctual) when `range` is finite, so that a
@@ -72,34 +74,42 @@ struct Attenuation {
         Polynomial      // 1 / (kc + kl·d + kq·d²), OpenGL
     };
     Model model = Model::None;
-    float constant = 1.0f;   // kc
-    float linear = 0.0f;     // kl
-    float quadratic = 0.0f;  // kq
+    float constant = 1.0f;                                 // kc
+    float linear = 0.0f;                                   // kl
+    float quadratic = 0.0f;                                // kq
     float range = std::numeric_limits<float>::infinity();  // world units; inf: no window
 
     bool finiteRange() const { return range < std::numeric_limits<float>::infinity(); }
 };
 
 inline constexpr EnumName<LightType> kLightTypeNames[] = {{LightType::Directional, "directional"},
-                                                         {LightType::Point, "point"},
-                                                         {LightType::Spot, "spot"},
-                                                         {LightType::Area, "area"}};
-constexpr std::span<const EnumName<LightType>> enumNames(LightType) { return kLightTypeNames; }
-constexpr const char* enumKind(LightType) { return "light type"; }
+                                                          {LightType::Point, "point"},
+                                                          {LightType::Spot, "spot"},
+                                                          {LightType::Area, "area"}};
+constexpr std::span<const EnumName<LightType>> enumNames(LightType) {
+    return kLightTypeNames;
+}
+constexpr const char* enumKind(LightType) {
+    return "light type";
+}
 
 inline constexpr EnumName<SpotLight::Cone> kSpotConeNames[] = {{SpotLight::Cone::OpenGL, "opengl"},
                                                                {SpotLight::Cone::Smooth, "smooth"}};
 constexpr std::span<const EnumName<SpotLight::Cone>> enumNames(SpotLight::Cone) {
     return kSpotConeNames;
 }
-constexpr const char* enumKind(SpotLight::Cone) { return "spot cone"; }
+constexpr const char* enumKind(SpotLight::Cone) {
+    return "spot cone";
+}
 
 inline constexpr EnumName<AreaLight::Shape> kAreaShapeNames[] = {
     {AreaLight::Shape::Rectangle, "rectangle"}, {AreaLight::Shape::Disk, "disk"}};
 constexpr std::span<const EnumName<AreaLight::Shape>> enumNames(AreaLight::Shape) {
     return kAreaShapeNames;
 }
-constexpr const char* enumKind(AreaLight::Shape) { return "area light shape"; }
+constexpr const char* enumKind(AreaLight::Shape) {
+    return "area light shape";
+}
 
 inline constexpr EnumName<Attenuation::Model> kAttenuationNames[] = {
     {Attenuation::Model::None, "none"},
@@ -108,7 +118,9 @@ inline constexpr EnumName<Attenuation::Model> kAttenuationNames[] = {
 constexpr std::span<const EnumName<Attenuation::Model>> enumNames(Attenuation::Model) {
     return kAttenuationNames;
 }
-constexpr const char* enumKind(Attenuation::Model) { return "attenuation model"; }
+constexpr const char* enumKind(Attenuation::Model) {
+    return "attenuation model";
+}
 
 struct Light {
     std::string name;
@@ -138,9 +150,12 @@ inline Vec4f homogeneousPosition(const Light& light, int index, const char* tech
         return {towards.x, towards.y, towards.z, 0.0f};
     }
     Vec3f p;
-    if (const auto* pl = std::get_if<PointLight>(&light.shape)) p = pl->position;
-    else if (const auto* s = std::get_if<SpotLight>(&light.shape)) p = s->position;
-    else p = std::get<AreaLight>(light.shape).position;
+    if (const auto* pl = std::get_if<PointLight>(&light.shape))
+        p = pl->position;
+    else if (const auto* s = std::get_if<SpotLight>(&light.shape))
+        p = s->position;
+    else
+        p = std::get<AreaLight>(light.shape).position;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
         fail("{}: light {} has a non-finite position", technique, index);
     return {p.x, p.y, p.z, 1.0f};

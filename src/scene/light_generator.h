@@ -15,8 +15,8 @@ struct LightGeneratorSpec {
     int count = 16;
     uint64_t seed = 1;
     Bounds3f bounds{{-10, 0, -10}, {10, 5, 10}};
-    float rangeMin = 1.0f, rangeMax = 2.0f;   // uniform range interval, world units
-    Color3f colorMin{0.2f}, colorMax{1.0f};   // per-channel uniform colour interval
+    float rangeMin = 1.0f, rangeMax = 2.0f;  // uniform range interval, world units
+    Color3f colorMin{0.2f}, colorMax{1.0f};  // per-channel uniform colour interval
     float intensity = 1.0f;
     Attenuation::Model attenuation = Attenuation::Model::None;  // always times the range window
 };

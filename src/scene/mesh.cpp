@@ -18,9 +18,10 @@ void Mesh::validate(const std::string& context) const {
              indices.size());
     for (size_t i = 0; i < indices.size(); ++i)
         if (indices[i] >= positions.size())
-            fail("{}: mesh '{}' index {} (triangle {}) is {}, expected less than the vertex "
-                 "count {}",
-                 context, name, i, i / 3, indices[i], positions.size());
+            fail(
+                "{}: mesh '{}' index {} (triangle {}) is {}, expected less than the vertex "
+                "count {}",
+                context, name, i, i / 3, indices[i], positions.size());
     for (size_t i = 0; i < positions.size(); ++i)
         if (!isFinite(positions[i]))
             fail("{}: mesh '{}' vertex {} has a NaN or infinite coordinate", context, name, i);

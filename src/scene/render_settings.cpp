@@ -26,38 +26,43 @@ void checkRange(const SettingSpec& spec, const T& value) {
                  spec.range.lo, spec.range.hi, value);
     } else if constexpr (std::is_same_v<T, float>) {
         if (!std::isfinite(value) || !spec.range.contains(double(value)))
-            fail("{} ({}): expected {}, got {}", spec.key, spec.flag, spec.range.describe(),
-                 value);
+            fail("{} ({}): expected {}, got {}", spec.key, spec.flag, spec.range.describe(), value);
     }
 }
 
 }  // namespace
 
 void RenderSettings::validate() const {
-    visitSettings(*this, [](const SettingSpec& spec, const auto& value) { checkRange(spec, value); });
+    visitSettings(*this,
+                  [](const SettingSpec& spec, const auto& value) { checkRange(spec, value); });
     const DebugViewInfo& viewInfo = debugViewInfo(view);
     if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong && viewInfo.pipeline)
-        fail("pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "
-             "vertices, which only the forward pipeline does), got shading {}",
-             toString(pipeline), toString(shading));
+        fail(
+            "pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "
+            "vertices, which only the forward pipeline does), got shading {}",
+            toString(pipeline), toString(shading));
     if (viewInfo.buffer == ViewBuffer::GBuffer && pipeline != PipelineKind::Deferred)
         fail("view {} shows the G-buffer: it needs pipeline deferred, got {}", toString(view),
              toString(pipeline));
     if (viewInfo.buffer == ViewBuffer::LightLists && pipeline != PipelineKind::ForwardPlus &&
         pipeline != PipelineKind::Clustered)
-        fail("view {} shows tile or cluster light lists: it needs pipeline forward-plus or "
-             "clustered, got {}",
-             toString(view), toString(pipeline));
+        fail(
+            "view {} shows tile or cluster light lists: it needs pipeline forward-plus or "
+            "clustered, got {}",
+            toString(view), toString(pipeline));
     const ShadowOptions& so = shadowOptions;
-    if (so.pcf % 2 == 0) fail("shadow_options.pcf (--pcf): the PCF kernel side must be odd, got {}", so.pcf);
+    if (so.pcf % 2 == 0)
+        fail("shadow_options.pcf (--pcf): the PCF kernel side must be odd, got {}", so.pcf);
     if (so.izbGrid != 0 && so.izbGrid < 16)
-        fail("shadow_options.izb_grid (--izb-grid): irregular z-buffer grid must be 0 (matched "
-             "to the samples) or in 16..16384 cells per side, got {}",
-             so.izbGrid);
+        fail(
+            "shadow_options.izb_grid (--izb-grid): irregular z-buffer grid must be 0 (matched "
+            "to the samples) or in 16..16384 cells per side, got {}",
+            so.izbGrid);
     if (isScreenShadow(shadows) && shading != ShadingMode::Phong)
-        fail("--shadows {} shadows the camera's pixels, so it needs per-pixel shading: use "
-             "--shading phong (flat and Gouraud shading light vertices or faces), got {}",
-             toString(shadows), toString(shading));
+        fail(
+            "--shadows {} shadows the camera's pixels, so it needs per-pixel shading: use "
+            "--shading phong (flat and Gouraud shading light vertices or faces), got {}",
+            toString(shadows), toString(shading));
 }
 
 void applyPreset(Preset preset, RenderSettings& settings) {

@@ -19,13 +19,15 @@ namespace lucerna {
 // planar projected shadows.
 enum class ShadowTechnique { None, Map, RayTraced, Izb, Volume, Planar };
 inline constexpr EnumName<ShadowTechnique> kShadowTechniqueNames[] = {
-    {ShadowTechnique::None, "none"},     {ShadowTechnique::Map, "map"},
+    {ShadowTechnique::None, "none"},           {ShadowTechnique::Map, "map"},
     {ShadowTechnique::RayTraced, "raytraced"}, {ShadowTechnique::Izb, "izb"},
-    {ShadowTechnique::Volume, "volume"}, {ShadowTechnique::Planar, "planar"}};
+    {ShadowTechnique::Volume, "volume"},       {ShadowTechnique::Planar, "planar"}};
 constexpr std::span<const EnumName<ShadowTechnique>> enumNames(ShadowTechnique) {
     return kShadowTechniqueNames;
 }
-constexpr const char* enumKind(ShadowTechnique) { return "shadow technique"; }
+constexpr const char* enumKind(ShadowTechnique) {
+    return "shadow technique";
+}
 
 // Techniques that compute a mask over the camera's pixels (per-pixel shading only).
 inline bool isScreenShadow(ShadowTechnique t) {
@@ -41,7 +43,9 @@ inline constexpr EnumName<SoftShadows> kSoftShadowsNames[] = {
 constexpr std::span<const EnumName<SoftShadows>> enumNames(SoftShadows) {
     return kSoftShadowsNames;
 }
-constexpr const char* enumKind(SoftShadows) { return "soft shadow method"; }
+constexpr const char* enumKind(SoftShadows) {
+    return "soft shadow method";
+}
 
 // Parameters of the shadow techniques; units in brackets. Ranges: settings_schema.h.
 struct ShadowOptions {
@@ -57,11 +61,11 @@ struct ShadowOptions {
     // Directional maps: fitted across the light to the visible part of the scene (false: to
     // the whole scene's bounds).
     bool fitToView = true;
-    int areaSamples = 0;        // > 0: samples per area light (lighting and shadow rays)
-    int maxLights = 16;         // shadowed lights at most (the first that cast shadows)
-    int debugLight = -1;        // shadow views: index into Scene::lights; −1: first shadowed
-    int izbGrid = 0;            // irregular z-buffer: cells per side of a light view's grid,
-                                // 16..16384; 0: matched to the view's sample count (≈ 1 per cell)
+    int areaSamples = 0;  // > 0: samples per area light (lighting and shadow rays)
+    int maxLights = 16;   // shadowed lights at most (the first that cast shadows)
+    int debugLight = -1;  // shadow views: index into Scene::lights; −1: first shadowed
+    int izbGrid = 0;      // irregular z-buffer: cells per side of a light view's grid,
+                          // 16..16384; 0: matched to the view's sample count (≈ 1 per cell)
 };
 
 // Texture filtering (src/shading/texture_sampler.h): nearest texel, bilinear on level 0, or
@@ -74,7 +78,9 @@ inline constexpr EnumName<TextureFilter> kTextureFilterNames[] = {
 constexpr std::span<const EnumName<TextureFilter>> enumNames(TextureFilter) {
     return kTextureFilterNames;
 }
-constexpr const char* enumKind(TextureFilter) { return "texture filter"; }
+constexpr const char* enumKind(TextureFilter) {
+    return "texture filter";
+}
 
 // Shading frequency (how often the illumination model is evaluated).
 enum class ShadingMode {
@@ -87,16 +93,20 @@ inline constexpr EnumName<ShadingMode> kShadingModeNames[] = {
 constexpr std::span<const EnumName<ShadingMode>> enumNames(ShadingMode) {
     return kShadingModeNames;
 }
-constexpr const char* enumKind(ShadingMode) { return "shading mode"; }
+constexpr const char* enumKind(ShadingMode) {
+    return "shading mode";
+}
 
 // The specular term's Σ: Phong's reflected vector or Blinn's halfway vector.
 enum class SpecularModel { Phong, Blinn };
-inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {
-    {SpecularModel::Phong, "phong"}, {SpecularModel::Blinn, "blinn"}};
+inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {{SpecularModel::Phong, "phong"},
+                                                                  {SpecularModel::Blinn, "blinn"}};
 constexpr std::span<const EnumName<SpecularModel>> enumNames(SpecularModel) {
     return kSpecularModelNames;
 }
-constexpr const char* enumKind(SpecularModel) { return "specular model"; }
+constexpr const char* enumKind(SpecularModel) {
+    return "specular model";
+}
 
 // Where flat shading evaluates the illumination model once per triangle.
 enum class FlatPoint {
@@ -106,8 +116,12 @@ enum class FlatPoint {
 };
 inline constexpr EnumName<FlatPoint> kFlatPointNames[] = {{FlatPoint::Centroid, "centroid"},
                                                           {FlatPoint::LastVertex, "last-vertex"}};
-constexpr std::span<const EnumName<FlatPoint>> enumNames(FlatPoint) { return kFlatPointNames; }
-constexpr const char* enumKind(FlatPoint) { return "flat point"; }
+constexpr std::span<const EnumName<FlatPoint>> enumNames(FlatPoint) {
+    return kFlatPointNames;
+}
+constexpr const char* enumKind(FlatPoint) {
+    return "flat point";
+}
 
 // Named bundles of settings (CLI `--preset`), applied before any explicit option.
 //   none    the defaults
@@ -119,8 +133,12 @@ constexpr const char* enumKind(FlatPoint) { return "flat point"; }
 enum class Preset { None, OpenGL };
 inline constexpr EnumName<Preset> kPresetNames[] = {{Preset::None, "none"},
                                                     {Preset::OpenGL, "opengl"}};
-constexpr std::span<const EnumName<Preset>> enumNames(Preset) { return kPresetNames; }
-constexpr const char* enumKind(Preset) { return "preset"; }
+constexpr std::span<const EnumName<Preset>> enumNames(Preset) {
+    return kPresetNames;
+}
+constexpr const char* enumKind(Preset) {
+    return "preset";
+}
 
 // The many-light pipelines (src/pipelines): they feed the same illumination model and
 // differ in which points and which lights they give it.
@@ -138,15 +156,21 @@ inline constexpr EnumName<PipelineKind> kPipelineNames[] = {
 constexpr std::span<const EnumName<PipelineKind>> enumNames(PipelineKind) {
     return kPipelineNames;
 }
-constexpr const char* enumKind(PipelineKind) { return "pipeline"; }
+constexpr const char* enumKind(PipelineKind) {
+    return "pipeline";
+}
 
 // The tone curve applied to the shaded view's linear colour after exposure
 // (src/shading/tonemap.h): saturate, Reinhard per channel, or Narkowicz's ACES fit.
 enum class ToneMap { Clamp, Reinhard, Aces };
 inline constexpr EnumName<ToneMap> kToneMapNames[] = {
     {ToneMap::Clamp, "clamp"}, {ToneMap::Reinhard, "reinhard"}, {ToneMap::Aces, "aces"}};
-constexpr std::span<const EnumName<ToneMap>> enumNames(ToneMap) { return kToneMapNames; }
-constexpr const char* enumKind(ToneMap) { return "tone map"; }
+constexpr std::span<const EnumName<ToneMap>> enumNames(ToneMap) {
+    return kToneMapNames;
+}
+constexpr const char* enumKind(ToneMap) {
+    return "tone map";
+}
 
 // The scene fog's parameters a frame may override (CLI `--fog`, `--fog-start`, ...; a scene
 // file's [render.fog]; a saved view's settings.fog): each unset one keeps the scene's.

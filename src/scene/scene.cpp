@@ -56,8 +56,8 @@ void Scene::validate() const {
         const Material& m = materials[i];
         auto slot = [&](const TextureSlot& s, const char* what) {
             if (s.texture >= int(textures.size()) || s.texture < -1)
-                fail("{}: material '{}' {} refers to texture {}, expected -1..{}", context,
-                     m.name, what, s.texture, int(textures.size()) - 1);
+                fail("{}: material '{}' {} refers to texture {}, expected -1..{}", context, m.name,
+                     what, s.texture, int(textures.size()) - 1);
         };
         slot(m.diffuseMap, "diffuse map");
         slot(m.specularMap, "specular map");
@@ -66,8 +66,7 @@ void Scene::validate() const {
             fail("{}: material '{}' shininess must be finite and >= 0, got {}", context, m.name,
                  m.shininess);
         if (!(m.opacity >= 0 && m.opacity <= 1))
-            fail("{}: material '{}' opacity must be in [0, 1], got {}", context, m.name,
-                 m.opacity);
+            fail("{}: material '{}' opacity must be in [0, 1], got {}", context, m.name, m.opacity);
     }
     for (size_t i = 0; i < lights.size(); ++i) {
         const Light& l = lights[i];

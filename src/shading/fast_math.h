@@ -29,10 +29,10 @@
 //   - Subnormal x are handled exactly (vgetexpps reads them; without AVX-512 they are rescaled
 //     first); with DAZ they read as 0 like every other FP operation would see them.
 // Cost: about 20 FP operations per call (12 FMA-class), no division, no table.
-// The kernels are LUCERNA_FLATTEN ([[gnu::flatten]], src/simd/simd.h): GCC 12's fixed_size simd implementation
-// is built of small lambdas that its inliner gives up on in big functions (a call per multiply,
-// 10× slower); flatten inlines the whole call tree. Under AddressSanitizer flatten makes
-// illumination.cpp take over 20 minutes to compile, so sanitizer builds go without it (same
+// The kernels are LUCERNA_FLATTEN ([[gnu::flatten]], src/simd/simd.h): GCC 12's fixed_size simd
+// implementation is built of small lambdas that its inliner gives up on in big functions (a call
+// per multiply, 10× slower); flatten inlines the whole call tree. Under AddressSanitizer flatten
+// makes illumination.cpp take over 20 minutes to compile, so sanitizer builds go without it (same
 // results, slower code).
 #pragma once
 

@@ -83,8 +83,12 @@ F expPolynomial(F x) {
 
 // The exp that fogFactor uses: std::exp for float (the readable reference), the polynomial for
 // lanes.
-inline float fogExp(float x) { return std::exp(x); }
-inline simd::FloatL fogExp(const simd::FloatL& x) { return expPolynomial(x); }
+inline float fogExp(float x) {
+    return std::exp(x);
+}
+inline simd::FloatL fogExp(const simd::FloatL& x) {
+    return expPolynomial(x);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Scalar reference: the textbook formulas, one branch per case. The test oracle.
@@ -92,7 +96,8 @@ inline float fogFactorReference(const Fog& fog, float distance) {
     const float z = distance > 0.0f ? distance : 0.0f;  // behind the eye (or NaN): z = 0
     float f = 1.0f;
     switch (fog.mode) {
-        case Fog::Mode::None: return 1.0f;
+        case Fog::Mode::None:
+            return 1.0f;
         case Fog::Mode::Linear:
             if (!(fog.start < fog.end)) return z < fog.start ? 1.0f : 0.0f;  // step at start
             f = (fog.end - z) / (fog.end - fog.start);
@@ -126,7 +131,8 @@ template <class F>
 F fogFactor(const Fog& fog, const F& distance) {
     const F z = simd::select(distance > F(0.0f), distance, F(0.0f));
     switch (fog.mode) {
-        case Fog::Mode::None: return F(1.0f);
+        case Fog::Mode::None:
+            return F(1.0f);
         case Fog::Mode::Linear:
             if (!(fog.start < fog.end)) return simd::select(z < F(fog.start), F(1.0f), F(0.0f));
             return clampFogFactor((F(fog.end) - z) / F(fog.end - fog.start));

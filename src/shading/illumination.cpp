@@ -129,10 +129,11 @@ std::vector<PreparedLight> prepareLights(std::span<const Light> lights, int area
         }
     }
     for (PreparedLight& p : out) {
-        const bool point = p.kind == PreparedLight::Kind::Local && p.cone == PreparedLight::Cone::None;
+        const bool point =
+            p.kind == PreparedLight::Kind::Local && p.cone == PreparedLight::Cone::None;
         p.path = point && p.model == Attenuation::Model::InverseSquare ? PreparedLight::Path::Point
-                 : point && p.model == Attenuation::Model::None       ? PreparedLight::Path::Windowed
-                                                                       : PreparedLight::Path::General;
+                 : point && p.model == Attenuation::Model::None ? PreparedLight::Path::Windowed
+                                                                : PreparedLight::Path::General;
     }
     return out;
 }

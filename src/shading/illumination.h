@@ -39,11 +39,12 @@
 // early-out per group. Groups of four point lights with no cone take a shorter path when they
 // share inverse-square attenuation (GroupKind::Point: attenuation (1/d)²) or have none but the
 // range window (GroupKind::Windowed: the many-light benchmarks' lights): no w, no cone code, no
-// attenuation reciprocal; any other group and the last count % 4 lights take the general one. No square root or division per light: 1/d by
-// rsqrt (14-bit estimate + one Newton step); Blinn works with σ² so that pow needs no |l + v|
-// and one reciprocal (estimate + Newton), polynomial attenuation another; fastPow uses
-// AVX-512's exponent/mantissa instructions. About 46 FMA-class operations per 16 pixel-light
-// pairs in the point path (the machine does two per cycle), a third of them in fastPow.
+// attenuation reciprocal; any other group and the last count % 4 lights take the general one. No
+// square root or division per light: 1/d by rsqrt (14-bit estimate + one Newton step); Blinn works
+// with σ² so that pow needs no |l + v| and one reciprocal (estimate + Newton), polynomial
+// attenuation another; fastPow uses AVX-512's exponent/mantissa instructions. About 46 FMA-class
+// operations per 16 pixel-light pairs in the point path (the machine does two per cycle), a third
+// of them in fastPow.
 //
 // AVX2 (detail::shadeParts): FloatL is two __m256 there, and GCC 12's fixed_size<16> keeps its
 // masks as bitsets (a vmovmskps per compare, a bits-to-vector conversion per select) and spills
@@ -156,13 +157,13 @@ struct PreparedLight {
     Kind kind = Kind::Local;
     Cone cone = Cone::None;
     Attenuation::Model model = Attenuation::Model::None;
-    bool twoSided = false;     // Lambert cone only: |cos| instead of max(cos, 0)
-    bool hasAmbient = false;   // ambient colour non-zero (skips three FMAs per light when not)
+    bool twoSided = false;    // Lambert cone only: |cos| instead of max(cos, 0)
+    bool hasAmbient = false;  // ambient colour non-zero (skips three FMAs per light when not)
     // The kernel's short paths (detail::GroupKind): Local, Cone::None and InverseSquare
     // attenuation (Point) or none but the range window (Windowed); General otherwise.
     enum class Path : uint8_t { General, Point, Windowed };
     Path path = Path::General;
-    int source = 0;            // index of the lucerna::Light it came from
+    int source = 0;  // index of the lucerna::Light it came from
 
     // Local: position. Directional: the unit vector towards the light (−direction).
     // The kernel reads both as the homogeneous position (position, w): L = position − p·w.
@@ -359,8 +360,7 @@ template <int N, SpecularModel M, GroupKind Kind, class F, class Shadow>
             const G d = d2c * invD;
             const G denom = perLight<F, N>(lk, &P::kc) + perLight<F, N>(lk, &P::kl) * d +
                             perLight<F, N>(lk, &P::kq) * d2;
-            attenuation =
-                window * window * simd::reciprocal(simd::max(denom, G(kMinDenominator)));
+            attenuation = window * window * simd::reciprocal(simd::max(denom, G(kMinDenominator)));
         }
         G factor = simd::select(d2 < range2, attenuation, zero);  // exactly 0 beyond the range
         for (int j = 0; j < N; ++j) {
@@ -483,8 +483,8 @@ inline Vec3T<FloatH> vecPart(const Vec3T<simd::FloatL>& v, int i) {
     return {simd::part(v.x, i), simd::part(v.y, i), simd::part(v.z, i)};
 }
 inline SurfaceT<FloatH> surfacePart(const SurfaceT<simd::FloatL>& s, int i) {
-    return {vecPart(s.position, i), vecPart(s.normal, i),   vecPart(s.view, i),
-            vecPart(s.ambient, i),  vecPart(s.diffuse, i),  vecPart(s.specular, i),
+    return {vecPart(s.position, i), vecPart(s.normal, i),      vecPart(s.view, i),
+            vecPart(s.ambient, i),  vecPart(s.diffuse, i),     vecPart(s.specular, i),
             vecPart(s.emission, i), simd::part(s.shininess, i)};
 }
 inline void setPart(Vec3T<simd::FloatL>& v, int i, const Vec3T<FloatH>& p) {
@@ -528,7 +528,8 @@ struct ShadowPart {
     ShadowCache<Shadow>* cache;
     int part;
     FloatH operator()(int k) const {
-        return FloatH(cache->get(k) + part * int(FloatH::size()), std::experimental::vector_aligned);
+        return FloatH(cache->get(k) + part * int(FloatH::size()),
+                      std::experimental::vector_aligned);
     }
 };
 
@@ -542,15 +543,15 @@ LUCERNA_FLATTEN ShadeTerms<simd::FloatL> shadeParts(const SurfaceT<simd::FloatL>
     const std::array<simd::MaskH, P> act = simd::parts(active);
     // A part with no active lane (half a pack at a triangle's edge) skips the lights: 0.
     const simd::FloatL zeroL(0.0f);
-    ShadeTerms<simd::FloatL> out{{zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL},
-                                 {zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL}};
+    ShadeTerms<simd::FloatL> out{
+        {zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL}, {zeroL, zeroL, zeroL}};
     if constexpr (std::is_same_v<Shadow, Unshadowed>) {
         for (int i = 0; i < P; ++i) {
             if (!simd::any(act[size_t(i)])) continue;
             const SurfaceT<FloatH> part = surfacePart(s, i);
             LightSums<FloatH> sums;
-            accumulate<M>(lights.data(), 0, int(lights.size()), packTerms<M>(part),
-                          act[size_t(i)], loop, shadow, sums);
+            accumulate<M>(lights.data(), 0, int(lights.size()), packTerms<M>(part), act[size_t(i)],
+                          loop, shadow, sums);
             setPart(out, i, finish(part, sceneAmbient, sums, act[size_t(i)]));
         }
     } else {

@@ -19,7 +19,8 @@
 //  - Cylindrical, about the y axis through the centre:
 //      u = atan2(d.x, d.z)/2π + ½,  v = q.y.
 //    u = ½ faces +z and increases towards +x (to the right seen from +z; counter-clockwise
-//    seen from above). Seam: the half-plane x = 0, z < 0 (behind), where u jumps from 1 to 0. Singularity: the axis itself (d.x = d.z = 0), where u = ½ by definition.
+//    seen from above). Seam: the half-plane x = 0, z < 0 (behind), where u jumps from 1 to 0.
+//    Singularity: the axis itself (d.x = d.z = 0), where u = ½ by definition.
 //  - Spherical, about the centre, polar angle θ from +y:
 //      u = atan2(d.x, d.z)/2π + ½,  θ = atan2(√(d.x² + d.z²), d.y),  v = 1 − θ/π.
 //    Same u and seam as cylindrical. Poles: at +y (v = 1) and −y (v = 0) every u meets; there
@@ -168,14 +169,18 @@ UvT<F> boxMapping(const Vec3T<F>& p, const Vec3T<F>& n, const Bounds3f& bounds) 
 
 // The mapping a material names; TextureMapping::Uv returns (0, 0): the caller uses mesh UVs.
 template <class F>
-UvT<F> mapUv(TextureMapping mapping, const Vec3T<F>& p, const Vec3T<F>& n,
-             const Bounds3f& bounds) {
+UvT<F> mapUv(TextureMapping mapping, const Vec3T<F>& p, const Vec3T<F>& n, const Bounds3f& bounds) {
     switch (mapping) {
-        case TextureMapping::Uv: break;
-        case TextureMapping::Planar: return planarMapping(p, n, bounds);
-        case TextureMapping::Cylindrical: return cylindricalMapping(p, n, bounds);
-        case TextureMapping::Spherical: return sphericalMapping(p, n, bounds);
-        case TextureMapping::Box: return boxMapping(p, n, bounds);
+        case TextureMapping::Uv:
+            break;
+        case TextureMapping::Planar:
+            return planarMapping(p, n, bounds);
+        case TextureMapping::Cylindrical:
+            return cylindricalMapping(p, n, bounds);
+        case TextureMapping::Spherical:
+            return sphericalMapping(p, n, bounds);
+        case TextureMapping::Box:
+            return boxMapping(p, n, bounds);
     }
     return {F(0.0f), F(0.0f)};
 }
@@ -187,8 +192,7 @@ inline UvT<float> referenceAngularMapping(TextureMapping mapping, Vec3f p, const
     const double dy = (p.y - f.centre.y) * f.twoOverExtent.y;
     const double dz = (p.z - f.centre.z) * f.twoOverExtent.z;
     const double u = std::atan2(dx, dz) / (2.0 * 3.14159265358979323846) + 0.5;
-    if (mapping == TextureMapping::Cylindrical)
-        return {float(u), (p.y - f.lo.y) * f.invExtent.y};
+    if (mapping == TextureMapping::Cylindrical) return {float(u), (p.y - f.lo.y) * f.invExtent.y};
     const double theta = std::atan2(std::sqrt(dx * dx + dz * dz), dy);
     return {float(u), float(1.0 - theta / 3.14159265358979323846)};
 }

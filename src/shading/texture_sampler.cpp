@@ -44,8 +44,8 @@ MipTexture::MipTexture(const Image& image) {
         levels_.push_back(l);
         total += int64_t(w) * h;
         if (total > std::numeric_limits<int32_t>::max())
-            fail("texture of {}×{} is too large to mipmap (more than 2^31 texels)",
-                 image.width(), image.height());
+            fail("texture of {}×{} is too large to mipmap (more than 2^31 texels)", image.width(),
+                 image.height());
         if (w == 1 && h == 1) break;
         w = std::max(1, w / 2);
         h = std::max(1, h / 2);
@@ -134,8 +134,8 @@ Vec4f referenceTrilinear(const MipTexture& texture, float u, float v, float dudx
     const double lambda = referenceLod(texture, dudx, dvdx, dudy, dvdy);
     const int d1 = int(std::floor(lambda));
     const int d2 = std::min(d1 + 1, texture.levels() - 1);
-    return mix(referenceBilinear(texture, d1, u, v, wrap), referenceBilinear(texture, d2, u, v, wrap),
-               lambda - d1);
+    return mix(referenceBilinear(texture, d1, u, v, wrap),
+               referenceBilinear(texture, d2, u, v, wrap), lambda - d1);
 }
 
 }  // namespace lucerna::shading

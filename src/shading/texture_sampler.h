@@ -35,10 +35,11 @@
 // chosen because every fetch is a per-lane gather: one texel address serves all four channels.
 //
 // Precision: the lane instances (float and FloatL) run identical operations and agree within
-// 1e-5 (the compiler may contract u·w − ½ into an FMA in one and not the other); against the double-precision references below (the test oracle) they agree within
-// 2e-5 absolute per channel for colours in [0, 1], |uv| ≤ 3 and sizes ≤ 64 (measured 1.6e-6,
-// tests/texture_test.cpp); the error grows with |uv|·size, an ulp of the texel coordinate.
-// Never NaN for finite texels: NaN or infinite uv sample a valid texel.
+// 1e-5 (the compiler may contract u·w − ½ into an FMA in one and not the other); against the
+// double-precision references below (the test oracle) they agree within 2e-5 absolute per channel
+// for colours in [0, 1], |uv| ≤ 3 and sizes ≤ 64 (measured 1.6e-6, tests/texture_test.cpp); the
+// error grows with |uv|·size, an ulp of the texel coordinate. Never NaN for finite texels: NaN or
+// infinite uv sample a valid texel.
 //
 // Selection: the wrap mode per map (TextureSlot::wrap, scene files); the filter is a render
 // setting (RenderSettings::textureFilter, CLI `--texture-filter nearest|bilinear|trilinear`).
@@ -80,14 +81,24 @@ namespace texture_detail {
 template <class F>
 using Int = simd::Int<F>;
 
-inline int32_t selectInt(bool m, int32_t a, int32_t b) { return m ? a : b; }
+inline int32_t selectInt(bool m, int32_t a, int32_t b) {
+    return m ? a : b;
+}
 inline simd::IntL selectInt(const simd::IntMaskL& m, const simd::IntL& a, const simd::IntL& b) {
     return simd::select(m, a, b);
 }
-inline int32_t minInt(int32_t a, int32_t b) { return a < b ? a : b; }
-inline int32_t maxInt(int32_t a, int32_t b) { return a > b ? a : b; }
-inline simd::IntL minInt(const simd::IntL& a, const simd::IntL& b) { return simd::min(a, b); }
-inline simd::IntL maxInt(const simd::IntL& a, const simd::IntL& b) { return simd::max(a, b); }
+inline int32_t minInt(int32_t a, int32_t b) {
+    return a < b ? a : b;
+}
+inline int32_t maxInt(int32_t a, int32_t b) {
+    return a > b ? a : b;
+}
+inline simd::IntL minInt(const simd::IntL& a, const simd::IntL& b) {
+    return simd::min(a, b);
+}
+inline simd::IntL maxInt(const simd::IntL& a, const simd::IntL& b) {
+    return simd::max(a, b);
+}
 
 // ⌊x⌋, exact for every finite float; NaN and ±inf come back unchanged. (Not named `floor`:
 // argument-dependent lookup would pick std::experimental::floor for the lanes, whose GCC 12
@@ -262,7 +273,7 @@ public:
         F rho2 = simd::max(ax * ax + ay * ay, bx * bx + by * by);
         rho2 = simd::select(rho2 < F(1e30f), rho2, F(1e30f));  // inf, NaN: coarsest level
         rho2 = simd::select(rho2 > F(1.0f), rho2, F(1.0f));    // magnification: λ = 0
-        const F lambda = F(0.5f) * fastLog2(rho2);               // log2 ρ = ½ log2 ρ²
+        const F lambda = F(0.5f) * fastLog2(rho2);             // log2 ρ = ½ log2 ρ²
         return simd::min(simd::max(lambda, F(0.0f)), F(float(levels() - 1)));
     }
 
@@ -273,12 +284,12 @@ public:
         const F lambda = lod(dudx, dvdx, dudy, dvdy);
         const I l0 = simd::toInt(lambda);  // λ ≥ 0: truncation is ⌊λ⌋
         const F t = lambda - simd::toFloat(l0);
-        const RgbaT<F> c0 = texture_detail::bilinear(
-            texture_detail::levelLanes(levels_.data(), l0), texels_.data(), u, v, wrap);
+        const RgbaT<F> c0 = texture_detail::bilinear(texture_detail::levelLanes(levels_.data(), l0),
+                                                     texels_.data(), u, v, wrap);
         if (!simd::any(t > F(0.0f))) return c0;
         const I l1 = texture_detail::minInt(l0 + I(1), I(levels() - 1));
-        const RgbaT<F> c1 = texture_detail::bilinear(
-            texture_detail::levelLanes(levels_.data(), l1), texels_.data(), u, v, wrap);
+        const RgbaT<F> c1 = texture_detail::bilinear(texture_detail::levelLanes(levels_.data(), l1),
+                                                     texels_.data(), u, v, wrap);
         return texture_detail::lerp(c0, c1, t);
     }
 
@@ -287,9 +298,12 @@ public:
     RgbaT<F> sample(TextureFilter filter, F u, F v, F dudx, F dvdx, F dudy, F dvdy,
                     TextureWrap wrap) const {
         switch (filter) {
-            case TextureFilter::Nearest: return sampleNearest(0, u, v, wrap);
-            case TextureFilter::Bilinear: return sampleBilinear(0, u, v, wrap);
-            case TextureFilter::Trilinear: break;
+            case TextureFilter::Nearest:
+                return sampleNearest(0, u, v, wrap);
+            case TextureFilter::Bilinear:
+                return sampleBilinear(0, u, v, wrap);
+            case TextureFilter::Trilinear:
+                break;
         }
         return sampleTrilinear(u, v, dudx, dvdx, dudy, dvdy, wrap);
     }
@@ -309,8 +323,8 @@ UvT<F> applySlot(const TextureSlot& slot, F u, F v) {
 
 // Samples `texture` as `slot` says: its uv transform (the derivatives scale with it) and wrap.
 template <class F>
-RgbaT<F> sampleSlot(const MipTexture& texture, const TextureSlot& slot, TextureFilter filter,
-                    F u, F v, F dudx, F dvdx, F dudy, F dvdy) {
+RgbaT<F> sampleSlot(const MipTexture& texture, const TextureSlot& slot, TextureFilter filter, F u,
+                    F v, F dudx, F dvdx, F dudy, F dvdy) {
     const UvT<F> uv = applySlot(slot, u, v);
     const F su(slot.scale.x), sv(slot.scale.y);
     return texture.sample(filter, uv.u, uv.v, dudx * su, dvdx * sv, dudy * su, dvdy * sv,

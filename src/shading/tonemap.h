@@ -45,7 +45,7 @@ inline constexpr float kMaxExposureStops = 64.0f;
 // The multiplier for `stops` EV: 2^stops with stops clamped to [−64, 64]; NaN → 1.
 inline float exposureScale(float stops) {
     if (!(stops == stops)) return 1.0f;
-    const float s = stops < -kMaxExposureStops ? -kMaxExposureStops
+    const float s = stops < -kMaxExposureStops  ? -kMaxExposureStops
                     : stops > kMaxExposureStops ? kMaxExposureStops
                                                 : stops;
     return std::exp2(s);
@@ -85,9 +85,12 @@ template <class F>
 F toneMap(ToneMap op, const F& x, const F& exposure) {
     const F e = x * exposure;
     switch (op) {
-        case ToneMap::Clamp: return saturate(e);
-        case ToneMap::Reinhard: return reinhard(e);
-        case ToneMap::Aces: return aces(e);
+        case ToneMap::Clamp:
+            return saturate(e);
+        case ToneMap::Reinhard:
+            return reinhard(e);
+        case ToneMap::Aces:
+            return aces(e);
     }
     return saturate(e);
 }
@@ -133,9 +136,12 @@ LUCERNA_FLATTEN size_t toneMapPlanes(const float* const src[4], float* const dst
 inline size_t toneMapPlanes(ToneMap op, const float* const src[4], float* const dst[4], int count,
                             float exposure) {
     switch (op) {
-        case ToneMap::Clamp: return toneMapPlanes<ToneMap::Clamp>(src, dst, count, exposure);
-        case ToneMap::Reinhard: return toneMapPlanes<ToneMap::Reinhard>(src, dst, count, exposure);
-        case ToneMap::Aces: return toneMapPlanes<ToneMap::Aces>(src, dst, count, exposure);
+        case ToneMap::Clamp:
+            return toneMapPlanes<ToneMap::Clamp>(src, dst, count, exposure);
+        case ToneMap::Reinhard:
+            return toneMapPlanes<ToneMap::Reinhard>(src, dst, count, exposure);
+        case ToneMap::Aces:
+            return toneMapPlanes<ToneMap::Aces>(src, dst, count, exposure);
     }
     return toneMapPlanes<ToneMap::Clamp>(src, dst, count, exposure);
 }

@@ -19,9 +19,15 @@ namespace {
 struct D3 {
     double x = 0, y = 0, z = 0;
 };
-inline D3 d3(Vec3f a) { return {a.x, a.y, a.z}; }
-inline D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline double dot(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline D3 d3(Vec3f a) {
+    return {a.x, a.y, a.z};
+}
+inline D3 operator-(const D3& a, const D3& b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline double dot(const D3& a, const D3& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 inline D3 cross(const D3& a, const D3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
@@ -97,7 +103,9 @@ View perspectiveView(const D3& eye, const D3& w, const D3& up, double zNear) {
     return v;
 }
 
-D3 anyUp(const D3& dir) { return std::abs(dir.y) < 0.99 ? D3{0, 1, 0} : D3{1, 0, 0}; }
+D3 anyUp(const D3& dir) {
+    return std::abs(dir.y) < 0.99 ? D3{0, 1, 0} : D3{1, 0, 0};
+}
 
 // Grid size for `count` samples over an a × b extent: `cells` per longer side, or (cells = 0)
 // about one sample per cell.
@@ -183,9 +191,11 @@ std::vector<View> lightViews(const Light& l, const shading::PreparedLight& light
             }
         }
         if (!single) {
-            const D3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+            const D3 axes[6] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
             const D3 ups[6] = {{0, 1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}, {0, 1, 0}, {0, 1, 0}};
-            for (int f = 0; f < 6; ++f) views.push_back(perspectiveView(eye, axes[f], ups[f], zNear));
+            for (int f = 0; f < 6; ++f)
+                views.push_back(perspectiveView(eye, axes[f], ups[f], zNear));
             for (uint32_t s = 0; s < segments.size(); ++s) {
                 const D3 r = d3(segments[s].origin) - eye;
                 const double ax = std::abs(r.x), ay = std::abs(r.y), az = std::abs(r.z);
@@ -275,8 +285,7 @@ void occludeInView(const View& v, const D3& x0, const D3& x1, const D3& x2, cons
             if (z[i] >= 0) emit(xs[i]);
             if ((z[i] >= 0) != (z[j] >= 0)) {
                 const double s = z[i] / (z[i] - z[j]);
-                emit({xs[i].x + s * (xs[j].x - xs[i].x),
-                      xs[i].y + s * (xs[j].y - xs[i].y),
+                emit({xs[i].x + s * (xs[j].x - xs[i].x), xs[i].y + s * (xs[j].y - xs[i].y),
                       xs[i].z + s * (xs[j].z - xs[i].z)});
             }
         }
@@ -315,9 +324,8 @@ void occludeInView(const View& v, const D3& x0, const D3& x1, const D3& x2, cons
         for (int i = i0; i <= i1; ++i) {
             bool outside = false;
             for (int e = 0; e < edges && !outside; ++e) {
-                const double mx =
-                    C[e] + (A[e] > 0 ? A[e] * (i + 1 + pad) : A[e] * (i - pad)) +
-                    (B[e] > 0 ? B[e] * (j + 1 + pad) : B[e] * (j - pad));
+                const double mx = C[e] + (A[e] > 0 ? A[e] * (i + 1 + pad) : A[e] * (i - pad)) +
+                                  (B[e] > 0 ? B[e] * (j + 1 + pad) : B[e] * (j - pad));
                 outside = mx < 0;
             }
             if (outside) continue;
@@ -336,8 +344,7 @@ void occludeInView(const View& v, const D3& x0, const D3& x1, const D3& x2, cons
                 if (flag.load(std::memory_order_relaxed)) continue;
                 ++localTests;
                 const Segment& seg = segments[s];
-                if (crosses(d3(seg.origin), d3(seg.direction), double(seg.tfar), x0, e1,
-                            e2))
+                if (crosses(d3(seg.origin), d3(seg.direction), double(seg.tfar), x0, e1, e2))
                     flag.store(1, std::memory_order_relaxed);
             }
         }
@@ -361,8 +368,8 @@ std::vector<uint8_t> occludedSegments(const ThreadPool& pool, const std::vector<
             const D3 e1 = x1 - x0, e2 = x2 - x0;
             for (const View& v : views) {
                 if (v.list.empty()) continue;
-                occludeInView(v, x0, x1, x2, e1, e2, segments, depthTolerance, shadowed,
-                              localCells, localTests);
+                occludeInView(v, x0, x1, x2, e1, e2, segments, depthTolerance, shadowed, localCells,
+                              localTests);
             }
         }
         triangleCells += localCells;
@@ -399,9 +406,10 @@ void IrregularZBuffer::prepareTriangles(const Scene& scene) {
             for (int k = 0; k < 3; ++k) {
                 const uint32_t index = mesh.indices[3 * t + size_t(k)];
                 if (index >= world.size())
-                    fail("irregular z-buffer: mesh '{}' triangle {} has vertex index {} out of "
-                         "range ({} vertices)",
-                         mesh.name, t, index, world.size());
+                    fail(
+                        "irregular z-buffer: mesh '{}' triangle {} has vertex index {} out of "
+                        "range ({} vertices)",
+                        mesh.name, t, index, world.size());
                 triangles_.push_back(world[index]);
                 b.expand(world[index]);
             }
@@ -413,8 +421,7 @@ void IrregularZBuffer::prepareTriangles(const Scene& scene) {
 void IrregularZBuffer::computeMask(const ScreenInputs& frame, int source, std::span<float> out) {
     const CameraSamples& cs = frame.samples;
     if (out.size() != cs.pixelCount())
-        fail("irregular z-buffer: mask has {} entries for {} pixels", out.size(),
-             cs.pixelCount());
+        fail("irregular z-buffer: mask has {} entries for {} pixels", out.size(), cs.pixelCount());
     if (source < 0 || size_t(source) >= frame.scene.lights.size())
         fail("irregular z-buffer: light {} does not exist ({} lights)", source,
              frame.scene.lights.size());

@@ -14,8 +14,9 @@ namespace {
 
 constexpr float kPlanarTolerance = 1e-5f;  // relative to the mesh's bounding-box diagonal
 
-float dot4(Vec4f a, Vec4f b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
-
+float dot4(Vec4f a, Vec4f b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+}
 
 }  // namespace
 
@@ -58,8 +59,7 @@ void PlanarShadows::computeMask(const ScreenInputs& frame, int source, std::span
     const Scene& scene = frame.scene;
     const CameraSamples& samples = frame.samples;
     if (out.size() != samples.pixelCount())
-        fail("planar shadows: mask has {} values for {} pixels", out.size(),
-             samples.pixelCount());
+        fail("planar shadows: mask has {} values for {} pixels", out.size(), samples.pixelCount());
     if (source < 0 || size_t(source) >= scene.lights.size())
         fail("planar shadows: light {} does not exist ({} lights)", source, scene.lights.size());
     if (frame.target.width() != samples.width || frame.target.height() != samples.height)
@@ -205,8 +205,8 @@ void PlanarShadows::computeMask(const ScreenInputs& frame, int source, std::span
             p.indices = projectedIndices_;
             p.cull = raster::CullMode::None;
             p.drawId = uint32_t(r);
-            frame.rasterizer.draw(frame.pool, std::span(&p, 1), darken,
-                                  raster::DepthOnlyProgram{}, frame.target);
+            frame.rasterizer.draw(frame.pool, std::span(&p, 1), darken, raster::DepthOnlyProgram{},
+                                  frame.target);
         }
 
         // Darkened → 0; the receiver seen from the side away from the light → 0.

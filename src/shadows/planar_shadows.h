@@ -61,8 +61,8 @@ struct MeshPlane {
 MeshPlane detectPlane(const Mesh& mesh);
 
 struct PlanarShadowStats {
-    int receivers = 0;          // planar objects used as receivers
-    int nonPlanar = 0;          // objects that receive no planar shadow
+    int receivers = 0;  // planar objects used as receivers
+    int nonPlanar = 0;  // objects that receive no planar shadow
     size_t projectedTriangles = 0;
     double totalMs = 0;
 };

@@ -17,8 +17,8 @@ double RayTracedShadows::build(const Scene& scene, const ShadowOptions& options,
 }
 
 FloatL RayTracedShadows::visibility(const Vec3L& p, const Vec3L& ng,
-                                    const shading::PreparedLight& light,
-                                    const MaskL& active, const IntL& /*pixel*/) const {
+                                    const shading::PreparedLight& light, const MaskL& active,
+                                    const IntL& /*pixel*/) const {
     if (!embree_) return FloatL(1.0f);
     return raytrace::visibility(*embree_, p, ng, light, active);
 }

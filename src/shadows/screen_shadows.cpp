@@ -26,7 +26,7 @@ namespace {
 // so the last fragment that passes the depth test at a pixel is the one left there.
 struct CameraSampleProgram {
     static constexpr bool kShades = true;
-    std::span<const std::vector<Vec3f>> positions;  // per drawId
+    std::span<const std::vector<Vec3f>> positions;       // per drawId
     std::span<const std::span<const uint32_t>> indices;  // per drawId
     CameraSamples* out;
 

@@ -125,8 +125,8 @@ private:
     const ThreadPool* pool_ = nullptr;
     ShadowOptions options_;
     float tolerance_ = 0.0f;
-    std::vector<std::vector<float>> masks_;  // per shadowed light
-    std::vector<int> maskIndex_;             // per Scene::lights entry, or −1
+    std::vector<std::vector<float>> masks_;           // per shadowed light
+    std::vector<int> maskIndex_;                      // per Scene::lights entry, or −1
     std::vector<shading::PreparedLight> hardLights_;  // per Scene::lights entry
     mutable std::mutex fallbackMutex_;
     mutable std::unique_ptr<RayTracedShadows> fallback_;

@@ -15,9 +15,9 @@ using shading::Vec3T;
 namespace {
 
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
-constexpr float kMaxTan = 10.0f;      // slope bias: tanθ clamped (θ ≈ 84°)
-constexpr int kSearchTaps = 6;        // PCSS blocker search: 6×6 taps
-constexpr int kFilterTaps = 8;        // PCSS filter: 8×8 taps
+constexpr float kMaxTan = 10.0f;  // slope bias: tanθ clamped (θ ≈ 84°)
+constexpr int kSearchTaps = 6;    // PCSS blocker search: 6×6 taps
+constexpr int kFilterTaps = 8;    // PCSS filter: 8×8 taps
 constexpr float kMaxSearchTexels = 32.0f;
 constexpr float kMaxFilterTexels = 48.0f;
 
@@ -29,7 +29,9 @@ Vec3f anyUp(Vec3f dir) {
 std::pair<float, float> depthRange(const Bounds3f& b, Vec3f eye) {
     float near2 = 0.0f, far = 0.0f;
     for (int i = 0; i < 3; ++i) {
-        const float v = eye[i] < b.lo[i] ? b.lo[i] - eye[i] : eye[i] > b.hi[i] ? eye[i] - b.hi[i] : 0.0f;
+        const float v = eye[i] < b.lo[i]   ? b.lo[i] - eye[i]
+                        : eye[i] > b.hi[i] ? eye[i] - b.hi[i]
+                                           : 0.0f;
         near2 += v * v;
     }
     for (int c = 0; c < 8; ++c) far = std::max(far, length(b.corner(c) - eye));
@@ -97,8 +99,7 @@ void hexahedronFaces(const Vec3f (&c)[8], std::vector<Vec3f> (&faces)[6]) {
 // The light-space bounds (across the light) of the part of `scene` the camera sees; false when
 // it sees none of it.
 bool visibleBoundsAcross(const Bounds3f& scene, const Mat4f& clipFromWorld,
-                         const Mat4f& lightFromWorld, float& x0, float& x1, float& y0,
-                         float& y1) {
+                         const Mat4f& lightFromWorld, float& x0, float& x1, float& y0, float& y1) {
     bool ok = false;
     const Mat4f worldFromClip = inverse(clipFromWorld, &ok);
     if (!ok) return false;
@@ -144,7 +145,9 @@ void addCube(ShadowMap& m, const Bounds3f& b, int size) {
 }
 
 // Elements of lanes: data[index] per lane.
-inline float gather(const float* data, int32_t i) { return data[i]; }
+inline float gather(const float* data, int32_t i) {
+    return data[i];
+}
 inline FloatL gather(const float* data, const simd::IntL& i) {
     return FloatL([&](auto l) { return data[i[l]]; });
 }
@@ -157,9 +160,9 @@ inline F absF(const F& x) {
 // A receiver projected into one view.
 template <class F>
 struct Receiver {
-    F x, y;          // continuous texel coordinates (texel (i, j) spans [i, i+1) × [j, j+1))
-    F depth;         // linear depth from the light, after the normal offset
-    F texel;         // world size of a texel at that depth
+    F x, y;   // continuous texel coordinates (texel (i, j) spans [i, i+1) × [j, j+1))
+    F depth;  // linear depth from the light, after the normal offset
+    F texel;  // world size of a texel at that depth
     simd::Mask<F> inside;
 };
 
@@ -226,9 +229,8 @@ F pcf(const LightView& v, const Receiver<F>& r, const F& depth, int taps, const 
 
 // Visibility of the lanes of one view: hard, PCF or PCSS.
 template <class F>
-F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
-                 const Vec3T<F>& p, const Vec3T<F>& n, const F& tanTheta,
-                 const simd::Mask<F>& active) {
+F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o, const Vec3T<F>& p,
+                 const Vec3T<F>& n, const F& tanTheta, const simd::Mask<F>& active) {
     const Receiver<F> r = project(v, o, p, n, m.kind == ShadowMap::Kind::Cube);
     const simd::Mask<F> use = active && r.inside;
     if (!simd::any(use)) return F(1.0f);
@@ -238,8 +240,8 @@ F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
         // PCSS (Fernando 2005). 1. Blocker search over the part of the map that can hide the
         // light (blockers down to a third of the receiver's depth): radius w/(d_r·s) texels.
         const F perDepth(v.texelScale);
-        const F radius = simd::min(
-            simd::max(F(m.lightSize) / (r.depth * perDepth), F(1.0f)), F(kMaxSearchTexels));
+        const F radius = simd::min(simd::max(F(m.lightSize) / (r.depth * perDepth), F(1.0f)),
+                                   F(kMaxSearchTexels));
         const F searchDepth = r.depth - r.texel * (F(o.constantBias) + slope * (F(1.0f) + radius));
         F sum(0.0f), count(0.0f);
         const F step = radius * F(2.0f / float(kSearchTaps - 1));
@@ -254,17 +256,15 @@ F viewVisibility(const ShadowMap& m, const LightView& v, const ShadowOptions& o,
         const auto none = count == F(0.0f);
         const F blocker = sum / simd::max(count, F(1.0f));
         // 2. Penumbra width at the receiver, w_p = w·(d_r − d_b)/d_b, and 3. PCF over it.
-        const F wp = F(m.lightSize) * simd::max(r.depth - blocker, F(0.0f)) /
-                     simd::max(blocker, F(v.zNear));
-        const F filter = simd::min(simd::max(F(0.5f) * wp / r.texel, F(0.5f)),
-                                    F(kMaxFilterTexels));
+        const F wp =
+            F(m.lightSize) * simd::max(r.depth - blocker, F(0.0f)) / simd::max(blocker, F(v.zNear));
+        const F filter = simd::min(simd::max(F(0.5f) * wp / r.texel, F(0.5f)), F(kMaxFilterTexels));
         const F depth = r.depth - r.texel * (F(o.constantBias) + slope * (F(1.0f) + filter));
         vis = pcf(v, r, depth, kFilterTaps, filter * F(2.0f / float(kFilterTaps - 1)));
         vis = simd::select(none, F(1.0f), vis);
     } else {
         const int radius = (o.pcf - 1) / 2;
-        const F depth =
-            r.depth - r.texel * (F(o.constantBias) + slope * F(1.0f + float(radius)));
+        const F depth = r.depth - r.texel * (F(o.constantBias) + slope * F(1.0f + float(radius)));
         vis = pcf(v, r, depth, o.pcf, F(1.0f));
     }
     return simd::select(use, vis, F(1.0f));
@@ -285,8 +285,8 @@ F shadowMapVisibility(const ShadowMap& m, const ShadowOptions& o, const Vec3T<F>
     // Non-surfaces: non-finite positions or zero normals.
     const F n2 = dot(ng, ng);
     simd::Mask<F> live = active && n2 > F(0.0f) && n2 < F(std::numeric_limits<float>::max()) &&
-                          p.x * F(0.0f) == F(0.0f) && p.y * F(0.0f) == F(0.0f) &&
-                          p.z * F(0.0f) == F(0.0f);
+                         p.x * F(0.0f) == F(0.0f) && p.y * F(0.0f) == F(0.0f) &&
+                         p.z * F(0.0f) == F(0.0f);
     if (!simd::any(live)) return F(1.0f);
     // The unit normal turned towards the light, and tanθ.
     Vec3T<F> toLight;
@@ -304,8 +304,7 @@ F shadowMapVisibility(const ShadowMap& m, const ShadowOptions& o, const Vec3T<F>
     cosT = simd::max(cosT * sign, F(1e-3f));
     const F sinT = simd::sqrt(simd::max(F(1.0f) - cosT * cosT, F(0.0f)));
     const F tanT = simd::min(sinT / cosT, F(kMaxTan));
-    if (m.kind != ShadowMap::Kind::Cube)
-        return viewVisibility(m, m.views[0], o, p, n, tanT, live);
+    if (m.kind != ShadowMap::Kind::Cube) return viewVisibility(m, m.views[0], o, p, n, tanT, live);
 
     // Cube: each lane reads the face of its major axis.
     const Vec3T<F> d = p - shading::broadcast<F>(m.position);
@@ -314,8 +313,8 @@ F shadowMapVisibility(const ShadowMap& m, const ShadowOptions& o, const Vec3T<F>
     const auto isY = !isX && ay >= az;
     const auto isZ = !isX && !isY;
     const simd::Mask<F> faces[6] = {isX && d.x >= F(0.0f), isX && d.x < F(0.0f),
-                                     isY && d.y >= F(0.0f), isY && d.y < F(0.0f),
-                                     isZ && d.z >= F(0.0f), isZ && d.z < F(0.0f)};
+                                    isY && d.y >= F(0.0f), isY && d.y < F(0.0f),
+                                    isZ && d.z >= F(0.0f), isZ && d.z < F(0.0f)};
     F vis(1.0f);
     for (int f = 0; f < 6; ++f) {
         const simd::Mask<F> on = live && faces[f];
@@ -377,8 +376,9 @@ void ShadowMaps::renderView(const Scene& scene, LightView& view, const ThreadPoo
                 const int by = oy + (b / raster::kBlocksPerTileSide) * raster::kBlockSize;
                 if (bx >= size || by >= size) continue;
                 const FloatL z = simd::load(tile + b * simd::kLanes);
-                const FloatL linear = persp ? (2.0f * n * f) / ((f + n) - (2.0f * z - 1.0f) * (f - n))
-                                            : n + z * (f - n);
+                const FloatL linear = persp
+                                          ? (2.0f * n * f) / ((f + n) - (2.0f * z - 1.0f) * (f - n))
+                                          : n + z * (f - n);
                 simd::store(simd::select(z >= 1.0f, FloatL(kEmpty), linear), d);
                 for (int i = 0; i < simd::kLanes; ++i) {
                     const int x = bx + raster::laneX(i), y = by + raster::laneY(i);
@@ -389,8 +389,8 @@ void ShadowMaps::renderView(const Scene& scene, LightView& view, const ThreadPoo
     });
 }
 
-double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
-                         const ThreadPool& pool, const Mat4f* clipFromWorld) {
+double ShadowMaps::build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool,
+                         const Mat4f* clipFromWorld) {
     Timer timer;
     options_ = options;
     // Keep the old views' storage: maps of the same size are reused frame to frame.
@@ -491,9 +491,8 @@ double ShadowMaps::build(const Scene& scene, const ShadowOptions& options,
     return timer.elapsedMs();
 }
 
-FloatL ShadowMaps::visibility(const Vec3L& p, const Vec3L& ng,
-                              const shading::PreparedLight& light, const MaskL& active,
-                              const IntL& /*pixel*/) const {
+FloatL ShadowMaps::visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
+                              const MaskL& active, const IntL& /*pixel*/) const {
     const ShadowMap* m = mapOf(light.source);
     if (!m) return FloatL(1.0f);
     // Multi-map area light: the map rendered from this sample's position.

@@ -50,7 +50,8 @@
 //
 // Cost: one depth pass per view (6 for cube maps) plus a parallel copy that linearises the
 // depth; lookups are 1 (hard), K² (PCF) or 36 + 64 (PCSS) gathers per point and light.
-// CLI: `--shadows map`, `--shadow-map-size N`, `--pcf K`, `--shadow-bias C,S,N`, `--soft-shadows pcss|multimap|hard`.
+// CLI: `--shadows map`, `--shadow-map-size N`, `--pcf K`, `--shadow-bias C,S,N`, `--soft-shadows
+// pcss|multimap|hard`.
 #pragma once
 
 #include <cstddef>
@@ -84,10 +85,10 @@ struct LightView {
 struct ShadowMap {
     enum class Kind { Orthographic, Perspective, Cube };
     Kind kind = Kind::Orthographic;
-    int source = -1;             // index into Scene::lights
-    Vec3f position{0, 0, 0};     // perspective and cube: the light's position (area: centre)
-    Vec3f towardsLight{0, 1, 0}; // orthographic: the unit vector towards the light
-    float lightSize = 0.0f;      // PCSS light width in world units; 0: hard shadows
+    int source = -1;               // index into Scene::lights
+    Vec3f position{0, 0, 0};       // perspective and cube: the light's position (area: centre)
+    Vec3f towardsLight{0, 1, 0};   // orthographic: the unit vector towards the light
+    float lightSize = 0.0f;        // PCSS light width in world units; 0: hard shadows
     std::vector<LightView> views;  // 1, or 6 cube faces in the order +X, −X, +Y, −Y, +Z, −Z
 
     size_t memoryBytes() const;

@@ -72,8 +72,9 @@ bool inside(const Bounds3f& b, Vec3f p) {
            p.z <= b.hi.z;
 }
 
-
-Vec3f xyz(Vec4f v) { return {v.x, v.y, v.z}; }
+Vec3f xyz(Vec4f v) {
+    return {v.x, v.y, v.z};
+}
 
 }  // namespace
 
@@ -191,8 +192,7 @@ void ShadowVolumes::computeMask(const ScreenInputs& frame, int source, std::span
     const Scene& scene = frame.scene;
     const CameraSamples& samples = frame.samples;
     if (out.size() != samples.pixelCount())
-        fail("shadow volumes: mask has {} values for {} pixels", out.size(),
-             samples.pixelCount());
+        fail("shadow volumes: mask has {} values for {} pixels", out.size(), samples.pixelCount());
     if (source < 0 || size_t(source) >= scene.lights.size())
         fail("shadow volumes: light {} does not exist ({} lights)", source, scene.lights.size());
     std::fill(out.begin(), out.end(), 1.0f);
@@ -269,8 +269,10 @@ void ShadowVolumes::buildObjectVolume(const Scene& scene, size_t o, const Volume
     bool lightInside = false;
     if (adj.closed && L.w != 0.0f && inside(mesh.bounds(), Lxyz))
         lightInside = windingNumber(mesh, adj, Lxyz) > 0.5;
-    if (adj.closed) ++stats_.closedMeshes;
-    else ++stats_.openMeshes;
+    if (adj.closed)
+        ++stats_.closedMeshes;
+    else
+        ++stats_.openMeshes;
     stats_.lightInside += lightInside ? 1 : 0;
 
     const float homothety = classifyTriangles(obj, mesh, adj, L, lightInside, light);
@@ -282,8 +284,8 @@ void ShadowVolumes::buildObjectVolume(const Scene& scene, size_t o, const Volume
 // Step 3: the state of every triangle, +1 a cap as wound, −1 a cap turned round, 0 no cap.
 // Returns the homothety of the back caps about the light (orthographic camera, local light).
 float ShadowVolumes::classifyTriangles(const Object& obj, const Mesh& mesh,
-                                       const MeshAdjacency& adj, const Vec4f& L,
-                                       bool lightInside, const VolumeLight& light) {
+                                       const MeshAdjacency& adj, const Vec4f& L, bool lightInside,
+                                       const VolumeLight& light) {
     const size_t triangles = mesh.triangleCount();
     const Vec3f Lxyz = xyz(L);
     state_.assign(triangles, 0);

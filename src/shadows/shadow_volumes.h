@@ -90,12 +90,12 @@ MeshAdjacency buildAdjacency(const Mesh& mesh);
 
 // What the last computeMask drew.
 struct ShadowVolumeStats {
-    int closedMeshes = 0;    // casters that used silhouettes and caps
-    int openMeshes = 0;      // casters that extruded every triangle (not closed)
-    int lightInside = 0;     // closed casters with the light inside (turned caps)
-    size_t capTriangles = 0;      // front caps
-    size_t silhouetteEdges = 0;   // side quads
-    size_t volumeTriangles = 0;   // everything drawn into the stencil
+    int closedMeshes = 0;        // casters that used silhouettes and caps
+    int openMeshes = 0;          // casters that extruded every triangle (not closed)
+    int lightInside = 0;         // closed casters with the light inside (turned caps)
+    size_t capTriangles = 0;     // front caps
+    size_t silhouetteEdges = 0;  // side quads
+    size_t volumeTriangles = 0;  // everything drawn into the stencil
     double depthMs = 0, volumeMs = 0, totalMs = 0;
 };
 
@@ -126,8 +126,7 @@ private:
                  float homothety, const VolumeLight& light, std::vector<Vec4f>& ext) const;
     void appendVolume(const Mesh& mesh, const MeshAdjacency& adj, bool onePoint,
                       std::vector<uint32_t>& vol, std::vector<uint32_t>& turned);
-    void fitOrthographicFar(const Scene& scene, const Mat4f& camera,
-                            Mat4f& volumeFromWorld) const;
+    void fitOrthographicFar(const Scene& scene, const Mat4f& camera, Mat4f& volumeFromWorld) const;
     void transformVolumes(const ScreenInputs& frame, const Mat4f& volumeFromWorld,
                           bool perspective);
     void drawOccluderDepth(const ScreenInputs& frame);
@@ -135,12 +134,12 @@ private:
 
     std::vector<MeshAdjacency> adjacency_;  // by mesh index
     std::vector<uint8_t> adjacencyValid_;
-    raster::Framebuffer fb_;                      // depth of the infinite-far pass, stencil
-    std::vector<raster::ClipVertices> clip_;      // per object: its vertices, then X∞
-    std::vector<std::vector<uint32_t>> volume_;   // per object: caps, back caps, sides
-    std::vector<std::vector<uint32_t>> turned_;   // per object: turned caps (original order)
-    std::vector<std::vector<Vec4f>> extruded_;    // per object: X∞, homogeneous, object space
-    std::vector<int8_t> state_;                   // per triangle scratch
+    raster::Framebuffer fb_;                     // depth of the infinite-far pass, stencil
+    std::vector<raster::ClipVertices> clip_;     // per object: its vertices, then X∞
+    std::vector<std::vector<uint32_t>> volume_;  // per object: caps, back caps, sides
+    std::vector<std::vector<uint32_t>> turned_;  // per object: turned caps (original order)
+    std::vector<std::vector<Vec4f>> extruded_;   // per object: X∞, homogeneous, object space
+    std::vector<int8_t> state_;                  // per triangle scratch
     ShadowVolumeStats stats_;
 };
 

@@ -38,9 +38,14 @@ std::optional<double> Shadows::build(const ShadowInputs& in) {
             izb_ = IrregularZBuffer(options);
             buildScreen(in, izb_);
             break;
-        case ShadowTechnique::Volume: buildScreen(in, volumes_); break;
-        case ShadowTechnique::Planar: buildScreen(in, planar_); break;
-        case ShadowTechnique::None: break;
+        case ShadowTechnique::Volume:
+            buildScreen(in, volumes_);
+            break;
+        case ShadowTechnique::Planar:
+            buildScreen(in, planar_);
+            break;
+        case ShadowTechnique::None:
+            break;
     }
     return timer.elapsedMs();
 }
@@ -86,8 +91,7 @@ void Shadows::addMemory(std::vector<std::pair<std::string, size_t>>& memory) con
     } else if (provider_ == &screen_) {
         memory.emplace_back("camera samples", cameraSamples_.memoryBytes());
         memory.emplace_back("shadow masks", screen_.memoryBytes());
-        if (technique_ == ShadowTechnique::Izb)
-            memory.emplace_back("izb grid", izb_.memoryBytes());
+        if (technique_ == ShadowTechnique::Izb) memory.emplace_back("izb grid", izb_.memoryBytes());
     }
 }
 

@@ -125,28 +125,46 @@ inline std::array<MaskH, kParts> parts(const FloatL::mask_type& m) {
     return r;
 }
 
-inline MaskL toMask(const IntMaskL& m) { return stdx::__proposed::static_simd_cast<MaskL>(m); }
+inline MaskL toMask(const IntMaskL& m) {
+    return stdx::__proposed::static_simd_cast<MaskL>(m);
+}
 inline IntMaskL toIntMask(const MaskL& m) {
     return stdx::__proposed::static_simd_cast<IntMaskL>(m);
 }
-inline FloatL toFloat(const IntL& v) { return stdx::static_simd_cast<FloatL>(v); }
-inline IntL toInt(const FloatL& v) { return stdx::static_simd_cast<IntL>(v); }  // truncates
+inline FloatL toFloat(const IntL& v) {
+    return stdx::static_simd_cast<FloatL>(v);
+}
+inline IntL toInt(const FloatL& v) {
+    return stdx::static_simd_cast<IntL>(v);
+}  // truncates
 
-inline bool any(const MaskL& m) { return stdx::any_of(m); }
-inline bool none(const MaskL& m) { return stdx::none_of(m); }
-inline bool all(const MaskL& m) { return stdx::all_of(m); }
-inline int popcount(const MaskL& m) { return stdx::popcount(m); }
+inline bool any(const MaskL& m) {
+    return stdx::any_of(m);
+}
+inline bool none(const MaskL& m) {
+    return stdx::none_of(m);
+}
+inline bool all(const MaskL& m) {
+    return stdx::all_of(m);
+}
+inline int popcount(const MaskL& m) {
+    return stdx::popcount(m);
+}
 
 // The same conversions for one native register.
 using IntMaskH = IntH::mask_type;
-inline MaskH toMask(const IntMaskH& m) { return stdx::__proposed::static_simd_cast<MaskH>(m); }
+inline MaskH toMask(const IntMaskH& m) {
+    return stdx::__proposed::static_simd_cast<MaskH>(m);
+}
 inline IntMaskH toIntMask(const MaskH& m) {
     return stdx::__proposed::static_simd_cast<IntMaskH>(m);
 }
 // Bit i set where lane i of m is: GCC's own conversion to bits (vmovmskps for AVX's vector
 // masks, the mask register itself with AVX-512). GCC 12's conversion of an AVX2 mask to __m256
 // does not compile (it returns the int vector it stores), hence its __to_bitset.
-inline uint32_t bitsFromMask(const MaskH& m) { return uint32_t(m.__to_bitset().to_ulong()); }
+inline uint32_t bitsFromMask(const MaskH& m) {
+    return uint32_t(m.__to_bitset().to_ulong());
+}
 
 // Bit i set where p[i] == v, for the kLanes values at p (64-byte aligned): one compare per
 // register (the raster's packed shading groups a block's lanes by triangle with it).
@@ -156,7 +174,8 @@ inline uint32_t equalBits(const int32_t* p, int32_t v) {
 #elif defined(__AVX2__)
     const __m256i x = _mm256_set1_epi32(v);
     const auto half = [&](int k) {
-        const __m256i e = _mm256_cmpeq_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(p) + k), x);
+        const __m256i e =
+            _mm256_cmpeq_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(p) + k), x);
         return uint32_t(_mm256_movemask_ps(_mm256_castsi256_ps(e)));
     };
     return half(0) | half(1) << 8;
@@ -193,9 +212,15 @@ inline void streamFill(float* p, size_t n, float v) {
 using Float8 = stdx::simd<float, stdx::simd_abi::deduce_t<float, 8>>;
 
 // 8 floats at p (32-byte aligned) and back.
-inline Float8 load8(const float* p) { return Float8(p, stdx::vector_aligned); }
-inline void store8(const Float8& v, float* p) { v.copy_to(p, stdx::vector_aligned); }
-inline void store8Unaligned(const Float8& v, float* p) { v.copy_to(p, stdx::element_aligned); }
+inline Float8 load8(const float* p) {
+    return Float8(p, stdx::vector_aligned);
+}
+inline void store8(const Float8& v, float* p) {
+    v.copy_to(p, stdx::vector_aligned);
+}
+inline void store8Unaligned(const Float8& v, float* p) {
+    v.copy_to(p, stdx::element_aligned);
+}
 // Stores v to p (32-byte aligned) without bringing the line into the caches where the target
 // has non-temporal stores (vmovntps; call storeFence before others read it); a store elsewhere.
 inline void streamStore(const Float8& v, float* p) {
@@ -269,29 +294,85 @@ inline IntH select(const IntMaskH& m, const IntH& a, const IntH& b) {
     stdx::where(m, r) = a;
     return r;
 }
-inline bool any(const MaskH& m) { return stdx::any_of(m); }
+inline bool any(const MaskH& m) {
+    return stdx::any_of(m);
+}
 
 // The smallest and largest lane (horizontal reductions).
-inline float hmin(const FloatL& x) { return stdx::hmin(x); }
-inline float hmax(const FloatL& x) { return stdx::hmax(x); }
+inline float hmin(const FloatL& x) {
+    return stdx::hmin(x);
+}
+inline float hmax(const FloatL& x) {
+    return stdx::hmax(x);
+}
 
-inline FloatL load(const float* p) { return FloatL(p, stdx::vector_aligned); }
-inline void store(const FloatL& v, float* p) { v.copy_to(p, stdx::vector_aligned); }
+inline FloatL load(const float* p) {
+    return FloatL(p, stdx::vector_aligned);
+}
+inline void store(const FloatL& v, float* p) {
+    v.copy_to(p, stdx::vector_aligned);
+}
 // Any alignment (one vmovups; as fast as the aligned load on data that happens to be aligned).
-inline FloatL loadUnaligned(const float* p) { return FloatL(p, stdx::element_aligned); }
-inline void storeUnaligned(const FloatL& v, float* p) { v.copy_to(p, stdx::element_aligned); }
-inline IntL loadInt(const int32_t* p) { return IntL(p, stdx::vector_aligned); }
+inline FloatL loadUnaligned(const float* p) {
+    return FloatL(p, stdx::element_aligned);
+}
+inline void storeUnaligned(const FloatL& v, float* p) {
+    v.copy_to(p, stdx::element_aligned);
+}
+inline IntL loadInt(const int32_t* p) {
+    return IntL(p, stdx::vector_aligned);
+}
 // Hint: bring the cache line at p towards L1 (no fault on any address).
-inline void prefetch(const void* p) { __builtin_prefetch(p); }
-inline void storeInt(const IntL& v, int32_t* p) { v.copy_to(p, stdx::vector_aligned); }
+inline void prefetch(const void* p) {
+    __builtin_prefetch(p);
+}
+inline void storeInt(const IntL& v, int32_t* p) {
+    v.copy_to(p, stdx::vector_aligned);
+}
 // One native register at p (aligned to its size) and back.
-inline FloatH loadH(const float* p) { return FloatH(p, stdx::vector_aligned); }
-inline void storeH(const FloatH& v, float* p) { v.copy_to(p, stdx::vector_aligned); }
-inline IntH loadIntH(const int32_t* p) { return IntH(p, stdx::vector_aligned); }
-inline void storeIntH(const IntH& v, int32_t* p) { v.copy_to(p, stdx::vector_aligned); }
+inline FloatH loadH(const float* p) {
+    return FloatH(p, stdx::vector_aligned);
+}
+inline void storeH(const FloatH& v, float* p) {
+    v.copy_to(p, stdx::vector_aligned);
+}
+inline IntH loadIntH(const int32_t* p) {
+    return IntH(p, stdx::vector_aligned);
+}
+inline void storeIntH(const IntH& v, int32_t* p) {
+    v.copy_to(p, stdx::vector_aligned);
+}
 
-using stdx::max;
+// max/min of a pack: a > b ? a : b and a < b ? a : b (vmaxps/vminps; the second operand where
+// either is NaN). GCC 12's stdx::max and stdx::min of a fixed_size pack made of 128-bit
+// registers (x86-64-v2 builds) return wrong lanes (its out-of-line helper for each register
+// part: the portable build's shadow-map lookups came out wrong), so there they are a compare
+// and a select;
+// with 256- and 512-bit registers stdx's, which compile to vmaxps and vminps.
+using stdx::max;  // integers
 using stdx::min;
+template <class Abi>
+inline stdx::simd<float, Abi> max(const stdx::simd<float, Abi>& a,
+                                  const stdx::simd<float, Abi>& b) {
+    if constexpr (FloatH::size() >= 8) {
+        return stdx::max(a, b);
+    } else {
+        stdx::simd<float, Abi> r = b;
+        stdx::where(a > b, r) = a;
+        return r;
+    }
+}
+template <class Abi>
+inline stdx::simd<float, Abi> min(const stdx::simd<float, Abi>& a,
+                                  const stdx::simd<float, Abi>& b) {
+    if constexpr (FloatH::size() >= 8) {
+        return stdx::min(a, b);
+    } else {
+        stdx::simd<float, Abi> r = b;
+        stdx::where(a < b, r) = a;
+        return r;
+    }
+}
 // max/min of one native register: vmaxps/vminps (a > b ? a : b, like stdx::max, also for NaN).
 // GCC 12's stdx::max for native_simd carries [[gnu::optimize("finite-math-only")]], which
 // blocks inlining into the [[gnu::flatten]] kernels: each max would be a call. The AVX-512
@@ -324,16 +405,28 @@ inline FloatH min(const FloatH& a, const FloatH& b) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline FloatL sqrt(const FloatL& x) { return stdx::sqrt(x); }
+inline FloatL sqrt(const FloatL& x) {
+    return stdx::sqrt(x);
+}
 // One native register's (vsqrtps): the vertex stage's unit normals.
-inline FloatH sqrt(const FloatH& x) { return stdx::sqrt(x); }
+inline FloatH sqrt(const FloatH& x) {
+    return stdx::sqrt(x);
+}
 // Round to nearest, ties to even (the current rounding mode, like std::lrint).
-inline FloatL nearbyint(const FloatL& x) { return stdx::nearbyint(x); }
+inline FloatL nearbyint(const FloatL& x) {
+    return stdx::nearbyint(x);
+}
 #pragma GCC diagnostic pop
 // |x| and x·y + z rounded once, per lane.
-inline FloatL abs(const FloatL& x) { return stdx::abs(x); }
-inline FloatH abs(const FloatH& x) { return stdx::abs(x); }
-inline FloatL fma(const FloatL& x, const FloatL& y, const FloatL& z) { return stdx::fma(x, y, z); }
+inline FloatL abs(const FloatL& x) {
+    return stdx::abs(x);
+}
+inline FloatH abs(const FloatH& x) {
+    return stdx::abs(x);
+}
+inline FloatL fma(const FloatL& x, const FloatL& y, const FloatL& z) {
+    return stdx::fma(x, y, z);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Estimates and exponent tools for hot kernels (the illumination kernel's pow, 1/x, 1/√x), for
@@ -348,21 +441,31 @@ concept LaneFloat = std::is_same_v<V, FloatL> || std::is_same_v<V, FloatH>;
 
 namespace detail {
 #if defined(__AVX512F__)
-inline __m512 raw(const FloatL& x) { return static_cast<__m512>(stdx::to_native(x)); }
-inline __m512 raw(const FloatH& x) { return static_cast<__m512>(x); }  // 16 lanes here
+inline __m512 raw(const FloatL& x) {
+    return static_cast<__m512>(stdx::to_native(x));
+}
+inline __m512 raw(const FloatH& x) {
+    return static_cast<__m512>(x);
+}  // 16 lanes here
 template <class V>
 inline V wrap(__m512 v) {
-    if constexpr (std::is_same_v<V, FloatH>) return FloatH(v);
-    else return stdx::to_fixed_size(FloatH(v));
+    if constexpr (std::is_same_v<V, FloatH>)
+        return FloatH(v);
+    else
+        return stdx::to_fixed_size(FloatH(v));
 }
 #endif
 
 template <class V>
 using IntOf = Rebind<int32_t, V>;
 template <class V>
-inline IntOf<V> bitsOf(const V& x) { return stdx::__proposed::simd_bit_cast<IntOf<V>>(x); }
+inline IntOf<V> bitsOf(const V& x) {
+    return stdx::__proposed::simd_bit_cast<IntOf<V>>(x);
+}
 template <class V>
-inline V fromBits(const IntOf<V>& b) { return stdx::__proposed::simd_bit_cast<V>(b); }
+inline V fromBits(const IntOf<V>& b) {
+    return stdx::__proposed::simd_bit_cast<V>(b);
+}
 template <class V>
 inline V pick(const typename V::mask_type& m, const V& a, const V& b) {
     V r = b;
@@ -425,8 +528,10 @@ inline V reciprocalEstimate(const V& x) {
 #if defined(__AVX512F__)
     return detail::wrap<V>(_mm512_rcp14_ps(detail::raw(x)));
 #elif defined(__AVX__)
-    if constexpr (std::is_same_v<V, FloatH>) return FloatH(_mm256_rcp_ps(static_cast<__m256>(x)));
-    else return V(1.0f) / x;
+    if constexpr (std::is_same_v<V, FloatH>)
+        return FloatH(_mm256_rcp_ps(static_cast<__m256>(x)));
+    else
+        return V(1.0f) / x;
 #else
     return V(1.0f) / x;
 #endif
@@ -461,8 +566,10 @@ inline V rsqrtEstimate(const V& x) {
 #if defined(__AVX512F__)
     return detail::wrap<V>(_mm512_rsqrt14_ps(detail::raw(x)));
 #elif defined(__AVX__)
-    if constexpr (std::is_same_v<V, FloatH>) return FloatH(_mm256_rsqrt_ps(static_cast<__m256>(x)));
-    else return V(1.0f) / stdx::sqrt(x);
+    if constexpr (std::is_same_v<V, FloatH>)
+        return FloatH(_mm256_rsqrt_ps(static_cast<__m256>(x)));
+    else
+        return V(1.0f) / stdx::sqrt(x);
 #else
     return V(1.0f) / stdx::sqrt(x);
 #endif
@@ -536,7 +643,9 @@ using IntLanesOf = Rebind<int32_t, FloatOf<Abi>>;
 template <class F>
 using Mask = decltype(F() < F());
 
-inline float select(bool m, float a, float b) { return m ? a : b; }
+inline float select(bool m, float a, float b) {
+    return m ? a : b;
+}
 template <class Abi>
 inline FloatOf<Abi> select(const typename FloatOf<Abi>::mask_type& m, const FloatOf<Abi>& a,
                            const FloatOf<Abi>& b) {
@@ -545,15 +654,25 @@ inline FloatOf<Abi> select(const typename FloatOf<Abi>::mask_type& m, const Floa
     return r;
 }
 // max/min of floats as the simd ones: a > b ? a : b (so the second operand where either is NaN).
-inline float max(float a, float b) { return a > b ? a : b; }
-inline float min(float a, float b) { return a < b ? a : b; }
-inline float clamp01(float x) { return min(max(x, 0.0f), 1.0f); }
+inline float max(float a, float b) {
+    return a > b ? a : b;
+}
+inline float min(float a, float b) {
+    return a < b ? a : b;
+}
+inline float clamp01(float x) {
+    return min(max(x, 0.0f), 1.0f);
+}
 template <class Abi>
 inline FloatOf<Abi> clamp01(const FloatOf<Abi>& x) {
     return min(max(x, FloatOf<Abi>(0.0f)), FloatOf<Abi>(1.0f));
 }
-inline float sqrt(float x) { return std::sqrt(x); }
-inline float nearbyint(float x) { return std::nearbyint(x); }  // ties to even
+inline float sqrt(float x) {
+    return std::sqrt(x);
+}
+inline float nearbyint(float x) {
+    return std::nearbyint(x);
+}  // ties to even
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -566,30 +685,40 @@ inline FloatOf<Abi> nearbyint(const FloatOf<Abi>& x) {  // ties to even, like st
     return stdx::nearbyint(x);
 }
 #pragma GCC diagnostic pop
-inline bool any(bool m) { return m; }
+inline bool any(bool m) {
+    return m;
+}
 template <class T, class Abi>
 inline bool any(const stdx::simd_mask<T, Abi>& m) {
     return stdx::any_of(m);
 }
 
 // IEEE-754 bits of a float (lane-wise) and back.
-inline int32_t bitsOf(float x) { return std::bit_cast<int32_t>(x); }
+inline int32_t bitsOf(float x) {
+    return std::bit_cast<int32_t>(x);
+}
 template <class Abi>
 inline IntLanesOf<Abi> bitsOf(const FloatOf<Abi>& x) {
     return stdx::__proposed::simd_bit_cast<IntLanesOf<Abi>>(x);
 }
-inline float floatFromBits(int32_t b) { return std::bit_cast<float>(b); }
+inline float floatFromBits(int32_t b) {
+    return std::bit_cast<float>(b);
+}
 template <class Abi>
 inline auto floatFromBits(const stdx::simd<int32_t, Abi>& b) {
     using F = Rebind<float, stdx::simd<int32_t, Abi>>;
     return stdx::__proposed::simd_bit_cast<F>(b);
 }
-inline int32_t toInt(float x) { return int32_t(x); }  // truncates
+inline int32_t toInt(float x) {
+    return int32_t(x);
+}  // truncates
 template <class Abi>
 inline IntLanesOf<Abi> toInt(const FloatOf<Abi>& x) {  // truncates
     return stdx::static_simd_cast<IntLanesOf<Abi>>(x);
 }
-inline float toFloat(int32_t i) { return float(i); }
+inline float toFloat(int32_t i) {
+    return float(i);
+}
 template <class Abi>
 inline auto toFloat(const stdx::simd<int32_t, Abi>& i) {
     using F = Rebind<float, stdx::simd<int32_t, Abi>>;
@@ -603,12 +732,16 @@ using Int = decltype(bitsOf(F()));
 // 4 FMA-class operations instead of a divide or a square root (each ~5 cycles of a single unit
 // per 16 lanes on Zen 5). Relative error about 2 ulp after 14 bits, below 3e-7 after 12
 // (tests/shading_test.cpp, FastMath.NativeLaneEstimates); x > 0 finite.
-inline float reciprocal(float x) { return 1.0f / x; }
+inline float reciprocal(float x) {
+    return 1.0f / x;
+}
 template <class Abi>
 inline FloatOf<Abi> reciprocal(const FloatOf<Abi>& x) {
     return refinedReciprocal(x);
 }
-inline float rsqrt(float x) { return 1.0f / std::sqrt(x); }
+inline float rsqrt(float x) {
+    return 1.0f / std::sqrt(x);
+}
 template <class Abi>
 inline FloatOf<Abi> rsqrt(const FloatOf<Abi>& x) {
     using F = FloatOf<Abi>;
@@ -617,7 +750,9 @@ inline FloatOf<Abi> rsqrt(const FloatOf<Abi>& x) {
 }
 
 // The exponent tools for float, through <cmath> (logb, scalbn), exact like the instructions.
-inline float exponentOf(float x) { return std::logb(x); }
+inline float exponentOf(float x) {
+    return std::logb(x);
+}
 inline float mantissaNear1(float x) {
     // Outside the contract (0, negative, inf, NaN) ilogb has no usable exponent
     // (INT_MIN for 0, whose negation overflows): return 1; callers select their own answer there.
@@ -625,9 +760,13 @@ inline float mantissaNear1(float x) {
     const float m = std::scalbn(x, -std::ilogb(x));  // [1, 2)
     return m >= 1.5f ? 0.5f * m : m;
 }
-inline float exponentNear1(float x) { return std::logb(x) - std::logb(mantissaNear1(x)); }
+inline float exponentNear1(float x) {
+    return std::logb(x) - std::logb(mantissaNear1(x));
+}
 // x − ⌊x⌋ ∈ [0, 1), exact; x finite.
-inline float fractionOf(float x) { return x - std::floor(x); }
+inline float fractionOf(float x) {
+    return x - std::floor(x);
+}
 // p · 2^⌊e⌋, rounded once; e finite.
 inline float scaleByPow2(float p, float e) {
     return std::scalbn(p, int(std::floor(min(max(e, -300.0f), 300.0f))));
@@ -646,6 +785,8 @@ constexpr const char* targetName() {
 #endif
 }
 // Native register width in float lanes of this build.
-constexpr int nativeLanes() { return int(stdx::native_simd<float>::size()); }
+constexpr int nativeLanes() {
+    return int(stdx::native_simd<float>::size());
+}
 
 }  // namespace lucerna::simd

@@ -11,8 +11,8 @@
 namespace lucerna::test {
 
 struct GoldenTolerance {
-    int maxChannelDelta = 2;         // largest allowed |actual − golden| in 8-bit units
-    double maxDifferingFraction = 0; // fraction of pixels allowed to exceed maxChannelDelta
+    int maxChannelDelta = 2;          // largest allowed |actual − golden| in 8-bit units
+    double maxDifferingFraction = 0;  // fraction of pixels allowed to exceed maxChannelDelta
 };
 
 struct GoldenResult {
@@ -22,8 +22,7 @@ struct GoldenResult {
 
 // Compares `actual`, encoded with `encoding`, against the golden PNG `name` (no extension).
 GoldenResult compareWithGolden(const Image& actual, const std::string& name,
-                               GoldenTolerance tolerance = {},
-                               Encoding encoding = Encoding::Srgb);
+                               GoldenTolerance tolerance = {}, Encoding encoding = Encoding::Srgb);
 
 // Where tests may write files (created on demand).
 std::string testOutputPath(const std::string& fileName);
