@@ -1,4 +1,4 @@
-# The many-light pipelines (issue 5): one file per pipeline, and the frame machinery they share
+# The many-light pipelines: one file per pipeline, and the frame machinery they share
 # (the vertex stage's view of the scene, the lit fragment program, texture maps).
 add_library(lucerna_pipelines STATIC pipelines.cpp forward.cpp deferred.cpp vertex_lighting.cpp
             light_culling.cpp forward_plus.cpp clustered.cpp)

@@ -1,4 +1,4 @@
-// Clustered forward shading (issue 5 item 4). `--pipeline clustered`.
+// Clustered forward shading. `--pipeline clustered`.
 //
 // Source: O. Olsson, M. Billeter, U. Assarsson, "Clustered Deferred and Forward Shading", HPG
 // 2012: §3 the clusters (screen tiles × slices of view depth, the slices spaced exponentially,

@@ -1,4 +1,4 @@
-// Deferred shading (issue 5 item 2; the lecture's "Deferred shading", "optimised lighting"):
+// Deferred shading (the lecture's "Deferred shading", "optimised lighting"):
 // the illumination model is evaluated once per visible pixel and light, never for fragments
 // that a nearer one hides, and each light only over the pixels its volume can reach.
 // `--pipeline deferred`; Phong (per-pixel) shading only.

@@ -1,4 +1,4 @@
-// Forward rendering (issue 5 item 1; the lecture's "forward rendering"): every object is
+// Forward rendering (the lecture's "forward rendering"): every object is
 // rasterized and shaded as it is drawn; each fragment evaluates the lights that can reach its
 // object. `--pipeline forward` (the default).
 //

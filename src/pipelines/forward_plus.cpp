@@ -1,4 +1,4 @@
-// Forward+ (tiled forward shading; issue 5 item 3). `--pipeline forward-plus`.
+// Forward+ (tiled forward shading). `--pipeline forward-plus`.
 //
 // Source: T. Harada, J. McKee, J. C. Yang, "Forward+: Bringing Deferred Lighting to the Next
 // Level", Eurographics 2012 short paper (§2: depth pre-pass, light culling per 16×16 tile

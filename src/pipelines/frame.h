@@ -3,7 +3,7 @@
 // ShadingContext, and the machinery it renders with (thread pool, raster core, frame buffer).
 // The Renderer (src/render) builds it, hands it to the selected pipeline, then resolves the
 // frame buffer. Pipelines differ only in which points and which lights they give the
-// illumination model (issue 5): everything else is here, shared.
+// illumination model: everything else is here, shared.
 #pragma once
 
 #include <span>

@@ -1,4 +1,4 @@
-// The G-buffer of deferred shading (issue 5 item 2; the lecture's "Deferred shading": "a
+// The G-buffer of deferred shading (the lecture's "Deferred shading": "a
 // generalisation of the z-buffer" holding, per pixel, what the illumination equation needs of
 // the surface seen there) and the geometry pass's fragment program that fills it.
 //

@@ -1,4 +1,4 @@
-// Light culling for the tiled and clustered pipelines (issue 5 items 3 and 4): which lights can
+// Light culling for the tiled and clustered pipelines: which lights can
 // reach the points of a screen tile (Forward+) or of a cluster (clustered), conservatively (a
 // light that reaches a pixel is never missing from its list) and tightly. light_culling.cpp has
 // the doc block of the tests; forward_plus.cpp and clustered.cpp use them.

@@ -1,5 +1,5 @@
 // The shaded view's fragment program: the illumination model (src/shading) at the chosen
-// shading frequency (issue 3 item 3), with the material's texture maps.
+// shading frequency, with the material's texture maps.
 //   Phong    per pixel: world position and normal interpolated (perspective-correct), the
 //            normal renormalised, the maps sampled, the equation evaluated for every fragment.
 //   Gouraud  per vertex: the vertex stage lit every vertex (litVertices); fragments

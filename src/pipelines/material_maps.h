@@ -1,4 +1,4 @@
-// A material's texture maps at a fragment pack (issue 3 item 5): where the texture coordinates
+// A material's texture maps at a fragment pack: where the texture coordinates
 // come from, their screen derivatives, and the factors the maps contribute. Shared by the pipelines
 // in src/pipelines; the sampling itself is src/shading/texture_sampler.h, the mapping functions
 // src/shading/texture_mapping.h.

@@ -1,4 +1,4 @@
-// The pipelines (issue 5), one of each, selected per frame by RenderSettings::pipeline. A
+// The pipelines, one of each, selected per frame by RenderSettings::pipeline. A
 // closed set dispatched once per frame: each keeps its buffers (light lists, G-buffer) from
 // frame to frame. forward.cpp, deferred.cpp, forward_plus.cpp and clustered.cpp each open with
 // the doc block of their technique.

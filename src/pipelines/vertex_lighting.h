@@ -1,4 +1,4 @@
-// Gouraud and flat shading's lighting (issue 3 item 3, DESIGN §3 step 2): the illumination
+// Gouraud and flat shading's lighting (DESIGN §3 step 2): the illumination
 // model evaluated at the vertices (Gouraud: each vertex with its normal) or once per triangle
 // (flat: the centroid with the geometric normal, or OpenGL's provoking vertex, FlatPoint), after
 // the vertex stage (src/raster/vertex_stage.h) and the shadow technique, before any pass. The

@@ -1,4 +1,4 @@
-// The illumination model (DESIGN §4, issue 3 items 1–2): the lecture's empirical, local Phong
+// The illumination model (DESIGN §4): the lecture's empirical, local Phong
 // equation, written once, generic in the lane type F (float or simd::FloatL):
 //
 //   I = mE + sA⊗mA + Σ_k att_k·spot_k·shadow_k·[lA_k⊗mA + lD_k⊗mD·max(n·l_k,0)
@@ -67,13 +67,13 @@
 //
 // Cost (bench/shading_bench.cpp, Blinn, per-pixel h, range window, 64 point lights, 1280×720,
 // 2-core Zen 5, FTZ/DAZ on): about 1.2e9 pixel-light evaluations/s on one core, 2.2e9 on two
-// (was 0.5e9 / 0.9e9 with sqrt, a division and the Cephes polynomials), i.e. ~36 cycles per
+// (0.5e9 / 0.9e9 with a square root, a division and the Cephes polynomials), i.e. ~36 cycles per
 // 16 pairs at the machine's ~3.1 GHz against ~23 for the FMA-class operations alone. Spot
 // lights with polynomial attenuation (general path) reach about 0.8× the point path; std::pow
 // per pair (shadeScalar) 0.03e9. With AVX2 (2-core Zen 3, a machine shared with two builds,
 // medians of 5): 0.40–0.42e9 on one core with the native halves, against 0.13e9 for the same
-// kernel on fixed_size<16>; Forward+ with 1024 small lights: lighting pass ~70–90 ms, was
-// ~105–140 ms.
+// kernel on fixed_size<16> (Forward+ with 1024 small lights: lighting pass ~70–90 ms against
+// ~105–140 ms).
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-# Shadow techniques (issue 4, DESIGN §2): one file per technique. shadow_map.cpp: shadow maps
+# Shadow techniques (DESIGN §2): one file per technique. shadow_map.cpp: shadow maps
 # with PCF and PCSS; raytraced.cpp: Embree shadow rays behind the same ShadowProvider interface.
 add_library(lucerna_shadows STATIC shadow_map.cpp raytraced.cpp screen_shadows.cpp
             irregular_zbuffer.cpp shadow_volumes.cpp planar_shadows.cpp shadows.cpp)

@@ -1,4 +1,4 @@
-// The irregular z-buffer (issue 4; `--shadows izb`): exact per-pixel hard shadows, no
+// The irregular z-buffer (`--shadows izb`): exact per-pixel hard shadows, no
 // resolution aliasing and no depth bias. A shadow map samples the occluders on a regular grid
 // of the light's image plane and asks each camera pixel to look its nearest texel up, which is
 // where its jagged edges and its acne come from. The irregular z-buffer turns this around: the

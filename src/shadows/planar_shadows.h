@@ -1,4 +1,4 @@
-// Planar projected shadows (`--shadows planar`, issue 4): the lecture's "projection methods".
+// Planar projected shadows (`--shadows planar`): the lecture's "projection methods".
 // For one light, every object is flattened onto each planar receiver by the projection from the
 // light, and the flattened geometry marks the receiver's pixels as shadowed, once each, through
 // the stencil. The learner's page is docs/techniques/planar-shadows.md.

@@ -1,4 +1,4 @@
-// Ray-traced shadows as a frame's shadow provider (`--shadows raytraced`, issue 4 item 1 in the
+// Ray-traced shadows as a frame's shadow provider (`--shadows raytraced` in the
 // pipelines): the Embree BVH of the scene (src/raytrace/embree_scene.h) built before the
 // pipeline runs, and one shadow ray per fragment per prepared light — an area light's fixed
 // sample points each get their ray, so the penumbra is the exact visibility of the samples the

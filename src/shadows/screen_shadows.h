@@ -1,4 +1,4 @@
-// Screen-space shadow techniques (issue 4): the irregular z-buffer, shadow volumes and planar
+// Screen-space shadow techniques: the irregular z-buffer, shadow volumes and planar
 // projected shadows compute, for one light, a visibility value for each pixel's visible
 // surface point, not for arbitrary points. They need the camera's view first:
 //

@@ -1,4 +1,4 @@
-// Shadow mapping (issue 4 item 2; the lecture's "Stíny" chapter, four steps):
+// Shadow mapping (the lecture's "Stíny" chapter, four steps):
 //   1. render the scene's depth from the light with the raster core (a depth-only pass,
 //      raster::DepthOnlyProgram, into a map of ShadowOptions::mapSize² texels);
 //   2. render the camera view; for each shaded point

@@ -1,4 +1,4 @@
-// What a pipeline asks of a shadow technique (issue 4): the visibility of one prepared light
+// What a pipeline asks of a shadow technique: the visibility of one prepared light
 // for a pack of surface points. Header-only, so the pipelines (src/pipelines) call it without
 // linking the techniques; shadows::Shadows (shadows.h) builds the frame's provider — a
 // ShadowMaps (shadow_map.h), a RayTracedShadows (raytraced.h) or the screen-space

@@ -1,4 +1,4 @@
-// Stenciled shadow volumes with z-fail counting (`--shadows volume`, issue 4): for one light, the
+// Stenciled shadow volumes with z-fail counting (`--shadows volume`): for one light, the
 // exact hard shadow of every mesh at every pixel's visible point, counted in the raster core's
 // 8-bit stencil buffer. The learner's page is docs/techniques/shadow-volumes.md.
 //
