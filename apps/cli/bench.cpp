@@ -2,6 +2,7 @@
 // clip, setup, binning, tile rasterization with depth test and write) on built-in scenes, as
 // the median over repeated frames, for each thread count.
 #include "bench.h"
+#include "timed_frames.h"
 
 #include <fmt/format.h>
 
@@ -87,21 +88,6 @@ int benchRaster(const BenchOptions& o, int width, int height) {
 }
 
 }  // namespace
-
-TimedFrames timeFrames(Renderer& renderer, const Scene& scene, const RenderSettings& settings,
-                       int frames, double budgetMs) {
-    TimedFrames t;
-    Frame frame;
-    for (int f = 0; f < frames + 1; ++f) {
-        renderer.render(scene, settings, frame);
-        if (f == 0) continue;
-        t.last = frame.stats;
-        t.frameMs.push_back(t.last.frameMs);
-        t.passes.add(t.last);
-        if (f == 1 && t.last.frameMs > budgetMs) break;
-    }
-    return t;
-}
 
 int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& settings,
                const std::string& source) {

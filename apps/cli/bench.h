@@ -4,10 +4,6 @@
 #include <string>
 #include <vector>
 
-#include <limits>
-
-#include "core/frame_stats.h"
-#include "render/renderer.h"
 #include "scene/render_settings.h"
 #include "scene/scene.h"
 
@@ -28,18 +24,6 @@ struct BenchOptions {
     std::vector<std::string> techniques;  // default: map, raytraced
     int lightsToTest = 2;                 // the scene's first lights, one at a time
 };
-
-// The frames a bench mode times: one warm-up frame (first-touch allocation, texture mip chains,
-// caches), then `frames` timed ones; stops after the first timed frame when that one took longer
-// than `budgetMs` (one frame says enough).
-struct TimedFrames {
-    std::vector<double> frameMs;
-    lucerna::PassTimes passes;
-    lucerna::FrameStats last;
-};
-TimedFrames timeFrames(lucerna::Renderer& renderer, const lucerna::Scene& scene,
-                       const lucerna::RenderSettings& settings, int frames,
-                       double budgetMs = std::numeric_limits<double>::infinity());
 
 // Returns the process exit code.
 int runBench(const BenchOptions& options, int width, int height);

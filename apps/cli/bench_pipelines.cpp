@@ -27,6 +27,7 @@
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/light_generator.h"
+#include "timed_frames.h"
 
 using namespace lucerna;
 

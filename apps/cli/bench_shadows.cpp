@@ -17,6 +17,7 @@
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "render/renderer.h"
+#include "timed_frames.h"
 
 using namespace lucerna;
 
