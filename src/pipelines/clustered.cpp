@@ -75,56 +75,31 @@ void ClusteredPipeline::markOccupied(const ThreadPool& pool, const raster::Frame
     using simd::FloatL;
     using simd::MaskL;
     constexpr float kInf = std::numeric_limits<float>::infinity();
-    constexpr int kPerRasterTile = raster::kTileSize / kTileSize;
-    constexpr int kBlocks = kTileSize / raster::kBlockSize;  // per cluster tile side
-    const auto slices = [](int lo, int hi) {                 // bits lo..hi
+    const auto slices = [](int lo, int hi) {  // bits lo..hi
         const uint32_t upTo = hi >= 31 ? ~0u : (2u << hi) - 1u;
         return upTo & ~((1u << lo) - 1u);
     };
     occupied_.assign(size_t(tilesX_) * size_t(tilesY_), 0u);
-    const int width = fb.width(), height = fb.height();
-    pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-        for (int64_t rt = begin; rt < end; ++rt) {
-            const int ox = int(rt % fb.tilesX()) * raster::kTileSize;
-            const int oy = int(rt / fb.tilesX()) * raster::kTileSize;
-            const float* depth = fb.depth(int(rt));
-            for (int sy = 0; sy < kPerRasterTile; ++sy)
-                for (int sx = 0; sx < kPerRasterTile; ++sx) {
-                    const int x0 = ox + sx * kTileSize, y0 = oy + sy * kTileSize;
-                    if (x0 >= width || y0 >= height) continue;
-                    uint32_t bits = 0;
-                    bool background = false;
-                    float farthest = -kInf;
-                    for (int by = sy * kBlocks; by < (sy + 1) * kBlocks; ++by)
-                        for (int bx = sx * kBlocks; bx < (sx + 1) * kBlocks; ++bx) {
-                            const int px = ox + bx * raster::kBlockSize;
-                            const int py = oy + by * raster::kBlockSize;
-                            if (px >= width || py >= height) continue;
-                            const FloatL d = simd::load(
-                                depth + (by * raster::kBlocksPerTileSide + bx) * simd::kLanes);
-                            MaskL valid(true);
-                            if (px + raster::kBlockSize > width || py + raster::kBlockSize > height)
-                                valid = simd::toMask(raster::laneXs() + px < width &&
-                                                     raster::laneYs() + py < height);
-                            const MaskL covered = valid && d < 1.0f;
-                            background = background || simd::any(valid && !covered);
-                            if (simd::none(covered)) continue;
-                            // The block's slices, lo to hi (a few more than its pixels hold at
-                            // most: only ever extra clusters).
-                            const float lo = simd::hmin(simd::select(covered, d, FloatL(kInf)));
-                            const float hi = simd::hmax(simd::select(covered, d, FloatL(-kInf)));
-                            bits |= slices(sliceOf(lo), sliceOf(hi));
-                            farthest = std::max(farthest, hi);
-                        }
-                    // Transparent fragments lie in front of the opaque ones: every slice up to
-                    // the farthest opaque one, or all of them over background.
-                    if (transparent)
-                        bits |=
-                            background || farthest == -kInf ? ~0u : slices(0, sliceOf(farthest));
-                    occupied_[size_t(y0 / kTileSize) * size_t(tilesX_) + size_t(x0 / kTileSize)] =
-                        bits;
-                }
-        }
+    raster::forEachDepthSquare(pool, fb, kTileSize, [&](int x0, int y0, const auto& blocks) {
+        uint32_t bits = 0;
+        bool background = false;
+        float farthest = -kInf;
+        blocks([&](const FloatL& d, const MaskL& valid) {
+            const MaskL covered = valid && d < 1.0f;
+            background = background || simd::any(valid && !covered);
+            if (simd::none(covered)) return;
+            // The block's slices, lo to hi (a few more than its pixels hold at most: only ever
+            // extra clusters).
+            const float lo = simd::hmin(simd::select(covered, d, FloatL(kInf)));
+            const float hi = simd::hmax(simd::select(covered, d, FloatL(-kInf)));
+            bits |= slices(sliceOf(lo), sliceOf(hi));
+            farthest = std::max(farthest, hi);
+        });
+        // Transparent fragments lie in front of the opaque ones: every slice up to the farthest
+        // opaque one, or all of them over background.
+        if (transparent)
+            bits |= background || farthest == -kInf ? ~0u : slices(0, sliceOf(farthest));
+        occupied_[size_t(y0 / kTileSize) * size_t(tilesX_) + size_t(x0 / kTileSize)] = bits;
     });
 }
 

@@ -304,41 +304,19 @@ void tileDepths(const ThreadPool& pool, const raster::Framebuffer& fb, int tileS
     const int tilesX = (width + tileSize - 1) / tileSize;
     const int tilesY = (height + tileSize - 1) / tileSize;
     out.assign(size_t(tilesX) * size_t(tilesY), TileDepth{});
-    const int perSide = raster::kTileSize / tileSize, blocks = tileSize / raster::kBlockSize;
-    pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
-        for (int64_t tile = begin; tile < end; ++tile) {
-            const int ox = int(tile % fb.tilesX()) * raster::kTileSize;
-            const int oy = int(tile / fb.tilesX()) * raster::kTileSize;
-            const float* depth = fb.depth(int(tile));
-            for (int sy = 0; sy < perSide; ++sy)
-                for (int sx = 0; sx < perSide; ++sx) {
-                    const int x0 = ox + sx * tileSize, y0 = oy + sy * tileSize;
-                    if (x0 >= width || y0 >= height) continue;
-                    FloatL lo(kInf), hi(-kInf);
-                    bool background = false;
-                    for (int by = sy * blocks; by < (sy + 1) * blocks; ++by)
-                        for (int bx = sx * blocks; bx < (sx + 1) * blocks; ++bx) {
-                            const int px = ox + bx * raster::kBlockSize;
-                            const int py = oy + by * raster::kBlockSize;
-                            if (px >= width || py >= height) continue;
-                            const FloatL d = simd::load(
-                                depth + (by * raster::kBlocksPerTileSide + bx) * simd::kLanes);
-                            MaskL valid(true);
-                            if (px + raster::kBlockSize > width || py + raster::kBlockSize > height)
-                                valid = simd::toMask(raster::laneXs() + px < width &&
-                                                     raster::laneYs() + py < height);
-                            const MaskL covered = valid && d < 1.0f;
-                            lo = simd::min(lo, simd::select(covered, d, FloatL(kInf)));
-                            hi = simd::max(hi, simd::select(covered, d, FloatL(-kInf)));
-                            background = background || simd::any(valid && !covered);
-                        }
-                    TileDepth& t =
-                        out[size_t(y0 / tileSize) * size_t(tilesX) + size_t(x0 / tileSize)];
-                    const float tileLo = simd::hmin(lo), tileHi = simd::hmax(hi);
-                    if (tileLo <= tileHi) t.min = tileLo, t.max = tileHi;
-                    t.background = background;
-                }
-        }
+    raster::forEachDepthSquare(pool, fb, tileSize, [&](int x0, int y0, const auto& blocks) {
+        FloatL lo(kInf), hi(-kInf);
+        bool background = false;
+        blocks([&](const FloatL& d, const MaskL& valid) {
+            const MaskL covered = valid && d < 1.0f;
+            lo = simd::min(lo, simd::select(covered, d, FloatL(kInf)));
+            hi = simd::max(hi, simd::select(covered, d, FloatL(-kInf)));
+            background = background || simd::any(valid && !covered);
+        });
+        TileDepth& t = out[size_t(y0 / tileSize) * size_t(tilesX) + size_t(x0 / tileSize)];
+        const float tileLo = simd::hmin(lo), tileHi = simd::hmax(hi);
+        if (tileLo <= tileHi) t.min = tileLo, t.max = tileHi;
+        t.background = background;
     });
 }
 

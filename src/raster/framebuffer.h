@@ -87,4 +87,42 @@ private:
     AlignedVector<uint8_t> stencil_;
 };
 
+// The depths of each size×size square of the image (size a multiple of kBlockSize that divides
+// kTileSize), in parallel over the raster tiles: visit(x0, y0, blocks) for each square whose
+// corner (x0, y0) lies in the image, where blocks(f) calls f(depth, valid) for each of the
+// square's blocks in the image: the block's window depths and the lanes that are image pixels.
+// The light culling of Forward+ and clustered shading reads the depth pre-pass this way.
+template <class Visit>
+void forEachDepthSquare(const ThreadPool& pool, const Framebuffer& fb, int size,
+                        const Visit& visit) {
+    const int width = fb.width(), height = fb.height();
+    const int perSide = kTileSize / size, blocks = size / kBlockSize;
+    pool.parallelFor(fb.tileCount(), 1, [&](int64_t begin, int64_t end) {
+        for (int64_t tile = begin; tile < end; ++tile) {
+            const int ox = int(tile % fb.tilesX()) * kTileSize;
+            const int oy = int(tile / fb.tilesX()) * kTileSize;
+            const float* depth = fb.depth(int(tile));
+            for (int sy = 0; sy < perSide; ++sy)
+                for (int sx = 0; sx < perSide; ++sx) {
+                    const int x0 = ox + sx * size, y0 = oy + sy * size;
+                    if (x0 >= width || y0 >= height) continue;
+                    visit(x0, y0, [&](const auto& f) {
+                        for (int by = sy * blocks; by < (sy + 1) * blocks; ++by)
+                            for (int bx = sx * blocks; bx < (sx + 1) * blocks; ++bx) {
+                                const int px = ox + bx * kBlockSize, py = oy + by * kBlockSize;
+                                if (px >= width || py >= height) continue;
+                                const simd::FloatL d = simd::load(
+                                    depth + (by * kBlocksPerTileSide + bx) * simd::kLanes);
+                                simd::MaskL valid(true);
+                                if (px + kBlockSize > width || py + kBlockSize > height)
+                                    valid = simd::toMask(laneXs() + px < width &&
+                                                         laneYs() + py < height);
+                                f(d, valid);
+                            }
+                    });
+                }
+        }
+    });
+}
+
 }  // namespace lucerna::raster
