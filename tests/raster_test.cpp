@@ -320,9 +320,9 @@ TEST(Raster, NativeDepthOnlyBlockMatchesTheGenericBlock) {
                         const MaskL active = detail::depthStencil<false>(
                             st, true, coverage, zBlock + zLane, d2, nullptr);
                         if (record)
-                            simd::storeInt(
-                                simd::select(simd::toIntMask(active), IntL(77), simd::loadInt(s2)),
-                                s2);
+                            simd::store(simd::select(simd::toIntMask(active), IntL(77),
+                                                     simd::load<IntL>(s2)),
+                                        s2);
                         ASSERT_EQ(bits, simd::bitsFromMask(active)) << trial << " " << int(func);
                         for (int i = 0; i < simd::kLanes; ++i) {
                             ASSERT_EQ(d1[i], d2[i]) << trial << " lane " << i;

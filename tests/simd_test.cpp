@@ -90,9 +90,9 @@ TEST(Simd, MaxMinMatchScalar) {
                       std::bit_cast<uint32_t>(a[i] < b[i] ? a[i] : b[i]))
                 << "min, lane " << i;
         alignas(64) float h[kH];
-        simd::storeH(simd::max(simd::loadH(a), simd::loadH(b)), h);
+        simd::store(simd::max(simd::load<FloatH>(a), simd::load<FloatH>(b)), h);
         for (int i = 0; i < kH; ++i) EXPECT_EQ(h[i], a[i] > b[i] ? a[i] : b[i]) << i;
-        simd::storeH(simd::min(simd::loadH(a), simd::loadH(b)), h);
+        simd::store(simd::min(simd::load<FloatH>(a), simd::load<FloatH>(b)), h);
         for (int i = 0; i < kH; ++i) EXPECT_EQ(h[i], a[i] < b[i] ? a[i] : b[i]) << i;
     }
 }
@@ -114,14 +114,14 @@ TEST(Simd, Interleave4IsA4x8TransposeAndFloat8StoresKeepLanes) {
     for (int c = 0; c < 4; ++c)
         for (int i = 0; i < 8; ++i) planes[c][i] = float(100 * c + i);
     const std::array<simd::Float8, 4> out =
-        simd::interleave4(simd::load8(planes[0]), simd::load8(planes[1]), simd::load8(planes[2]),
-                          simd::load8(planes[3]));
+        simd::interleave4(simd::load<simd::Float8>(planes[0]), simd::load<simd::Float8>(planes[1]),
+                          simd::load<simd::Float8>(planes[2]), simd::load<simd::Float8>(planes[3]));
     for (int k = 0; k < 4; ++k)
         for (int i = 0; i < 8; ++i)
             EXPECT_EQ(float(out[size_t(k)][i]), planes[i % 4][2 * k + i / 4]) << k << " " << i;
     alignas(64) float a[8], b[9], s[8];
-    simd::store8(out[1], a);
-    simd::store8Unaligned(out[2], b + 1);
+    simd::store(out[1], a);
+    simd::storeUnaligned(out[2], b + 1);
     simd::streamStore(out[3], s);
     simd::storeFence();
     for (int i = 0; i < 8; ++i) {
@@ -145,8 +145,8 @@ TEST(Simd, NativePartsMasksAndSelectsMatchTheirLanes) {
     alignas(64) float floats[16];
     for (int i = 0; i < 16; ++i) ints[i] = (i * 37) % 11 - 5, floats[i] = float(i) - 7.5f;
     for (int base = 0; base + kH <= 16; base += kH) {
-        const IntH n = simd::loadIntH(ints + base);
-        const FloatH f = simd::loadH(floats + base);
+        const IntH n = simd::load<IntH>(ints + base);
+        const FloatH f = simd::load<FloatH>(floats + base);
         const simd::MaskH positive = simd::toMask(n > IntH(-1));
         const simd::IntMaskH below = simd::toIntMask(f < FloatH(0.0f));
         uint32_t expectBits = 0;
@@ -158,9 +158,9 @@ TEST(Simd, NativePartsMasksAndSelectsMatchTheirLanes) {
         EXPECT_EQ(simd::bitsFromMask(positive), expectBits);
         alignas(64) int32_t sel[16];
         alignas(64) float selF[16], root[16];
-        simd::storeIntH(simd::select(below, n, IntH(99)), sel);
-        simd::storeH(simd::select(positive, f, FloatH(-1.0f)), selF);
-        simd::storeH(simd::sqrt(simd::abs(f) + FloatH(0.0f)), root);
+        simd::store(simd::select(below, n, IntH(99)), sel);
+        simd::store(simd::select(positive, f, FloatH(-1.0f)), selF);
+        simd::store(simd::sqrt(simd::abs(f) + FloatH(0.0f)), root);
         for (int j = 0; j < kH; ++j) {
             EXPECT_EQ(sel[j], floats[base + j] < 0.0f ? ints[base + j] : 99);
             EXPECT_EQ(selF[j], ints[base + j] >= 0 ? floats[base + j] : -1.0f);

@@ -115,9 +115,11 @@ void writeBlock(const float* const plane[4], Vec4f* const rows[4], int w, int h,
         for (int half = 0; half < 2; ++half) {
             // Lanes 0..7 of the half are pixels (0,0) (1,0) (0,1) (1,1) (2,0) (3,0) (2,1) (3,1):
             // pairs 0 and 2 of the interleaved pixels are the top row, 1 and 3 the bottom one.
-            const std::array<simd::Float8, 4> pairs = simd::interleave4(
-                simd::load8(plane[0] + 8 * half), simd::load8(plane[1] + 8 * half),
-                simd::load8(plane[2] + 8 * half), simd::load8(plane[3] + 8 * half));
+            const std::array<simd::Float8, 4> pairs =
+                simd::interleave4(simd::load<simd::Float8>(plane[0] + 8 * half),
+                                  simd::load<simd::Float8>(plane[1] + 8 * half),
+                                  simd::load<simd::Float8>(plane[2] + 8 * half),
+                                  simd::load<simd::Float8>(plane[3] + 8 * half));
             float* top = &rows[2 * half]->x;
             float* bottom = &rows[2 * half + 1]->x;
             float* const to[4] = {top, bottom, top + 8, bottom + 8};
@@ -125,7 +127,7 @@ void writeBlock(const float* const plane[4], Vec4f* const rows[4], int w, int h,
                 if (stream)
                     simd::streamStore(pairs[size_t(k)], to[k]);
                 else
-                    simd::store8Unaligned(pairs[size_t(k)], to[k]);
+                    simd::storeUnaligned(pairs[size_t(k)], to[k]);
             }
         }
         return;

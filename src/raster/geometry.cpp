@@ -316,8 +316,8 @@ void projectPack(const ClipVertices& cv, size_t base, const Viewport& vp, Screen
     const FloatL wz = simd::fma(0.5f * z, invW, FloatL(0.5f));
     const IntL sx = simd::toInt(simd::select(inside, simd::nearbyint(px), FloatL(0.0f)));
     const IntL sy = simd::toInt(simd::select(inside, simd::nearbyint(py), FloatL(0.0f)));
-    simd::storeInt(sx, sv.x.data() + base);
-    simd::storeInt(sy, sv.y.data() + base);
+    simd::store(sx, sv.x.data() + base);
+    simd::store(sy, sv.y.data() + base);
     simd::store(wz, sv.z.data() + base);
     simd::store(invW, sv.invW.data() + base);
     for (int i = 0; i < simd::kLanes; ++i) sv.outcode[base + size_t(i)] = uint16_t(code[i]);

@@ -229,13 +229,13 @@ struct NativeLanes {
             pass = simd::toMask(c > IntH(-1));
         }
         float* d = depth + kPartLanes * h;
-        const FloatH old = simd::loadH(d);
+        const FloatH old = simd::load<FloatH>(d);
         const FloatH z = FloatH(zBlock) + l.zLane[h];
         pass = pass && compare(func, z, old);
-        if (depthWrite) simd::storeH(simd::select(pass, z, old), d);
+        if (depthWrite) simd::store(simd::select(pass, z, old), d);
         if (shown) {
             int32_t* s = shown + kPartLanes * h;
-            simd::storeIntH(simd::select(simd::toIntMask(pass), IntH(ref), simd::loadIntH(s)), s);
+            simd::store(simd::select(simd::toIntMask(pass), IntH(ref), simd::load<IntH>(s)), s);
         }
         bits |= simd::bitsFromMask(pass) << (kPartLanes * h);
     }
@@ -426,9 +426,9 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
             if constexpr (kRecords<P>) {
                 // Packed pass: the lanes now show this triangle.
                 int32_t* shown = program.shown + offset;
-                simd::storeInt(
-                    simd::select(simd::toIntMask(active), IntL(program.ref), simd::loadInt(shown)),
-                    shown);
+                simd::store(simd::select(simd::toIntMask(active), IntL(program.ref),
+                                         simd::load<IntL>(shown)),
+                            shown);
             }
             if constexpr (P::kShades) {
                 if (simd::none(active)) continue;

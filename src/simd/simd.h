@@ -211,23 +211,13 @@ inline void streamFill(float* p, size_t n, float v) {
 // block's lanes. For the resolve's transpose from the tile's colour planes to RGBA rows.
 using Float8 = stdx::simd<float, stdx::simd_abi::deduce_t<float, 8>>;
 
-// 8 floats at p (32-byte aligned) and back.
-inline Float8 load8(const float* p) {
-    return Float8(p, stdx::vector_aligned);
-}
-inline void store8(const Float8& v, float* p) {
-    v.copy_to(p, stdx::vector_aligned);
-}
-inline void store8Unaligned(const Float8& v, float* p) {
-    v.copy_to(p, stdx::element_aligned);
-}
 // Stores v to p (32-byte aligned) without bringing the line into the caches where the target
 // has non-temporal stores (vmovntps; call storeFence before others read it); a store elsewhere.
 inline void streamStore(const Float8& v, float* p) {
 #if defined(__AVX__)
     _mm256_stream_ps(p, static_cast<__m256>(v));
 #else
-    store8(v, p);
+    v.copy_to(p, stdx::vector_aligned);
 #endif
 }
 
@@ -306,41 +296,28 @@ inline float hmax(const FloatL& x) {
     return stdx::hmax(x);
 }
 
-inline FloatL load(const float* p) {
-    return FloatL(p, stdx::vector_aligned);
+// Loads and stores of a pack: FloatL unless named (load<IntL>, load<FloatH>, load<IntH>,
+// load<Float8>); p aligned to the pack's size, or any alignment for the Unaligned pair (one
+// vmovups: as fast as the aligned load on data that happens to be aligned).
+template <class V = FloatL>
+inline V load(const typename V::value_type* p) {
+    return V(p, stdx::vector_aligned);
 }
-inline void store(const FloatL& v, float* p) {
+template <class T, class Abi>
+inline void store(const stdx::simd<T, Abi>& v, T* p) {
     v.copy_to(p, stdx::vector_aligned);
 }
-// Any alignment (one vmovups; as fast as the aligned load on data that happens to be aligned).
-inline FloatL loadUnaligned(const float* p) {
-    return FloatL(p, stdx::element_aligned);
+template <class V = FloatL>
+inline V loadUnaligned(const typename V::value_type* p) {
+    return V(p, stdx::element_aligned);
 }
-inline void storeUnaligned(const FloatL& v, float* p) {
+template <class T, class Abi>
+inline void storeUnaligned(const stdx::simd<T, Abi>& v, T* p) {
     v.copy_to(p, stdx::element_aligned);
-}
-inline IntL loadInt(const int32_t* p) {
-    return IntL(p, stdx::vector_aligned);
 }
 // Hint: bring the cache line at p towards L1 (no fault on any address).
 inline void prefetch(const void* p) {
     __builtin_prefetch(p);
-}
-inline void storeInt(const IntL& v, int32_t* p) {
-    v.copy_to(p, stdx::vector_aligned);
-}
-// One native register at p (aligned to its size) and back.
-inline FloatH loadH(const float* p) {
-    return FloatH(p, stdx::vector_aligned);
-}
-inline void storeH(const FloatH& v, float* p) {
-    v.copy_to(p, stdx::vector_aligned);
-}
-inline IntH loadIntH(const int32_t* p) {
-    return IntH(p, stdx::vector_aligned);
-}
-inline void storeIntH(const IntH& v, int32_t* p) {
-    v.copy_to(p, stdx::vector_aligned);
 }
 
 // max/min of a pack: a > b ? a : b and a < b ? a : b (vmaxps/vminps; the second operand where
@@ -351,27 +328,29 @@ inline void storeIntH(const IntH& v, int32_t* p) {
 // with 256- and 512-bit registers stdx's, which compile to vmaxps and vminps.
 using stdx::max;  // integers
 using stdx::min;
+namespace detail {
+// m ? a : b per lane.
+template <class Abi>
+inline stdx::simd<float, Abi> pick(const typename stdx::simd<float, Abi>::mask_type& m,
+                                   const stdx::simd<float, Abi>& a,
+                                   const stdx::simd<float, Abi>& b) {
+    stdx::simd<float, Abi> r = b;
+    stdx::where(m, r) = a;
+    return r;
+}
+constexpr bool kStdxMinMax = FloatH::size() >= 8;
+}  // namespace detail
 template <class Abi>
 inline stdx::simd<float, Abi> max(const stdx::simd<float, Abi>& a,
                                   const stdx::simd<float, Abi>& b) {
-    if constexpr (FloatH::size() >= 8) {
-        return stdx::max(a, b);
-    } else {
-        stdx::simd<float, Abi> r = b;
-        stdx::where(a > b, r) = a;
-        return r;
-    }
+    if constexpr (detail::kStdxMinMax) return stdx::max(a, b);
+    return detail::pick(a > b, a, b);
 }
 template <class Abi>
 inline stdx::simd<float, Abi> min(const stdx::simd<float, Abi>& a,
                                   const stdx::simd<float, Abi>& b) {
-    if constexpr (FloatH::size() >= 8) {
-        return stdx::min(a, b);
-    } else {
-        stdx::simd<float, Abi> r = b;
-        stdx::where(a < b, r) = a;
-        return r;
-    }
+    if constexpr (detail::kStdxMinMax) return stdx::min(a, b);
+    return detail::pick(a < b, a, b);
 }
 // max/min of one native register: vmaxps/vminps (a > b ? a : b, like stdx::max, also for NaN).
 // GCC 12's stdx::max for native_simd carries [[gnu::optimize("finite-math-only")]], which
@@ -649,9 +628,7 @@ inline float select(bool m, float a, float b) {
 template <class Abi>
 inline FloatOf<Abi> select(const typename FloatOf<Abi>::mask_type& m, const FloatOf<Abi>& a,
                            const FloatOf<Abi>& b) {
-    FloatOf<Abi> r = b;
-    stdx::where(m, r) = a;
-    return r;
+    return detail::pick(m, a, b);
 }
 // max/min of floats as the simd ones: a > b ? a : b (so the second operand where either is NaN).
 inline float max(float a, float b) {
