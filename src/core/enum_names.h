@@ -1,10 +1,11 @@
 // Names of enum values, one idiom for every enum the front ends spell (CLI, scene files, saved
-// views, the viewer): next to the enum, in its namespace, two constexpr functions found by
-// argument-dependent lookup,
+// views, the viewer): next to the enum, in its namespace, a table and one constexpr function
+// found by argument-dependent lookup,
 //
 //     enum class ToneMap { Clamp, Reinhard, Aces };
-//     constexpr std::span<const EnumName<ToneMap>> enumNames(ToneMap) { return kToneMapNames; }
-//     constexpr const char* enumKind(ToneMap) { return "tone map"; }
+//     inline constexpr EnumName<ToneMap> kToneMapNames[] = {
+//         {ToneMap::Clamp, "clamp"}, {ToneMap::Reinhard, "reinhard"}, {ToneMap::Aces, "aces"}};
+//     constexpr EnumInfo<ToneMap> enumInfo(ToneMap) { return {"tone map", kToneMapNames}; }
 //
 // with the table listing every value once, in the order help texts and menus show them. Then
 // toString(e), parseEnum<E>(name) and enumList<E>() work for it; nothing else is written per
@@ -25,15 +26,25 @@ struct EnumName {
     const char* name;  // lower case, words joined by '-' ("forward-plus")
 };
 
+// What an enum's values are called ("tone map") and its table.
+template <class E>
+struct EnumInfo {
+    const char* kind;
+    std::span<const EnumName<E>> names;
+};
+
 template <class E>
 concept NamedEnum = std::is_enum_v<E> && requires(E e) {
-    { enumNames(e) } -> std::convertible_to<std::span<const EnumName<E>>>;
-    { enumKind(e) } -> std::convertible_to<const char*>;
+    { enumInfo(e) } -> std::convertible_to<EnumInfo<E>>;
 };
 
 template <NamedEnum E>
 constexpr std::span<const EnumName<E>> namesOf() {
-    return enumNames(E{});
+    return enumInfo(E{}).names;
+}
+template <NamedEnum E>
+constexpr const char* kindOf() {
+    return enumInfo(E{}).kind;
 }
 
 // The value's name; "?" for a value outside the table (a cast from an integer).
@@ -70,7 +81,7 @@ std::string enumList() {
 // The value named `name`; throws Error "unknown tone map 'x', expected one of: clamp, ...".
 template <NamedEnum E>
 E parseEnum(std::string_view name) {
-    return parseName(namesOf<E>(), enumKind(E{}), name);
+    return parseName(namesOf<E>(), kindOf<E>(), name);
 }
 
 // Whether `name` names a value of E.

@@ -36,11 +36,8 @@ private:
 enum class Encoding { Srgb, Linear };
 inline constexpr EnumName<Encoding> kEncodingNames[] = {{Encoding::Srgb, "srgb"},
                                                         {Encoding::Linear, "linear"}};
-constexpr std::span<const EnumName<Encoding>> enumNames(Encoding) {
-    return kEncodingNames;
-}
-constexpr const char* enumKind(Encoding) {
-    return "encoding";
+constexpr EnumInfo<Encoding> enumInfo(Encoding) {
+    return {"encoding", kEncodingNames};
 }
 
 // sRGB transfer function (IEC 61966-2-1) on one linear channel in [0, 1].

@@ -250,7 +250,7 @@ public:
     }
     template <NamedEnum E>
     std::optional<E> named(std::string_view key) {
-        return choice<E>(key, enumKind(E{}), namesOf<E>());
+        return choice<E>(key, kindOf<E>(), namesOf<E>());
     }
 
     // JSON null ("unset"); registers the key.

@@ -35,11 +35,8 @@ struct Camera {
 inline constexpr EnumName<Camera::Projection> kProjectionNames[] = {
     {Camera::Projection::Perspective, "perspective"},
     {Camera::Projection::Orthographic, "orthographic"}};
-constexpr std::span<const EnumName<Camera::Projection>> enumNames(Camera::Projection) {
-    return kProjectionNames;
-}
-constexpr const char* enumKind(Camera::Projection) {
-    return "projection";
+constexpr EnumInfo<Camera::Projection> enumInfo(Camera::Projection) {
+    return {"projection", kProjectionNames};
 }
 
 }  // namespace lucerna

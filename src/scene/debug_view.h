@@ -171,11 +171,8 @@ inline constexpr auto kDebugViewNames = [] {
     for (size_t i = 0; i < names.size(); ++i) names[i] = {kDebugViews[i].view, kDebugViews[i].name};
     return names;
 }();
-constexpr std::span<const EnumName<DebugView>> enumNames(DebugView) {
-    return kDebugViewNames;
-}
-constexpr const char* enumKind(DebugView) {
-    return "view";
+constexpr EnumInfo<DebugView> enumInfo(DebugView) {
+    return {"view", kDebugViewNames};
 }
 
 }  // namespace lucerna

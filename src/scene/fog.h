@@ -29,19 +29,13 @@ inline constexpr EnumName<Fog::Mode> kFogModeNames[] = {{Fog::Mode::None, "none"
                                                         {Fog::Mode::Linear, "linear"},
                                                         {Fog::Mode::Exponential, "exp"},
                                                         {Fog::Mode::Exponential2, "exp2"}};
-constexpr std::span<const EnumName<Fog::Mode>> enumNames(Fog::Mode) {
-    return kFogModeNames;
-}
-constexpr const char* enumKind(Fog::Mode) {
-    return "fog mode";
+constexpr EnumInfo<Fog::Mode> enumInfo(Fog::Mode) {
+    return {"fog mode", kFogModeNames};
 }
 inline constexpr EnumName<Fog::Distance> kFogDistanceNames[] = {{Fog::Distance::Plane, "plane"},
                                                                 {Fog::Distance::Radial, "radial"}};
-constexpr std::span<const EnumName<Fog::Distance>> enumNames(Fog::Distance) {
-    return kFogDistanceNames;
-}
-constexpr const char* enumKind(Fog::Distance) {
-    return "fog distance";
+constexpr EnumInfo<Fog::Distance> enumInfo(Fog::Distance) {
+    return {"fog distance", kFogDistanceNames};
 }
 
 }  // namespace lucerna

@@ -86,40 +86,28 @@ inline constexpr EnumName<LightType> kLightTypeNames[] = {{LightType::Directiona
                                                           {LightType::Point, "point"},
                                                           {LightType::Spot, "spot"},
                                                           {LightType::Area, "area"}};
-constexpr std::span<const EnumName<LightType>> enumNames(LightType) {
-    return kLightTypeNames;
-}
-constexpr const char* enumKind(LightType) {
-    return "light type";
+constexpr EnumInfo<LightType> enumInfo(LightType) {
+    return {"light type", kLightTypeNames};
 }
 
 inline constexpr EnumName<SpotLight::Cone> kSpotConeNames[] = {{SpotLight::Cone::OpenGL, "opengl"},
                                                                {SpotLight::Cone::Smooth, "smooth"}};
-constexpr std::span<const EnumName<SpotLight::Cone>> enumNames(SpotLight::Cone) {
-    return kSpotConeNames;
-}
-constexpr const char* enumKind(SpotLight::Cone) {
-    return "spot cone";
+constexpr EnumInfo<SpotLight::Cone> enumInfo(SpotLight::Cone) {
+    return {"spot cone", kSpotConeNames};
 }
 
 inline constexpr EnumName<AreaLight::Shape> kAreaShapeNames[] = {
     {AreaLight::Shape::Rectangle, "rectangle"}, {AreaLight::Shape::Disk, "disk"}};
-constexpr std::span<const EnumName<AreaLight::Shape>> enumNames(AreaLight::Shape) {
-    return kAreaShapeNames;
-}
-constexpr const char* enumKind(AreaLight::Shape) {
-    return "area light shape";
+constexpr EnumInfo<AreaLight::Shape> enumInfo(AreaLight::Shape) {
+    return {"area light shape", kAreaShapeNames};
 }
 
 inline constexpr EnumName<Attenuation::Model> kAttenuationNames[] = {
     {Attenuation::Model::None, "none"},
     {Attenuation::Model::InverseSquare, "inverse-square"},
     {Attenuation::Model::Polynomial, "polynomial"}};
-constexpr std::span<const EnumName<Attenuation::Model>> enumNames(Attenuation::Model) {
-    return kAttenuationNames;
-}
-constexpr const char* enumKind(Attenuation::Model) {
-    return "attenuation model";
+constexpr EnumInfo<Attenuation::Model> enumInfo(Attenuation::Model) {
+    return {"attenuation model", kAttenuationNames};
 }
 
 struct Light {

@@ -22,11 +22,8 @@ inline constexpr EnumName<ShadowTechnique> kShadowTechniqueNames[] = {
     {ShadowTechnique::None, "none"},           {ShadowTechnique::Map, "map"},
     {ShadowTechnique::RayTraced, "raytraced"}, {ShadowTechnique::Izb, "izb"},
     {ShadowTechnique::Volume, "volume"},       {ShadowTechnique::Planar, "planar"}};
-constexpr std::span<const EnumName<ShadowTechnique>> enumNames(ShadowTechnique) {
-    return kShadowTechniqueNames;
-}
-constexpr const char* enumKind(ShadowTechnique) {
-    return "shadow technique";
+constexpr EnumInfo<ShadowTechnique> enumInfo(ShadowTechnique) {
+    return {"shadow technique", kShadowTechniqueNames};
 }
 
 // Techniques that compute a mask over the camera's pixels (per-pixel shading only).
@@ -40,11 +37,8 @@ inline bool isScreenShadow(ShadowTechnique t) {
 enum class SoftShadows { Pcss, MultiMap, Hard };
 inline constexpr EnumName<SoftShadows> kSoftShadowsNames[] = {
     {SoftShadows::Pcss, "pcss"}, {SoftShadows::MultiMap, "multimap"}, {SoftShadows::Hard, "hard"}};
-constexpr std::span<const EnumName<SoftShadows>> enumNames(SoftShadows) {
-    return kSoftShadowsNames;
-}
-constexpr const char* enumKind(SoftShadows) {
-    return "soft shadow method";
+constexpr EnumInfo<SoftShadows> enumInfo(SoftShadows) {
+    return {"soft shadow method", kSoftShadowsNames};
 }
 
 // Parameters of the shadow techniques; units in brackets. Ranges: settings_schema.h.
@@ -75,11 +69,8 @@ inline constexpr EnumName<TextureFilter> kTextureFilterNames[] = {
     {TextureFilter::Nearest, "nearest"},
     {TextureFilter::Bilinear, "bilinear"},
     {TextureFilter::Trilinear, "trilinear"}};
-constexpr std::span<const EnumName<TextureFilter>> enumNames(TextureFilter) {
-    return kTextureFilterNames;
-}
-constexpr const char* enumKind(TextureFilter) {
-    return "texture filter";
+constexpr EnumInfo<TextureFilter> enumInfo(TextureFilter) {
+    return {"texture filter", kTextureFilterNames};
 }
 
 // Shading frequency (how often the illumination model is evaluated).
@@ -90,22 +81,16 @@ enum class ShadingMode {
 };
 inline constexpr EnumName<ShadingMode> kShadingModeNames[] = {
     {ShadingMode::Flat, "flat"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Phong, "phong"}};
-constexpr std::span<const EnumName<ShadingMode>> enumNames(ShadingMode) {
-    return kShadingModeNames;
-}
-constexpr const char* enumKind(ShadingMode) {
-    return "shading mode";
+constexpr EnumInfo<ShadingMode> enumInfo(ShadingMode) {
+    return {"shading mode", kShadingModeNames};
 }
 
 // The specular term's Σ: Phong's reflected vector or Blinn's halfway vector.
 enum class SpecularModel { Phong, Blinn };
 inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {{SpecularModel::Phong, "phong"},
                                                                   {SpecularModel::Blinn, "blinn"}};
-constexpr std::span<const EnumName<SpecularModel>> enumNames(SpecularModel) {
-    return kSpecularModelNames;
-}
-constexpr const char* enumKind(SpecularModel) {
-    return "specular model";
+constexpr EnumInfo<SpecularModel> enumInfo(SpecularModel) {
+    return {"specular model", kSpecularModelNames};
 }
 
 // Where flat shading evaluates the illumination model once per triangle.
@@ -116,11 +101,8 @@ enum class FlatPoint {
 };
 inline constexpr EnumName<FlatPoint> kFlatPointNames[] = {{FlatPoint::Centroid, "centroid"},
                                                           {FlatPoint::LastVertex, "last-vertex"}};
-constexpr std::span<const EnumName<FlatPoint>> enumNames(FlatPoint) {
-    return kFlatPointNames;
-}
-constexpr const char* enumKind(FlatPoint) {
-    return "flat point";
+constexpr EnumInfo<FlatPoint> enumInfo(FlatPoint) {
+    return {"flat point", kFlatPointNames};
 }
 
 // Named bundles of settings (CLI `--preset`), applied before any explicit option.
@@ -133,11 +115,8 @@ constexpr const char* enumKind(FlatPoint) {
 enum class Preset { None, OpenGL };
 inline constexpr EnumName<Preset> kPresetNames[] = {{Preset::None, "none"},
                                                     {Preset::OpenGL, "opengl"}};
-constexpr std::span<const EnumName<Preset>> enumNames(Preset) {
-    return kPresetNames;
-}
-constexpr const char* enumKind(Preset) {
-    return "preset";
+constexpr EnumInfo<Preset> enumInfo(Preset) {
+    return {"preset", kPresetNames};
 }
 
 // The many-light pipelines (src/pipelines): they feed the same illumination model and
@@ -153,11 +132,8 @@ inline constexpr EnumName<PipelineKind> kPipelineNames[] = {
     {PipelineKind::Deferred, "deferred"},
     {PipelineKind::ForwardPlus, "forward-plus"},
     {PipelineKind::Clustered, "clustered"}};
-constexpr std::span<const EnumName<PipelineKind>> enumNames(PipelineKind) {
-    return kPipelineNames;
-}
-constexpr const char* enumKind(PipelineKind) {
-    return "pipeline";
+constexpr EnumInfo<PipelineKind> enumInfo(PipelineKind) {
+    return {"pipeline", kPipelineNames};
 }
 
 // The tone curve applied to the shaded view's linear colour after exposure
@@ -165,11 +141,8 @@ constexpr const char* enumKind(PipelineKind) {
 enum class ToneMap { Clamp, Reinhard, Aces };
 inline constexpr EnumName<ToneMap> kToneMapNames[] = {
     {ToneMap::Clamp, "clamp"}, {ToneMap::Reinhard, "reinhard"}, {ToneMap::Aces, "aces"}};
-constexpr std::span<const EnumName<ToneMap>> enumNames(ToneMap) {
-    return kToneMapNames;
-}
-constexpr const char* enumKind(ToneMap) {
-    return "tone map";
+constexpr EnumInfo<ToneMap> enumInfo(ToneMap) {
+    return {"tone map", kToneMapNames};
 }
 
 // The scene fog's parameters a frame may override (CLI `--fog`, `--fog-start`, ...; a scene
