@@ -57,17 +57,13 @@ Mat4f inverse(const Mat4f& a, bool* ok) {
 
 Mat4f translate(Vec3f t) {
     Mat4f r;
-    r.m[0][3] = t.x;
-    r.m[1][3] = t.y;
-    r.m[2][3] = t.z;
+    for (int i = 0; i < 3; ++i) r.m[i][3] = t[i];
     return r;
 }
 
 Mat4f scale(Vec3f s) {
     Mat4f r;
-    r.m[0][0] = s.x;
-    r.m[1][1] = s.y;
-    r.m[2][2] = s.z;
+    for (int i = 0; i < 3; ++i) r.m[i][i] = s[i];
     return r;
 }
 

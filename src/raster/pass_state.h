@@ -56,6 +56,19 @@ struct PassState {
     // triangles would otherwise leave most of each 16-lane pack empty (GPUs pack the quads of
     // several triangles into one warp for the same reason).
     bool packFragments = false;
+
+    // A pass that writes the stencil only (no colour, no depth): the depth test `depthFunc`,
+    // the stencil test `stencilFunc` against `ref`, and the per-face operations left to set.
+    static PassState stencilOnly(CompareFunc depthFunc, CompareFunc stencilFunc, uint8_t ref) {
+        PassState st;
+        st.depthFunc = depthFunc;
+        st.depthWrite = false;
+        st.colorWrite = false;
+        st.stencil.enabled = true;
+        st.stencil.func = stencilFunc;
+        st.stencil.ref = ref;
+        return st;
+    }
 };
 
 }  // namespace lucerna::raster

@@ -137,12 +137,36 @@ std::pair<std::vector<Vec3f>, std::vector<Vec3f>> makeRim(int s, float radius) {
     return {std::move(rim), std::move(rimPos)};
 }
 
+// The arguments of makeCylinder and makeCone.
+void requireRound(const char* function, float radius, float height, int segments) {
+    requirePositive(function, "radius", radius);
+    requirePositive(function, "height", height);
+    requireCount(function, "segments", segments, 3, kMaxSubdivisions);
+}
+
+// A flat cap at height y facing ny = ±1 (y up or down): a centre and the s rim vertices (the
+// rim's own positions, so it welds to the side), planar uvs seen from outside (u along +x).
+void addCap(Mesh& mesh, const std::vector<Vec3f>& rim, const std::vector<Vec3f>& rimPos, float y,
+            float ny) {
+    const int s = int(rim.size()) - 1;
+    const uint32_t centre = addVertex(mesh, {0, y, 0}, {0, ny, 0}, {0.5f, 0.5f});
+    for (int j = 0; j < s; ++j) {
+        const Vec3f d = rim[size_t(j)], p = rimPos[size_t(j)];
+        addVertex(mesh, {p.x, y, p.z}, {0, ny, 0}, {0.5f + 0.5f * d.x, 0.5f - 0.5f * ny * d.z});
+    }
+    for (int j = 0; j < s; ++j) {
+        const uint32_t a = centre + 1 + uint32_t(j), b = centre + 1 + uint32_t((j + 1) % s);
+        if (ny > 0)
+            addTriangle(mesh, centre, a, b);
+        else
+            addTriangle(mesh, centre, b, a);
+    }
+}
+
 }  // namespace
 
 Mesh makeCylinder(float radius, float height, int segments) {
-    requirePositive("makeCylinder", "radius", radius);
-    requirePositive("makeCylinder", "height", height);
-    requireCount("makeCylinder", "segments", segments, 3, kMaxSubdivisions);
+    requireRound("makeCylinder", radius, height, segments);
     const int s = segments;
     const float yTop = 0.5f * height, yBottom = -0.5f * height;
     // The rim (directions and x, z positions) is computed once; side and caps copy it, so the
@@ -164,29 +188,13 @@ Mesh makeCylinder(float radius, float height, int segments) {
         const auto top0 = uint32_t(2 * j), bottom0 = top0 + 1, top1 = top0 + 2, bottom1 = top0 + 3;
         addQuad(mesh, top0, bottom0, bottom1, top1);
     }
-    // Caps: a centre and s rim vertices each, planar uvs (seen from outside, u along +x).
-    for (int cap = 0; cap < 2; ++cap) {
-        const float y = cap == 0 ? yTop : yBottom, ny = cap == 0 ? 1.0f : -1.0f;
-        const uint32_t centre = addVertex(mesh, {0, y, 0}, {0, ny, 0}, {0.5f, 0.5f});
-        for (int j = 0; j < s; ++j) {
-            const Vec3f d = rim[size_t(j)], p = rimPos[size_t(j)];
-            addVertex(mesh, {p.x, y, p.z}, {0, ny, 0}, {0.5f + 0.5f * d.x, 0.5f - 0.5f * ny * d.z});
-        }
-        for (int j = 0; j < s; ++j) {
-            const uint32_t a = centre + 1 + uint32_t(j), b = centre + 1 + uint32_t((j + 1) % s);
-            if (cap == 0)
-                addTriangle(mesh, centre, a, b);
-            else
-                addTriangle(mesh, centre, b, a);
-        }
-    }
+    addCap(mesh, rim, rimPos, yTop, 1.0f);
+    addCap(mesh, rim, rimPos, yBottom, -1.0f);
     return mesh;
 }
 
 Mesh makeCone(float radius, float height, int segments) {
-    requirePositive("makeCone", "radius", radius);
-    requirePositive("makeCone", "height", height);
-    requireCount("makeCone", "segments", segments, 3, kMaxSubdivisions);
+    requireRound("makeCone", radius, height, segments);
     const int s = segments;
     const float yApex = 0.5f * height, yBase = -0.5f * height;
     const auto [rim, rimPos] = makeRim(s, radius);
@@ -210,14 +218,7 @@ Mesh makeCone(float radius, float height, int segments) {
     }
     for (int j = 0; j < s; ++j)
         addTriangle(mesh, uint32_t(j), base + uint32_t(j), base + uint32_t(j) + 1);
-    // Base cap, facing −y.
-    const uint32_t centre = addVertex(mesh, {0, yBase, 0}, {0, -1, 0}, {0.5f, 0.5f});
-    for (int j = 0; j < s; ++j) {
-        const Vec3f d = rim[size_t(j)], p = rimPos[size_t(j)];
-        addVertex(mesh, {p.x, yBase, p.z}, {0, -1, 0}, {0.5f + 0.5f * d.x, 0.5f + 0.5f * d.z});
-    }
-    for (int j = 0; j < s; ++j)
-        addTriangle(mesh, centre, centre + 1 + uint32_t((j + 1) % s), centre + 1 + uint32_t(j));
+    addCap(mesh, rim, rimPos, yBase, -1.0f);
     return mesh;
 }
 

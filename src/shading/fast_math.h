@@ -43,6 +43,14 @@ namespace lucerna::shading {
 
 using simd::PerLight;
 
+// c[0]·x^(N−1) + … + c[N−1] by Horner's rule: one multiply-add per coefficient.
+template <class F, size_t N>
+LUCERNA_FLATTEN inline F horner(F x, const float (&c)[N]) {
+    F p = F(c[0]);
+    for (size_t i = 1; i < N; ++i) p = p * x + F(c[i]);
+    return p;
+}
+
 // log2 x for x > 0 finite (x = 0 gives about −150, never −inf). Absolute error ≤ 3e-7 for
 // x near 1, relative error ≤ 2e-7 elsewhere. The general-purpose log2 (texture LOD); fastPow
 // uses the shorter log2ForPow below.
@@ -63,15 +71,9 @@ LUCERNA_FLATTEN inline F fastLog2(F x) {
     // ln(1 + f) = f − f²/2 + f³·P(f), Cephes logf.
     const F f = m - F(1.0f);
     const F z = f * f;
-    F p = F(7.0376836292e-2f);
-    p = p * f + F(-1.1514610310e-1f);
-    p = p * f + F(1.1676998740e-1f);
-    p = p * f + F(-1.2420140846e-1f);
-    p = p * f + F(1.4249322787e-1f);
-    p = p * f + F(-1.6668057665e-1f);
-    p = p * f + F(2.0000714765e-1f);
-    p = p * f + F(-2.4999993993e-1f);
-    p = p * f + F(3.3333331174e-1f);
+    const F p = horner(f, {7.0376836292e-2f, -1.1514610310e-1f, 1.1676998740e-1f, -1.2420140846e-1f,
+                           1.4249322787e-1f, -1.6668057665e-1f, 2.0000714765e-1f, -2.4999993993e-1f,
+                           3.3333331174e-1f});
     const F lnm = f + (p * f * z - F(0.5f) * z);
     return e + lnm * F(1.44269504089f);
 }
@@ -86,11 +88,8 @@ template <class F>
 LUCERNA_FLATTEN inline F fastExp2(F t) {
     t = simd::min(simd::max(t, F(-200.0f)), F(127.0f));
     const F f = simd::fractionOf(t);
-    F q = F(1.34266862e-2f);
-    q = q * f + F(5.22424698e-2f);
-    q = q * f + F(2.41280208e-1f);
-    q = q * f + F(6.93044844e-1f);
-    return simd::scaleByPow2(q * f + F(1.0f), t);
+    const F q = horner(f, {1.34266862e-2f, 5.22424698e-2f, 2.41280208e-1f, 6.93044844e-1f, 1.0f});
+    return simd::scaleByPow2(q, t);
 }
 
 // log2 x for pow: x = 2^e · m, m ∈ [0.75, 1.5) (one instruction each with AVX-512), then
@@ -102,14 +101,8 @@ LUCERNA_FLATTEN inline F log2ForPow(F x) {
     const F m = simd::mantissaNear1(x);
     const F e = simd::exponentNear1(x);  // exponentOf(x) − exponentOf(m)
     const F f = m - F(1.0f);
-    F p = F(-9.58811295e-2f);
-    p = p * f + F(2.03878627e-1f);
-    p = p * f + F(-2.50628081e-1f);
-    p = p * f + F(2.90097709e-1f);
-    p = p * f + F(-3.60338940e-1f);
-    p = p * f + F(4.80846858e-1f);
-    p = p * f + F(-7.21350626e-1f);
-    p = p * f + F(1.44269525f);
+    const F p = horner(f, {-9.58811295e-2f, 2.03878627e-1f, -2.50628081e-1f, 2.90097709e-1f,
+                           -3.60338940e-1f, 4.80846858e-1f, -7.21350626e-1f, 1.44269525f});
     return f * p + e;
 }
 

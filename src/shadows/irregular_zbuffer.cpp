@@ -420,14 +420,9 @@ void IrregularZBuffer::prepareTriangles(const Scene& scene) {
 
 void IrregularZBuffer::computeMask(const ScreenInputs& frame, int source, std::span<float> out) {
     const CameraSamples& cs = frame.samples;
-    if (out.size() != cs.pixelCount())
-        fail("irregular z-buffer: mask has {} entries for {} pixels", out.size(), cs.pixelCount());
-    if (source < 0 || size_t(source) >= frame.scene.lights.size())
-        fail("irregular z-buffer: light {} does not exist ({} lights)", source,
-             frame.scene.lights.size());
-    if (preparedFor_ != &frame.scene) prepareTriangles(frame.scene);
-    std::fill(out.begin(), out.end(), 1.0f);
     counters_ = {};
+    if (!beginMask("irregular z-buffer", frame, source, out)) return;
+    if (preparedFor_ != &frame.scene) prepareTriangles(frame.scene);
     const shading::PreparedLight light = hardShadowLight(frame.scene.lights[size_t(source)]);
 
     const std::vector<Segment> segments = shadowSegments(cs, light, triangleScale_);

@@ -58,15 +58,10 @@ void PlanarShadows::computeMask(const ScreenInputs& frame, int source, std::span
     stats_ = {};
     const Scene& scene = frame.scene;
     const CameraSamples& samples = frame.samples;
-    if (out.size() != samples.pixelCount())
-        fail("planar shadows: mask has {} values for {} pixels", out.size(), samples.pixelCount());
-    if (source < 0 || size_t(source) >= scene.lights.size())
-        fail("planar shadows: light {} does not exist ({} lights)", source, scene.lights.size());
     if (frame.target.width() != samples.width || frame.target.height() != samples.height)
         fail("planar shadows: target is {}×{}, the samples {}×{}", frame.target.width(),
              frame.target.height(), samples.width, samples.height);
-    std::fill(out.begin(), out.end(), 1.0f);
-    if (samples.pixelCount() == 0) return;
+    if (!beginMask("planar shadows", frame, source, out)) return;
     const Vec4f light = homogeneousPosition(scene.lights[size_t(source)], source, "planar shadows");
     const Vec3f lightXyz{light.x, light.y, light.z};
     const size_t objects = scene.objects.size();
@@ -95,21 +90,12 @@ void PlanarShadows::computeMask(const ScreenInputs& frame, int source, std::span
     const Bounds3f bounds = scene.bounds();
     const float coplanar = 1e-5f * (bounds.empty() ? 1.0f : length(bounds.extent()));
 
-    raster::PassState mark;  // the receiver's visible pixels → 1
-    mark.depthFunc = raster::CompareFunc::LessEqual;
-    mark.depthWrite = false;
-    mark.colorWrite = false;
-    mark.stencil.enabled = true;
-    mark.stencil.func = raster::CompareFunc::Always;
-    mark.stencil.ref = 1;
+    using raster::CompareFunc;
+    // The receiver's visible pixels → 1.
+    auto mark = raster::PassState::stencilOnly(CompareFunc::LessEqual, CompareFunc::Always, 1);
     mark.stencil.front.pass = mark.stencil.back.pass = raster::StencilOp::Replace;
-    raster::PassState darken;  // projected casters: 1 → 2, once per pixel
-    darken.depthFunc = raster::CompareFunc::Always;
-    darken.depthWrite = false;
-    darken.colorWrite = false;
-    darken.stencil.enabled = true;
-    darken.stencil.func = raster::CompareFunc::Equal;
-    darken.stencil.ref = 1;
+    // Projected casters: 1 → 2, once per pixel.
+    auto darken = raster::PassState::stencilOnly(CompareFunc::Always, CompareFunc::Equal, 1);
     darken.stencil.front.pass = darken.stencil.back.pass = raster::StencilOp::IncrementClamp;
 
     for (size_t r = 0; r < objects; ++r) {

@@ -14,6 +14,17 @@
 
 namespace lucerna::shadows {
 
+bool beginMask(const char* technique, const ScreenInputs& frame, int source, std::span<float> out) {
+    if (out.size() != frame.samples.pixelCount())
+        fail("{}: mask has {} values for {} pixels", technique, out.size(),
+             frame.samples.pixelCount());
+    if (source < 0 || size_t(source) >= frame.scene.lights.size())
+        fail("{}: light {} does not exist ({} lights)", technique, source,
+             frame.scene.lights.size());
+    std::fill(out.begin(), out.end(), 1.0f);
+    return !out.empty();
+}
+
 size_t CameraSamples::memoryBytes() const {
     return position.capacity() * sizeof(Vec3f) + normal.capacity() * sizeof(Vec3f) +
            depth.capacity() * sizeof(float) + covered.capacity() * sizeof(uint8_t);

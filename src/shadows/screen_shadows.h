@@ -58,6 +58,11 @@ struct ScreenInputs {
     raster::Framebuffer& target;
 };
 
+// The start of ScreenTechnique::computeMask: throws Error (naming `technique`) unless `out`
+// has one value per sample and `source` is a light of the scene, then sets every value to 1
+// (lit). False when there are no samples (nothing more to do).
+bool beginMask(const char* technique, const ScreenInputs& frame, int source, std::span<float> out);
+
 class ScreenTechnique {
 public:
     virtual ~ScreenTechnique() = default;

@@ -191,12 +191,7 @@ void ShadowVolumes::computeMask(const ScreenInputs& frame, int source, std::span
     stats_ = {};
     const Scene& scene = frame.scene;
     const CameraSamples& samples = frame.samples;
-    if (out.size() != samples.pixelCount())
-        fail("shadow volumes: mask has {} values for {} pixels", out.size(), samples.pixelCount());
-    if (source < 0 || size_t(source) >= scene.lights.size())
-        fail("shadow volumes: light {} does not exist ({} lights)", source, scene.lights.size());
-    std::fill(out.begin(), out.end(), 1.0f);
-    if (samples.pixelCount() == 0) return;
+    if (!beginMask("shadow volumes", frame, source, out)) return;
 
     VolumeLight light;
     light.world = homogeneousPosition(scene.lights[size_t(source)], source, "shadow volumes");
@@ -441,12 +436,8 @@ void ShadowVolumes::drawOccluderDepth(const ScreenInputs& frame) {
 // Step 5: the volumes, z-fail counting in the stencil.
 void ShadowVolumes::countVolumes(const ScreenInputs& frame) {
     Timer volumeTimer;
-    raster::PassState st;
-    st.depthFunc = raster::CompareFunc::Less;
-    st.depthWrite = false;
-    st.colorWrite = false;
-    st.stencil.enabled = true;
-    st.stencil.func = raster::CompareFunc::Always;
+    auto st =
+        raster::PassState::stencilOnly(raster::CompareFunc::Less, raster::CompareFunc::Always, 0);
     st.stencil.front.depthFail = raster::StencilOp::DecrementWrap;
     st.stencil.back.depthFail = raster::StencilOp::IncrementWrap;
     std::vector<raster::DrawCall> draws;
