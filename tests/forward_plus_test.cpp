@@ -179,6 +179,31 @@ TEST(TiledEqualsForward, DemoSceneWithTexturesFogAndEveryPunctualLight) {
     EXPECT_GT(unsaturated(f.image), 0.5f);
 }
 
+// Coplanar triangles tie exactly in depth (the built-in atrium at 640×360 has such a pixel):
+// every pipeline shows the triangle drawn first there, as one pass with depth test Less does,
+// whether the shading pass reads the pre-pass's triangles or rasterizes again with Equal, and
+// with ray-traced shadows (which sample the surface the pixel shows).
+TEST(TiledEqualsForward, ExactDepthTiesShowTheTriangleDrawnFirst) {
+    const Scene scene = makeBuiltinScene("atrium");
+    for (const bool twice : {false, true})
+        for (const ShadowTechnique shadows : {ShadowTechnique::None, ShadowTechnique::RayTraced}) {
+            RenderSettings s = settingsFor(PipelineKind::Forward, 640, 360);
+            s.rasterizeTwice = twice;
+            s.shadows = shadows;
+            const std::string what = std::string("atrium 640x360, ") +
+                                     (twice ? "rasterized twice, " : "pre-pass triangles, ") +
+                                     toString(shadows) + " shadows";
+            expectTiledMatchForward(scene, what, s);
+            // Forward's own depth pre-pass likewise.
+            Renderer r(2);
+            const Frame single = r.render(scene, s);
+            s.forward.depthPrepass = true;
+            const Difference d = compare(single.image, r.render(scene, s).image);
+            EXPECT_LE(d.max, kTolerance)
+                << what << ", forward --depth-prepass: at (" << d.x << ", " << d.y << ")";
+        }
+}
+
 TEST(TiledEqualsForward, AtriumWithSmallLargeAndInfiniteRangeLights) {
     struct Case {
         const char* name;

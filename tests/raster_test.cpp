@@ -319,10 +319,14 @@ TEST(Raster, NativeDepthOnlyBlockMatchesTheGenericBlock) {
                         st.depthWrite = depthWrite;
                         const MaskL active = detail::depthStencil<false>(
                             st, true, coverage, zBlock + zLane, d2, nullptr);
-                        if (record)
-                            simd::store(simd::select(simd::toIntMask(active), IntL(77),
-                                                     simd::load<IntL>(s2)),
-                                        s2);
+                        if (record) {
+                            // Recorded: the passing lanes, under Equal only those that show
+                            // no triangle yet (ties keep the first drawn).
+                            const IntL was = simd::load<IntL>(s2);
+                            auto take = simd::toIntMask(active);
+                            if (func == CompareFunc::Equal) take = take && was < IntL(0);
+                            simd::store(simd::select(take, IntL(77), was), s2);
+                        }
                         ASSERT_EQ(bits, simd::bitsFromMask(active)) << trial << " " << int(func);
                         for (int i = 0; i < simd::kLanes; ++i) {
                             ASSERT_EQ(d1[i], d2[i]) << trial << " lane " << i;
@@ -760,10 +764,11 @@ TEST(Packed, ShadesTheVisibleFragmentsAsDrawnShadingWould) {
     EXPECT_GT(covered, size_t(w * h / 2));
 }
 
-TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
+TEST(Packed, EqualDepthAfterAPrepassKeepsTheFirstDrawnAtTies) {
     // The same triangles drawn twice (two draws): after a depth pre-pass both pass an Equal
-    // test at every pixel, and shading as drawn leaves the second draw's colour; so must the
-    // packed pass. With blending the flag is ignored: an additive pass counts both.
+    // test at every pixel; the packed pass shades the first draw's fragment, the one a single
+    // pass with depth test Less leaves (PassState::packFragments). With blending the flag is
+    // ignored: an additive pass counts both.
     const int w = 160, h = 120;
     ThreadPool pool(2);
     PackedScene s = packedScene(pool, w, h);
@@ -788,7 +793,7 @@ TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
         for (int x = 0; x < w; ++x)
             if (fb.depthAt(x, y) < 1) {
                 ++covered;
-                ASSERT_GE(fb.pixel(x, y).w, 1.0f) << x << ", " << y;  // draw 1's
+                ASSERT_LT(fb.pixel(x, y).w, 1.0f) << x << ", " << y;  // draw 0's
             }
     EXPECT_GT(covered, size_t(w * h / 2));
     EXPECT_EQ(st.fragments, 2 * covered);
@@ -803,20 +808,21 @@ TEST(Packed, EqualDepthAfterAPrepassKeepsTheLastDrawnAtTies) {
 }
 
 TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
-    // prepassVisible (depth test LessEqual) then shadeVisible: the image and fragment count of
-    // a pre-pass and an Equal redraw, shaded as drawn, bit for bit; the scene draws its
-    // triangles twice, so every covered pixel is an exact depth tie the second draw must win.
+    // prepassVisible (depth test Less) then shadeVisible: the image and fragment count of a
+    // pre-pass and a packed Equal redraw, bit for bit; the scene draws draw 1's triangles
+    // twice (the copy is draw 3), so each of their pixels is an exact depth tie the first
+    // draw must win.
     const int w = 250, h = 170;
     ThreadPool pool(2);
     PackedScene s = packedScene(pool, w, h);
     s.draws.push_back({&s.clip, s.draws[1].indices, CullMode::None, 3});
     std::atomic<int> multi{0};
     const PositionProgram<true> program{&s.positions, &s.indices, &multi};
-    PassState lequal;
-    lequal.depthFunc = CompareFunc::LessEqual;
+    const PassState less;
     PassState equal;
     equal.depthFunc = CompareFunc::Equal;
     equal.depthWrite = false;
+    equal.packFragments = true;
     const auto image = [&](const Framebuffer& fb) {
         std::vector<float> v;
         for (int y = 0; y < h; ++y)
@@ -835,11 +841,11 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     Framebuffer twice = fresh();
     Rasterizer r;
     RetainedPass handle;
-    r.drawRetained(pool, s.draws, lequal, DepthOnlyProgram{}, twice, handle);
+    r.drawRetained(pool, s.draws, less, DepthOnlyProgram{}, twice, handle);
     const RasterStats again = r.redraw(pool, handle, s.draws, equal, program, twice);
 
     Framebuffer kept = fresh();
-    const RasterStats pre = r.prepassVisible(pool, s.draws, lequal, kept, handle);
+    const RasterStats pre = r.prepassVisible(pool, s.draws, less, kept, handle);
     EXPECT_GT(r.visibilityBytes(), size_t(w * h * 4) - 1);
     const RasterStats shaded = r.shadeVisible(pool, handle, s.draws, program, kept);
     EXPECT_GT(multi.load(), 500);
@@ -852,7 +858,7 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
         ASSERT_EQ(b[i], a[i]) << "value " << i % 5 << " of pixel " << i / 5;
         if (i % 5 == 4 && a[i] < 1) ++covered;
         if (i % 5 == 3) {
-            ASSERT_GE(std::abs(b[i] - 1.25f), 0.5f) << "draw 1 at a tie, pixel " << i / 5;
+            ASSERT_GE(std::abs(b[i] - 3.25f), 0.5f) << "draw 3 at a tie, pixel " << i / 5;
         }
     }
     // One fragment per covered pixel, whereas the Equal redraw passed both tied ones.
@@ -862,8 +868,8 @@ TEST(Packed, ShadingWhatThePrepassKeptEqualsRasterizingAgain) {
     // A handle outdated by a later pre-pass: a plain redraw (set up again) with the same image.
     Framebuffer scratch = fresh(), viaDraw = fresh();
     RetainedPass outdated, current;
-    r.prepassVisible(pool, s.draws, lequal, scratch, outdated);
-    r.prepassVisible(pool, s.draws, lequal, viaDraw, current);
+    r.prepassVisible(pool, s.draws, less, scratch, outdated);
+    r.prepassVisible(pool, s.draws, less, viaDraw, current);
     EXPECT_GT(r.shadeVisible(pool, outdated, s.draws, program, viaDraw).setupMs, 0.0);
     const std::vector<float> c = image(viaDraw);
     for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(c[i], a[i]) << i;

@@ -339,6 +339,56 @@ TEST(Fog, APlaneInConstantFogMatchesTheFormulaPerPixelAndPerVertex) {
     }
 }
 
+TEST(Fog, OpenGLClampsTheLitColourBeforeFogAndHdrFogDoesNot) {
+    // A white wall lit head-on by a light of colour (1.5, 0.75, 0.25), fog factor 0.5 towards
+    // black: OpenGL clamps the lit colour, then fogs: (0.5, 0.375, 0.125), 8-bit (128, 96, 32).
+    // The HDR default fogs (1.5, 0.75, 0.25) and the clamp tone curve gives (0.75, 0.375, 0.125).
+    Scene scene = emissiveWall(Color3f(0.0f), 8);
+    scene.materials[0].diffuse = Color3f(1.0f);
+    Light light;
+    light.shape = DirectionalLight{{0, 0, -1}};
+    light.setColor({1.5f, 0.75f, 0.25f});
+    scene.lights.push_back(light);
+    scene.fog = {.mode = Fog::Mode::Linear,
+                 .distance = Fog::Distance::Plane,
+                 .color = Color3f(0.0f),
+                 .start = 2.0f,
+                 .end = 10.0f};
+    Renderer r(2);
+    const auto expectEverywhere = [&](const RenderSettings& s, Color3f expected,
+                                      const std::string& what) {
+        const Frame f = r.render(scene, s);
+        for (const Vec4f& p : f.image.pixels()) {
+            ASSERT_NEAR(p.x, expected.x, 1e-5f) << what;
+            ASSERT_NEAR(p.y, expected.y, 1e-5f) << what;
+            ASSERT_NEAR(p.z, expected.z, 1e-5f) << what;
+        }
+    };
+    for (const PipelineKind pipeline : {PipelineKind::Forward, PipelineKind::Deferred,
+                                        PipelineKind::ForwardPlus, PipelineKind::Clustered})
+        for (const ShadingMode mode :
+             {ShadingMode::Phong, ShadingMode::Gouraud, ShadingMode::Flat}) {
+            if (pipeline != PipelineKind::Forward && mode != ShadingMode::Phong) continue;
+            RenderSettings s = small(DebugView::Shaded, 48, 32);
+            s.encoding = Encoding::Linear;
+            s.pipeline = pipeline;
+            s.shading = mode;
+            const std::string what = std::string(toString(pipeline)) + " " + toString(mode);
+            expectEverywhere(s, {0.75f, 0.375f, 0.125f}, what + ", HDR fog");
+            s.clampBeforeFog = true;
+            expectEverywhere(s, {0.5f, 0.375f, 0.125f}, what + ", clamped before fog");
+        }
+    RenderSettings gl = small(DebugView::Shaded, 48, 32);
+    applyPreset(Preset::OpenGL, gl);
+    expectEverywhere(gl, {0.5f, 0.375f, 0.125f}, "--preset opengl");
+    // Rounded to 8 bits as OpenGL's framebuffer stores it.
+    const std::vector<uint8_t> bytes = encode8(r.render(scene, gl).image, Encoding::Linear);
+    ASSERT_GE(bytes.size(), 4u);
+    EXPECT_EQ(bytes[0], 128);
+    EXPECT_EQ(bytes[1], 96);
+    EXPECT_EQ(bytes[2], 32);
+}
+
 TEST(ToneMapping, ExposureAndCurvesApplyToTheShadedView) {
     Scene scene = emissiveWall({0.2f, 1.0f, 3.0f}, 1);
     Renderer r(1);

@@ -456,8 +456,7 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
                                                  : Vec3L{zero, zero, zero};
                     Vec3L c = addLightRuns(loadVec3(t.cr, t.cg, t.cb, offset, covered), tl, maxGap,
                                            s, ctx, p, ng, covered, px, py, width, height);
-                    if (fogged)
-                        c = shading::applyFog(ctx.fogFactor(p), c, broadcastL(ctx.fog.color));
+                    if (fogged) c = ctx.withFog(ctx.fogFactor(p), c);
                     storeMasked(t.cr + offset, c.x, covered);
                     storeMasked(t.cg + offset, c.y, covered);
                     storeMasked(t.cb + offset, c.z, covered);

@@ -92,11 +92,13 @@ struct FrameContext {
 // default it also keeps, per pixel, the triangle its depth came from, and the shading pass
 // shades those (Rasterizer::prepassVisible, shadeVisible: no second walk over the triangles);
 // with RenderSettings::rasterizeTwice the shading pass rasterizes the objects again with depth
-// test Equal, as a GPU runs Forward+. The same image either way: the pre-pass tests LessEqual,
-// so at exact depth ties it keeps the last drawn fragment, the one Equal leaves.
+// test Equal, as a GPU runs Forward+. The same image either way, and the same as forward and
+// deferred shading's single pass with depth test Less: at exact depth ties (coplanar triangles)
+// the pre-pass keeps the first drawn fragment, and so does the packed Equal pass
+// (PassState::packFragments).
 inline raster::PassState prepassState() {
     raster::PassState s;
-    s.depthFunc = raster::CompareFunc::LessEqual;
+    s.depthFunc = raster::CompareFunc::Less;
     return s;
 }
 inline raster::RetainedPass depthPrepass(FrameContext& frame, const std::string& name,

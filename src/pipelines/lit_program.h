@@ -56,6 +56,7 @@ struct ShadingContext {
     Vec3f towardsViewer{0, 0, 1};  // orthographic: −(view direction)
     Fog fog;                       // the scene's, with the settings' distance override
     bool vertexFog = true;         // Gouraud: fog per vertex (false: per fragment, OpenGL preset)
+    bool clampBeforeFog = false;   // saturate the lit colour before fog blends it (OpenGL)
     Mat4f viewFromWorld;
     DebugView view = DebugView::Shaded;  // Shaded, a term view or Albedo
     TermSelection terms;                 // termsOf(view)
@@ -76,6 +77,14 @@ struct ShadingContext {
         F vy = p.x * m(1, 0) + p.y * m(1, 1) + p.z * m(1, 2) + m(1, 3);
         F vz = p.x * m(2, 0) + p.y * m(2, 1) + p.z * m(2, 2) + m(2, 3);
         return shading::fogFactor(fog, shading::fogDistance(fog, vx, vy, vz));
+    }
+    // Colours c blended with the fog by factor f: saturated first under clampBeforeFog (what
+    // OpenGL computes: the colour sum is clamped before fog, GL 2.1 §2.14.6 and §3.10),
+    // otherwise the HDR colour, which the tone curve maps afterwards.
+    template <class F>
+    shading::Vec3T<F> withFog(const F& f, shading::Vec3T<F> c) const {
+        if (clampBeforeFog) c = {simd::clamp01(c.x), simd::clamp01(c.y), simd::clamp01(c.z)};
+        return shading::applyFog(f, c, shading::broadcast<F>(fog.color));
     }
     // The selected sums of the equation.
     template <class F>
@@ -231,8 +240,7 @@ struct LitProgram {
         c = zero +
             ctx->selected(shading::ShadeTerms<FloatL>{select(f.active, ambient, zero), zero, zero,
                                                       select(f.active, emission, zero)});
-        if (ctx->fogged())
-            c = shading::applyFog(ctx->fogFactor(p), c, broadcast<FloatL>(ctx->fog.color));
+        if (ctx->fogged()) c = ctx->withFog(ctx->fogFactor(p), c);
     }
     // The surface point of each lane at its interpolated position p: the interpolated normal,
     // the material, its maps.
@@ -335,7 +343,7 @@ struct LitProgram {
                     fog = ctx->fogFactor(view.attribute(f, data.positions));
             }
         }
-        if (ctx->fogged()) c = shading::applyFog(fog, c, broadcast<FloatL>(ctx->fog.color));
+        if (ctx->fogged()) c = ctx->withFog(fog, c);
         out = {c.x, c.y, c.z, alpha};
     }
 };

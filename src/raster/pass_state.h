@@ -51,7 +51,10 @@ struct PassState {
     // then those fragments alone are shaded, block by block, the lanes of several triangles
     // of one draw in one call of the program where it accepts them (FragmentProgram::packs).
     // The result is that of shading as drawn whenever the last passing fragment alone decides
-    // a pixel: no blending (the flag is ignored with blending). Meant for passes that shade
+    // a pixel: no blending (the flag is ignored with blending). One exception, at exact depth
+    // ties under depth test Equal: the first fragment drawn is shaded, not the last, so that a
+    // pre-pass with Less followed by an Equal pass shows what one pass with Less shows (the
+    // triangle drawn first), as forward and deferred shading do. Meant for passes that shade
     // each pixel once anyway — after a depth pre-pass, with depth test Equal — whose small
     // triangles would otherwise leave most of each 16-lane pack empty (GPUs pack the quads of
     // several triangles into one warp for the same reason).

@@ -235,7 +235,10 @@ struct NativeLanes {
         if (depthWrite) simd::store(simd::select(pass, z, old), d);
         if (shown) {
             int32_t* s = shown + kPartLanes * h;
-            simd::store(simd::select(simd::toIntMask(pass), IntH(ref), simd::load<IntH>(s)), s);
+            const IntH was = simd::load<IntH>(s);
+            auto take = simd::toIntMask(pass);
+            if (func == CompareFunc::Equal) take = take && was < IntH(0);  // ties: the first
+            simd::store(simd::select(take, IntH(ref), was), s);
         }
         bits |= simd::bitsFromMask(pass) << (kPartLanes * h);
     }
@@ -265,7 +268,8 @@ struct NativeLanes {
 }
 
 // The first half of a packed pass (rasterizeTilePacked): a walk that shades nothing but
-// records, per pixel, the triangle of the last fragment to pass.
+// records, per pixel, the triangle of the last fragment to pass; under depth test Equal, of the
+// first (PassState::packFragments).
 struct VisibilityRecorder {
     static constexpr bool kShades = false;
     static constexpr bool kRecords = true;
@@ -426,9 +430,10 @@ inline size_t walkBlocks(const TriangleInTile& tt, const PassState& state, const
             if constexpr (kRecords<P>) {
                 // Packed pass: the lanes now show this triangle.
                 int32_t* shown = program.shown + offset;
-                simd::store(simd::select(simd::toIntMask(active), IntL(program.ref),
-                                         simd::load<IntL>(shown)),
-                            shown);
+                const IntL was = simd::load<IntL>(shown);
+                auto take = simd::toIntMask(active);
+                if (st.depthFunc == CompareFunc::Equal) take = take && was < IntL(0);
+                simd::store(simd::select(take, IntL(program.ref), was), shown);
             }
             if constexpr (P::kShades) {
                 if (simd::none(active)) continue;

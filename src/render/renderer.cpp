@@ -69,6 +69,7 @@ pipelines::ShadingContext shadingContext(const Scene& scene, const RenderSetting
     ctx.towardsViewer = normalize(camera.eye - camera.target);
     ctx.fog = settings.fog.appliedTo(scene.fog);
     ctx.vertexFog = settings.vertexFog;
+    ctx.clampBeforeFog = settings.clampBeforeFog;
     ctx.viewFromWorld = camera.viewFromWorld();
     ctx.view = settings.view;
     ctx.terms = pipelines::termsOf(settings.view);

@@ -72,14 +72,15 @@ void applyPreset(Preset preset, RenderSettings& settings) {
         case Preset::OpenGL:
             // OpenGL 2.1 fixed function (docs/techniques/opengl-preset.md): GL_SMOOTH is GL's
             // default shade model; the halfway vector (§2.14.1); the provoking vertex of
-            // GL_FLAT (§2.14.7); colours clamped after lighting (§2.14.6); fog per fragment
-            // from |z_eye| (§3.10); no sRGB, no tone curve beyond the framebuffer's clamp.
+            // GL_FLAT (§2.14.7); colours clamped after lighting and before fog (§2.14.6); fog per
+            // fragment from |z_eye| (§3.10); no sRGB, no tone curve beyond the framebuffer's clamp.
             settings.pipeline = PipelineKind::Forward;  // the one that lights vertices
             settings.shading = ShadingMode::Gouraud;
             settings.specular = SpecularModel::Blinn;
             settings.flatPoint = FlatPoint::LastVertex;
             settings.clampVertexColors = true;
             settings.vertexFog = false;
+            settings.clampBeforeFog = true;
             settings.fog.distance = Fog::Distance::Plane;
             settings.encoding = Encoding::Linear;
             settings.toneMap = ToneMap::Clamp;

@@ -182,6 +182,10 @@ struct RenderSettings {
     // interpolated eye distance, GL 2.1 §3.10's reference (what Mesa computes). Phong and flat
     // always evaluate fog per fragment.
     bool vertexFog = true;
+    // Saturate the lit colour to [0, 1] before fog blends it, as OpenGL does (its colour sum is
+    // clamped before fog: GL 2.1 §2.14.6, §3.10). Off: fog blends the HDR colour and the tone
+    // curve maps the result, so a highlight brighter than 1 stays brighter under fog.
+    bool clampBeforeFog = false;
     float exposure = 0.0f;  // EV stops: colours are scaled by 2^exposure
     FogOverrides fog;       // over the scene's fog
     Encoding encoding = Encoding::Srgb;

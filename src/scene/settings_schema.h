@@ -136,6 +136,11 @@ void visitSettings(Settings& s, Visit&& visit) {
                               "per fragment, as Mesa computes it)",
                       .applies = [](R r) { return r.shading == ShadingMode::Gouraud; }},
           s.vertexFog);
+    visit(SettingSpec{.key = "clamp_before_fog",
+                      .flag = "--clamp-before-fog",
+                      .help = "saturate the lit colour before fog blends it, as OpenGL does (off: "
+                              "fog blends the HDR colour)"},
+          s.clampBeforeFog);
     visit(SettingSpec{.key = "view",
                       .flag = "--view",
                       .help = "what the image shows: the lit image, one term of the "
