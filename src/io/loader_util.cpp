@@ -5,8 +5,10 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <system_error>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -18,23 +20,81 @@ namespace lucerna::loader {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// "is not a regular file (FIFO)" and the like for a stat mode that is no regular file.
+std::string fileTypeProblem(mode_t mode) {
+    if (S_ISDIR(mode)) return "is a directory, expected a file";
+    const char* kind = S_ISFIFO(mode)   ? "FIFO"
+                       : S_ISCHR(mode)  ? "character device"
+                       : S_ISBLK(mode)  ? "block device"
+                       : S_ISSOCK(mode) ? "socket"
+                                        : "special file";
+    return fmt::format("is not a regular file ({})", kind);
+}
+
+std::string errnoProblem(int error) {
+    switch (error) {
+        case ENOENT:
+        case ENOTDIR:
+            return "file not found";
+        case ELOOP:
+            return "symlink loop (too many levels of symbolic links)";
+        case EACCES:
+        case EPERM:
+            return "permission denied";
+        case ENAMETOOLONG:
+            return "file name too long";
+        default:
+            return std::strerror(error);
+    }
+}
+
+// Closes a file descriptor on every path out.
+struct FileDescriptor {
+    int fd = -1;
+    ~FileDescriptor() {
+        if (fd >= 0) ::close(fd);
+    }
+};
+
+}  // namespace
+
+std::string fileProblem(const std::string& path) {
+    if (path.empty()) return "file not found (empty path)";
+    struct stat info {};
+    if (::stat(path.c_str(), &info) != 0) return errnoProblem(errno);
+    if (!S_ISREG(info.st_mode)) return fileTypeProblem(info.st_mode);
+    if (::access(path.c_str(), R_OK) != 0) return errnoProblem(errno);
+    return {};
+}
+
+bool isRegularFile(const std::string& path) {
+    struct stat info {};
+    return !path.empty() && ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
+}
+
 std::string readWholeFile(const std::string& path, size_t maxBytes) {
-    std::error_code ec;
-    const fs::file_status status = fs::status(path, ec);
-    if (ec || !fs::exists(status)) fail("{}: file not found", path);
-    if (fs::is_directory(status)) fail("{}: is a directory, expected a file", path);
-    // A FIFO or device would block or never end.
-    if (!fs::is_regular_file(status)) fail("{}: is not a regular file", path);
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail("{}: cannot open: {}", path, std::strerror(errno));
-    in.seekg(0, std::ios::end);
-    const std::streamoff size = in.tellg();
-    if (size < 0) fail("{}: cannot determine the file size", path);
-    if (size_t(size) > maxBytes)
-        fail("{}: file is {} bytes, more than the {} bytes accepted", path, size, maxBytes);
-    in.seekg(0, std::ios::beg);
-    std::string bytes(size_t(size), '\0');
-    if (size > 0 && !in.read(bytes.data(), size)) fail("{}: read error", path);
+    if (path.empty()) fail("(empty path): file not found");
+    // O_NONBLOCK: opening a FIFO with no writer returns at once instead of waiting for one;
+    // fstat then refuses it (and anything else that is not a regular file) before a read.
+    FileDescriptor file{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)};
+    if (file.fd < 0) fail("{}: {}", path, errnoProblem(errno));
+    struct stat info {};
+    if (::fstat(file.fd, &info) != 0) fail("{}: cannot stat: {}", path, std::strerror(errno));
+    if (!S_ISREG(info.st_mode)) fail("{}: {}", path, fileTypeProblem(info.st_mode));
+    if (info.st_size < 0) fail("{}: cannot determine the file size", path);
+    if (uint64_t(info.st_size) > maxBytes)
+        fail("{}: file is {} bytes, more than the {} bytes accepted", path, info.st_size, maxBytes);
+    std::string bytes(size_t(info.st_size), '\0');
+    size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::read(file.fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+        if (n < 0) fail("{}: read error: {}", path, std::strerror(errno));
+        if (n == 0) fail("{}: read error: the file shrank while it was read", path);
+        done += size_t(n);
+    }
     return bytes;
 }
 
@@ -53,11 +113,6 @@ std::string resolveBeside(const std::string& base, const std::string& relative) 
     const fs::path rel(relative);
     if (rel.is_absolute()) return rel.lexically_normal().string();
     return (fs::path(base).parent_path() / rel).lexically_normal().string();
-}
-
-bool isRegularFile(const std::string& path) {
-    std::error_code ec;
-    return fs::is_regular_file(path, ec);
 }
 
 int findTexture(const Scene& scene, const std::string& key, bool srgb) {

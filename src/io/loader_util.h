@@ -25,8 +25,10 @@ using lucerna::Range;
 // The accepted mesh file extensions, for messages.
 inline constexpr const char* kMeshExtensions = ".obj, .gltf or .glb";
 
-// The whole file as bytes. Throws Error naming the file for a missing, unreadable or
-// directory path, or one larger than `maxBytes` (hostile input must not exhaust memory).
+// The whole file as bytes. Throws Error "PATH: REASON" with fileProblem's reason for anything
+// but a readable regular file, or for one larger than `maxBytes` (hostile input must not
+// exhaust memory). Never blocks on a FIFO: the file is opened non-blocking and checked with
+// fstat before the first read. Cost: one stat, one open, reads of the file's size.
 std::string readWholeFile(const std::string& path, size_t maxBytes = size_t(2) << 30);
 
 // The extension with its dot, lower case ("model.GLB" → ".glb"); empty when there is none.
@@ -36,6 +38,12 @@ std::string fileStem(const std::string& path);
 // `relative` resolved against the folder of the file `base` (an absolute `relative` stays as
 // it is), lexically normalised.
 std::string resolveBeside(const std::string& base, const std::string& relative);
+// Why `path` cannot be read as a file, for messages: "not found", "is a directory, expected a
+// file", "is not a regular file (FIFO)" (or character device, block device, socket),
+// "symlink loop", "permission denied", or the system's reason; empty for a regular file this
+// process may read. Never opens the file (stat and access only), so never blocks.
+std::string fileProblem(const std::string& path);
+// Whether `path` is (or links to) a regular file; fileProblem says why not.
 bool isRegularFile(const std::string& path);
 
 // Index of the texture loaded from `path` (readImage) with the given colour encoding, loading
