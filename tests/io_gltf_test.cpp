@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "io/scene_loader.h"
 #include "support/golden.h"
+#include "support/test_gltf.h"
 #include "support/test_util.h"
 
 namespace lucerna {
@@ -28,6 +29,7 @@ using ::testing::HasSubstr;
 using Json = nlohmann::json;
 
 using test::errorOf;
+using test::TestGltf;
 
 // Writes `bytes` to the test output folder and returns the path.
 std::string writeFile(const std::string& name, const std::string& bytes) {
@@ -40,89 +42,6 @@ std::string readFile(const std::string& path) {
     s << in.rdbuf();
     return s.str();
 }
-
-std::string base64(const std::string& bytes) {
-    static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    size_t i = 0;
-    for (; i + 2 < bytes.size(); i += 3) {
-        const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 |
-                           uint32_t(uint8_t(bytes[i + 1])) << 8 | uint8_t(bytes[i + 2]);
-        for (int s = 18; s >= 0; s -= 6) out += kDigits[(v >> s) & 63];
-    }
-    if (i + 1 == bytes.size()) {
-        const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
-        out += kDigits[(v >> 18) & 63];
-        out += kDigits[(v >> 12) & 63];
-        out += "==";
-    } else if (i + 2 == bytes.size()) {
-        const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | uint32_t(uint8_t(bytes[i + 1])) << 8;
-        out += kDigits[(v >> 18) & 63];
-        out += kDigits[(v >> 12) & 63];
-        out += kDigits[(v >> 6) & 63];
-        out += '=';
-    }
-    return out;
-}
-
-template <class T>
-void append(std::string& bin, const T& value) {
-    bin.append(reinterpret_cast<const char*>(&value), sizeof value);
-}
-
-// A one-triangle glTF (positions and uint16 indices, no normals) that tests edit before
-// writing it as .gltf (buffer as a base64 data URI) or .glb (buffer in the BIN chunk).
-struct TestGltf {
-    Json doc;
-    std::string bin;
-
-    static TestGltf triangle(float x1 = 1.0f, uint16_t lastIndex = 2) {
-        TestGltf g;
-        for (float v : {0.0f, 0.0f, 0.0f, x1, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}) append(g.bin, v);
-        for (uint16_t i : {uint16_t(0), uint16_t(1), lastIndex}) append(g.bin, i);
-        g.bin.append(2, '\0');
-        g.doc = Json::parse(R"({
-          "asset": {"version": "2.0"},
-          "scene": 0, "scenes": [{"nodes": [0]}],
-          "nodes": [{"name": "n", "mesh": 0}],
-          "meshes": [{"name": "m", "primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-          "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
-            {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}],
-          "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
-                          {"buffer": 0, "byteOffset": 36, "byteLength": 6}]
-        })");
-        return g;
-    }
-
-    std::string gltf() const {
-        Json d = doc;
-        d["buffers"] =
-            Json::array({{{"byteLength", bin.size()},
-                          {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
-        return d.dump(1);
-    }
-
-    std::string glb() const {
-        Json d = doc;
-        d["buffers"] = Json::array({{{"byteLength", bin.size()}}});
-        std::string json = d.dump();
-        json.resize((json.size() + 3) & ~size_t(3), ' ');
-        std::string body = bin;
-        body.resize((body.size() + 3) & ~size_t(3), '\0');
-        std::string out;
-        append(out, uint32_t(0x46546C67));
-        append(out, uint32_t(2));
-        append(out, uint32_t(12 + 8 + json.size() + 8 + body.size()));
-        append(out, uint32_t(json.size()));
-        append(out, uint32_t(0x4E4F534A));
-        out += json;
-        append(out, uint32_t(body.size()));
-        append(out, uint32_t(0x004E4942));
-        out += body;
-        return out;
-    }
-};
 
 std::string loadError(const std::string& name, const std::string& bytes) {
     const std::string path = writeFile(name, bytes);
@@ -339,14 +258,16 @@ TEST(GltfLoader, OutOfRangeReferencesAreErrors) {
     EXPECT_THAT(msg, HasSubstr("accessor.gltf: meshes[0] ('m') primitive 0 POSITION: accessor 7 "
                                "does not exist (the file has 2)"));
     msg = loadError("view.gltf", variant([](Json& d) { d["accessors"][0]["bufferView"] = 9; }));
-    EXPECT_THAT(msg, HasSubstr("view.gltf: meshes[0] ('m') primitive 0 POSITION (accessors[0]): "
-                               "bufferView 9 does not exist"));
+    EXPECT_THAT(msg, HasSubstr("view.gltf: meshes[0] ('m') primitive 0 POSITION: "
+                               "accessors[0].bufferView: bufferView 9 does not exist"));
     msg = loadError("count.gltf", variant([](Json& d) { d["accessors"][0]["count"] = 1000; }));
     EXPECT_THAT(msg, HasSubstr("count.gltf:"));
     EXPECT_THAT(msg, HasSubstr("1000 elements at offset 0 need 12000 bytes, bufferViews[0] has "
                                "36"));
     msg = loadError("offset.gltf", variant([](Json& d) { d["accessors"][1]["byteOffset"] = 4; }));
-    EXPECT_THAT(msg, HasSubstr("offset.gltf: meshes[0] ('m') primitive 0 indices (accessors[1])"));
+    EXPECT_THAT(msg, HasSubstr("offset.gltf: meshes[0] ('m') primitive 0 indices: "
+                               "accessors[1].count: 3 elements at offset 4 need 10 bytes, "
+                               "bufferViews[1] has 6"));
     msg = loadError("buffer.gltf",
                     variant([](Json& d) { d["bufferViews"][1]["byteLength"] = 4000; }));
     EXPECT_THAT(msg, HasSubstr("buffer.gltf: bufferViews[1] (bytes 36 to 4036) runs past the end "
@@ -371,7 +292,9 @@ TEST(GltfLoader, OutOfRangeReferencesAreErrors) {
                     }));
     EXPECT_THAT(msg, HasSubstr("light.gltf: nodes[0] refers to light 4, the file has 0"));
     msg = loadError("matrix.gltf", variant([](Json& d) { d["nodes"][0]["matrix"] = {1, 0, 0}; }));
-    EXPECT_THAT(msg, HasSubstr("matrix.gltf: nodes[0]: matrix has 3 elements, expected 16"));
+    EXPECT_THAT(
+        msg,
+        HasSubstr("matrix.gltf: nodes[0].matrix: has 3 elements, expected an array of 16 numbers"));
     msg = loadError("scene.gltf", variant([](Json& d) { d["scene"] = 4; }));
     EXPECT_THAT(msg, HasSubstr("scene.gltf:"));
     msg = loadError(

@@ -10,7 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/image.h"
@@ -30,6 +32,26 @@ struct GltfFile {
 // 128 levels, tinygltf's errors, an asset version other than 2.x, a required extension this
 // loader does not support, and a buffer view that runs past its buffer.
 GltfFile readGltfFile(const std::string& path, std::vector<std::string>* warnings);
+
+// The bytes of `count` elements of `elementSize` bytes, `stride` apart (0: the view's
+// byteStride, or elementSize when it has none), that start `byteOffset` bytes into
+// bufferViews[view]; the pointer is formed only after checking, with overflow-checked
+// arithmetic, that the view exists, that the stride holds an element and that the last element
+// ends inside the view (readGltfFile checked every view against its buffer). `owner` is the
+// JSON path of the object holding the offset ("accessors[3]", "accessors[3].sparse.values");
+// the Error, prefixed with `where`, names `owner.bufferView`, `owner.byteOffset` or
+// `owner.count`, or the view's byteStride, with the sizes.
+struct ViewBytes {
+    const unsigned char* data;
+    uint64_t stride;
+};
+ViewBytes bufferViewBytes(const tinygltf::Model& model, int64_t view, uint64_t byteOffset,
+                          uint64_t count, uint64_t elementSize, uint64_t stride,
+                          const std::string& where, const std::string& owner);
+
+// `text` with every data URI in it cut to its header and four characters of data, with its
+// length: "data:image/png;base64,iVBO… (5000 characters)", for messages.
+std::string abbreviateDataUris(std::string_view text);
 
 // Decodes images[source] of `file` (read from `path`) with image_io, as sRGB or linear: a
 // base64 data URI, a file beside the glTF (percent-encoded URI), or a buffer view. Throws

@@ -85,19 +85,23 @@ private:
         bool normalized = false;
     };
 
+    // accessors[index] as a View of `type` with one of `componentTypes`. Every byte range
+    // (the accessor's, its sparse indices' and values') is checked by loader::bufferViewBytes
+    // before a pointer is formed; a sparse accessor is applied to a copy, kept in sparse_.
     View view(int index, const std::string& what, int type, std::span<const int> componentTypes) {
         if (index < 0 || size_t(index) >= model_.accessors.size())
             fail("{}: {}: accessor {} does not exist (the file has {})", path_, what, index,
                  model_.accessors.size());
         const tinygltf::Accessor& a = model_.accessors[size_t(index)];
-        const std::string name = fmt::format("{} (accessors[{}])", what, index);
-        if (a.sparse.isSparse) fail("{}: {}: sparse accessors are not supported", path_, name);
+        const std::string owner = fmt::format("accessors[{}]", index);
+        const std::string name = fmt::format("{} ({})", what, owner);
         if (a.type != type)
             fail("{}: {}: has type {}, expected {}", path_, name, a.type,
                  type == TINYGLTF_TYPE_SCALAR ? "SCALAR" : fmt::format("VEC{}", type));
         if (std::find(componentTypes.begin(), componentTypes.end(), a.componentType) ==
             componentTypes.end())
             fail("{}: {}: component type {} is not allowed here", path_, name, a.componentType);
+        const std::string where = fmt::format("{}: {}", path_, what);  // the paths name owner
         View v;
         v.componentType = a.componentType;
         v.components = tinygltf::GetNumComponentsInType(uint32_t(a.type));
@@ -107,28 +111,61 @@ private:
             size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) *
             size_t(v.components);
         if (a.bufferView < 0) {
+            // glTF 2.0: an accessor without a bufferView reads as zeros (or its sparse values)
             if (a.count > (size_t(1) << 24))
-                fail("{}: {}: {} elements without a bufferView is implausible", path_, name,
-                     a.count);
-            return v;  // glTF 2.0: an accessor without a bufferView reads as zeros
+                fail("{}: {} elements without a bufferView is implausible", where, a.count);
+        } else {
+            const loader::ViewBytes bytes = loader::bufferViewBytes(
+                model_, a.bufferView, a.byteOffset, a.count, elementSize, 0, where, owner);
+            v.data = bytes.data;
+            v.stride = bytes.stride;
         }
-        if (size_t(a.bufferView) >= model_.bufferViews.size())
-            fail("{}: {}: bufferView {} does not exist (the file has {})", path_, name,
-                 a.bufferView, model_.bufferViews.size());
-        const tinygltf::BufferView& bv = model_.bufferViews[size_t(a.bufferView)];
-        v.stride = bv.byteStride ? bv.byteStride : elementSize;
-        if (v.stride < elementSize)
-            fail("{}: {}: byteStride {} is smaller than an element ({} bytes)", path_, name,
-                 bv.byteStride, elementSize);
-        if (a.count > 0) {
-            const uint64_t need =
-                uint64_t(a.byteOffset) + uint64_t(v.stride) * (a.count - 1) + elementSize;
-            if (a.count > bv.byteLength || need > bv.byteLength)
-                fail("{}: {}: {} elements at offset {} need {} bytes, bufferViews[{}] has {}",
-                     path_, name, a.count, a.byteOffset, need, a.bufferView, bv.byteLength);
-        }
-        v.data = model_.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset + a.byteOffset;
+        if (a.sparse.isSparse) applySparse(a, v, elementSize, where, owner);
         return v;
+    }
+
+    // Replaces v by a copy of its elements with the sparse accessor's values substituted.
+    void applySparse(const tinygltf::Accessor& a, View& v, size_t elementSize,
+                     const std::string& where, const std::string& owner) {
+        const auto& sparse = a.sparse;
+        const std::string path = owner + ".sparse";
+        if (sparse.count < 1 || size_t(sparse.count) > a.count)
+            fail("{}: {}.count is {}, expected 1..{} (the accessor's count)", where, path,
+                 sparse.count, a.count);
+        if (sparse.indices.byteOffset < 0 || sparse.values.byteOffset < 0)
+            fail("{}: {}: a byteOffset is negative", where, path);
+        if (std::find(std::begin(kIndexTypes), std::end(kIndexTypes),
+                      sparse.indices.componentType) == std::end(kIndexTypes))
+            fail("{}: {}.indices.componentType {} is not an unsigned integer type", where, path,
+                 sparse.indices.componentType);
+        const size_t count = size_t(sparse.count);
+        View indices;
+        indices.componentType = sparse.indices.componentType;
+        indices.count = count;
+        indices.stride = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(indices.componentType)));
+        indices.data = loader::bufferViewBytes(
+                           model_, sparse.indices.bufferView, uint64_t(sparse.indices.byteOffset),
+                           count, indices.stride, indices.stride, where, path + ".indices")
+                           .data;
+        const unsigned char* values =
+            loader::bufferViewBytes(model_, sparse.values.bufferView,
+                                    uint64_t(sparse.values.byteOffset), count, elementSize,
+                                    elementSize, where, path + ".values")
+                .data;
+        std::vector<unsigned char>& copy = sparse_.emplace_back(a.count * elementSize, 0);
+        if (v.data)
+            for (size_t i = 0; i < a.count; ++i)
+                std::memcpy(copy.data() + i * elementSize, v.data + i * v.stride, elementSize);
+        for (size_t k = 0; k < count; ++k) {
+            const uint32_t i = index(indices, k);
+            if (i >= a.count)
+                fail("{}: {}.indices: element {} is {}, the accessor has {} elements", where, path,
+                     k, i, a.count);
+            std::memcpy(copy.data() + size_t(i) * elementSize, values + k * elementSize,
+                        elementSize);
+        }
+        v.data = copy.data();
+        v.stride = elementSize;
     }
 
     static float component(const View& v, size_t element, int c) {
@@ -655,6 +692,7 @@ private:
     const tinygltf::Model& model_ = file_.model;
     std::map<int, std::vector<Part>> meshes_;
     std::map<int, int> materials_;
+    std::vector<std::vector<unsigned char>> sparse_;  // sparse accessors applied to copies
     int defaultMaterial_ = -1;
     std::vector<int> added_;
 };
