@@ -78,8 +78,11 @@ TEST(FileReader, FifoIsRefusedWithoutBlocking) {
     EXPECT_EQ(loader::fileProblem(fifo), "is not a regular file (FIFO)");
     auto reading = std::async(std::launch::async, [&] { return readError(fifo); });
     if (reading.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
-        const int writer = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // releases the reader
-        if (writer >= 0) ::close(writer);
+        // Release every open that blocks (a reader may open the FIFO more than once).
+        while (reading.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+            const int writer = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+            if (writer >= 0) ::close(writer);
+        }
         FAIL() << "readWholeFile blocked on a FIFO";
     }
     EXPECT_THAT(reading.get(), HasSubstr("pipe.obj: is not a regular file (FIFO)"));

@@ -328,17 +328,17 @@ TEST(GltfLoader, BadIndicesAndValuesAreErrors) {
 
 TEST(GltfLoader, NonTriangleModesAreSkippedWithAWarning) {
     TestGltf g = TestGltf::triangle();
-    g.doc["meshes"][0]["primitives"][0]["mode"] = 5;  // TRIANGLE_STRIP
-    const std::string path = writeFile("strip.gltf", g.gltf());
+    g.doc["meshes"][0]["primitives"][0]["mode"] = 3;  // LINE_STRIP
+    const std::string path = writeFile("linestrip.gltf", g.gltf());
     Scene scene;
     std::vector<std::string> warnings;
     EXPECT_TRUE(loadGltfInto(scene, path, Mat4f::identity(), &warnings).empty());
     ASSERT_EQ(warnings.size(), 1u);
-    EXPECT_THAT(warnings[0], HasSubstr("strip.gltf: meshes[0] ('m') primitive 0: mode 5 "
-                                       "(TRIANGLE_STRIP) is not TRIANGLES, skipped"));
+    EXPECT_THAT(warnings[0], HasSubstr("linestrip.gltf: meshes[0] ('m') primitive 0: mode 3 "
+                                       "(LINE_STRIP) draws no triangles, skipped"));
     // As a whole scene there is then nothing to render.
     EXPECT_THAT(errorOf([&] { loadMeshFileScene(path); }),
-                HasSubstr("strip.gltf: contains no triangles"));
+                HasSubstr("linestrip.gltf: contains no triangles"));
 }
 
 }  // namespace

@@ -376,6 +376,7 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "lucerna: {}\n", e.what());
         return kUsageError;
     } catch (const Error& e) {
+        for (const std::string& w : e.warnings) fmt::print(stderr, "warning: {}\n", w);
         fmt::print(stderr, "lucerna: error: {}\n", e.what());
         return kRuntimeError;
     } catch (const std::exception& e) {

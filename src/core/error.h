@@ -7,12 +7,17 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace lucerna {
 
 class Error : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
+
+    // Warnings collected before the failure (a loader's skipped elements, ...), oldest first,
+    // for the caller to print before the message: they may explain it.
+    std::vector<std::string> warnings;
 };
 
 // throw Error(fmt::format(...)) in one call.

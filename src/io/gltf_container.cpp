@@ -3,9 +3,14 @@
 // - a GLB's header and chunks are checked here (tinygltf 2.7 lets a BIN chunk run 8 bytes past
 //   the declared length), and the JSON is parsed once with nlohmann::json for a line:column
 //   syntax error and a nesting limit (tinygltf converts `extras` recursively);
+// - SchemaCheck checks the types of the properties read on that JSON (tinygltf skips a value
+//   of the wrong type silently), naming their JSON paths;
 // - the `images` array is taken out of the JSON: tinygltf would decode bufferView images
 //   without checking the view against its buffer, and with its own decoder. Images are
-//   decoded by decodeGltfImage, on use, with image_io's decodeImage / readImage;
+//   decoded by decodeGltfImage, on use, with image_io's decodeImage on bytes read by
+//   readWholeFile or checked by bufferViewBytes;
+// - tinygltf's file callbacks are ExternalBuffers': external buffers resolved beside the glTF
+//   and read by readWholeFile;
 // - a KHR_lights_punctual spot light without its optional `spot` object gets an empty one
 //   (tinygltf 2.7 rejects the whole file otherwise), i.e. the defaults inner 0, outer pi/4.
 // After it: every buffer view must lie inside its buffer (accessors are checked on use, by the
@@ -267,7 +272,7 @@ public:
         each(doc, "", "accessors", [&](const Json& o, const std::string& p) { accessor(o, p); });
         each(doc, "", "bufferViews", [&](const Json& o, const std::string& p) {
             index(o, p, "buffer", true);
-            index(o, p, "byteOffset");
+            index(o, p, "byteOffset", false, kSizeIndex);
             integer(o, p, "byteLength", 1, kMaxInteger, true);
             integer(o, p, "byteStride", 4, 252);
         });
@@ -358,10 +363,23 @@ private:
         bad(join(path, key), fmt::format("an integer in {}..{}", lo, hi), *v);
     }
 
-    void index(const Json& o, const std::string& path, const char* key, bool required = false) {
+    // An index or offset: an integer in 0..hi, the range of tinygltf's field (an int unless
+    // `hi` says otherwise: a larger value would be cut to another index).
+    static constexpr uint64_t kIntIndex = uint64_t(std::numeric_limits<int32_t>::max());
+    static constexpr uint64_t kSizeIndex = std::numeric_limits<uint64_t>::max();
+    void index(const Json& o, const std::string& path, const char* key, bool required = false,
+               uint64_t hi = kIntIndex) {
         const Json* v = member(o, path, key, required);
-        if (v && !(v->is_number_unsigned() || (v->is_number_integer() && v->get<int64_t>() >= 0)))
-            bad(join(path, key), "an index (an integer >= 0)", *v);
+        if (!v) return;
+        const bool ok = v->is_number_unsigned() ? v->get<uint64_t>() <= hi
+                        : v->is_number_integer()
+                            ? v->get<int64_t>() >= 0 && uint64_t(v->get<int64_t>()) <= hi
+                            : false;
+        if (!ok)
+            bad(join(path, key),
+                hi == kSizeIndex ? std::string("an index (an integer >= 0)")
+                                 : fmt::format("an index (an integer in 0..{})", hi),
+                *v);
     }
 
     void indices(const Json& o, const std::string& path, const char* key) {
@@ -458,14 +476,14 @@ private:
 
     void accessor(const Json& o, const std::string& p) {
         index(o, p, "bufferView");
-        index(o, p, "byteOffset");
+        index(o, p, "byteOffset", false, kSizeIndex);
         integer(o, p, "componentType", 5120, 5126, true);
         boolean(o, p, "normalized");
         integer(o, p, "count", 1, kMaxInteger, true);
         string(o, p, "type", true);
         if (const Json* sparse = object(o, p, "sparse")) {
             const std::string sp = p + ".sparse";
-            integer(*sparse, sp, "count", 1, kMaxInteger, true);
+            integer(*sparse, sp, "count", 1, std::numeric_limits<int32_t>::max(), true);
             const Json* idx = object(*sparse, sp, "indices", true);
             index(*idx, sp + ".indices", "bufferView", true);
             index(*idx, sp + ".indices", "byteOffset");

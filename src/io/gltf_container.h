@@ -27,10 +27,13 @@ struct GltfFile {
 };
 
 // Reads `path` (.gltf or .glb, at most 2 GiB) and hands it to tinygltf; tinygltf's warnings are
-// appended to `warnings` (when given), each prefixed with the path. Throws Error for a
-// truncated or malformed GLB, JSON syntax errors (PATH:LINE:COLUMN), JSON nested deeper than
-// 128 levels, tinygltf's errors, an asset version other than 2.x, a required extension this
-// loader does not support, and a buffer view that runs past its buffer.
+// appended to `warnings` (when given), each prefixed with the path. External buffers are read
+// by readWholeFile, resolved beside `path` (regular files of at most their byteLength). Throws
+// Error for a truncated or malformed GLB, JSON syntax errors (PATH:LINE:COLUMN), JSON nested
+// deeper than 128 levels, a property of the wrong type (naming its JSON path, e.g.
+// "nodes[2].scale"), an external buffer that cannot be read ("buffers[0].uri 'x.bin': ..."),
+// tinygltf's errors (data URIs cut), an asset version other than 2.x, a required extension
+// this loader does not support, and a buffer view that runs past its buffer.
 GltfFile readGltfFile(const std::string& path, std::vector<std::string>* warnings);
 
 // The bytes of `count` elements of `elementSize` bytes, `stride` apart (0: the view's

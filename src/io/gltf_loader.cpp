@@ -1,16 +1,20 @@
 // glTF 2.0 (.gltf, .glb) through tinygltf 2.7, with KHR_lights_punctual and cameras: the
 // mapping of a glTF file onto the scene model.
 //
-// gltf_container.h reads and checks the container (GLB chunks, JSON syntax and nesting, buffer
-// views inside their buffers) and decodes images; this file checks everything it then reads:
-// accessor ranges, component types, index ranges, node indices (the hierarchy must be a tree)
-// and finite values, so that a hostile file gives an Error naming the file and the element,
-// never a crash. Images are decoded lazily, only when a material uses them, with the right
-// colour encoding (base colour and emissive maps are sRGB).
+// gltf_container.h reads and checks the container (GLB chunks, JSON syntax, nesting and the
+// types of the properties read, buffer views inside their buffers, external buffers through
+// loader::readWholeFile) and decodes images; this file checks everything it then reads:
+// accessor ranges (through loader::bufferViewBytes, before any pointer is formed), component
+// types, index ranges, node indices (the hierarchy must be a tree) and finite values, so that a
+// hostile file gives an Error naming the file and the element, never a crash. Images are decoded
+// lazily, only when a material uses them, with the right colour encoding (base colour and emissive
+// maps are sRGB).
 //
 // Mapping (docs/scene-format.md, "glTF"):
-// - one Mesh per TRIANGLES primitive (other modes are skipped with a warning); one Object per
-//   (node, primitive), worldFromObject = worldFromFile · (node hierarchy, matrix or T·R·S);
+// - one Mesh per TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN primitive (points and lines are
+//   skipped with a warning; sparse accessors are applied); one Object per (node, primitive),
+//   worldFromObject = worldFromFile · (node hierarchy, matrix or T·R·S); a node with a
+//   singular transform (zero scale) has its subtree's meshes skipped with a warning;
 // - missing normals → Mesh::computeNormals; TANGENT is kept; TEXCOORD_0 becomes (u, 1 − v),
 //   since glTF puts the uv origin at the image's top left and Lucerna (like OpenGL and OBJ,
 //   primitives.h) at its lower left;
@@ -219,6 +223,23 @@ private:
         }
     }
 
+    // The triangles of a TRIANGLE_STRIP or TRIANGLE_FAN over `v` (glTF 2.0 §3.7.2.1): strip
+    // triangle i is (v[i], v[i + 1 + i % 2], v[i + 2 − i % 2]), so that odd triangles keep the
+    // winding of even ones; fan triangle i is (v[i + 1], v[i + 2], v[0]).
+    static std::vector<uint32_t> triangulate(int mode, const std::vector<uint32_t>& v) {
+        std::vector<uint32_t> out;
+        out.reserve(3 * (v.size() - 2));
+        for (size_t i = 0; i + 2 < v.size(); ++i) {
+            if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+                const size_t odd = i % 2;
+                out.insert(out.end(), {v[i], v[i + 1 + odd], v[i + 2 - odd]});
+            } else {
+                out.insert(out.end(), {v[i + 1], v[i + 2], v[0]});
+            }
+        }
+        return out;
+    }
+
     static constexpr int kFloatOrNormalized[] = {
         TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
         TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
@@ -240,8 +261,10 @@ private:
             const tinygltf::Primitive& prim = gm.primitives[p];
             const std::string what =
                 fmt::format("meshes[{}] ('{}') primitive {}", meshIndex, meshName, p);
-            if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-                loader::warn(warnings_, fmt::format("{}: {}: mode {} ({}) is not TRIANGLES, "
+            const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+            if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+                mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+                loader::warn(warnings_, fmt::format("{}: {}: mode {} ({}) draws no triangles, "
                                                     "skipped",
                                                     path_, what, prim.mode, modeName(prim.mode)));
                 continue;
@@ -301,27 +324,37 @@ private:
                         fail("{}: {}: TANGENT {} is NaN or infinite", path_, what, i);
                 }
             }
+            // The vertex sequence (the indices, or 0..n−1), then its triangles.
+            std::vector<uint32_t> sequence;
             if (prim.indices >= 0) {
                 const View v =
                     view(prim.indices, what + " indices", TINYGLTF_TYPE_SCALAR, kIndexTypes);
-                if (v.count % 3 != 0)
-                    fail("{}: {}: {} indices, expected a multiple of 3 for TRIANGLES", path_, what,
-                         v.count);
-                mesh.indices.resize(v.count);
+                sequence.resize(v.count);
                 for (size_t i = 0; i < v.count; ++i) {
-                    mesh.indices[i] = index(v, i);
-                    if (mesh.indices[i] >= n)
+                    sequence[i] = index(v, i);
+                    if (sequence[i] >= n)
                         fail(
                             "{}: {}: index {} (element {} of the indices) is out of range, the "
                             "primitive has {} vertices",
-                            path_, what, mesh.indices[i], i, n);
+                            path_, what, sequence[i], i, n);
                 }
             } else {
-                if (n % 3 != 0)
-                    fail("{}: {}: {} vertices without indices, expected a multiple of 3", path_,
-                         what, n);
-                mesh.indices.resize(n);
-                for (size_t i = 0; i < n; ++i) mesh.indices[i] = uint32_t(i);
+                sequence.resize(n);
+                for (size_t i = 0; i < n; ++i) sequence[i] = uint32_t(i);
+            }
+            const char* source = prim.indices >= 0 ? "indices" : "vertices without indices";
+            if (mode == TINYGLTF_MODE_TRIANGLES) {
+                if (sequence.size() % 3 != 0)
+                    fail("{}: {}: {} {}, expected a multiple of 3 for TRIANGLES", path_, what,
+                         sequence.size(), source);
+                mesh.indices = std::move(sequence);
+            } else if (sequence.size() < 3) {
+                loader::warn(warnings_,
+                             fmt::format("{}: {}: {} {} make no {} triangle, skipped", path_, what,
+                                         sequence.size(), source, modeName(mode)));
+                continue;
+            } else {
+                mesh.indices = triangulate(mode, sequence);
             }
             if (mesh.normals.empty()) {
                 mesh.computeNormals();
@@ -511,6 +544,20 @@ private:
         return t * r * s;
     }
 
+    // Whether the upper 3×3 of `m` is singular: its determinant is zero relative to the cube
+    // of its largest element (a uniform scale of any size is not singular).
+    static bool isSingular(const Mat4f& m) {
+        double largest = 0;
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) largest = std::max(largest, std::abs(double(m.m[r][c])));
+        if (!(largest > 0)) return true;
+        auto e = [&](int r, int c) { return double(m.m[r][c]) / largest; };
+        const double det = e(0, 0) * (e(1, 1) * e(2, 2) - e(1, 2) * e(2, 1)) -
+                           e(0, 1) * (e(1, 0) * e(2, 2) - e(1, 2) * e(2, 0)) +
+                           e(0, 2) * (e(1, 0) * e(2, 1) - e(1, 1) * e(2, 0));
+        return std::abs(det) < 1e-12;
+    }
+
     void traverse() {
         const size_t nodeCount = model_.nodes.size();
         for (size_t i = 0; i < nodeCount; ++i)
@@ -535,9 +582,14 @@ private:
 
         // Depth first, without recursion (a hostile file may nest deeply).
         std::vector<char> visited(nodeCount, 0);
-        std::vector<std::pair<int, Mat4f>> stack;
+        struct Pending {
+            int node;
+            Mat4f parent;
+            bool collapsed;  // an ancestor's transform is singular
+        };
+        std::vector<Pending> stack;
         for (auto it = roots.rbegin(); it != roots.rend(); ++it)
-            stack.push_back({*it, worldFromFile_});
+            stack.push_back({*it, worldFromFile_, false});
         struct PendingCamera {
             int camera;
             Mat4f world;
@@ -545,7 +597,7 @@ private:
         };
         std::vector<PendingCamera> cameras;
         while (!stack.empty()) {
-            auto [index, parent] = stack.back();
+            const auto [index, parent, parentCollapsed] = stack.back();
             stack.pop_back();
             if (index < 0 || size_t(index) >= nodeCount)
                 fail("{}: the scene refers to node {}, the file has {} nodes", path_, index,
@@ -557,10 +609,22 @@ private:
                     path_, index);
             visited[size_t(index)] = 1;
             const tinygltf::Node& node = model_.nodes[size_t(index)];
-            const Mat4f world = parent * localTransform(node, size_t(index));
+            const Mat4f local = localTransform(node, size_t(index));
+            const Mat4f world = parent * local;
             const std::string nodeName =
                 node.name.empty() ? fmt::format("node{}", index) : node.name;
-            if (node.mesh >= 0) {
+            // glTF allows a zero scale (a hidden node) and a singular matrix; their geometry has
+            // no area and no normal matrix, so the subtree's meshes are skipped.
+            bool collapsed = parentCollapsed;
+            if (!collapsed && isSingular(local)) {
+                collapsed = true;
+                loader::warn(warnings_,
+                             fmt::format("{}: nodes[{}].{}: the transform is singular (a zero "
+                                         "scale), the meshes of the node and its children are "
+                                         "skipped",
+                                         path_, index, node.matrix.empty() ? "scale" : "matrix"));
+            }
+            if (node.mesh >= 0 && !collapsed) {
                 if (size_t(node.mesh) >= model_.meshes.size())
                     fail("{}: nodes[{}] has mesh {}, the file has {} meshes", path_, index,
                          node.mesh, model_.meshes.size());
@@ -579,7 +643,7 @@ private:
             }
             if (node.camera >= 0) cameras.push_back({node.camera, world, nodeName});
             for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
-                stack.push_back({*it, world});
+                stack.push_back({*it, world, collapsed});
         }
 
         Bounds3f bounds;

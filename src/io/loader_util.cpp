@@ -140,8 +140,12 @@ void warn(std::vector<std::string>* warnings, std::string message) {
 std::vector<int> loadMeshFileInto(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
                                   std::vector<std::string>* warnings) {
     const std::string ext = lowerExtension(path);
-    if (ext == ".obj") return loadObjInto(scene, path, worldFromFile, warnings);
-    if (ext == ".gltf" || ext == ".glb") return loadGltfInto(scene, path, worldFromFile, warnings);
+    if (ext == ".obj")
+        return keepingWarnings(warnings,
+                               [&] { return loadObjInto(scene, path, worldFromFile, warnings); });
+    if (ext == ".gltf" || ext == ".glb")
+        return keepingWarnings(warnings,
+                               [&] { return loadGltfInto(scene, path, worldFromFile, warnings); });
     fail("{}: unsupported mesh file extension '{}', expected {}", path, ext, kMeshExtensions);
 }
 

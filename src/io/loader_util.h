@@ -4,11 +4,13 @@
 #pragma once
 
 #include <exception>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/error.h"
 #include "core/image.h"
 #include "core/range.h"
 #include "math/transform.h"
@@ -57,6 +59,25 @@ int addTexture(Scene& scene, const std::string& key, bool srgb, Image image);
 
 // Appends `message` to `warnings` when the caller asked for them.
 void warn(std::vector<std::string>* warnings, std::string message);
+
+// Returns load(). An Error it throws leaves carrying the warnings that reached `warnings`
+// during the call (moved into Error::warnings, in front of those it already carries), so that
+// a caller that prints warnings only after a successful load still shows them with the error.
+template <class F>
+decltype(auto) keepingWarnings(std::vector<std::string>* warnings, F&& load) {
+    const size_t before = warnings ? warnings->size() : 0;
+    try {
+        return load();
+    } catch (Error& e) {
+        if (warnings && warnings->size() > before) {
+            e.warnings.insert(e.warnings.begin(),
+                              std::make_move_iterator(warnings->begin() + long(before)),
+                              std::make_move_iterator(warnings->end()));
+            warnings->resize(before);
+        }
+        throw;
+    }
+}
 
 // Loads a mesh file (.obj, .gltf, .glb) into `scene`; throws Error for another extension.
 std::vector<int> loadMeshFileInto(Scene& scene, const std::string& path, const Mat4f& worldFromFile,

@@ -70,8 +70,12 @@ LoadedScene loadMeshFileScene(const std::string& path) {
     Scene& scene = loaded.scene;
     scene.name = loader::fileStem(path);
     loader::loadMeshFileInto(scene, path, Mat4f::identity(), &loaded.warnings);
-    if (scene.objects.empty() || scene.triangleCount() == 0)
-        fail("{}: contains no triangles to render", path);
+    if (scene.objects.empty() || scene.triangleCount() == 0) {
+        // The warnings (a skipped primitive mode, ...) may say why: they go with the error.
+        Error error(fmt::format("{}: contains no triangles to render", path));
+        error.warnings = std::move(loaded.warnings);
+        throw error;
+    }
     if (scene.cameras.empty()) {
         scene.cameras.push_back(framingCamera(scene.bounds()));
         scene.activeCamera = 0;

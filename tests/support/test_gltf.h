@@ -65,9 +65,9 @@ struct TestGltf {
 
     std::string gltf() const {
         nlohmann::json d = doc;
-        d["buffers"] =
-            nlohmann::json::array({{{"byteLength", bin.size()},
-                          {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+        d["buffers"] = nlohmann::json::array(
+            {{{"byteLength", bin.size()},
+              {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
         return d.dump(1);
     }
 
