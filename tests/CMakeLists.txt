@@ -19,6 +19,7 @@ function(lucerna_test name)
 endfunction()
 
 lucerna_test(math_test SOURCES math_test.cpp)
+lucerna_test(polygon_triangulation_test SOURCES polygon_triangulation_test.cpp)
 lucerna_test(simd_test SOURCES simd_test.cpp LIBS lucerna_simd)
 lucerna_test(scene_test SOURCES scene_test.cpp)
 lucerna_test(image_io_test SOURCES image_io_test.cpp)

@@ -4,6 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -237,6 +240,144 @@ TEST(ObjLoader, PolygonsAreTriangulated) {
     ASSERT_EQ(scene.meshes.size(), 1u);
     EXPECT_EQ(scene.meshes[0].triangleCount(), 4u);
     EXPECT_EQ(scene.meshes[0].vertexCount(), 6u);
+}
+
+// Sum of the areas of a mesh's triangles.
+double meshArea(const Mesh& m) {
+    double area = 0;
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        const Vec3f a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]],
+                    c = m.positions[m.indices[t + 2]];
+        area += double(length(cross(b - a, c - a))) / 2;
+    }
+    return area;
+}
+
+// Whether any triangle of the mesh (in the z = 0 plane) covers the point (x, y).
+bool covers(const Mesh& m, float x, float y) {
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        const Vec3f a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]],
+                    c = m.positions[m.indices[t + 2]];
+        auto edge = [&](Vec3f p, Vec3f q) {
+            return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
+        };
+        const float e0 = edge(a, b), e1 = edge(b, c), e2 = edge(c, a);
+        if ((e0 >= 0 && e1 >= 0 && e2 >= 0) || (e0 <= 0 && e1 <= 0 && e2 <= 0)) return true;
+    }
+    return false;
+}
+
+TEST(ObjLoader, RingsDrawnAsOneLoopKeepTheirHole) {
+    // A ring as exporters write it: `segments` outer and inner vertices, one face that walks
+    // the outer circle, crosses a bridge, walks the inner circle backwards and returns: the
+    // bridge's end points appear twice, 2 · (segments + 1) corners in all.
+    for (int segments : {32, 16}) {
+        SCOPED_TRACE(segments);
+        std::string obj;
+        const double kPi = 3.14159265358979323846;
+        for (float r : {2.0f, 1.0f})
+            for (int i = 0; i < segments; ++i)
+                obj += fmt::format("v {} {} 0\n", r * std::cos(2 * kPi * i / segments),
+                                   r * std::sin(2 * kPi * i / segments));
+        obj += "f";
+        for (int i = 0; i <= segments; ++i) obj += fmt::format(" {}", 1 + i % segments);
+        for (int i = segments; i >= 0; --i) obj += fmt::format(" {}", 1 + segments + i % segments);
+        obj += "\n";
+        const std::string path = writeFile(fmt::format("ring{}.obj", segments), obj);
+        Scene scene;
+        std::vector<std::string> warnings;
+        loadObjInto(scene, path, Mat4f::identity(), &warnings);
+        EXPECT_TRUE(warnings.empty()) << warnings.front();
+        ASSERT_EQ(scene.meshes.size(), 1u);
+        const Mesh& m = scene.meshes[0];
+        EXPECT_EQ(m.triangleCount(), size_t(2 * segments));  // n − 2 of 2·segments + 2 corners
+        // The polygon's area: the outer polygon's less the inner one's.
+        const double polygon = 0.5 * segments * std::sin(2 * kPi / segments) * (4 - 1);
+        EXPECT_NEAR(meshArea(m), polygon, 1e-4 * polygon);
+        EXPECT_FALSE(covers(m, 0, 0)) << "a triangle covers the hole";
+        EXPECT_FALSE(covers(m, 0.5f, 0.3f)) << "a triangle covers the hole";
+    }
+}
+
+TEST(ObjLoader, KeyholesAndStarsGiveNMinusTwoTriangles) {
+    // A 4×4 square with a 2×2 hole joined by a bridge from (0, 0) to (1, 1), and a star.
+    const std::string keyhole = writeFile("keyhole.obj",
+                                          "v 0 0 0\nv 4 0 0\nv 4 4 0\nv 0 4 0\n"
+                                          "v 1 1 0\nv 1 3 0\nv 3 3 0\nv 3 1 0\n"
+                                          "f 1 2 3 4 1 5 6 7 8 5\n");
+    Scene scene;
+    std::vector<std::string> warnings;
+    loadObjInto(scene, keyhole, Mat4f::identity(), &warnings);
+    EXPECT_TRUE(warnings.empty());
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    EXPECT_EQ(scene.meshes[0].triangleCount(), 8u);
+    EXPECT_NEAR(meshArea(scene.meshes[0]), 12, 1e-5);
+    EXPECT_FALSE(covers(scene.meshes[0], 2, 2));
+
+    std::string star;
+    for (int i = 0; i < 24; ++i) {
+        const double a = 3.14159265358979323846 * i / 12, r = i % 2 == 0 ? 3.0 : 0.5;
+        star += fmt::format("v {} {} 0\n", r * std::cos(a), r * std::sin(a));
+    }
+    star += "f";
+    for (int i = 1; i <= 24; ++i) star += fmt::format(" {}", i);
+    Scene starScene;
+    loadObjInto(starScene, writeFile("star.obj", star + "\n"), Mat4f::identity());
+    ASSERT_EQ(starScene.meshes.size(), 1u);
+    EXPECT_EQ(starScene.meshes[0].triangleCount(), 22u);
+    EXPECT_NEAR(meshArea(starScene.meshes[0]), 12 * 3 * 0.5 * std::sin(3.14159265358979 / 12),
+                1e-4);
+}
+
+TEST(ObjLoader, ADegenerateFaceIsAWarningNamingItsLine) {
+    // A quad with a repeated corner has one triangle, not two; a face on a line has none.
+    const std::string path = writeFile("degenerate.obj",
+                                       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\n"
+                                       "f 1 2 3\nf 1 2 2 3\nf 1 2 4 2\n");
+    Scene scene;
+    std::vector<std::string> warnings;
+    loadObjInto(scene, path, Mat4f::identity(), &warnings);
+    ASSERT_EQ(warnings.size(), 2u);
+    EXPECT_THAT(warnings[0], HasSubstr("degenerate.obj:6: the 4-vertex face gives 1 triangle "
+                                       "instead of 2"));
+    EXPECT_THAT(warnings[1], HasSubstr("degenerate.obj:7: the 4-vertex face gives 0 triangles"));
+}
+
+TEST(ObjLoader, HugeTrianglesGetValidNormals) {
+    const std::string path =
+        writeFile("huge_triangle.obj", "v -1e30 -1e30 0\nv 1e30 -1e30 0\nv 0 1e30 0\nf 1 2 3\n");
+    Scene scene;
+    loadObjInto(scene, path, Mat4f::identity());
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    for (const Vec3f& n : scene.meshes[0].normals) expectNear(n, {0, 0, 1});
+}
+
+TEST(ObjLoader, MaterialNamesWithSpacesAndWindowsTexturePaths) {
+    // `newmtl` / `usemtl` names with spaces, and a texture path with backslashes after options.
+    std::ifstream png(test::testDataPath("io/checker2x2.png"), std::ios::binary);
+    const std::string checker((std::istreambuf_iterator<char>(png)), {});
+    test::writeTestFile("io_obj/win/tex/checker.png", checker);
+    writeFile("win/spaces.mtl",
+              "newmtl My Red Material  \nKd 1 0 0\nmap_Kd -s 2 2 1 .\\tex\\checker.png\n"
+              "newmtl My Blue Material\nKd 0 0 1\n");
+    const std::string path = writeFile("win/spaces.obj",
+                                       "mtllib spaces.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+                                       "usemtl   My Red Material \nf 1 2 3\n"
+                                       "usemtl My Blue Material\nf 2 4 3\n");
+    Scene scene;
+    std::vector<std::string> warnings;
+    const std::vector<int> objects = loadObjInto(scene, path, Mat4f::identity(), &warnings);
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    ASSERT_EQ(objects.size(), 2u);
+    const Material& red = scene.materials[size_t(scene.objects[size_t(objects[0])].material)];
+    const Material& blue = scene.materials[size_t(scene.objects[size_t(objects[1])].material)];
+    EXPECT_EQ(red.name, "My Red Material");
+    EXPECT_EQ(red.diffuse, Color3f(1, 0, 0));
+    ASSERT_TRUE(red.diffuseMap.present());
+    EXPECT_EQ(red.diffuseMap.scale, Vec2f(2, 2));
+    EXPECT_EQ(scene.textures[size_t(red.diffuseMap.texture)].image.width(), 2);
+    EXPECT_EQ(blue.name, "My Blue Material");
+    EXPECT_EQ(blue.diffuse, Color3f(0, 0, 1));
 }
 
 }  // namespace

@@ -13,12 +13,16 @@
 // Each error names the file and the line.
 //
 // Mapping onto the scene model:
-// - polygons are triangulated by tinyobjloader (a quad along its shorter diagonal, larger
-//   polygons by ear clipping); vertices are welded by their (v, vt, vn) index triple;
+// - polygons are triangulated in their best-fit plane (math/polygon_triangulation.h: a convex
+//   quad along its shorter diagonal, other polygons by ear clipping that keeps rings and
+//   keyholes, drawn as one loop with a bridge, open); a face that gives fewer than n − 2
+//   triangles is a warning naming its line; vertices are welded by their (v, vt, vn) triple;
 // - one Mesh and one Object per material used (groups and objects `g` / `o` are merged);
 // - Ka Kd Ks Ns Ke → ambient, diffuse, specular, shininess, emission; d (or Tr = 1 − d) →
 //   opacity; Ni → ior; illum 1 → no specular; illum ≥ 3 → reflectivity = max(Ks);
-// - map_Kd / map_Ke (sRGB) and map_Ks (linear) are resolved against the MTL file's folder;
+// - material names are whole lines (`newmtl My Material`, `usemtl My Material`), trimmed;
+// - map_Kd / map_Ke (sRGB) and map_Ks (linear) are resolved against the MTL file's folder
+//   (a path with backslashes, as Windows exporters write them, also with forward slashes);
 //   their -s and -o options set the slot's uv scale and offset, -clamp on sets clamp wrap;
 // - texture coordinates are kept as they are: OBJ and Lucerna (primitives.h) both put the uv
 //   origin at the image's lower left (OpenGL);
@@ -27,6 +31,7 @@
 // - vertices without normals get Mesh::computeNormals.
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -40,6 +45,7 @@
 #include "core/error.h"
 #include "io/loader_util.h"
 #include "io/scene_loader.h"
+#include "math/polygon_triangulation.h"
 
 namespace lucerna {
 
@@ -48,8 +54,8 @@ namespace {
 // Text files only: 1 GiB of OBJ is beyond anything this renderer would draw.
 constexpr size_t kMaxObjBytes = size_t(1) << 30;
 constexpr size_t kMaxMtlBytes = size_t(64) << 20;
-// tinyobjloader triangulates by ear clipping, O(n²) in a face's vertex count, and counts a
-// face's vertices in an unsigned char: larger faces are refused rather than left to run long.
+// Ear clipping is O(n³) in a face's vertex count at worst, and tinyobjloader counts a face's
+// vertices in an unsigned char: larger faces are refused rather than left to run long.
 constexpr size_t kMaxFaceVertices = 255;
 
 bool isSpace(char c) {
@@ -101,8 +107,47 @@ std::vector<Line> splitLines(const std::string& text) {
     return lines;
 }
 
+// tinyobjloader reads `usemtl` up to the first space and `newmtl` to the end of the line, so
+// a material name with spaces is handed to it with each inner space or tab as this byte, and
+// given back with spaces once it is loaded.
+constexpr char kNameSpace = '\x1f';
+
+// `name` without surrounding blanks, its inner blanks as kNameSpace.
+std::string encodeName(std::string_view name) {
+    const size_t begin = name.find_first_not_of(" \t");
+    if (begin == std::string_view::npos) return {};
+    std::string out(name.substr(begin, name.find_last_not_of(" \t") + 1 - begin));
+    for (char& c : out)
+        if (isSpace(c)) c = kNameSpace;
+    return out;
+}
+
+std::string decodeName(std::string name) {
+    for (char& c : name)
+        if (c == kNameSpace) c = ' ';
+    return name;
+}
+
+// The MTL text with each `newmtl` name encoded (encodeName).
+std::string encodeMtlNames(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const Line& l : splitLines(text)) {
+        std::string_view line(text.data() + l.begin, l.end - l.begin);
+        const size_t start = line.find_first_not_of(" \t");
+        if (start != std::string_view::npos && line.substr(start).starts_with("newmtl") &&
+            line.size() > start + 6 && isSpace(line[start + 6]))
+            out.append("newmtl ").append(encodeName(line.substr(start + 7)));
+        else
+            out.append(line);
+        out.push_back('\n');
+    }
+    return out;
+}
+
 struct ElementCounts {
     long long v = 0, vt = 0, vn = 0;
+    std::vector<size_t> faceLines;  // the line number of each face, in order
 };
 
 // Validates and sanitises `text` in place (see the file comment). Returns the counts.
@@ -135,6 +180,13 @@ ElementCounts validateObjText(const std::string& path, std::string& text,
                     count = i;
                     break;
                 }
+        }
+        if (cmd == "usemtl" && t.size() > 1) {
+            // The whole name, spaces and all (encodeName); the length stays the same.
+            const size_t from = l.begin + size_t(t[1].data() - line.data());
+            const std::string name = encodeName(std::string_view(text).substr(from, l.end - from));
+            text.replace(from, name.size(), name);
+            continue;
         }
         if (cmd == "t" || cmd == "vw") {
             blank(l, 0);
@@ -186,6 +238,7 @@ ElementCounts validateObjText(const std::string& path, std::string& text,
         if (t.size() - 1 > kMaxFaceVertices)
             fail("{}:{}: face has {} vertices, more than the {} accepted", path, l.number,
                  t.size() - 1, kMaxFaceVertices);
+        total.faceLines.push_back(l.number);
         for (size_t i = 1; i < t.size(); ++i) {
             const std::string_view ref = t[i];
             std::string_view parts[3];
@@ -260,7 +313,7 @@ public:
                                                 path));
             return false;
         }
-        std::istringstream in(text);
+        std::istringstream in(encodeMtlNames(text));
         const size_t before = materials->size();
         tinyobj::LoadMtl(byName, materials, &in, warn, err);
         sources_.resize(before, std::string());
@@ -290,7 +343,13 @@ TextureSlot objTexture(Scene& scene, const std::string& mtlPath, const std::stri
     TextureSlot slot;
     if (name.empty()) return slot;
     const std::string& base = mtlPath.empty() ? objPath : mtlPath;
-    const std::string path = loader::resolveBeside(base, name);
+    std::string path = loader::resolveBeside(base, name);
+    if (!loader::isRegularFile(path) && name.find('\\') != std::string::npos) {
+        // A Windows path (`map_Kd .\tex\wood.jpg`): the same with forward slashes.
+        std::string portable = name;
+        std::replace(portable.begin(), portable.end(), '\\', '/');
+        path = loader::resolveBeside(base, portable);
+    }
     if (!loader::isRegularFile(path)) {
         loader::warn(warnings, fmt::format("{}: texture '{}' not found (resolved to '{}'), "
                                            "ignoring it",
@@ -367,6 +426,12 @@ struct Group {
     size_t withNormal = 0, withUv = 0;
 };
 
+size_t faceCount(const std::vector<tinyobj::shape_t>& shapes) {
+    size_t n = 0;
+    for (const tinyobj::shape_t& shape : shapes) n += shape.mesh.num_face_vertices.size();
+    return n;
+}
+
 }  // namespace
 
 std::vector<int> loadObjInto(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
@@ -383,7 +448,7 @@ std::vector<int> loadObjInto(Scene& scene, const std::string& path, const Mat4f&
     MtlReader mtlReader(path, warnings);
     std::istringstream in(text);
     const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &mtlReader,
-                                     /*triangulate*/ true, /*default_vcols_fallback*/ false);
+                                     /*triangulate*/ false, /*default_vcols_fallback*/ false);
     {
         std::istringstream lines(warn);
         for (std::string line; std::getline(lines, line);) {
@@ -396,6 +461,7 @@ std::vector<int> loadObjInto(Scene& scene, const std::string& path, const Mat4f&
         while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
         fail("{}: {}", path, err.empty() ? "tinyobjloader could not parse the file" : err);
     }
+    for (tinyobj::material_t& m : materials) m.name = decodeName(std::move(m.name));
     const size_t nv = attrib.vertices.size() / 3, nvt = attrib.texcoords.size() / 2,
                  nvn = attrib.normals.size() / 3;
     if (nv != size_t(counts.v) || nvt != size_t(counts.vt) || nvn != size_t(counts.vn))
@@ -404,54 +470,71 @@ std::vector<int> loadObjInto(Scene& scene, const std::string& path, const Mat4f&
             "file has {}, {} and {}",
             path, nv, nvt, nvn, counts.v, counts.vt, counts.vn);
 
-    // Group the triangles by material, welding vertices by their index triple.
+    // Triangulate each face and group the triangles by material, welding vertices by their
+    // index triple.
     std::vector<Group> groups;
     std::map<int, size_t> groupOf;
+    size_t faceNumber = 0;  // over all shapes: tinyobjloader keeps the file's face order
+    const bool linesKnown = counts.faceLines.size() == faceCount(shapes);
+    std::vector<Vec3f> corners;
     for (const tinyobj::shape_t& shape : shapes) {
         const tinyobj::mesh_t& mesh = shape.mesh;
         size_t offset = 0;
-        for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
+        for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f, ++faceNumber) {
             const size_t n = mesh.num_face_vertices[f];
             if (offset + n > mesh.indices.size())
                 fail("{}: tinyobjloader returned inconsistent face data", path);
-            if (n != 3) {  // cannot happen with triangulation on; skip defensively
-                offset += n;
-                continue;
-            }
             int material = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
             if (material < 0 || size_t(material) >= materials.size()) material = -1;
             auto [it, inserted] = groupOf.try_emplace(material, groups.size());
             if (inserted) groups.push_back(Group{material, {}, {}, 0, 0});
             Group& g = groups[it->second];
-            for (size_t k = 0; k < 3; ++k) {
+            corners.clear();
+            for (size_t k = 0; k < n; ++k) {
                 const tinyobj::index_t& idx = mesh.indices[offset + k];
                 // The text was validated; these guard against any disagreement with it.
                 if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= nv ||
                     idx.texcoord_index >= int(nvt) || idx.normal_index >= int(nvn))
                     fail("{}: face {} of '{}' has an index out of range", path, f, shape.name);
-                const VertexKey key{idx.vertex_index, std::max(idx.texcoord_index, -1),
-                                    std::max(idx.normal_index, -1)};
-                auto [w, added] = g.welded.try_emplace(key, uint32_t(g.mesh.positions.size()));
-                if (added) {
-                    const float* p = &attrib.vertices[3 * size_t(key.v)];
-                    g.mesh.positions.push_back({p[0], p[1], p[2]});
-                    if (key.vn >= 0) {
-                        const float* q = &attrib.normals[3 * size_t(key.vn)];
-                        g.mesh.normals.push_back(normalize(Vec3f{q[0], q[1], q[2]}));
-                        ++g.withNormal;
-                    } else {
-                        g.mesh.normals.push_back({});
-                    }
-                    if (key.vt >= 0) {
-                        const float* t = &attrib.texcoords[2 * size_t(key.vt)];
-                        g.mesh.uvs.push_back({t[0], t[1]});
-                        ++g.withUv;
-                    } else {
-                        g.mesh.uvs.push_back({});
-                    }
-                }
-                g.mesh.indices.push_back(w->second);
+                const float* p = &attrib.vertices[3 * size_t(idx.vertex_index)];
+                corners.push_back({p[0], p[1], p[2]});
             }
+            const PolygonTriangulation polygon = triangulatePolygon(corners);
+            if (!polygon.complete || polygon.triangles.size() < n - 2) {
+                const std::string where =
+                    linesKnown ? fmt::format("{}:{}", path, counts.faceLines[faceNumber])
+                               : fmt::format("{}: face {} of '{}'", path, f + 1, shape.name);
+                loader::warn(warnings,
+                             fmt::format("{}: the {}-vertex face gives {} triangle{} instead of "
+                                         "{}: it is degenerate, not planar or crosses itself",
+                                         where, n, polygon.triangles.size(),
+                                         polygon.triangles.size() == 1 ? "" : "s", n - 2));
+            }
+            for (const std::array<uint32_t, 3>& triangle : polygon.triangles)
+                for (uint32_t corner : triangle) {
+                    const tinyobj::index_t& idx = mesh.indices[offset + corner];
+                    const VertexKey key{idx.vertex_index, std::max(idx.texcoord_index, -1),
+                                        std::max(idx.normal_index, -1)};
+                    auto [w, added] = g.welded.try_emplace(key, uint32_t(g.mesh.positions.size()));
+                    if (added) {
+                        g.mesh.positions.push_back(corners[corner]);
+                        if (key.vn >= 0) {
+                            const float* q = &attrib.normals[3 * size_t(key.vn)];
+                            g.mesh.normals.push_back(normalize(Vec3f{q[0], q[1], q[2]}));
+                            ++g.withNormal;
+                        } else {
+                            g.mesh.normals.push_back({});
+                        }
+                        if (key.vt >= 0) {
+                            const float* t = &attrib.texcoords[2 * size_t(key.vt)];
+                            g.mesh.uvs.push_back({t[0], t[1]});
+                            ++g.withUv;
+                        } else {
+                            g.mesh.uvs.push_back({});
+                        }
+                    }
+                    g.mesh.indices.push_back(w->second);
+                }
             offset += n;
         }
     }
