@@ -1,5 +1,7 @@
 #include "scene/mesh.h"
 
+#include <array>
+#include <cmath>
 #include <cstring>
 
 #include "core/error.h"
@@ -46,6 +48,7 @@ void Mesh::validate(const std::string& context) const {
 
 void Mesh::computeNormals() {
     normals.assign(positions.size(), Vec3f{});
+    bool overflow = false;
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
         uint32_t a = indices[t], b = indices[t + 1], c = indices[t + 2];
         // The cross product's length is twice the area: this is the area weighting.
@@ -53,6 +56,30 @@ void Mesh::computeNormals() {
         normals[a] += n;
         normals[b] += n;
         normals[c] += n;
+    }
+    for (const Vec3f& n : normals) overflow |= !isFinite(n);
+    if (overflow) {
+        // Coordinates beyond about 1e19 overflow the float sums: the same sums in double.
+        std::vector<std::array<double, 3>> sums(positions.size(), {0, 0, 0});
+        for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+            const uint32_t v[3] = {indices[t], indices[t + 1], indices[t + 2]};
+            double e1[3], e2[3];
+            for (int k = 0; k < 3; ++k) {
+                e1[k] = double(positions[v[1]][k]) - double(positions[v[0]][k]);
+                e2[k] = double(positions[v[2]][k]) - double(positions[v[0]][k]);
+            }
+            const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                 e1[0] * e2[1] - e1[1] * e2[0]};
+            for (uint32_t i : v)
+                for (int k = 0; k < 3; ++k) sums[i][k] += n[k];
+        }
+        for (size_t i = 0; i < sums.size(); ++i) {
+            const double* s = sums[i].data();
+            const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+            normals[i] = len > 0 && std::isfinite(len)
+                             ? Vec3f{float(s[0] / len), float(s[1] / len), float(s[2] / len)}
+                             : Vec3f{};
+        }
     }
     for (Vec3f& n : normals) {
         n = normalize(n);
