@@ -18,6 +18,8 @@
 #include "io/image_io.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -39,6 +41,8 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <mutex>
+#include <optional>
 #include <system_error>
 
 #include "core/error.h"
@@ -361,9 +365,132 @@ Image decodeStb(const unsigned char* data, size_t size, const std::string& name,
     return image;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Temporary files and signals
+//
+// A temporary file exists between its creation and its rename. A SIGINT, SIGTERM or SIGHUP that
+// would end the process in that window (its disposition is the default) first removes every
+// temporary file being written, then ends the process with the signal's default action, so the
+// exit status still says which signal it was. Signals with a handler of their own (SDL's in the
+// viewer) or ignored are left alone: the write then completes. The handler touches only
+// async-signal-safe calls (unlink, sigaction, raise) and a fixed table of lock-free slots.
+
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP};
+constexpr size_t kTempSlots = 16;
+constexpr size_t kTempPathBytes = 4096;
+
+struct TempSlot {
+    std::atomic<int> state{0};  // 0 free, 1 being filled, 2 a file to remove on a signal
+    char path[kTempPathBytes];
+};
+TempSlot gTempSlots[kTempSlots];
+
+std::mutex gHandlerMutex;  // guards the counts and saved actions below, never the handler
+int gWritesInFlight = 0;
+struct sigaction gPreviousAction[std::size(kCleanupSignals)];
+bool gInstalled[std::size(kCleanupSignals)] = {};
+
+void removeTempFilesAndReraise(int signal) {
+    for (TempSlot& slot : gTempSlots)
+        if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);
+    struct sigaction action {};
+    action.sa_handler = SIG_DFL;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(signal, &action, nullptr);
+    ::raise(signal);  // delivered when the handler returns (the signal is blocked in it)
+}
+
+void (*gBeforeRenameHook)() = nullptr;
+
+// Blocks the cleanup signals for its lifetime (so a file is never created unregistered).
+class BlockCleanupSignals {
+public:
+    BlockCleanupSignals() {
+        sigset_t set;
+        sigemptyset(&set);
+        for (int sig : kCleanupSignals) sigaddset(&set, sig);
+        ::pthread_sigmask(SIG_BLOCK, &set, &old_);
+    }
+    ~BlockCleanupSignals() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+
+private:
+    sigset_t old_;
+};
+
+// Registers one temporary file with the signal handler for its lifetime.
+class TempFileRegistration {
+public:
+    explicit TempFileRegistration(const std::string& path) {
+        {
+            const std::lock_guard lock(gHandlerMutex);
+            if (gWritesInFlight++ == 0) {
+                for (size_t i = 0; i < std::size(kCleanupSignals); ++i) {
+                    struct sigaction current {};
+                    ::sigaction(kCleanupSignals[i], nullptr, &current);
+                    gInstalled[i] =
+                        !(current.sa_flags & SA_SIGINFO) && current.sa_handler == SIG_DFL;
+                    if (!gInstalled[i]) continue;
+                    struct sigaction action {};
+                    action.sa_handler = removeTempFilesAndReraise;
+                    sigemptyset(&action.sa_mask);
+                    for (int sig : kCleanupSignals) sigaddset(&action.sa_mask, sig);
+                    ::sigaction(kCleanupSignals[i], &action, &gPreviousAction[i]);
+                }
+            }
+        }
+        if (path.size() >= kTempPathBytes) return;  // not removable on a signal; still atomic
+        for (TempSlot& s : gTempSlots) {
+            int expected = 0;
+            if (!s.state.compare_exchange_strong(expected, 1)) continue;
+            std::memcpy(s.path, path.c_str(), path.size() + 1);
+            s.state.store(2, std::memory_order_release);
+            slot_ = &s;
+            break;
+        }
+    }
+    ~TempFileRegistration() {
+        if (slot_) slot_->state.store(0, std::memory_order_release);
+        const std::lock_guard lock(gHandlerMutex);
+        if (--gWritesInFlight == 0)
+            for (size_t i = 0; i < std::size(kCleanupSignals); ++i)
+                if (gInstalled[i]) ::sigaction(kCleanupSignals[i], &gPreviousAction[i], nullptr);
+    }
+    TempFileRegistration(const TempFileRegistration&) = delete;
+    TempFileRegistration& operator=(const TempFileRegistration&) = delete;
+
+private:
+    TempSlot* slot_ = nullptr;
+};
+
 }  // namespace
 
-// -------------------------------------------------------------------------------------------------
+void setBeforeRenameHookForTests(void (*hook)()) {
+    gBeforeRenameHook = hook;
+}
+
+const char* writableImageExtensions() {
+    return ".png, .pfm or .exr";
+}
+
+bool isWritableImagePath(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    return ext == ".png" || ext == ".pfm" || ext == ".exr";
+}
+
+void checkOutputFolder(const std::string& path) {
+    namespace fs = std::filesystem;
+    if (path.empty()) fail("cannot write a file with an empty path");
+    std::error_code error;
+    if (fs::is_directory(path, error)) fail("{}: is a folder, expected a file name in it", path);
+    const fs::path parent = fs::path(path).parent_path();
+    const std::string folder = parent.empty() ? "." : parent.string();
+    const fs::file_status status = fs::status(folder, error);
+    if (!fs::exists(status)) fail("{}: cannot write: the folder '{}' does not exist", path, folder);
+    if (!fs::is_directory(status)) fail("{}: cannot write: '{}' is not a folder", path, folder);
+    if (::access(folder.c_str(), W_OK | X_OK) != 0)
+        fail("{}: cannot write: the folder '{}' is not writable ({})", path, folder,
+             errnoMessage(errno));
+}
 
 void writeFileAtomic(const std::string& path, const std::string& bytes) {
     if (path.empty()) fail("cannot write a file with an empty path");
@@ -372,11 +499,18 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
     static std::atomic<unsigned> counter{0};
     std::string temp;
     int fd = -1;
-    for (int attempt = 0; fd < 0; ++attempt) {
-        temp = fmt::format("{}.tmp.{}.{}", path, ::getpid(), counter++);
-        fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd < 0 && (errno != EEXIST || attempt == 16))
-            fail("{}: cannot write: {} (creating temporary file)", path, errnoMessage(errno));
+    std::optional<TempFileRegistration> registration;
+    {
+        // Created and registered with the cleanup signals blocked: no moment where a signal
+        // leaves the file behind.
+        const BlockCleanupSignals blocked;
+        for (int attempt = 0; fd < 0; ++attempt) {
+            temp = fmt::format("{}.tmp.{}.{}", path, ::getpid(), counter++);
+            fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+            if (fd < 0 && (errno != EEXIST || attempt == 16))
+                fail("{}: cannot write: {} (creating temporary file)", path, errnoMessage(errno));
+        }
+        registration.emplace(temp);
     }
 
     // The first step that fails, and its errno; later steps are skipped.
@@ -400,6 +534,7 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
     }
     if (!step && ::fsync(fd) != 0) failed("flushing", errno);
     if (::close(fd) != 0) failed("closing", errno);
+    if (!step && gBeforeRenameHook) gBeforeRenameHook();
     if (!step && std::rename(temp.c_str(), path.c_str()) != 0) failed("renaming", errno);
     if (step) {
         ::unlink(temp.c_str());
@@ -466,7 +601,7 @@ void writeImage(const std::string& path, const Image& image, Encoding encoding) 
     if (ext == ".png") return writePng(path, image, encoding);
     if (ext == ".pfm") return writePfm(path, image);
     if (ext == ".exr") return writeExr(path, image);
-    fail("{}: unknown image extension '{}' (expected .png, .pfm or .exr)", path, ext);
+    fail("{}: unknown image extension '{}' (expected {})", path, ext, writableImageExtensions());
 }
 
 Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb) {

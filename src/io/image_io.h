@@ -27,6 +27,19 @@ Image readImage(const std::string& path, bool srgb = true);
 Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb);
 
 // Writes `bytes` to `path` atomically (temporary file in the same folder, fsync, rename).
+// A SIGINT, SIGTERM or SIGHUP with its default disposition that arrives while the temporary
+// file exists removes it, then ends the process with that signal as before.
 void writeFileAtomic(const std::string& path, const std::string& bytes);
+
+// The extensions writeImage accepts, for messages: ".png, .pfm or .exr".
+const char* writableImageExtensions();
+// Whether writeImage accepts `path`'s extension (case-insensitive).
+bool isWritableImagePath(const std::string& path);
+// Checks, before any work, that a file can be written at `path`: not empty, not a folder, in a
+// folder that exists and is writable. Throws Error naming the path and the folder.
+void checkOutputFolder(const std::string& path);
+
+// Tests only: called between writing a temporary file and renaming it (nullptr: nothing).
+void setBeforeRenameHookForTests(void (*hook)());
 
 }  // namespace lucerna
