@@ -76,5 +76,6 @@ endif()
 # The settings schema through every front end; the CLI's option generator is compiled in.
 lucerna_test(settings_schema_test
              SOURCES settings_schema_test.cpp ${PROJECT_SOURCE_DIR}/apps/cli/settings_options.cpp
+                     ${PROJECT_SOURCE_DIR}/apps/cli/option_checks.cpp
              LIBS lucerna_render CLI11::CLI11)
 target_include_directories(settings_schema_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli)

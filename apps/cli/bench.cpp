@@ -5,8 +5,10 @@
 #include "timed_frames.h"
 
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -16,7 +18,9 @@
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
 #include "io/stats_json.h"
+#include "option_checks.h"
 #include "render/renderer.h"
+#include "scene/settings_schema.h"
 
 using namespace lucerna;
 
@@ -117,6 +121,64 @@ int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& 
         writeFileAtomic(o.json, j.dump(2) + "\n");
     }
     return 0;
+}
+
+std::pair<int, int> checkBenchOptions(const BenchOptions& o, const std::string& mode) {
+    auto invalid = [](const char* flag, const std::string& message) {
+        throw CLI::ValidationError(flag, message);
+    };
+    const std::pair<int, int> size =
+        o.sizeGiven ? cli::parseSize(o.size, "--size") : std::pair{1280, 720};
+    if (o.frames < 1 || o.frames > 1000000)
+        invalid("--frames", fmt::format("expected an integer in [1, 1000000], got '{}'", o.frames));
+    const RenderSettings defaults;
+    double maxThreads = 0;
+    visitSettings(defaults, [&](const SettingSpec& spec, const auto&) {
+        if (std::string_view(spec.key) == "threads") maxThreads = spec.range.hi;
+    });
+    for (int t : o.threads)
+        if (t < 0 || t > maxThreads)
+            invalid("--threads", fmt::format("expected an integer in [0, {}] (0: all hardware "
+                                             "threads), got '{}'",
+                                             maxThreads, t));
+    if (mode == "pipelines") {
+        for (int n : o.lights)
+            if (n < 1 || n > 1000000)
+                invalid("--lights", fmt::format("expected counts in [1, 1000000], got '{}'", n));
+        for (const std::string& r : o.ranges)
+            if (r != "small" && r != "large")
+                invalid("--ranges", fmt::format("unknown range '{}', expected small or large", r));
+        for (const std::string& p : o.pipelines)
+            if (p != "forward-all-lights") {
+                try {
+                    (void)parseEnum<PipelineKind>(p);
+                } catch (const Error& e) {
+                    invalid("--pipelines", std::string(e.what()) + " or forward-all-lights");
+                }
+            }
+        if (!(o.budgetMs > 0) || !std::isfinite(o.budgetMs))
+            invalid(
+                "--budget-ms",
+                fmt::format("expected a finite number of milliseconds > 0, got '{}'", o.budgetMs));
+        if (o.outGiven) cli::checkOutputDirectory(o.out, "--out", true);
+    }
+    if (mode == "shadows") {
+        for (const std::string& t : o.techniques) {
+            ShadowTechnique technique{};
+            try {
+                technique = parseEnum<ShadowTechnique>(t);
+            } catch (const Error& e) {
+                invalid("--techniques", e.what());
+            }
+            if (technique == ShadowTechnique::None)
+                invalid("--techniques", "'none' has nothing to time; expected a technique");
+        }
+        if (o.lightsToTest < 1 || o.lightsToTest > 1024)
+            invalid("--lights-to-test",
+                    fmt::format("expected an integer in [1, 1024], got '{}'", o.lightsToTest));
+    }
+    if (o.jsonGiven) cli::checkFileOutput(o.json, "--json");
+    return size;
 }
 
 int runBench(const BenchOptions& o, int width, int height) {

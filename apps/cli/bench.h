@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scene/render_settings.h"
@@ -23,7 +24,14 @@ struct BenchOptions {
     // shadows mode
     std::vector<std::string> techniques;  // default: map, raytraced
     int lightsToTest = 2;                 // the scene's first lights, one at a time
+    // Which of the options above were on the command line (an empty value is then an error).
+    bool sizeGiven = false, jsonGiven = false, outGiven = false;
 };
+
+// Checks the options of bench `mode` (raster, pipelines, shadows or frame) before any work and
+// returns the frame size: throws CLI::ValidationError naming the option for a bad number or an
+// unknown name (exit 2), lucerna::Error for an output folder that cannot be written (exit 1).
+std::pair<int, int> checkBenchOptions(const BenchOptions& options, const std::string& mode);
 
 // Returns the process exit code.
 int runBench(const BenchOptions& options, int width, int height);

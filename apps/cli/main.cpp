@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <tuple>
 
@@ -16,6 +17,7 @@
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
 #include "io/stats_json.h"
+#include "option_checks.h"
 #include "render/renderer.h"
 #include "settings_options.h"
 #include "simd/simd.h"
@@ -50,15 +52,36 @@ struct RenderOptions {
     bool sceneGiven = false;   // the positional SCENE was on the command line
 };
 
+// The indices into the scene that the options name: a camera and a light that exist. Throws
+// Error naming the flag and the count. Without `lightsKnown` (the viewer generates its lights
+// later) the light index is left to the frame.
+void checkSceneIndices(const RenderSettings& settings, const Scene& scene, bool lightsKnown) {
+    if (settings.camera >= 0 && size_t(settings.camera) >= scene.cameras.size())
+        fail(
+            "--camera: camera {} does not exist: the scene has {} camera{} (0..{}; -1: the "
+            "scene's active one)",
+            settings.camera, scene.cameras.size(), scene.cameras.size() == 1 ? "" : "s",
+            int(scene.cameras.size()) - 1);
+    const int light = settings.shadowOptions.debugLight;
+    if (lightsKnown && light >= 0 && size_t(light) >= scene.lights.size())
+        fail("--shadow-light: light {} does not exist: the scene has {} light{}{}", light,
+             scene.lights.size(), scene.lights.size() == 1 ? "" : "s",
+             scene.lights.empty()
+                 ? ""
+                 : fmt::format(" (0..{}; -1: the first shadowed one)", scene.lights.size() - 1));
+}
+
 // The options of render, view and bench frame, checked, with the scene they name loaded.
 // Returns the exit code of a usage error, or 0 with `settings` and `loaded` filled: the scene
 // file's [render] defaults (or a saved view), then the preset, then the explicit options;
 // generated lights (except for the viewer, which generates its own) replace or join the
 // scene's; `source` is what the scene was loaded from (the saved view's scene unless one was
 // named).
+// `checkOutputs` checks the command's output paths among the usage checks: it throws
+// CLI::Error for a name that cannot be right, Error for a folder that cannot be written.
 int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* command,
                         bool generateLights, RenderSettings& settings, LoadedScene& loaded,
-                        std::string& source) {
+                        std::string& source, const std::function<void()>& checkOutputs) {
     // Options are checked before any work, so a usage error never loads a scene.
     Preset preset = Preset::None;
     try {
@@ -74,6 +97,7 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
         o.lights.check();
         if (!o.stats.empty() && o.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + o.stats + "'");
+        if (checkOutputs) checkOutputs();
     } catch (const CLI::Error& e) {
         app.exit(e);  // prints the message in CLI11's format
         return kUsageError;
@@ -96,6 +120,7 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
     if (generateLights) o.lights.applyTo(loaded.scene, source);
     try {
         settings.validate();  // combinations of options (a view its pipeline lacks, ...)
+        checkSceneIndices(settings, loaded.scene, generateLights);
     } catch (const Error& e) {
         fmt::print(stderr, "lucerna {}: {}\n", command, e.what());
         return kUsageError;
@@ -107,7 +132,8 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     RenderSettings settings;
     LoadedScene loaded;
     std::string source;
-    if (int code = settingsFromOptions(o, app, "render", true, settings, loaded, source))
+    if (int code = settingsFromOptions(o, app, "render", true, settings, loaded, source,
+                                       [&] { cli::checkImageOutput(o.output, "--output"); }))
         return code;
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
@@ -131,32 +157,22 @@ struct ViewOptions {
     float scale = 1.0f, animateSpeed = 0.5f;
     std::string panels = "all";
     bool animate = false, fly = false, vsync = false, followWindow = false;
+    bool screenshotGiven = false;  // --screenshot was on the command line (even if empty)
 };
-
-// "1280x720" → (1280, 720); throws CLI::ValidationError naming `flag` for anything else.
-std::pair<int, int> parseSize(const std::string& text, const char* flag) {
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
-        throw CLI::ValidationError(flag,
-                                   "expected WIDTHxHEIGHT, e.g. 1280x720, got '" + text + "'");
-    if (w <= 0 || h <= 0 || w > RenderSettings::kMaxDimension || h > RenderSettings::kMaxDimension)
-        throw CLI::ValidationError(flag, fmt::format("each side must be in 1..{}, got {}x{}",
-                                                     RenderSettings::kMaxDimension, w, h));
-    return {w, h};
-}
 
 int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
 #ifdef LUCERNA_HAVE_VIEWER
     viewer::ViewerOptions o;
     try {
         if (!vo.window.empty())
-            std::tie(o.windowWidth, o.windowHeight) = parseSize(vo.window, "--window");
+            std::tie(o.windowWidth, o.windowHeight) = cli::parseSize(vo.window, "--window");
         if (!vo.stats.empty() && vo.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + vo.stats + "'");
         if (vo.frames < 0) throw CLI::ValidationError("--frames", "must be >= 0 (0: interactive)");
         if (!(vo.scale >= 0.05f && vo.scale <= 1.0f))
             throw CLI::ValidationError("--scale", "must be in 0.05..1");
+        if (!(vo.animateSpeed >= 0 && vo.animateSpeed <= 1000))
+            throw CLI::ValidationError("--animate-speed", "must be a number in 0..1000 rad/s");
         ro.lights.check();
         std::tie(o.generated.rangeMin, o.generated.rangeMax) = ro.lights.rangeInterval();
     } catch (const CLI::Error& e) {
@@ -165,7 +181,12 @@ int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
     }
     RenderSettings settings;
     LoadedScene loaded;
-    if (int code = settingsFromOptions(ro, app, "view", false, settings, loaded, o.source))
+    auto checkOutputs = [&] {
+        if (vo.screenshotGiven) cli::checkPngOutput(vo.screenshot, "--screenshot");
+        cli::checkOutputDirectory(vo.screenshotDir, "--screenshot-dir", false);
+    };
+    if (int code =
+            settingsFromOptions(ro, app, "view", false, settings, loaded, o.source, checkOutputs))
         return code;
     o.scene = std::move(loaded);
     o.settings = settings;
@@ -204,7 +225,11 @@ int runBenchFrame(const RenderOptions& ro, const BenchOptions& bo, CLI::App& app
     RenderSettings settings;
     LoadedScene loaded;
     std::string source;
-    if (int code = settingsFromOptions(ro, app, "bench frame", true, settings, loaded, source))
+    auto checkOutputs = [&] {
+        if (bo.jsonGiven) cli::checkFileOutput(bo.json, "--json");
+    };
+    if (int code = settingsFromOptions(ro, app, "bench frame", true, settings, loaded, source,
+                                       checkOutputs))
         return code;
     return benchFrame(bo, loaded.scene, settings, source);
 }
@@ -350,6 +375,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("info")) return runInfo(infoSettings);
         if (app.got_subcommand("view")) {
             ro.sceneGiven = viewScene->count() > 0;
+            vo.screenshotGiven = view->count("--screenshot") > 0;
             return runView(ro, vo, *view);
         }
         ro.sceneGiven = renderScene->count() > 0;
@@ -360,15 +386,35 @@ int main(int argc, char** argv) {
                                  ? "expected a mode: raster, pipelines, shadows or frame"
                                  : "unknown mode '" + unknownMode +
                                        "', expected one of: raster, pipelines, shadows, frame");
-            if (bo.frames < 1) throw CLI::ValidationError("--frames", "must be >= 1");
+            CLI::App* mode = bench->get_subcommands().front();
+            auto given = [&](const char* name) {
+                const CLI::Option* option = mode->get_option_no_throw(name);
+                return option && option->count() > 0;
+            };
+            bo.sizeGiven = given("--size");
+            bo.jsonGiven = given("--json");
+            bo.outGiven = given("--out");
             if (benchFrameCmd->parsed()) {
                 fo.sceneGiven = frameScene->count() > 0;
+                try {
+                    if (bo.frames < 1 || bo.frames > 1000000)
+                        throw CLI::ValidationError(
+                            "--frames", fmt::format("expected an integer in [1, 1000000], got '{}'",
+                                                    bo.frames));
+                } catch (const CLI::Error& e) {
+                    benchFrameCmd->exit(e);
+                    return kUsageError;
+                }
                 return runBenchFrame(fo, bo, *benchFrameCmd);
             }
-            bo.mode = benchRaster->parsed()         ? "raster"
-                      : benchPipelinesCmd->parsed() ? "pipelines"
-                                                    : "shadows";
-            auto size = bo.size.empty() ? std::pair{1280, 720} : parseSize(bo.size, "--size");
+            bo.mode = mode->get_name();
+            std::pair<int, int> size;
+            try {
+                size = checkBenchOptions(bo, bo.mode);
+            } catch (const CLI::Error& e) {
+                mode->exit(e);
+                return kUsageError;
+            }
             return runBench(bo, size.first, size.second);
         }
         return runRender(ro, *render);  // no subcommand: render the demo

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "core/error.h"
+#include "option_checks.h"
 #include "scene/builtin_scenes.h"
 #include "scene/light_generator.h"
 #include "scene/settings_schema.h"
@@ -160,16 +161,7 @@ void SettingsOptions::add(CLI::App* cmd) {
 void SettingsOptions::applyTo(RenderSettings& settings) const {
     for (const auto& [option, text] : size_) {
         if (option->count() == 0) continue;
-        int w = 0, h = 0;
-        char x = 0, extra = 0;
-        if (std::sscanf(text->c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 ||
-            (x != 'x' && x != 'X'))
-            invalid("--size", "expected WIDTHxHEIGHT, e.g. 1280x720, got '" + *text + "'");
-        if (w <= 0 || h <= 0 || w > RenderSettings::kMaxDimension ||
-            h > RenderSettings::kMaxDimension)
-            invalid("--size", fmt::format("each side must be in 1..{}, got {}x{}",
-                                          RenderSettings::kMaxDimension, w, h));
-        settings.width = w, settings.height = h;
+        std::tie(settings.width, settings.height) = parseSize(*text, "--size");
     }
     for (const auto& [option, text] : shadowBias_) {
         if (option->count() == 0) continue;
