@@ -789,7 +789,8 @@ TEST(SettingsJson, SaveReplacesAGoodFileWithACompleteOne) {
     SavedView first;
     first.settings.width = 100;
     saveSavedView(path, first);
-    const SavedView second = everyFieldSet();
+    SavedView second = everyFieldSet();
+    second.scene = "builtin:atrium";  // a scene file is rewritten relative to the view's folder
     saveSavedView(path, second);
     // The new view, whole, and no temporary file left beside it.
     expectSameView(loadSavedView(path), second);
@@ -832,6 +833,50 @@ TEST(SettingsJson, FailedWriteLeavesTheOldFileIntact) {
     EXPECT_EQ(readText(path), goodText);
     EXPECT_EQ(loadSavedView(path).settings.width, 321);
     EXPECT_EQ(filesIn(folder), std::vector<std::string>{"view.json"});
+}
+
+TEST(SettingsJson, ASmoothSpotConeNeedsInnerBelowOuter) {
+    EXPECT_THAT(
+        parseError(R"({"lights": [{"type": "spot", "inner_deg": 50, "outer_deg": 30}]})"),
+        HasSubstr("view.json: lights[0].outer_deg: expected inner_deg < outer_deg for the smooth "
+                  "cone, got inner_deg 50 and outer_deg 30"));
+    EXPECT_THAT(parseError(R"({"lights": [{"type": "spot", "inner_deg": 45}]})"),
+                HasSubstr("lights[0].inner_deg: expected inner_deg < outer_deg"));
+    // The OpenGL cone has no inner angle to compare.
+    EXPECT_NO_THROW(parseSavedViewJson(
+        R"({"lights": [{"type": "spot", "cone": "opengl", "inner_deg": 50, "outer_deg": 30}]})",
+        "view.json"));
+}
+
+TEST(SettingsJson, ThreadsAreBounded) {
+    EXPECT_THAT(parseError(R"({"settings": {"threads": 2147483647}})"),
+                HasSubstr("settings.threads: expected an integer in [0, 1024], got 2147483647"));
+    EXPECT_THAT(parseError(R"({"settings": {"threads": -1}})"),
+                HasSubstr("settings.threads: expected an integer in [0, 1024], got -1"));
+}
+
+TEST(SettingsJson, ARelativeSceneIsRelativeToTheViewsFolder) {
+    const fs::path folder = freshFolder("relative_scene");
+    fs::create_directories(folder / "views");
+    const std::string path = (folder / "views" / "view.json").string();
+    {
+        std::ofstream out(path);
+        out << R"({"scene": "../scenes/room.toml"})";
+    }
+    EXPECT_EQ(fs::path(loadSavedView(path).scene),
+              (folder / "scenes" / "room.toml").lexically_normal());
+    // Built-in names and absolute paths stay as they are.
+    {
+        std::ofstream out(path);
+        out << R"({"scene": "builtin:cube"})";
+    }
+    EXPECT_EQ(loadSavedView(path).scene, "builtin:cube");
+    // Saving writes a scene file relative to the view's folder, so the pair can move together.
+    SavedView view;
+    view.scene = (folder / "scenes" / "room.toml").string();
+    saveSavedView(path, view);
+    EXPECT_THAT(readText(path), HasSubstr(R"("scene": "../scenes/room.toml")"));
+    EXPECT_EQ(fs::path(loadSavedView(path).scene), fs::path(view.scene).lexically_normal());
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -283,6 +284,12 @@ Light readLight(Reader& r) {
             s.exponent = r.number("exponent", s.exponent, kNonNegative);
             s.innerDeg = r.number("inner_deg", s.innerDeg, kDegrees);
             s.outerDeg = r.number("outer_deg", s.outerDeg, kDegrees);
+            // The smooth cone fades from inner to outer (as the TOML and glTF readers check).
+            if (s.cone == SpotLight::Cone::Smooth && !(s.innerDeg < s.outerDeg))
+                r.failKey(r.present("outer_deg") ? "outer_deg" : "inner_deg",
+                          fmt::format("expected inner_deg < outer_deg for the smooth cone, got "
+                                      "inner_deg {} and outer_deg {}",
+                                      s.innerDeg, s.outerDeg));
             l.shape = s;
             break;
         }
@@ -396,14 +403,35 @@ SavedView parseSavedViewJson(const std::string& text, const std::string& path) {
     return view;
 }
 
+namespace {
+
+bool isSceneFile(const std::string& scene) {
+    return !scene.starts_with("builtin:");
+}
+
+}  // namespace
+
 SavedView loadSavedView(const std::string& path) {
-    return parseSavedViewJson(loader::readWholeFile(path, kMaxViewBytes), path);
+    SavedView view = parseSavedViewJson(loader::readWholeFile(path, kMaxViewBytes), path);
+    // A relative scene file is relative to the view's own folder, wherever it is read from.
+    if (isSceneFile(view.scene)) view.scene = loader::resolveBeside(path, view.scene);
+    return view;
 }
 
 void saveSavedView(const std::string& path, const SavedView& view) {
     std::string text;
     try {
-        text = savedViewToJson(view) + "\n";
+        SavedView written = view;
+        // A scene file is written relative to the view's folder (loadSavedView reads it so).
+        if (isSceneFile(view.scene)) {
+            namespace fs = std::filesystem;
+            std::error_code error;
+            const fs::path scene = fs::absolute(view.scene, error);
+            const fs::path folder = fs::absolute(path, error).parent_path();
+            const fs::path relative = scene.lexically_normal().lexically_relative(folder);
+            if (!error && !relative.empty()) written.scene = relative.generic_string();
+        }
+        text = savedViewToJson(written) + "\n";
     } catch (const Error& e) {
         fail("{}: {}", path, e.what());
     }
