@@ -52,7 +52,7 @@ run(0 "wrote" render builtin:cube -o ${OUT}/good.png --size 32x32)
 file(SHA256 ${OUT}/good.png before)
 run(1 "no-such-scene.toml" render ${OUT}/no-such-scene.toml -o ${OUT}/good.png)
 run(1 "built-in scene 'nope'" render builtin:nope -o ${OUT}/good.png)
-run(1 "\\.xyz" render builtin:cube -o ${OUT}/good.xyz --size 8x8)
+run(2 "\\.xyz" render builtin:cube -o ${OUT}/good.xyz --size 8x8)
 file(SHA256 ${OUT}/good.png after)
 if(NOT before STREQUAL after)
   message(FATAL_ERROR "a failed render changed an existing output file")
@@ -153,3 +153,125 @@ endif()
 run(2 "--lights-to-test" bench raster --lights-to-test 3)
 run(2 "paint" bench paint)
 run(0 "--budget-ms" bench pipelines --help)
+
+# run_empty(<expected exit code> <regex> <flag> args...): `lucerna args... <flag> ''` (CMake
+# drops empty list elements, so the empty value is written out here).
+function(run_empty expected pattern flag)
+  execute_process(COMMAND ${LUCERNA} ${ARGN} ${flag} "" RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err TIMEOUT 120)
+  if(NOT rc STREQUAL "${expected}" OR NOT "${out}${err}" MATCHES "${pattern}")
+    message(FATAL_ERROR "lucerna ${ARGN} ${flag} '': exit ${rc}, expected ${expected} and "
+                        "'${pattern}'\n${out}\n${err}")
+  endif()
+endfunction()
+
+# Output paths are checked before any work: a name nothing writes is a usage error, a folder
+# that does not exist a file error; neither renders nor leaves a file.
+run(2 "--output: '.*out.jpg': unknown image extension '.jpg', expected .png, .pfm or .exr"
+    render builtin:cube -o ${OUT}/out.jpg --size 8x8)
+run(2 "--output: 'out': unknown image extension" render builtin:cube -o out --size 8x8)
+run_empty(2 "--output: expected an image file name" -o render builtin:cube --size 8x8)
+run(1 "no-such-folder/x.png: cannot write: the folder '.*no-such-folder' does not exist"
+    render builtin:cube -o ${OUT}/no-such-folder/x.png --size 8x8)
+run(1 "no-such-folder/x.json: cannot write" bench raster --scene builtin:cube --size 8x8
+    --frames 1 --threads 1 --json ${OUT}/no-such-folder/x.json)
+run_empty(2 "--json: expected a file name" --json bench frame builtin:cube --size 8x8 --frames 1)
+run_empty(2 "--out: expected a folder" --out bench pipelines --lights 1)
+if(EXISTS ${OUT}/out.jpg OR EXISTS ${OUT}/no-such-folder)
+  message(FATAL_ERROR "a refused output was written")
+endif()
+
+# Sizes: one parser for every --size and --window; overflow and empty are refused.
+foreach(size "4294967297x1" "1x4294967297" "99999999999999999999x1")
+  run(2 "--size: each side must be in 1..16384" render -o ${OUT}/x.png --size ${size})
+endforeach()
+foreach(size "x" "8x" "x8" "-8x8" "+8x8" " 8x8" "8x8x8" "8.5x8" "0x8 ")
+  run(2 "--size: expected WIDTHxHEIGHT" render -o ${OUT}/x.png "--size=${size}")
+endforeach()
+run_empty(2 "--size: expected WIDTHxHEIGHT" --size bench raster)
+run_empty(2 "--size: expected WIDTHxHEIGHT" --size render -o ${OUT}/x.png)
+run(2 "--size: each side must be in" bench shadows --size 4294967297x1)
+
+# Indices into the scene are checked once it is loaded, as usage errors naming the count.
+run(2 "--camera: expected an integer >= -1, got '-5'" render -o ${OUT}/x.png --camera -5)
+run(2 "--camera: camera 5 does not exist: the scene has 1 camera" render builtin:cube
+    -o ${OUT}/x.png --size 8x8 --camera 5)
+run(2 "--shadow-light: light 99 does not exist: the scene has [0-9]+ light" render builtin:cube
+    -o ${OUT}/x.png --size 8x8 --shadow-light 99)
+
+# A camera whose depth range a float depth buffer cannot hold is refused, naming the camera;
+# a frame in which nothing is rasterized says so.
+file(WRITE ${OUT}/deep.toml "[[cameras]]\nname = \"deep\"\neye = [0, 0, 5]\ntarget = [0, 0, 0]\nnear = 1e-30\nfar = 3e38\n[[objects]]\nshape = \"box\"\n")
+run(1 "camera 'deep' far / near is" render ${OUT}/deep.toml -o ${OUT}/x.png --size 8x8)
+file(WRITE ${OUT}/away.toml "[[cameras]]\neye = [0, 0, 5]\ntarget = [0, 0, 10]\n[[objects]]\nshape = \"box\"\n")
+run(0 "warning: nothing was rasterized: all 12 triangles were culled" render ${OUT}/away.toml
+    -o ${OUT}/away.png --size 8x8)
+
+# A saved view's relative scene is found beside the view, from any working folder.
+file(MAKE_DIRECTORY ${OUT}/views)
+file(WRITE ${OUT}/views/view.json "{\"scene\": \"../away.toml\", \"settings\": {\"width\": 8, \"height\": 8}}")
+run(0 "wrote" render --settings ${OUT}/views/view.json -o ${OUT}/from-view.png)
+file(WRITE ${OUT}/views/cone.json "{\"scene\": \"builtin:cube\", \"lights\": [{\"type\": \"spot\", \"inner_deg\": 50, \"outer_deg\": 30}]}")
+run(1 "cone.json: lights\\[0\\].outer_deg: expected inner_deg < outer_deg" render
+    --settings ${OUT}/views/cone.json -o ${OUT}/x.png)
+file(WRITE ${OUT}/views/threads.json "{\"settings\": {\"threads\": 2147483647}}")
+run(1 "settings.threads: expected an integer in \\[0, 1024\\]" render
+    --settings ${OUT}/views/threads.json -o ${OUT}/x.png)
+
+# The exit-code contract, per subcommand: a bad number, an unknown value or an unknown option
+# is exit 2 naming the option; a bad file is exit 1 naming the file.
+file(WRITE ${OUT}/broken.toml "[[object]\n")
+# render
+run(2 "--threads: expected an integer in \\[0, 1024\\], got '-2'" render -o ${OUT}/x.png --threads -2)
+run(2 "--exposure: expected a number" render -o ${OUT}/x.png --exposure nan)
+run(2 "--shadows: unknown" render -o ${OUT}/x.png --shadows bogus)
+run(2 "--bogus" render --bogus)
+run(2 "--lights: must be in 0..1000000" render -o ${OUT}/x.png --lights -1)
+run(2 "--light-intensity: must be a finite number" render -o ${OUT}/x.png --lights 2 --light-intensity nan)
+run(1 "broken.toml" render ${OUT}/broken.toml -o ${OUT}/x.png)
+run(1 "missing-view.json" render --settings ${OUT}/missing-view.json -o ${OUT}/x.png)
+# view (checked before any window opens)
+run(2 "--threads: expected an integer in \\[0, 1024\\]" view --frames 1 --threads 100000)
+run(2 "--light-intensity: must be a finite number" view --frames 1 --light-intensity nan)
+run(2 "--frames: must be in 0..1000000" view --frames -1)
+run(2 "--frames: must be in 0..1000000" view --frames 2147483647)
+run(2 "--scale: must be in 0.05..1" view --frames 1 --scale 7)
+run(2 "--animate-speed: must be a number" view --frames 1 --animate-speed nan)
+run_empty(2 "--window: expected WIDTHxHEIGHT" --window view --frames 1)
+run(2 "--window: each side must be in" view --frames 1 --window 4294967297x1)
+run(2 "--screenshot: expected a file name ending in .png, got '.*x.jpg'" view --frames 1
+    --screenshot ${OUT}/x.jpg)
+run(1 "no-such-folder: the folder does not exist" view --frames 1
+    --screenshot-dir ${OUT}/no-such-folder)
+run(2 "--panels" view --frames 1 --panels some)
+run(2 "--bogus" view --bogus)
+run(1 "broken.toml" view ${OUT}/broken.toml --frames 1)
+# bench raster | pipelines | shadows | frame
+run(2 "--threads: expected an integer in \\[0, 1024\\] \\(0: all hardware threads\\), got '-2'"
+    bench raster --threads -2)
+run(2 "--threads: expected an integer in \\[0, 1024\\]" bench raster --threads 100000)
+run(2 "--frames: expected an integer in \\[1, 1000000\\], got '0'" bench raster --frames 0)
+run(2 "--frames" bench raster --frames abc)
+run(2 "--lights: expected counts in \\[1, 1000000\\], got '-1'" bench pipelines --lights -1)
+run(2 "--ranges: unknown range 'huge'" bench pipelines --ranges huge)
+run(2 "--pipelines: unknown pipeline 'tiled'" bench pipelines --pipelines tiled)
+run(2 "--budget-ms: expected a finite number" bench pipelines --budget-ms -5)
+run(2 "--techniques: unknown shadow technique 'fuzzy'" bench shadows --techniques fuzzy)
+run(2 "--techniques: 'none' has nothing to time" bench shadows --techniques none)
+run(2 "--lights-to-test: expected an integer in \\[1, 1024\\], got '0'" bench shadows
+    --lights-to-test 0)
+run(2 "--frames: expected an integer in \\[1, 1000000\\], got '0'" bench frame --frames 0)
+run(2 "--threads: expected an integer in \\[0, 1024\\]" bench frame --threads -2)
+run(2 "--bogus" bench raster --bogus)
+run(2 "--bogus" bench frame --bogus)
+run(2 "unknown mode 'paint'" bench paint)
+run(1 "no-such-scene.toml" bench raster --scene ${OUT}/no-such-scene.toml --size 8x8 --frames 1
+    --threads 1)
+run(1 "broken.toml" bench frame ${OUT}/broken.toml --size 8x8 --frames 1)
+# info
+run(2 "--bogus" info --bogus)
+run(2 "bogus" info bogus)
+file(GLOB leftovers ${OUT}/*.tmp* ${OUT}/*/*.tmp*)
+if(leftovers)
+  message(FATAL_ERROR "temporary files left behind: ${leftovers}")
+endif()

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "core/error.h"
@@ -355,7 +356,9 @@ TEST(ObjLoader, HugeTrianglesGetValidNormals) {
 TEST(ObjLoader, MaterialNamesWithSpacesAndWindowsTexturePaths) {
     // `newmtl` / `usemtl` names with spaces, and a texture path with backslashes after options.
     std::ifstream png(test::testDataPath("io/checker2x2.png"), std::ios::binary);
-    const std::string checker((std::istreambuf_iterator<char>(png)), {});
+    std::ostringstream bytes;
+    bytes << png.rdbuf();
+    const std::string checker = bytes.str();
     test::writeTestFile("io_obj/win/tex/checker.png", checker);
     writeFile("win/spaces.mtl",
               "newmtl My Red Material  \nKd 1 0 0\nmap_Kd -s 2 2 1 .\\tex\\checker.png\n"

@@ -128,6 +128,17 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
     return 0;
 }
 
+// A frame in which every triangle was culled (outside the view, back-facing) or degenerate is
+// the background alone: worth a word, since it is written and exits 0 like any other.
+void warnIfNothingRasterized(const FrameStats& stats) {
+    const size_t triangles = stats.trianglesIn + stats.trianglesCulled;
+    if (stats.trianglesRasterized == 0 && triangles > 0)
+        fmt::print(stderr,
+                   "warning: nothing was rasterized: all {} triangle{} were culled (outside the "
+                   "view or facing away) or degenerate; the image shows the background only\n",
+                   triangles, triangles == 1 ? "" : "s");
+}
+
 int runRender(const RenderOptions& o, CLI::App& app) {
     RenderSettings settings;
     LoadedScene loaded;
@@ -137,6 +148,7 @@ int runRender(const RenderOptions& o, CLI::App& app) {
         return code;
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
+    warnIfNothingRasterized(frame.stats);
     if (frame.stats.nonFiniteValues > 0)
         fmt::print(stderr, "warning: {} pixel values were NaN or infinite and were written as 0\n",
                    frame.stats.nonFiniteValues);
@@ -157,18 +169,20 @@ struct ViewOptions {
     float scale = 1.0f, animateSpeed = 0.5f;
     std::string panels = "all";
     bool animate = false, fly = false, vsync = false, followWindow = false;
-    bool screenshotGiven = false;  // --screenshot was on the command line (even if empty)
+    // --screenshot, --window were on the command line (even if empty)
+    bool screenshotGiven = false, windowGiven = false;
 };
 
 int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
 #ifdef LUCERNA_HAVE_VIEWER
     viewer::ViewerOptions o;
     try {
-        if (!vo.window.empty())
+        if (vo.windowGiven)
             std::tie(o.windowWidth, o.windowHeight) = cli::parseSize(vo.window, "--window");
         if (!vo.stats.empty() && vo.stats != "json")
             throw CLI::ValidationError("--stats", "expected json, got '" + vo.stats + "'");
-        if (vo.frames < 0) throw CLI::ValidationError("--frames", "must be >= 0 (0: interactive)");
+        if (vo.frames < 0 || vo.frames > 1000000)
+            throw CLI::ValidationError("--frames", "must be in 0..1000000 (0: interactive)");
         if (!(vo.scale >= 0.05f && vo.scale <= 1.0f))
             throw CLI::ValidationError("--scale", "must be in 0.05..1");
         if (!(vo.animateSpeed >= 0 && vo.animateSpeed <= 1000))
@@ -376,6 +390,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("view")) {
             ro.sceneGiven = viewScene->count() > 0;
             vo.screenshotGiven = view->count("--screenshot") > 0;
+            vo.windowGiven = view->count("--window") > 0;
             return runView(ro, vo, *view);
         }
         ro.sceneGiven = renderScene->count() > 0;

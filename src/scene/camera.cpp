@@ -1,6 +1,7 @@
 #include "scene/camera.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -31,6 +32,19 @@ void Camera::validate(const std::string& context) const {
                  zNear);
         if (!(fovYDeg > 0 && fovYDeg < 180))
             fail("{}: camera '{}' fov must be in (0, 180) degrees, got {}", context, name, fovYDeg);
+        const double ratio = double(zFar) / double(zNear);
+        if (ratio > kMaxFarOverNear)
+            fail(
+                "{}: camera '{}' far / near is {:.3g} (near {}, far {}), more than the {} a float "
+                "depth buffer resolves: raise near or lower far",
+                context, name, ratio, zNear, zFar, kMaxFarOverNear);
+        const double term = 2.0 * double(zFar) * double(zNear) / (double(zFar) - double(zNear));
+        if (!(term >= double(std::numeric_limits<float>::min())) ||
+            !(term <= double(std::numeric_limits<float>::max())))
+            fail(
+                "{}: camera '{}' near {} and far {} give a projection term 2·far·near / (far − "
+                "near) of {:.3g}, outside the float range",
+                context, name, zNear, zFar, term);
     } else if (!(orthoHeight > 0) || !std::isfinite(orthoHeight)) {
         fail("{}: camera '{}' orthographic height must be > 0, got {}", context, name, orthoHeight);
     }

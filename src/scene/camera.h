@@ -26,9 +26,18 @@ struct Camera {
     Mat4f clipFromView(float aspect) const;
     Mat4f clipFromWorld(float aspect) const { return clipFromView(aspect) * viewFromWorld(); }
 
+    // The largest far / near of a perspective camera: 2^24. OpenGL's window depth of a point
+    // at distance z is far / (far − near) · (1 − near / z); beyond z = near · 2^24 it differs
+    // from 1 by less than a float's 24-bit significand resolves, so it rounds to the far
+    // plane's depth and the depth test drops it. Up to this ratio every point of the frustum
+    // has a depth below the far plane's.
+    static constexpr double kMaxFarOverNear = 16777216.0;
+
     // Throws Error naming `context` for a degenerate placement (eye == target, up parallel to
     // the view direction) or bad planes (near <= 0 for perspective, far <= near, fov outside
-    // (0, 180)).
+    // (0, 180)), or a depth range a float depth buffer cannot hold: perspective far / near
+    // above kMaxFarOverNear, or a projection term 2·far·near / (far − near) that is not a
+    // normal float.
     void validate(const std::string& context) const;
 };
 
