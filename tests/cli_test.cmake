@@ -201,17 +201,21 @@ run(2 "--shadow-light: light 99 does not exist: the scene has [0-9]+ light" rend
 
 # A camera whose depth range a float depth buffer cannot hold is refused, naming the camera;
 # a frame in which nothing is rasterized says so.
-file(WRITE ${OUT}/deep.toml "[[cameras]]\nname = \"deep\"\neye = [0, 0, 5]\ntarget = [0, 0, 0]\nnear = 1e-30\nfar = 3e38\n[[objects]]\nshape = \"box\"\n")
+file(WRITE ${OUT}/deep.toml "[[cameras]]\nname = \"deep\"\neye = [0, 0, 5]\n"
+     "target = [0, 0, 0]\nnear = 1e-30\nfar = 3e38\n[[objects]]\nshape = \"box\"\n")
 run(1 "camera 'deep' far / near is" render ${OUT}/deep.toml -o ${OUT}/x.png --size 8x8)
-file(WRITE ${OUT}/away.toml "[[cameras]]\neye = [0, 0, 5]\ntarget = [0, 0, 10]\n[[objects]]\nshape = \"box\"\n")
+file(WRITE ${OUT}/away.toml "[[cameras]]\neye = [0, 0, 5]\ntarget = [0, 0, 10]\n"
+     "[[objects]]\nshape = \"box\"\n")
 run(0 "warning: nothing was rasterized: all 12 triangles were culled" render ${OUT}/away.toml
     -o ${OUT}/away.png --size 8x8)
 
 # A saved view's relative scene is found beside the view, from any working folder.
 file(MAKE_DIRECTORY ${OUT}/views)
-file(WRITE ${OUT}/views/view.json "{\"scene\": \"../away.toml\", \"settings\": {\"width\": 8, \"height\": 8}}")
+file(WRITE ${OUT}/views/view.json
+     "{\"scene\": \"../away.toml\", \"settings\": {\"width\": 8, \"height\": 8}}")
 run(0 "wrote" render --settings ${OUT}/views/view.json -o ${OUT}/from-view.png)
-file(WRITE ${OUT}/views/cone.json "{\"scene\": \"builtin:cube\", \"lights\": [{\"type\": \"spot\", \"inner_deg\": 50, \"outer_deg\": 30}]}")
+file(WRITE ${OUT}/views/cone.json "{\"scene\": \"builtin:cube\", \"lights\": "
+     "[{\"type\": \"spot\", \"inner_deg\": 50, \"outer_deg\": 30}]}")
 run(1 "cone.json: lights\\[0\\].outer_deg: expected inner_deg < outer_deg" render
     --settings ${OUT}/views/cone.json -o ${OUT}/x.png)
 file(WRITE ${OUT}/views/threads.json "{\"settings\": {\"threads\": 2147483647}}")
@@ -222,12 +226,14 @@ run(1 "settings.threads: expected an integer in \\[0, 1024\\]" render
 # is exit 2 naming the option; a bad file is exit 1 naming the file.
 file(WRITE ${OUT}/broken.toml "[[object]\n")
 # render
-run(2 "--threads: expected an integer in \\[0, 1024\\], got '-2'" render -o ${OUT}/x.png --threads -2)
+run(2 "--threads: expected an integer in \\[0, 1024\\], got '-2'" render -o ${OUT}/x.png
+    --threads -2)
 run(2 "--exposure: expected a number" render -o ${OUT}/x.png --exposure nan)
 run(2 "--shadows: unknown" render -o ${OUT}/x.png --shadows bogus)
 run(2 "--bogus" render --bogus)
 run(2 "--lights: must be in 0..1000000" render -o ${OUT}/x.png --lights -1)
-run(2 "--light-intensity: must be a finite number" render -o ${OUT}/x.png --lights 2 --light-intensity nan)
+run(2 "--light-intensity: must be a finite number" render -o ${OUT}/x.png --lights 2
+    --light-intensity nan)
 run(1 "broken.toml" render ${OUT}/broken.toml -o ${OUT}/x.png)
 run(1 "missing-view.json" render --settings ${OUT}/missing-view.json -o ${OUT}/x.png)
 # view (checked before any window opens)

@@ -57,9 +57,12 @@ std::string settingsToJson(const RenderSettings& settings);
 // ones) and out-of-range values; then settings.validate() and camera.validate() run and their
 // message is reported with the path.
 SavedView parseSavedViewJson(const std::string& text, const std::string& path);
-SavedView loadSavedView(const std::string& path);  // reads the file; Error if unreadable
+// Reads the file (Error if unreadable); a relative scene file resolves against the view
+// file's folder, as saveSavedView writes it.
+SavedView loadSavedView(const std::string& path);
 // Writes atomically (temp file in the same folder, then rename), so a failed write never
-// leaves half a file over a good one. Throws Error on failure.
+// leaves half a file over a good one; a scene file is written relative to the view's folder.
+// Throws Error on failure.
 void saveSavedView(const std::string& path, const SavedView& view);
 // Puts the view into a loaded scene and settings: settings = view.settings; if camera is set
 // it is appended to scene.cameras and settings.camera points at it; lights/fog/ambient
