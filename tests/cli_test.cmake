@@ -242,6 +242,8 @@ run(2 "--light-intensity: must be a finite number" view --frames 1 --light-inten
 run(2 "--frames: must be in 0..1000000" view --frames -1)
 run(2 "--frames: must be in 0..1000000" view --frames 2147483647)
 run(2 "--scale: must be in 0.05..1" view --frames 1 --scale 7)
+run(2 "--camera: expected an integer >= -1, got '-5'" view --frames 1 --camera -5)
+run(2 "--size: each side must be in" view --frames 1 --size 4294967297x1)
 run(2 "--animate-speed: must be a number" view --frames 1 --animate-speed nan)
 run_empty(2 "--window: expected WIDTHxHEIGHT" --window view --frames 1)
 run(2 "--window: each side must be in" view --frames 1 --window 4294967297x1)
@@ -268,6 +270,9 @@ run(2 "--lights-to-test: expected an integer in \\[1, 1024\\], got '0'" bench sh
     --lights-to-test 0)
 run(2 "--frames: expected an integer in \\[1, 1000000\\], got '0'" bench frame --frames 0)
 run(2 "--threads: expected an integer in \\[0, 1024\\]" bench frame --threads -2)
+run(2 "--camera: expected an integer >= -1, got '-5'" bench frame --camera -5)
+run(2 "--camera: camera 3 does not exist" bench frame builtin:cube --size 8x8 --frames 1
+    --camera 3)
 run(2 "--bogus" bench raster --bogus)
 run(2 "--bogus" bench frame --bogus)
 run(2 "unknown mode 'paint'" bench paint)
