@@ -19,9 +19,11 @@ function(lucerna_test name)
 endfunction()
 
 lucerna_test(math_test SOURCES math_test.cpp)
+lucerna_test(polygon_triangulation_test SOURCES polygon_triangulation_test.cpp)
 lucerna_test(simd_test SOURCES simd_test.cpp LIBS lucerna_simd)
 lucerna_test(scene_test SOURCES scene_test.cpp)
 lucerna_test(image_io_test SOURCES image_io_test.cpp)
+lucerna_test(atomic_write_test SOURCES atomic_write_test.cpp)
 lucerna_test(io_toml_test SOURCES io_toml_test.cpp)
 lucerna_test(io_gltf_test SOURCES io_gltf_test.cpp)
 lucerna_test(io_gltf_hostile_test SOURCES io_gltf_hostile_test.cpp)
@@ -76,5 +78,6 @@ endif()
 # The settings schema through every front end; the CLI's option generator is compiled in.
 lucerna_test(settings_schema_test
              SOURCES settings_schema_test.cpp ${PROJECT_SOURCE_DIR}/apps/cli/settings_options.cpp
+                     ${PROJECT_SOURCE_DIR}/apps/cli/option_checks.cpp
              LIBS lucerna_render CLI11::CLI11)
 target_include_directories(settings_schema_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli)
