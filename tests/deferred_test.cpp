@@ -462,18 +462,18 @@ TEST(DeferredViews, DiffuseChannelHoldsTheTexturedColour) {
     Scene s = planeFromAbove(m);
     Texture t;
     t.srgb = false;
-    t.image = Image(4, 4);
+    t.image = Image(4, 4);  // float texels, edited in place below
     for (int y = 0; y < 4; ++y)
         for (int x = 0; x < 4; ++x)
-            t.image.at(x, y) = {0.1f + 0.2f * float(x), 0.1f + 0.2f * float(y),
-                                0.8f - 0.1f * float(x + y), 1.0f};
+            t.image.floats().at(x, y) = {0.1f + 0.2f * float(x), 0.1f + 0.2f * float(y),
+                                         0.8f - 0.1f * float(x + y), 1.0f};
     s.textures.push_back(t);
     RenderSettings rs = settingsFor(PipelineKind::Deferred, 64, 64, DebugView::GBufferDiffuse);
     rs.textureFilter = TextureFilter::Nearest;
     const Frame f = Renderer(2).render(s, rs);
     for (int y = 0; y < 64; y += 3)
         for (int x = 0; x < 64; x += 3) {
-            const Vec3f expected = t.image.at(x / 16, y / 16).xyz() * m.diffuse;
+            const Vec3f expected = t.image.floats().at(x / 16, y / 16).xyz() * m.diffuse;
             ASSERT_NEAR(f.image.at(x, y).x, expected.x, 1e-6f) << x << "," << y;
             ASSERT_NEAR(f.image.at(x, y).y, expected.y, 1e-6f) << x << "," << y;
             ASSERT_NEAR(f.image.at(x, y).z, expected.z, 1e-6f) << x << "," << y;

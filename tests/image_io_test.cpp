@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "core/memory_budget.h"
 #include "io/image_io.h"
 #include "support/golden.h"
 
@@ -765,6 +766,101 @@ TEST(TestPaths, OutputPathCreatesFoldersAndDataPathJoins) {
     EXPECT_EQ(fs::path(file).filename(), "file.txt");
     EXPECT_EQ(test::testDataPath("scenes/a.toml"),
               std::string(LUCERNA_TEST_DATA) + "/scenes/a.toml");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sizes from the header, the memory budget, 8-bit textures
+
+namespace budget {
+
+// Sets the memory budget for one test and puts the one in force back afterwards.
+class ScopedBudget {
+public:
+    explicit ScopedBudget(size_t bytes) : saved_(memory::budget()) { memory::setBudget(bytes); }
+    ~ScopedBudget() { memory::setBudget(saved_); }
+
+private:
+    size_t saved_;
+};
+
+}  // namespace budget
+
+TEST_F(ImageIoTest, LargePngHeaderIsTooLargeNotUnknown) {
+    // stb_image's own header check says "unknown image type" for this size.
+    writeBytes(path("big.png"), makePng(60000, 60000, 1, 0, "", /*withData=*/false));
+    const std::string message = errorOf([&] { readTexture(path("big.png"), true); });
+    EXPECT_TRUE(contains(message, "big.png")) << message;
+    EXPECT_TRUE(contains(message, "too large: 60000x60000")) << message;
+    EXPECT_TRUE(contains(message, "16384 per side")) << message;
+    EXPECT_FALSE(contains(message, "unknown")) << message;
+}
+
+TEST_F(ImageIoTest, EveryDecoderChecksTheBudgetBeforeAllocating) {
+    const budget::ScopedBudget small(1 << 20);  // 1 MiB
+    // Headers of 2048² (16 MiB and more to decode) with no pixel data behind them: refused on
+    // the header's size alone, before anything is allocated or decoded.
+    std::string bmp = "BM";
+    bmp.resize(54, '\0');
+    bmp[10] = 54, bmp[14] = 40, bmp[19] = 8, bmp[23] = 8, bmp[26] = 1, bmp[28] = 24;
+    std::string jpeg = "\xff\xd8\xff\xc0";
+    jpeg += std::string{0, 17, 8, 8, 0, 8, 0, 3};
+    jpeg.resize(64, '\0');
+    std::string hdr = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2048 +X 2048\n";
+    hdr.resize(hdr.size() + 2048 * 1100, '\0');  // long enough to pass the size check
+    const std::pair<std::string, std::string> files[] = {
+        {"a.png", makePng(2048, 2048, 8, 6, "", false)},
+        {"a.bmp", bmp},
+        {"a.jpg", jpeg},
+        {"a.hdr", hdr},
+        {"a.pfm", "PF\n2048 2048\n-1.0\n"},
+    };
+    for (const auto& [name, bytes] : files) {
+        writeBytes(path(name), bytes);
+        const std::string message = errorOf([&] { readTexture(path(name), true); });
+        EXPECT_TRUE(contains(message, name)) << message;
+        EXPECT_TRUE(contains(message, "2048×2048 image needs")) << message;
+        EXPECT_TRUE(contains(message, "the budget is 1.0 MiB (--max-memory)")) << message;
+    }
+}
+
+TEST_F(ImageIoTest, HdrHeaderLargerThanItsFileIsRefusedBeforeDecoding) {
+    // 16384² claimed by 60 bytes: at least 17 MB of run-length data are needed; refused without
+    // the 4 GiB stb_image would allocate first.
+    writeBytes(path("a.hdr"), "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 16384 +X 16384\n" +
+                                  std::string(8, '\x02'));
+    const std::string message = errorOf([&] { readTexture(path("a.hdr"), false); });
+    EXPECT_TRUE(contains(message, "a.hdr")) << message;
+    EXPECT_TRUE(contains(message, "truncated HDR: 16384x16384")) << message;
+}
+
+TEST_F(ImageIoTest, EightBitFilesStayEightBitAndDecodeToTheFloats) {
+    // Every byte value in colour and alpha, read as a colour map and as a linear one.
+    Image pattern(256, 2);
+    for (int x = 0; x < 256; ++x) {
+        const float v = float(x) / 255.0f, w = float(255 - x) / 255.0f;
+        pattern.at(x, 0) = {v, w, v, w};
+        pattern.at(x, 1) = {w, v, w, v};
+    }
+    writePng(path("a.png"), pattern, Encoding::Linear);
+    for (bool srgb : {true, false}) {
+        const TexelImage texels = readTexture(path("a.png"), srgb);
+        ASSERT_TRUE(texels.is8Bit());
+        EXPECT_EQ(texels.memoryBytes(), size_t(256 * 2 * 4));
+        const Image floats = readImage(path("a.png"), srgb);
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 256; ++x) {
+                const Vec4f t = texels.texel(x, y), f = floats.at(x, y);
+                for (int c = 0; c < 4; ++c) {
+                    const float b = pattern.at(x, y)[c];
+                    const float expected = srgb && c < 3 ? srgbToLinear(b) : b;
+                    EXPECT_EQ(t[c], expected) << x << "," << y << " channel " << c;
+                    EXPECT_EQ(f[c], expected);
+                }
+            }
+    }
+    // Float formats stay float.
+    writePfm(path("a.pfm"), pattern);
+    EXPECT_FALSE(readTexture(path("a.pfm"), true).is8Bit());
 }
 
 }  // namespace

@@ -180,8 +180,8 @@ TEST(GltfLoader, LightsFileLoadsHierarchyMaterialLightsAndCameras) {
     const Texture& texture = scene.textures[size_t(m.diffuseMap.texture)];
     EXPECT_TRUE(texture.srgb);
     EXPECT_EQ(texture.image.width(), 2);
-    EXPECT_NEAR(texture.image.at(0, 0).x, 1.0f, 1e-6f);
-    EXPECT_NEAR(texture.image.at(1, 0).x, 0.0f, 1e-6f);
+    EXPECT_NEAR(texture.image.texel(0, 0).x, 1.0f, 1e-6f);
+    EXPECT_NEAR(texture.image.texel(1, 0).x, 0.0f, 1e-6f);
 
     // Lights: rig = worldFromFile · T(0, 0, −5) · T(1, 2, 3) = T(1, 12, −2).
     ASSERT_EQ(scene.lights.size(), 4u);

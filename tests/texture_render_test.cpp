@@ -20,11 +20,11 @@ constexpr int kSize = 64;
 Texture distinctTexels() {
     Texture t;
     t.srgb = false;
-    t.image = Image(4, 4);
+    t.image = Image(4, 4);  // float texels, edited in place below
     for (int y = 0; y < 4; ++y)
         for (int x = 0; x < 4; ++x)
-            t.image.at(x, y) = {0.1f + 0.2f * float(x), 0.1f + 0.2f * float(y),
-                                0.8f - 0.1f * float(x + y), 1.0f};
+            t.image.floats().at(x, y) = {0.1f + 0.2f * float(x), 0.1f + 0.2f * float(y),
+                                         0.8f - 0.1f * float(x + y), 1.0f};
     return t;
 }
 
@@ -77,7 +77,7 @@ TEST(TexturedRender, DiffuseMapIsTexelTimesLightingInEveryShadingMode) {
     // mA = mD = T, a light straight down: I = sA⊗T + lD⊗T·1 = 1.1·T at every pixel. Gouraud and
     // flat shading must give it too (the vertex stage keeps the map's part apart).
     Scene scene = planeFromAbove(textured(&Material::diffuseMap), distinctTexels());
-    const Image& tex = scene.textures[0].image;
+    const Image& tex = scene.textures[0].image.floats();
     Renderer r(2);
     for (ShadingMode mode : {ShadingMode::Phong, ShadingMode::Gouraud, ShadingMode::Flat}) {
         RenderSettings s = settings();
@@ -104,7 +104,7 @@ TEST(TexturedRender, AlbedoViewIsTheDiffuseColourTimesTheMap) {
     Frame f = Renderer(1).render(scene, s);
     for (int y = 0; y < kSize; y += 5)
         for (int x = 0; x < kSize; x += 5) {
-            const Vec3f expected = scene.textures[0].image.at(x / 16, y / 16).xyz() * m.diffuse;
+            const Vec3f expected = scene.textures[0].image.texel(x / 16, y / 16).xyz() * m.diffuse;
             EXPECT_NEAR(f.image.at(x, y).x, expected.x, 1e-6f);
             EXPECT_NEAR(f.image.at(x, y).y, expected.y, 1e-6f);
             EXPECT_NEAR(f.image.at(x, y).z, expected.z, 1e-6f);
@@ -126,7 +126,7 @@ TEST(TexturedRender, EmissionAndSpecularMapsMultiplyTheirTerms) {
         s.shading = mode;
         s.textureFilter = TextureFilter::Nearest;
         Frame f = r.render(scene, s);
-        const Vec3f expected = scene.textures[0].image.at(2, 1).xyz() * m.emission;
+        const Vec3f expected = scene.textures[0].image.texel(2, 1).xyz() * m.emission;
         const Vec3f got = f.image.at(2 * 16 + 5, 16 + 7).xyz();
         EXPECT_NEAR(got.x, expected.x, 1e-5f) << toString(mode);
         EXPECT_NEAR(got.y, expected.y, 1e-5f) << toString(mode);
@@ -146,7 +146,7 @@ TEST(TexturedRender, EmissionAndSpecularMapsMultiplyTheirTerms) {
         s.shading = mode;
         s.textureFilter = TextureFilter::Nearest;
         Frame f = r.render(shiny, s);
-        const Vec3f expected = shiny.textures[0].image.at(3, 2).xyz();
+        const Vec3f expected = shiny.textures[0].image.texel(3, 2).xyz();
         const Vec3f got = f.image.at(3 * 16 + 8, 2 * 16 + 8).xyz();
         EXPECT_NEAR(got.x, expected.x, 1e-4f) << toString(mode);
         EXPECT_NEAR(got.y, expected.y, 1e-4f) << toString(mode);
@@ -164,7 +164,7 @@ TEST(TexturedRender, SphericalMappingSeamDoesNotReadAsMinification) {
     stripes.image = Image(128, 32);
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 128; ++x)
-            stripes.image.at(x, y) =
+            stripes.image.floats().at(x, y) =
                 x / 16 == 1 || x / 16 == 6 ? Vec4f{0, 0, 1, 1} : Vec4f{1, 0, 0, 1};
     Scene s;
     s.background = {0, 0, 0};
@@ -207,7 +207,8 @@ TEST(TexturedRender, TrilinearFilteringRemovesTheAliasingOfNearestSampling) {
     checker.image = Image(256, 256);
     for (int y = 0; y < 256; ++y)
         for (int x = 0; x < 256; ++x)
-            checker.image.at(x, y) = ((x / 2 + y / 2) % 2) ? Vec4f{1, 1, 1, 1} : Vec4f{0, 0, 0, 1};
+            checker.image.floats().at(x, y) =
+                ((x / 2 + y / 2) % 2) ? Vec4f{1, 1, 1, 1} : Vec4f{0, 0, 0, 1};
     Material m;
     m.ambient = m.diffuse = m.specular = Color3f{0.0f};
     m.emission = Color3f{1.0f};
@@ -245,7 +246,7 @@ TEST(TexturedRender, ChangedTexturesAreRebuiltBetweenFrames) {
     RenderSettings s = settings(DebugView::Albedo);
     s.textureFilter = TextureFilter::Nearest;
     const Vec4f before = r.render(scene, s).image.at(8, 8);
-    for (Vec4f& t : scene.textures[0].image.pixels()) t = {0.25f, 0.5f, 0.75f, 1.0f};
+    for (Vec4f& t : scene.textures[0].image.floats().pixels()) t = {0.25f, 0.5f, 0.75f, 1.0f};
     const Vec4f after = r.render(scene, s).image.at(8, 8);
     EXPECT_NE(before.xyz(), after.xyz());
     EXPECT_NEAR(after.x, 0.25f, 1e-6f);

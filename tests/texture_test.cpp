@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
+#include <memory>
 #include <random>
 
 #include "shading/texture_mapping.h"
@@ -526,6 +528,137 @@ TEST(MappingLanes, EveryLaneMatchesScalarAndReference) {
                 }
             }
         }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8-bit textures: level 0 kept as bytes and decoded through a table at sampling must give the
+// floats a decoder that decoded on load would have stored, bit for bit, on every level and for
+// every filter, wrap and lane. The oracle decodes with the formula itself (b / 255, then
+// srgbToLinear), not with the table.
+
+namespace bytes8 {
+
+struct Bytes {
+    int w, h;
+    std::vector<uint8_t> topDown;  // RGBA, row 0 at the top, as a file holds them
+};
+
+Bytes randomBytes(int w, int h, uint32_t seed) {
+    std::mt19937 rng(seed);
+    Bytes b{w, h, std::vector<uint8_t>(size_t(w) * size_t(h) * 4)};
+    for (uint8_t& v : b.topDown) v = uint8_t(rng() & 0xff);
+    return b;
+}
+
+// The float image of the bytes, decoded on load (colour from sRGB when `srgb`; alpha linear).
+Image decodedOnLoad(const Bytes& b, bool srgb) {
+    Image img(b.w, b.h);
+    for (int y = 0; y < b.h; ++y)
+        for (int x = 0; x < b.w; ++x) {
+            const uint8_t* p = b.topDown.data() + 4 * (size_t(y) * size_t(b.w) + size_t(x));
+            Vec4f v;
+            for (int c = 0; c < 4; ++c) {
+                const float f = float(p[c]) / 255.0f;
+                v[c] = srgb && c < 3 ? srgbToLinear(f) : f;
+            }
+            img.at(x, y) = v;
+        }
+    return img;
+}
+
+// The 8-bit texels, bottom row first, as the decoder keeps them.
+TexelImage kept8(const Bytes& b, bool srgb) {
+    auto* bottomUp = new uint8_t[b.topDown.size()];
+    const size_t row = size_t(b.w) * 4;
+    for (int y = 0; y < b.h; ++y)
+        std::copy_n(b.topDown.data() + size_t(y) * row, row, bottomUp + size_t(b.h - 1 - y) * row);
+    return TexelImage::fromRgba8(
+        b.w, b.h, std::shared_ptr<const uint8_t>(bottomUp, [](const uint8_t* p) { delete[] p; }),
+        srgb ? Encoding::Srgb : Encoding::Linear);
+}
+
+bool same(const Vec4f& a, const Vec4f& b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+}  // namespace bytes8
+
+TEST(EightBitTexture, SamplesEqualTheFloatChainBitForBit) {
+    using namespace bytes8;
+    const int sizes[][2] = {{1, 1}, {2, 2}, {5, 3}, {64, 64}, {37, 91}, {128, 1}, {1, 33}};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> uv(-3.0f, 3.0f), deriv(-0.5f, 0.5f);
+    std::uniform_real_distribution<float> expo(-12.0f, 2.0f);
+    int64_t samples = 0;
+    for (const auto& size : sizes)
+        for (bool srgb : {true, false}) {
+            const Bytes b = randomBytes(size[0], size[1], uint32_t(size[0] * 131 + size[1]));
+            const MipTexture before(decodedOnLoad(b, srgb));
+            const TexelImage texels = kept8(b, srgb);
+            const MipTexture after(texels);
+            ASSERT_EQ(before.levels(), after.levels());
+            // Every texel of every level, and the image's own decoded view.
+            for (int level = 0; level < before.levels(); ++level)
+                for (int t = 0; t < before.height(level); ++t)
+                    for (int s = 0; s < before.width(level); ++s)
+                        ASSERT_TRUE(same(before.texel(level, s, t), after.texel(level, s, t)))
+                            << size[0] << "x" << size[1] << " level " << level;
+            const Image reference = decodedOnLoad(b, srgb);
+            for (int y = 0; y < b.h; ++y)
+                for (int x = 0; x < b.w; ++x)
+                    ASSERT_TRUE(same(texels.texel(x, y), reference.at(x, y)));
+            // Random coordinates, levels and derivatives, scalar and lanes, both wraps.
+            for (TextureWrap wrap : {TextureWrap::Repeat, TextureWrap::Clamp})
+                for (int i = 0; i < 400; ++i) {
+                    alignas(64) float u[kLanes], v[kLanes], du[kLanes], dv[kLanes];
+                    for (int l = 0; l < kLanes; ++l) {
+                        u[l] = uv(rng);
+                        v[l] = uv(rng);
+                        const float scale = std::exp2(expo(rng));
+                        du[l] = deriv(rng) * scale;
+                        dv[l] = deriv(rng) * scale;
+                    }
+                    const int level = i % before.levels();
+                    for (int l = 0; l < kLanes; ++l) {
+                        ASSERT_TRUE(same(toVec(before.sampleNearest(level, u[l], v[l], wrap)),
+                                         toVec(after.sampleNearest(level, u[l], v[l], wrap))));
+                        ASSERT_TRUE(same(toVec(before.sampleBilinear(level, u[l], v[l], wrap)),
+                                         toVec(after.sampleBilinear(level, u[l], v[l], wrap))));
+                        ASSERT_TRUE(same(toVec(before.sampleTrilinear(u[l], v[l], du[l], dv[l],
+                                                                      dv[l], du[l], wrap)),
+                                         toVec(after.sampleTrilinear(u[l], v[l], du[l], dv[l],
+                                                                     dv[l], du[l], wrap))));
+                    }
+                    const FloatL U = simd::load(u), V = simd::load(v);
+                    const FloatL DU = simd::load(du), DV = simd::load(dv);
+                    const RgbaT<FloatL> x = before.sampleTrilinear(U, V, DU, DV, DV, DU, wrap);
+                    const RgbaT<FloatL> y = after.sampleTrilinear(U, V, DU, DV, DV, DU, wrap);
+                    const RgbaT<FloatL> bx = before.sampleBilinear(level, U, V, wrap);
+                    const RgbaT<FloatL> by = after.sampleBilinear(level, U, V, wrap);
+                    for (int l = 0; l < kLanes; ++l) {
+                        ASSERT_TRUE(same(laneOf(x, l), laneOf(y, l)));
+                        ASSERT_TRUE(same(laneOf(bx, l), laneOf(by, l)));
+                    }
+                    samples += 4 * kLanes;
+                }
+        }
+    EXPECT_GT(samples, 100000);
+}
+
+TEST(EightBitTexture, TakesAQuarterOfTheFloatImageAndChain) {
+    // 1024²: a float image (16 MiB) and an all-float chain (21.3 MiB) against the 8-bit texels
+    // (4 MiB, level 0 of the chain as well) and the float levels 1 … (5.3 MiB).
+    const bytes8::Bytes b = bytes8::randomBytes(1024, 1024, 3);
+    const Image floats = bytes8::decodedOnLoad(b, true);
+    const MipTexture before(floats);
+    const TexelImage texels = bytes8::kept8(b, true);
+    const MipTexture after(texels);
+    const double old = double(floats.pixels().size() * sizeof(Vec4f) + before.bytes());
+    const double now = double(texels.memoryBytes() + after.bytes());
+    EXPECT_NEAR(now / old, 0.25, 1e-3) << now << " / " << old;
+    EXPECT_EQ(after.bytes(), MipTexture::chainBytes(1024, 1024, true));
+    EXPECT_EQ(before.bytes(), MipTexture::chainBytes(1024, 1024, false));
+    std::printf("8-bit texture 1024²: %.0f bytes against %.0f (ratio %.4f)\n", now, old, now / old);
 }
 
 }  // namespace

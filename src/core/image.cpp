@@ -30,6 +30,49 @@ float srgbToLinear(float v) {
     return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
 
+const std::array<float, 256>& decodeTable8(Encoding encoding) {
+    static const auto tables = [] {
+        std::array<std::array<float, 256>, 2> t{};
+        for (int b = 0; b < 256; ++b) {
+            t[1][size_t(b)] = float(b) / 255.0f;
+            t[0][size_t(b)] = srgbToLinear(t[1][size_t(b)]);
+        }
+        return t;
+    }();
+    return tables[encoding == Encoding::Srgb ? 0 : 1];
+}
+
+TexelImage TexelImage::fromRgba8(int width, int height, std::shared_ptr<const uint8_t> rgba,
+                                 Encoding colour) {
+    TexelImage t;
+    t.width8_ = width;
+    t.height8_ = height;
+    t.rgba8_ = std::move(rgba);
+    t.encoding8_ = colour;
+    return t;
+}
+
+Vec4f TexelImage::texel(int x, int y) const {
+    if (!rgba8_) return floats_.at(x, y);
+    const std::array<float, 256>& colour = decodeTable8(encoding8_);
+    const std::array<float, 256>& linear = decodeTable8(Encoding::Linear);
+    const uint8_t* p = rgba8_.get() + 4 * (size_t(height8_ - 1 - y) * size_t(width8_) + size_t(x));
+    return {colour[p[0]], colour[p[1]], colour[p[2]], linear[p[3]]};
+}
+
+Image TexelImage::toImage() const {
+    if (!rgba8_) return floats_;
+    Image image(width8_, height8_);
+    for (int y = 0; y < height8_; ++y)
+        for (int x = 0; x < width8_; ++x) image.at(x, y) = texel(x, y);
+    return image;
+}
+
+size_t TexelImage::memoryBytes() const {
+    return rgba8_ ? size_t(width8_) * size_t(height8_) * 4
+                  : floats_.pixels().size() * sizeof(Vec4f);
+}
+
 namespace {
 
 // thresholds[b] is the linear value from which sRGB encoding rounds to byte b + 1. Encoding

@@ -322,7 +322,8 @@ GltfFile readGltfFile(const std::string& path, std::vector<std::string>* warning
     return file;
 }
 
-Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t source, bool srgb) {
+TexelImage decodeGltfImage(const GltfFile& file, const std::string& path, size_t source,
+                           bool srgb) {
     const Json& image = file.images[source];
     const std::string name = fmt::format("{}: images[{}]", path, source);
     if (!image.is_object()) fail("{}: is not an object", name);
@@ -337,12 +338,12 @@ Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t sour
             std::vector<unsigned char> data;
             if (!decodeBase64(std::string_view(s).substr(comma + 1), data))
                 fail("{}: invalid base64 in the data URI", name);
-            return decodeImage(data.data(), data.size(), name, srgb);
+            return decodeTexture(data.data(), data.size(), name, srgb);
         }
         const std::string imageFile = resolveBeside(path, percentDecode(s));
         if (!isRegularFile(imageFile))
             fail("{}: image file '{}' not found (resolved to '{}')", name, s, imageFile);
-        return readImage(imageFile, srgb);
+        return readTexture(imageFile, srgb);
     }
     auto bufferView = image.find("bufferView");
     if (bufferView == image.end() || !bufferView->is_number_integer())
@@ -354,8 +355,8 @@ Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t sour
              model.bufferViews.size());
     const tinygltf::BufferView& bv = model.bufferViews[size_t(index)];
     // readGltfFile checked that the view lies inside its buffer.
-    return decodeImage(model.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset, bv.byteLength,
-                       name, srgb);
+    return decodeTexture(model.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset,
+                         bv.byteLength, name, srgb);
 }
 
 }  // namespace lucerna::loader

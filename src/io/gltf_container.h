@@ -34,6 +34,6 @@ GltfFile readGltfFile(const std::string& path, std::vector<std::string>* warning
 // Decodes images[source] of `file` (read from `path`) with image_io, as sRGB or linear: a
 // base64 data URI, a file beside the glTF (percent-encoded URI), or a buffer view. Throws
 // Error naming "PATH: images[N]".
-Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t source, bool srgb);
+TexelImage decodeGltfImage(const GltfFile& file, const std::string& path, size_t source, bool srgb);
 
 }  // namespace lucerna::loader

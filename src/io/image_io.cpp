@@ -39,9 +39,11 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <system_error>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 
 namespace lucerna {
 
@@ -62,8 +64,8 @@ void checkSize(const std::string& name, int64_t width, int64_t height) {
     if (width <= 0 || height <= 0)
         fail("{}: invalid image size {}x{} (zero or negative)", name, width, height);
     if (width > kMaxSide || height > kMaxSide || width * height > kMaxPixels)
-        fail("{}: image size {}x{} exceeds the limit ({} per side, {} pixels)", name, width, height,
-             kMaxSide, kMaxPixels);
+        fail("{}: image too large: {}x{} exceeds the limit ({} per side, {} pixels)", name, width,
+             height, kMaxSide, kMaxPixels);
 }
 
 void checkWritable(const std::string& path, const Image& image, bool needFinite) {
@@ -192,6 +194,8 @@ Image decodePfm(const unsigned char* data, size_t size, const std::string& name)
         fail("{}: malformed PFM header (scale '{}' must be a non-zero number)", name, scaleText);
     ++pos;  // the single whitespace byte after the scale
     checkSize(name, width, height);
+    memory::check(memory::mul(memory::mul(size_t(width), size_t(height)), sizeof(Vec4f)),
+                  fmt::format("{}: a {}×{} image", name, width, height), "decoding");
 
     const int channels = colour ? 3 : 1;
     const size_t needed = size_t(width) * size_t(height) * size_t(channels) * 4;
@@ -252,6 +256,9 @@ Image decodeExr(const unsigned char* data, size_t size, const std::string& name)
         const int64_t width = int64_t(window.max.x) - window.min.x + 1;
         const int64_t height = int64_t(window.max.y) - window.min.y + 1;
         checkSize(name, width, height);
+        memory::check(memory::mul(memory::mul(size_t(width), size_t(height)),
+                                  sizeof(Imf::Rgba) + sizeof(Vec4f)),
+                      fmt::format("{}: a {}×{} image", name, width, height), "decoding");
 
         std::vector<Imf::Rgba> pixels(size_t(width) * size_t(height));
         // OpenEXR addresses the buffer with absolute data-window coordinates, so it gets the
@@ -294,9 +301,95 @@ const char* formatName(const unsigned char* data, size_t size) {
     return "image";
 }
 
-Image decodeStb(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
+// The size a PNG, JPEG, BMP, GIF or Radiance HDR header claims, read here because stb_image's
+// own header check refuses large sizes with the reason of the last format it tried ("unknown
+// image type"); nullopt for other formats and headers too short to say.
+struct HeaderSize {
+    int64_t width = 0, height = 0;
+    int bytesPerChannel = 1;  // as stb_image decodes it: 2 for 16-bit PNG, 4 (float) for HDR
+};
+std::optional<HeaderSize> headerSize(const unsigned char* data, size_t size) {
+    auto be16 = [&](size_t i) { return int64_t(data[i]) << 8 | data[i + 1]; };
+    auto be32 = [&](size_t i) { return be16(i) << 16 | be16(i + 2); };
+    auto le16 = [&](size_t i) { return int64_t(data[i]) | int64_t(data[i + 1]) << 8; };
+    auto le32s = [&](size_t i) { return int64_t(int32_t(uint32_t(le16(i) | le16(i + 2) << 16))); };
+    auto starts = [&](std::string_view magic) {
+        return size >= magic.size() && std::memcmp(data, magic.data(), magic.size()) == 0;
+    };
+    if (starts("\x89PNG\r\n\x1a\n") && size >= 24 && std::memcmp(data + 12, "IHDR", 4) == 0)
+        return HeaderSize{be32(16), be32(20), data[24] == 16 ? 2 : 1};
+    if (starts("GIF8") && size >= 10) return HeaderSize{le16(6), le16(8)};
+    if (starts("BM") && size >= 26) return HeaderSize{le32s(18), std::abs(le32s(22))};
+    if (starts("\xff\xd8")) {
+        // Markers up to the first start-of-frame (SOF0..SOF15 but DHT, JPG, DAC).
+        size_t pos = 2;
+        while (pos + 4 <= size && data[pos] == 0xff) {
+            const int marker = data[pos + 1];
+            if (marker == 0xff) {
+                ++pos;  // fill byte
+                continue;
+            }
+            const size_t length = size_t(be16(pos + 2));
+            if (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 &&
+                marker != 0xcc) {
+                if (pos + 9 > size) return std::nullopt;
+                return HeaderSize{be16(pos + 7), be16(pos + 5)};
+            }
+            if (length < 2) return std::nullopt;
+            pos += 2 + length;
+        }
+        return std::nullopt;
+    }
+    if (starts("#?")) {
+        // Header lines up to an empty one, then "-Y H +X W" (stb reads only that orientation).
+        const std::string_view text(reinterpret_cast<const char*>(data),
+                                    std::min<size_t>(size, 4096));
+        const size_t blank = text.find("\n\n");
+        if (blank == std::string_view::npos) return std::nullopt;
+        const std::string_view line = text.substr(blank + 2);
+        int64_t h = 0, w = 0;
+        if (!line.starts_with("-Y ")) return std::nullopt;
+        const char* p = line.data() + 3;
+        const char* end = line.data() + line.size();
+        auto [p2, e1] = std::from_chars(p, end, h);
+        if (e1 != std::errc() || std::string_view(p2, size_t(end - p2)).substr(0, 4) != " +X ")
+            return std::nullopt;
+        auto [p3, e2] = std::from_chars(p2 + 4, end, w);
+        if (e2 != std::errc()) return std::nullopt;
+        return HeaderSize{w, h, 4};
+    }
+    return std::nullopt;
+}
+
+// The fewest bytes a Radiance HDR body of width × height can take in stb_image's reader: each
+// scanline of width 8 … 32767 is run-length coded per channel (a 4-byte header, then runs of at
+// most 127 texels in 2 bytes, for each of 4 channels); other widths are flat (4 bytes a texel).
+size_t minimumHdrBytes(int64_t width, int64_t height) {
+    const int64_t line =
+        width >= 8 && width < 32768 ? 4 + 4 * 2 * ((width + 126) / 127) : 4 * width;
+    return memory::mul(size_t(line), size_t(height));
+}
+
+// Bytes the decode of a width × height image allocates at its peak: stb's RGBA buffer (1 byte
+// per channel, 2 for 16-bit, 4 for HDR) plus, where the texels end as float, the float image.
+size_t decodeBytes(int64_t width, int64_t height, int bytesPerChannel) {
+    const size_t texels = memory::mul(size_t(width), size_t(height));
+    const size_t stb = memory::mul(texels, size_t(4 * bytesPerChannel));
+    return bytesPerChannel == 1 ? stb : memory::add(stb, memory::mul(texels, sizeof(Vec4f)));
+}
+
+void checkDecode(const std::string& name, int64_t width, int64_t height, int bytesPerChannel) {
+    memory::check(decodeBytes(width, height, bytesPerChannel),
+                  fmt::format("{}: a {}×{} image", name, width, height), "decoding");
+}
+
+TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
     if (size > size_t(std::numeric_limits<int>::max()))
         fail("{}: file too large to decode ({} bytes)", name, size);
+    if (const std::optional<HeaderSize> header = headerSize(data, size)) {
+        checkSize(name, header->width, header->height);
+        checkDecode(name, header->width, header->height, header->bytesPerChannel);
+    }
     const int length = int(size);
     int width = 0, height = 0, channels = 0;
     if (!stbi_info_from_memory(data, length, &width, &height, &channels))
@@ -306,8 +399,6 @@ Image decodeStb(const unsigned char* data, size_t size, const std::string& name,
             name, formatName(data, size), stbi_failure_reason());
     checkSize(name, width, height);
 
-    Image image(width, height);
-    auto& out = image.pixels();
     int w = 0, h = 0, n = 0;
     // stbi_info and the decoder parse the same header; check anyway before copying w*h pixels.
     auto checkDecoded = [&](void* pixels) {
@@ -322,8 +413,21 @@ Image decodeStb(const unsigned char* data, size_t size, const std::string& name,
     // stb pads to 4 channels: grey is replicated into RGB, missing alpha is opaque.
     if (stbi_is_hdr_from_memory(data, length)) {
         // Radiance HDR: linear already; no sRGB decoding whatever `srgb` says.
+        if (size < minimumHdrBytes(width, height))
+            fail("{}: truncated HDR: {}x{} needs at least {} bytes, the file has {}", name, width,
+                 height, minimumHdrBytes(width, height), size);
+        checkDecode(name, width, height, 4);
         float* pixels = stbi_loadf_from_memory(data, length, &w, &h, &n, 4);
         checkDecoded(pixels);
+        Image image;
+        try {
+            image = Image(width, height);
+        } catch (const std::bad_alloc&) {
+            stbi_image_free(pixels);
+            fail("out of memory allocating {} for {}: a {}×{} image",
+                 memory::formatBytes(decodeBytes(width, height, 4)), name, width, height);
+        }
+        auto& out = image.pixels();
         bool finite = true;
         for (size_t i = 0; i < out.size(); ++i) {
             out[i] = {pixels[4 * i], pixels[4 * i + 1], pixels[4 * i + 2], pixels[4 * i + 3]};
@@ -332,33 +436,45 @@ Image decodeStb(const unsigned char* data, size_t size, const std::string& name,
         }
         stbi_image_free(pixels);
         if (!finite) fail("{}: HDR contains NaN or infinite values", name);
-    } else if (stbi_is_16_bit_from_memory(data, length)) {
+        return image;
+    }
+    if (stbi_is_16_bit_from_memory(data, length)) {
+        checkDecode(name, width, height, 2);
         stbi_us* pixels = stbi_load_16_from_memory(data, length, &w, &h, &n, 4);
         checkDecoded(pixels);
+        Image image;
+        try {
+            image = Image(width, height);
+        } catch (const std::bad_alloc&) {
+            stbi_image_free(pixels);
+            fail("out of memory allocating {} for {}: a {}×{} image",
+                 memory::formatBytes(decodeBytes(width, height, 2)), name, width, height);
+        }
         auto colour = [srgb](stbi_us v) {
             const float f = float(v) / 65535.0f;
             return srgb ? srgbToLinear(f) : f;
         };
+        auto& out = image.pixels();
         for (size_t i = 0; i < out.size(); ++i) {
             const stbi_us* p = pixels + 4 * i;
             out[i] = {colour(p[0]), colour(p[1]), colour(p[2]), float(p[3]) / 65535.0f};
         }
         stbi_image_free(pixels);
-    } else {
-        stbi_uc* pixels = stbi_load_from_memory(data, length, &w, &h, &n, 4);
-        checkDecoded(pixels);
-        std::array<float, 256> colour, linear;
-        for (int b = 0; b < 256; ++b) {
-            linear[b] = float(b) / 255.0f;
-            colour[b] = srgb ? srgbToLinear(linear[b]) : linear[b];
-        }
-        for (size_t i = 0; i < out.size(); ++i) {
-            const stbi_uc* p = pixels + 4 * i;
-            out[i] = {colour[p[0]], colour[p[1]], colour[p[2]], linear[p[3]]};
-        }
-        stbi_image_free(pixels);
+        return image;
     }
-    return image;
+    // 8 bits a channel: kept as stb decoded them, rows turned bottom first in place (the
+    // sampler's order); colour channels decode through decodeTable8 when read.
+    checkDecode(name, width, height, 1);
+    stbi_uc* pixels = stbi_load_from_memory(data, length, &w, &h, &n, 4);
+    checkDecoded(pixels);
+    std::shared_ptr<const uint8_t> owned(
+        pixels, [](const uint8_t* p) { stbi_image_free(const_cast<uint8_t*>(p)); });
+    const size_t row = size_t(width) * 4;
+    for (int y = 0; y < height / 2; ++y)
+        std::swap_ranges(pixels + size_t(y) * row, pixels + size_t(y + 1) * row,
+                         pixels + size_t(height - 1 - y) * row);
+    return TexelImage::fromRgba8(width, height, std::move(owned),
+                                 srgb ? Encoding::Srgb : Encoding::Linear);
 }
 
 }  // namespace
@@ -469,18 +585,29 @@ void writeImage(const std::string& path, const Image& image, Encoding encoding) 
     fail("{}: unknown image extension '{}' (expected .png, .pfm or .exr)", path, ext);
 }
 
-Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
+TexelImage decodeTexture(const unsigned char* data, size_t size, const std::string& name,
+                         bool srgb) {
     if (!data || size == 0) fail("{}: empty image data", name);
     if (isPfm(data, size)) return decodePfm(data, size, name);
     if (isExr(data, size)) return decodeExr(data, size, name);
     return decodeStb(data, size, name, srgb);
 }
 
-Image readImage(const std::string& path, bool srgb) {
+TexelImage readTexture(const std::string& path, bool srgb) {
     const std::string bytes = readFileBytes(path);
     if (bytes.empty()) fail("{}: empty file", path);
-    return decodeImage(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), path,
-                       srgb);
+    return decodeTexture(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), path,
+                         srgb);
+}
+
+Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
+    TexelImage texels = decodeTexture(data, size, name, srgb);
+    return texels.is8Bit() ? texels.toImage() : std::move(texels.floats());
+}
+
+Image readImage(const std::string& path, bool srgb) {
+    TexelImage texels = readTexture(path, srgb);
+    return texels.is8Bit() ? texels.toImage() : std::move(texels.floats());
 }
 
 }  // namespace lucerna

@@ -26,6 +26,14 @@ Image readImage(const std::string& path, bool srgb = true);
 // Decodes an image held in memory (e.g. a GLB buffer view); `name` is used in messages.
 Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb);
 
+// The same, for textures: 8-bit files keep their 8-bit texels (a quarter of the float image),
+// decoded through decodeTable8 when read, to the values readImage returns; the other formats
+// are float. Every decoder checks the header's size against the limits above and against the
+// memory budget (core/memory_budget.h) before it allocates.
+TexelImage readTexture(const std::string& path, bool srgb);
+TexelImage decodeTexture(const unsigned char* data, size_t size, const std::string& name,
+                         bool srgb);
+
 // Writes `bytes` to `path` atomically (temporary file in the same folder, fsync, rename).
 void writeFileAtomic(const std::string& path, const std::string& bytes);
 

@@ -66,7 +66,7 @@ int findTexture(const Scene& scene, const std::string& key, bool srgb) {
     return -1;
 }
 
-int addTexture(Scene& scene, const std::string& key, bool srgb, Image image) {
+int addTexture(Scene& scene, const std::string& key, bool srgb, TexelImage image) {
     if (int found = findTexture(scene, key, srgb); found >= 0) return found;
     scene.textures.push_back(Texture{key, srgb, std::move(image)});
     return int(scene.textures.size()) - 1;
@@ -75,7 +75,7 @@ int addTexture(Scene& scene, const std::string& key, bool srgb, Image image) {
 int addTextureFile(Scene& scene, const std::string& path, bool srgb) {
     const std::string key = fs::path(path).lexically_normal().string();
     if (int found = findTexture(scene, key, srgb); found >= 0) return found;
-    return addTexture(scene, key, srgb, readImage(key, srgb));
+    return addTexture(scene, key, srgb, readTexture(key, srgb));
 }
 
 void warn(std::vector<std::string>* warnings, std::string message) {

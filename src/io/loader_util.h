@@ -45,7 +45,7 @@ int addTextureFile(Scene& scene, const std::string& path, bool srgb);
 // Index of an in-memory texture known by `key` (e.g. "model.glb#image2"), adding `image`
 // when no texture with that key and encoding exists yet.
 int findTexture(const Scene& scene, const std::string& key, bool srgb);
-int addTexture(Scene& scene, const std::string& key, bool srgb, Image image);
+int addTexture(Scene& scene, const std::string& key, bool srgb, TexelImage image);
 
 // Appends `message` to `warnings` when the caller asked for them.
 void warn(std::vector<std::string>* warnings, std::string message);

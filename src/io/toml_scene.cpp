@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "io/loader_util.h"
 #include "io/scene_loader.h"
 #include "io/settings_reader.h"
@@ -312,6 +313,8 @@ private:
                 const float size = r.number("size", 1.0f, kPositive);
                 const int divisions = r.integer("divisions", 1, 1, kMaxDivisions);
                 r.finish("for a plane object");
+                checkPrimitive(r, planeSize(divisions),
+                               fmt::format("{} = {}", r.field("divisions"), divisions));
                 mesh = makePlane(size, divisions);
                 break;
             }
@@ -329,6 +332,9 @@ private:
                 const int segments = r.integer("segments", 32, 3, kMaxSegments);
                 const int rings = r.integer("rings", 16, 2, kMaxSegments);
                 r.finish("for a sphere object");
+                checkPrimitive(r, sphereSize(segments, rings),
+                               fmt::format("{} × {} = {}×{}", r.field("segments"), r.field("rings"),
+                                           segments, rings));
                 mesh = makeSphere(radius, segments, rings);
                 break;
             }
@@ -340,6 +346,8 @@ private:
                 const float height = r.number("height", 1.0f, kPositive);
                 const int segments = r.integer("segments", 32, 3, kMaxSegments);
                 r.finish(cylinder ? "for a cylinder object" : "for a cone object");
+                checkPrimitive(r, cylinder ? cylinderSize(segments) : coneSize(segments),
+                               fmt::format("{} = {}", r.field("segments"), segments));
                 mesh = cylinder ? makeCylinder(radius, height, segments)
                                 : makeCone(radius, height, segments);
                 break;
@@ -351,6 +359,9 @@ private:
                 const int segments = r.integer("segments", 32, 3, kMaxSegments);
                 const int sides = r.integer("sides", 16, 3, kMaxSegments);
                 r.finish("for a torus object");
+                checkPrimitive(r, torusSize(segments, sides),
+                               fmt::format("{} × {} = {}×{}", r.field("segments"), r.field("sides"),
+                                           segments, sides));
                 mesh = makeTorus(major, minor, segments, sides);
                 break;
             }
@@ -359,6 +370,17 @@ private:
             materialName ? materialIndex(r, "material", *materialName) : defaultMaterial();
         if (mesh.name.empty()) mesh.name = shapeName;
         scene.addObject(scene.addMesh(std::move(mesh)), material, worldFromObject, name);
+    }
+
+    // A procedural mesh's size against the memory budget, before generating it: the meshes
+    // already in the scene and this one together (core/memory_budget.h).
+    void checkPrimitive(const Reader& r, const MeshSize& size, const std::string& field) const {
+        size_t bytes = size.bytes();
+        for (const Mesh& m : out_.scene.meshes)
+            bytes = memory::add(bytes, MeshSize{m.vertexCount(), m.triangleCount()}.bytes());
+        memory::check(bytes, fmt::format("{}: {}", r.where(), field),
+                      fmt::format("its {} vertices and {} triangles and the meshes before it",
+                                  size.vertices, size.triangles));
     }
 
     void parseAttenuation(Reader& r, Light& light) {

@@ -4,8 +4,10 @@
 #include <atomic>
 #include <cstring>
 #include <functional>
+#include <new>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "core/parallel.h"
 #include "core/timer.h"
 #include "pipelines/pipelines.h"
@@ -13,6 +15,7 @@
 #include "raster/rasterizer.h"
 #include "raster/vertex_stage.h"
 #include "render/debug_views.h"
+#include "render/memory_estimate.h"
 #include "shading/tonemap.h"
 #include "shadows/shadows.h"
 
@@ -28,7 +31,13 @@ struct TextureKey {
     bool operator==(const TextureKey&) const = default;
 };
 
-TextureKey keyOf(const Image& image) {
+TextureKey keyOf(const TexelImage& texels) {
+    if (texels.is8Bit()) {
+        // 8-bit texels are immutable and the chain built from them holds a reference to them,
+        // so no other texels can take their address while the key is in use.
+        return {texels.rgba8(), texels.width(), texels.height(), uint64_t(texels.colourEncoding())};
+    }
+    const Image& image = texels.floats();
     TextureKey k{image.pixels().data(), image.width(), image.height(), 0};
     const size_t n = image.pixels().size();
     const size_t step = std::max<size_t>(1, n / 256);
@@ -155,6 +164,18 @@ Frame Renderer::render(const Scene& scene, const RenderSettings& settings) {
 // a view needs.
 void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame& frame) {
     settings.validate();
+    checkMemoryBudget(scene, settings);
+    try {
+        renderFrame(scene, settings, frame);
+    } catch (const std::bad_alloc&) {
+        const MemoryEstimate e = estimateMemory(scene, settings);
+        fail("out of memory rendering a {}×{} frame (estimated {}, the largest part {} for {})",
+             settings.width, settings.height, memory::formatBytes(e.total()),
+             memory::formatBytes(e.largest()->bytes), e.largest()->what);
+    }
+}
+
+void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, Frame& frame) {
     Impl& r = *impl_;
     Timer frameTimer;
     frame.stats = {};

@@ -40,13 +40,17 @@ public:
 
     int threadCount() const;
 
-    // Validates settings (and the scene's camera choice), then renders. Throws Error for bad
-    // settings; never returns an image with NaN or infinity.
+    // Validates settings (and the scene's camera choice) and checks the memory the frame needs
+    // against the budget (render/memory_estimate.h), then renders. Throws Error for bad
+    // settings, above the budget, and for an allocation that fails anyway (naming the frame);
+    // never returns an image with NaN or infinity.
     Frame render(const Scene& scene, const RenderSettings& settings);
     // The same into an existing frame, reusing its image's storage (for interactive loops).
     void render(const Scene& scene, const RenderSettings& settings, Frame& frame);
 
 private:
+    void renderFrame(const Scene& scene, const RenderSettings& settings, Frame& frame);
+
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -70,13 +70,14 @@ Texture makeCheckerTexture(std::string name, int size, int cells, Color3f a, Col
     Texture t;
     t.path = "builtin:" + name;
     t.srgb = false;
-    t.image = Image(size, size);
+    Image image(size, size);
     for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) {
             const bool odd = ((x * cells / size) + (y * cells / size)) % 2 != 0;
             const Color3f c = odd ? b : a;
-            t.image.at(x, y) = {c.x, c.y, c.z, 1.0f};
+            image.at(x, y) = {c.x, c.y, c.z, 1.0f};
         }
+    t.image = std::move(image);
     return t;
 }
 
@@ -86,7 +87,7 @@ Texture makeTileTexture(std::string name, int size, int cells, int line, Color3f
     Texture t;
     t.path = "builtin:" + name;
     t.srgb = false;
-    t.image = Image(size, size);
+    Image image(size, size);
     const int cell = size / cells;
     for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) {
@@ -94,8 +95,9 @@ Texture makeTileTexture(std::string name, int size, int cells, int line, Color3f
             // A little variation per tile, so the map reads as a texture and not a grid.
             const float shade = 0.85f + 0.15f * float(((x / cell) * 7 + (y / cell) * 3) % 5) / 4.0f;
             const Color3f c = onGrout ? grout : tile * shade;
-            t.image.at(x, y) = {c.x, c.y, c.z, 1.0f};
+            image.at(x, y) = {c.x, c.y, c.z, 1.0f};
         }
+    t.image = std::move(image);
     return t;
 }
 

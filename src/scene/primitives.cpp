@@ -15,11 +15,13 @@
 //   torus      (s+1)(t+1)             2st
 #include "scene/primitives.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "scene/scene_builder.h"
 
 namespace lucerna {
@@ -260,6 +262,32 @@ Mesh makeTorus(float major, float minor, int segments, int sides) {
         for (int j = 0; j < sides; ++j)
             addQuad(mesh, at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
     return mesh;
+}
+
+size_t MeshSize::bytes() const {
+    return memory::add(memory::mul(vertices, 2 * sizeof(Vec3f) + sizeof(Vec2f)),
+                       memory::mul(triangles, 3 * sizeof(uint32_t)));
+}
+
+MeshSize planeSize(int divisions) {
+    const size_t d = size_t(std::max(divisions, 1));
+    return {(d + 1) * (d + 1), 2 * d * d};
+}
+MeshSize sphereSize(int segments, int rings) {
+    const size_t s = size_t(std::max(segments, 3)), r = size_t(std::max(rings, 2));
+    return {(r - 1) * (s + 1) + 2 * s, 2 * s * (r - 1)};
+}
+MeshSize cylinderSize(int segments) {
+    const size_t s = size_t(std::max(segments, 3));
+    return {4 * s + 4, 4 * s};
+}
+MeshSize coneSize(int segments) {
+    const size_t s = size_t(std::max(segments, 3));
+    return {3 * s + 2, 2 * s};
+}
+MeshSize torusSize(int segments, int sides) {
+    const size_t s = size_t(std::max(segments, 3)), t = size_t(std::max(sides, 3));
+    return {(s + 1) * (t + 1), 2 * s * t};
 }
 
 }  // namespace lucerna

@@ -5,6 +5,8 @@
 // on the sides) and counter-clockwise front faces pointing outward.
 #pragma once
 
+#include <cstddef>
+
 #include "scene/mesh.h"
 
 namespace lucerna {
@@ -21,5 +23,18 @@ Mesh makeCylinder(float radius = 0.5f, float height = 1.0f, int segments = 32);
 Mesh makeCone(float radius = 0.5f, float height = 1.0f, int segments = 32);
 // Torus about y: ring radius `major`, tube radius `minor`.
 Mesh makeTorus(float major = 0.5f, float minor = 0.2f, int segments = 32, int sides = 16);
+
+// What a generator makes, from its arguments alone, so a size is checked against the memory
+// budget before generating: vertices (position, normal, uv: 32 bytes each) and triangles
+// (3 indices: 12 bytes). Sums saturate rather than wrap.
+struct MeshSize {
+    size_t vertices = 0, triangles = 0;
+    size_t bytes() const;
+};
+MeshSize planeSize(int divisions);
+MeshSize sphereSize(int segments, int rings);
+MeshSize cylinderSize(int segments);
+MeshSize coneSize(int segments);
+MeshSize torusSize(int segments, int sides);
 
 }  // namespace lucerna

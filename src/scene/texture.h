@@ -1,4 +1,5 @@
-// A decoded texture image in linear float RGBA (colour maps are decoded from sRGB on load).
+// A texture image: linear float RGBA, or the file's 8-bit RGBA decoded (from sRGB for colour
+// maps) through a table when read (core/image.h, TexelImage).
 #pragma once
 
 #include <string>
@@ -10,7 +11,7 @@ namespace lucerna {
 struct Texture {
     std::string path;  // where it came from, for messages ("model.glb#image2" if embedded)
     bool srgb = true;  // whether the file's values were sRGB-encoded
-    Image image;
+    TexelImage image;
 };
 
 }  // namespace lucerna

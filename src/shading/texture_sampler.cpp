@@ -30,9 +30,8 @@ Taps downsampleTaps(int n, int i) {
 
 MipTexture::MipTexture() : MipTexture(Image()) {}
 
-MipTexture::MipTexture(const Image& image) {
-    // Level sizes and offsets first, so the texel array is allocated once.
-    int w = image.empty() ? 1 : image.width(), h = image.empty() ? 1 : image.height();
+int64_t MipTexture::layoutLevels(int width, int height) {
+    int w = width, h = height;
     int64_t total = 0;
     while (true) {
         texture_detail::LevelInfo l;
@@ -44,13 +43,32 @@ MipTexture::MipTexture(const Image& image) {
         levels_.push_back(l);
         total += int64_t(w) * h;
         if (total > std::numeric_limits<int32_t>::max())
-            fail("texture of {}×{} is too large to mipmap (more than 2^31 texels)", image.width(),
-                 image.height());
+            fail("texture of {}×{} is too large to mipmap (more than 2^31 texels)", width, height);
         if (w == 1 && h == 1) break;
         w = std::max(1, w / 2);
         h = std::max(1, h / 2);
     }
+    return total;
+}
+
+size_t MipTexture::chainBytes(int width, int height, bool eightBit) {
+    int64_t total = 0, w = std::max(width, 1), h = std::max(height, 1);
+    const int64_t level0 = w * h;
+    while (true) {
+        total += w * h;
+        if (w == 1 && h == 1) break;
+        w = std::max<int64_t>(1, w / 2);
+        h = std::max<int64_t>(1, h / 2);
+    }
+    return size_t(eightBit ? total - level0 : total) * sizeof(Vec4f);
+}
+
+MipTexture::MipTexture(const Image& image) {
+    // Level sizes and offsets first, so the texel array is allocated once.
+    const int64_t total =
+        layoutLevels(image.empty() ? 1 : image.width(), image.empty() ? 1 : image.height());
     texels_.resize(size_t(total));
+    source_.floats = texels_.data();
 
     // Level 0: the one v flip of the sampler (image row 0 is the top, texel row 0 the bottom).
     const texture_detail::LevelInfo& base = levels_[0];
@@ -58,13 +76,33 @@ MipTexture::MipTexture(const Image& image) {
         for (int s = 0; s < base.width; ++s)
             texels_[size_t(t) * size_t(base.width) + size_t(s)] =
                 image.empty() ? Vec4f{1, 1, 1, 1} : image.at(s, base.height - 1 - t);
+    filterLevels();
+}
 
+MipTexture::MipTexture(const TexelImage& image) {
+    if (!image.is8Bit() || image.empty()) {
+        *this = MipTexture(image.floats());
+        return;
+    }
+    // Level 0 is the image's 8-bit texels, already bottom row first; the rest are float.
+    const int64_t total = layoutLevels(image.width(), image.height());
+    const int64_t level0 = int64_t(image.width()) * image.height();
+    rgba8_ = image.sharedRgba8();
+    texels_.resize(size_t(total - level0));
+    source_.rgba8 = rgba8_.get();
+    source_.count8 = int32_t(level0);
+    source_.colour = decodeTable8(image.colourEncoding()).data();
+    source_.alpha = decodeTable8(Encoding::Linear).data();
+    source_.floats = texels_.data();
+    filterLevels();
+}
+
+void MipTexture::filterLevels() {
     // Each further level from the previous one by the separable box filter, in double.
     for (size_t k = 1; k < levels_.size(); ++k) {
         const texture_detail::LevelInfo& src = levels_[k - 1];
         const texture_detail::LevelInfo& dst = levels_[k];
-        const Vec4f* in = texels_.data() + src.offset;
-        Vec4f* out = texels_.data() + dst.offset;
+        Vec4f* out = texels_.data() + (dst.offset - source_.count8);
         for (int t = 0; t < dst.height; ++t) {
             const Taps ty = downsampleTaps(src.height, t);
             for (int s = 0; s < dst.width; ++s) {
@@ -73,8 +111,8 @@ MipTexture::MipTexture(const Image& image) {
                 for (int j = 0; j < ty.count; ++j)
                     for (int i = 0; i < tx.count; ++i) {
                         const double wgt = ty.weight[j] * tx.weight[i];
-                        const Vec4f& c =
-                            in[size_t(ty.first + j) * size_t(src.width) + size_t(tx.first + i)];
+                        const Vec4f c = texture_detail::fetch(
+                            source_, src.offset + (ty.first + j) * src.width + tx.first + i);
                         for (int ch = 0; ch < 4; ++ch) acc[ch] += wgt * double(c[ch]);
                     }
                 out[size_t(t) * size_t(dst.width) + size_t(s)] =

@@ -28,11 +28,17 @@
 // takes 3 taps with weights ((m − i)/n, m/n, (i + 1)/n) for output texel i (the polyphase box
 // of "Non-Power-of-Two Mipmapping", NVIDIA 2005): every input texel contributes exactly its
 // area, so every level has the same mean as level 0 (no drift, no shift towards one edge); a
-// size-1 axis is copied. Filtering happens in linear RGB (textures are decoded on load).
+// size-1 axis is copied. Filtering happens in linear RGB, on level 0's decoded values.
 //
-// Memory: RGBA float per texel, 16 bytes, all levels in one 64-byte-aligned array: 4/3 of
-// level 0 for square textures, at most 2× for 1×N (a 1024² texture: 16 MiB + 5.3 MiB). AoS is
-// chosen because every fetch is a per-lane gather: one texel address serves all four channels.
+// Memory: the float levels are RGBA float per texel, 16 bytes, in one 64-byte-aligned array;
+// every level is float for float images (HDR, PFM, EXR, 16-bit): 4/3 of level 0 for square
+// textures, at most 2× for 1×N (a 1024² texture: 16 MiB + 5.3 MiB). An 8-bit image keeps level 0
+// as its 8-bit texels (4 bytes, shared with the scene's TexelImage, decoded through a 256-entry
+// table per fetch) and only levels 1 … as float: a 1024² texture takes 4 MiB + 5.3 MiB in all,
+// a quarter of the 16 + 21.3 MiB of a float image in the scene and an all-float chain.
+// The lower levels stay float because they are averages of decoded linear values, which 8
+// bits cannot hold exactly. AoS is chosen because every fetch is a per-lane gather: one texel
+// address serves all four channels.
 //
 // Precision: the lane instances (float and FloatL) run identical operations and agree within
 // 1e-5 (the compiler may contract u·w − ½ into an FMA in one and not the other); against the
@@ -148,15 +154,34 @@ inline LevelLanes<simd::FloatL> levelLanes(const LevelInfo* levels, const simd::
             FloatL([&](auto i) { return levels[level[i]].heightF; })};
 }
 
-// The texel at `index` of the texel array, per lane.
-inline RgbaT<float> gather(const Vec4f* texels, int32_t index) {
-    const Vec4f& t = texels[index];
+// Where a chain's texels live: indices below `count8` are 8-bit RGBA texels of level 0
+// (decoded through the colour and alpha tables of decodeTable8), the rest are float texels at
+// floats[index − count8]. A float texture has count8 = 0.
+struct TexelSource {
+    const uint8_t* rgba8 = nullptr;
+    int32_t count8 = 0;
+    const float* colour = nullptr;
+    const float* alpha = nullptr;
+    const Vec4f* floats = nullptr;
+};
+
+inline Vec4f fetch(const TexelSource& source, int32_t index) {
+    if (index < source.count8) {
+        const uint8_t* p = source.rgba8 + 4 * size_t(index);
+        return {source.colour[p[0]], source.colour[p[1]], source.colour[p[2]], source.alpha[p[3]]};
+    }
+    return source.floats[index - source.count8];
+}
+
+// The texel at `index` of the chain, per lane.
+inline RgbaT<float> gather(const TexelSource& source, int32_t index) {
+    const Vec4f t = fetch(source, index);
     return {t.x, t.y, t.z, t.w};
 }
-inline RgbaT<simd::FloatL> gather(const Vec4f* texels, const simd::IntL& index) {
+inline RgbaT<simd::FloatL> gather(const TexelSource& source, const simd::IntL& index) {
     alignas(64) float r[simd::kLanes], g[simd::kLanes], b[simd::kLanes], a[simd::kLanes];
     for (int i = 0; i < simd::kLanes; ++i) {
-        const Vec4f& t = texels[index[i]];
+        const Vec4f t = fetch(source, index[i]);
         r[i] = t.x;
         g[i] = t.y;
         b[i] = t.z;
@@ -214,7 +239,8 @@ LinearTaps<F> linearTaps(F u, const Int<F>& n, const F& nf, TextureWrap wrap) {
 }
 
 template <class F>
-RgbaT<F> bilinear(const LevelLanes<F>& level, const Vec4f* texels, F u, F v, TextureWrap wrap) {
+RgbaT<F> bilinear(const LevelLanes<F>& level, const TexelSource& texels, F u, F v,
+                  TextureWrap wrap) {
     const LinearTaps<F> x = linearTaps(u, level.width, level.widthF, wrap);
     const LinearTaps<F> y = linearTaps(v, level.height, level.heightF, wrap);
     const Int<F> row0 = level.offset + y.i0 * level.width;
@@ -235,17 +261,25 @@ public:
     // Builds the chain; an empty image gives the 1×1 white texture. Throws lucerna::Error when
     // the chain would exceed 2^31 texels.
     explicit MipTexture(const Image& image);
+    // 8-bit texels stay 8-bit at level 0 (shared with `image`, not copied) and are decoded at
+    // sampling; the further levels are float, filtered from the decoded level 0 exactly as
+    // from a float image, so every sample equals the float chain's bit for bit.
+    explicit MipTexture(const TexelImage& image);
     explicit MipTexture(const Texture& texture) : MipTexture(texture.image) {}
 
     int levels() const { return int(levels_.size()); }
     int width(int level) const { return levels_[size_t(level)].width; }
     int height(int level) const { return levels_[size_t(level)].height; }
     // Texel (s, t) of `level` in OpenGL texel space: t counts rows from the BOTTOM.
-    const Vec4f& texel(int level, int s, int t) const {
+    Vec4f texel(int level, int s, int t) const {
         const texture_detail::LevelInfo& l = levels_[size_t(level)];
-        return texels_[size_t(l.offset) + size_t(t) * size_t(l.width) + size_t(s)];
+        return texture_detail::fetch(source_, l.offset + t * l.width + s);
     }
+    // Bytes of the chain's own texels (an 8-bit level 0 is shared with the scene's texture).
     size_t bytes() const { return texels_.size() * sizeof(Vec4f); }
+    // Bytes the chain of a width × height image allocates: every level as float, or levels
+    // 1 … only when `eightBit` (then level 0 is the scene texture's 8-bit texels, shared).
+    static size_t chainBytes(int width, int height, bool eightBit);
 
     // The texel containing uv on `level` (clamped to [0, levels − 1]).
     template <class F>
@@ -254,15 +288,14 @@ public:
         const texture_detail::LevelLanes<F> ll = texture_detail::broadcast<F>(l);
         const auto s = texture_detail::nearestTap(u, ll.width, ll.widthF, wrap);
         const auto t = texture_detail::nearestTap(v, ll.height, ll.heightF, wrap);
-        return texture_detail::gather(texels_.data(), ll.offset + t * ll.width + s);
+        return texture_detail::gather(source_, ll.offset + t * ll.width + s);
     }
 
     // Bilinear interpolation of the four texels around uv on `level` (clamped).
     template <class F>
     RgbaT<F> sampleBilinear(int level, F u, F v, TextureWrap wrap) const {
         const texture_detail::LevelInfo& l = levels_[size_t(clampLevel(level))];
-        return texture_detail::bilinear(texture_detail::broadcast<F>(l), texels_.data(), u, v,
-                                        wrap);
+        return texture_detail::bilinear(texture_detail::broadcast<F>(l), source_, u, v, wrap);
     }
 
     // λ ∈ [0, levels − 1] from the uv derivatives (see the top of the file).
@@ -285,11 +318,11 @@ public:
         const I l0 = simd::toInt(lambda);  // λ ≥ 0: truncation is ⌊λ⌋
         const F t = lambda - simd::toFloat(l0);
         const RgbaT<F> c0 = texture_detail::bilinear(texture_detail::levelLanes(levels_.data(), l0),
-                                                     texels_.data(), u, v, wrap);
+                                                     source_, u, v, wrap);
         if (!simd::any(t > F(0.0f))) return c0;
         const I l1 = texture_detail::minInt(l0 + I(1), I(levels() - 1));
         const RgbaT<F> c1 = texture_detail::bilinear(texture_detail::levelLanes(levels_.data(), l1),
-                                                     texels_.data(), u, v, wrap);
+                                                     source_, u, v, wrap);
         return texture_detail::lerp(c0, c1, t);
     }
 
@@ -311,8 +344,28 @@ public:
 private:
     int clampLevel(int level) const { return level < 0 ? 0 : std::min(level, levels() - 1); }
 
+    // Sizes and offsets; sets levels_ and returns the texels of the whole chain.
+    int64_t layoutLevels(int width, int height);
+    // Fills levels 1 … from level 0 (source_ set up) by the separable box filter, in double.
+    void filterLevels();
+
     std::vector<texture_detail::LevelInfo> levels_;
-    AlignedVector<Vec4f> texels_;  // every level, bottom row first, row-major
+    std::shared_ptr<const uint8_t> rgba8_;  // level 0 when the source is 8-bit
+    AlignedVector<Vec4f> texels_;           // the float levels, bottom row first, row-major
+    texture_detail::TexelSource source_;    // reads either (copying a MipTexture re-points it)
+
+public:
+    MipTexture(const MipTexture& other) { *this = other; }
+    MipTexture& operator=(const MipTexture& other) {
+        levels_ = other.levels_;
+        rgba8_ = other.rgba8_;
+        texels_ = other.texels_;
+        source_ = other.source_;
+        source_.floats = texels_.data();
+        return *this;
+    }
+    MipTexture(MipTexture&&) noexcept = default;
+    MipTexture& operator=(MipTexture&&) noexcept = default;
 };
 
 // uv' = uv · scale + offset (TextureSlot).
