@@ -28,6 +28,7 @@ lucerna_test(io_obj_test SOURCES io_obj_test.cpp)
 lucerna_test(raster_test SOURCES raster_test.cpp LIBS lucerna_raster)
 lucerna_test(debug_view_test SOURCES debug_view_test.cpp LIBS lucerna_shadows)
 lucerna_test(render_test SOURCES render_test.cpp LIBS lucerna_render lucerna_shading)
+lucerna_test(memory_budget_test SOURCES memory_budget_test.cpp LIBS lucerna_render)
 lucerna_test(golden_test SOURCES golden_test.cpp LIBS lucerna_render)
 lucerna_test(texture_test SOURCES texture_test.cpp LIBS lucerna_shading)
 lucerna_test(fog_tonemap_test SOURCES fog_tonemap_test.cpp LIBS lucerna_shading)
@@ -57,6 +58,10 @@ endif()
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND}
   -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli
   -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
+# Every built-in scene and test file under a small --max-memory: refused naming the field.
+add_test(NAME memory_budget_cli_test COMMAND ${CMAKE_COMMAND}
+  -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/memory_budget_cli
+  -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/memory_budget_cli_test.cmake)
 
 # The viewer (built where SDL2 and Dear ImGui are): camera, state, and `lucerna view` headless
 # under SDL's dummy driver and under xvfb-run (xvfb, installed by tools/install-deps).

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "scene/builtin_scenes.h"
 #include "scene/light_generator.h"
 #include "scene/settings_schema.h"
@@ -155,6 +156,20 @@ void SettingsOptions::add(CLI::App* cmd) {
     shorthand(shadowBias_, "--shadow-bias",
               "CONSTANT,SLOPE,NORMAL: the three shadow map biases in texels in one (default "
               "0.5,1,1)");
+    // The memory budget (core/memory_budget.h), set while the command line is parsed, so it
+    // holds before the scene and its textures load.
+    cmd->add_option_function<std::string>(
+        "--max-memory",
+        [](const std::string& text) {
+            try {
+                memory::setBudget(memory::parseSize(text));
+            } catch (const Error& e) {
+                invalid("--max-memory", e.what());
+            }
+        },
+        fmt::format("memory the scene and frame may take, e.g. 512M or 4G (0: no limit; "
+                    "default half the physical memory, {})",
+                    memory::formatBytes(memory::defaultBudget())));
 }
 
 void SettingsOptions::applyTo(RenderSettings& settings) const {
