@@ -4,6 +4,7 @@
 // estimate, and the estimate of a rendered frame matches what its buffers hold.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
 #include "core/error.h"
@@ -105,9 +106,9 @@ TEST(MemoryBudget, EstimateMatchesTheFrameBuffersItCounts) {
     size_t framebuffer = 0;
     for (const auto& [name, bytes] : f.stats.memory)
         if (name == "framebuffer") framebuffer = bytes;
-    // 5 × 4 tiles of 64² pixels × 21 bytes, plus the image (16 bytes) and its encoding (4).
+    // 5 × 4 tiles of 64² pixels × 21 bytes, plus the image (16 bytes) and its encoding (12).
     EXPECT_EQ(framebuffer, size_t(5 * 4 * 4096 * 21));
-    EXPECT_EQ(estimateMemory(scene, s).items.front().bytes, framebuffer + size_t(320 * 200 * 20));
+    EXPECT_EQ(estimateMemory(scene, s).items.front().bytes, framebuffer + size_t(320 * 200 * 28));
 }
 
 TEST(MemoryBudget, ProceduralMeshesAreCheckedBeforeGenerating) {
@@ -162,6 +163,29 @@ TEST(MemoryBudget, TexturesAndTheirChainsAreCounted) {
             EXPECT_EQ(i.bytes, size_t(16) * (1 << 20) + size_t(16) * 1398101);
         }
     EXPECT_TRUE(found);
+}
+
+TEST(MemoryBudget, BuiltinScenesEstimatesArePrinted) {
+    // The figures of the note (docs): each built-in scene at its own settings, by item.
+    for (const std::string& name : builtinSceneNames()) {
+        const LoadedScene loaded = loadScene("builtin:" + name);
+        const MemoryEstimate e = estimateMemory(loaded.scene, loaded.settings);
+        std::printf("%s: %s\n", name.c_str(), memory::formatBytes(e.total()).c_str());
+        for (const MemoryItem& i : e.items)
+            std::printf("  %s: %s (%s)\n", i.what.c_str(), memory::formatBytes(i.bytes).c_str(),
+                        i.purpose.c_str());
+        EXPECT_GT(e.total(), 0u);
+    }
+    // Two variants: the deferred pipeline's G-buffer, shadow maps.
+    LoadedScene demo = loadScene("builtin:demo");
+    demo.settings.pipeline = PipelineKind::Deferred;
+    std::printf("demo, deferred: %s\n",
+                memory::formatBytes(estimateMemory(demo.scene, demo.settings).total()).c_str());
+    LoadedScene spheres = loadScene("builtin:spheres");
+    spheres.settings.shadows = ShadowTechnique::Map;
+    std::printf(
+        "spheres, shadow maps: %s\n",
+        memory::formatBytes(estimateMemory(spheres.scene, spheres.settings).total()).c_str());
 }
 
 }  // namespace

@@ -24,6 +24,13 @@ size_t tiledPixels(int width, int height) {
 }
 
 constexpr size_t kFramebufferBytesPerPixel = 4 * sizeof(float) + sizeof(float) + 1;
+// The 8-bit encoding of the image and, for a PNG, stb's filtered rows and its deflate output.
+constexpr size_t kEncodingBytesPerPixel = 12;
+// The vertex stage: clip-space (16 bytes) and world-space position and normal (24) per vertex;
+// the rasterizer's set-up triangles of one wave (raster::Rasterizer, 65,536 triangles at most,
+// ~112 bytes each with their bins).
+constexpr size_t kStageBytesPerVertex = 16 + 24;
+constexpr size_t kWaveTriangles = 65536, kSetupBytesPerTriangle = 112;
 
 size_t meshBytes(const Mesh& m) {
     size_t b = mul(m.positions.size(), sizeof(Vec3f));
@@ -78,7 +85,7 @@ MemoryEstimate estimateMemory(const Scene& scene, const RenderSettings& settings
         const size_t tiled = tiledPixels(settings.width, settings.height);
         const size_t pixels = mul(size_t(settings.width), size_t(settings.height));
         size_t b = mul(tiled, kFramebufferBytesPerPixel);
-        b = add(b, mul(pixels, sizeof(Vec4f) + 4));
+        b = add(b, mul(pixels, sizeof(Vec4f) + kEncodingBytesPerPixel));
         std::string purpose = "the frame buffer and the image";
         if (settings.pipeline == PipelineKind::Deferred) {
             b = add(b, mul(tiled, 19 * sizeof(float)));
@@ -149,8 +156,9 @@ MemoryEstimate estimateMemory(const Scene& scene, const RenderSettings& settings
                 vertices = add(vertices, scene.meshes[size_t(o.mesh)].vertexCount());
                 triangles = add(triangles, scene.meshes[size_t(o.mesh)].triangleCount());
             }
-        b = add(b, mul(vertices, 16 + 12));
+        b = add(b, mul(vertices, kStageBytesPerVertex));
         b = add(b, mul(triangles, 12));
+        b = add(b, mul(std::min(triangles, kWaveTriangles), kSetupBytesPerTriangle));
         e.items.push_back({fmt::format("the scene's meshes ({} vertices, {} triangles drawn)",
                                        vertices, triangles),
                            "the meshes and the vertex stage", b});
