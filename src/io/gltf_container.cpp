@@ -7,7 +7,7 @@
 //   of the wrong type silently), naming their JSON paths;
 // - the `images` array is taken out of the JSON: tinygltf would decode bufferView images
 //   without checking the view against its buffer, and with its own decoder. Images are
-//   decoded by decodeGltfImage, on use, with image_io's decodeImage on bytes read by
+//   decoded by decodeGltfImage, on use, with image_io's decodeTexture on bytes read by
 //   readWholeFile or checked by bufferViewBytes;
 // - tinygltf's file callbacks are ExternalBuffers': external buffers resolved beside the glTF
 //   and read by readWholeFile;
@@ -720,7 +720,8 @@ std::string abbreviateDataUris(std::string_view text) {
     return out;
 }
 
-Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t source, bool srgb) {
+TexelImage decodeGltfImage(const GltfFile& file, const std::string& path, size_t source,
+                           bool srgb) {
     const Json& image = file.images[source];
     const std::string name = fmt::format("{}: images[{}]", path, source);
     if (!image.is_object()) fail("{}: is not an object", name);
@@ -735,15 +736,15 @@ Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t sour
             std::vector<unsigned char> data;
             if (!decodeBase64(std::string_view(s).substr(comma + 1), data))
                 fail("{}: invalid base64 in the data URI", name);
-            return decodeImage(data.data(), data.size(), name, srgb);
+            return decodeTexture(data.data(), data.size(), name, srgb);
         }
         const std::string imageFile = resolveBeside(path, percentDecode(s));
         if (const std::string problem = fileProblem(imageFile); !problem.empty())
             fail("{}: image file '{}' (resolved to '{}'): {}", name, s, imageFile, problem);
         const std::string bytes = readWholeFile(imageFile, kMaxGltfBytes);
         if (bytes.empty()) fail("{}: empty file", imageFile);
-        return decodeImage(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
-                           imageFile, srgb);
+        return decodeTexture(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+                             imageFile, srgb);
     }
     auto bufferView = image.find("bufferView");
     if (bufferView == image.end() || !bufferView->is_number_integer())
@@ -755,7 +756,7 @@ Image decodeGltfImage(const GltfFile& file, const std::string& path, size_t sour
                               : 0;
     const ViewBytes bytes =
         bufferViewBytes(model, index, 0, 1, size, size, path, fmt::format("images[{}]", source));
-    return decodeImage(bytes.data, size, name, srgb);
+    return decodeTexture(bytes.data, size, name, srgb);
 }
 
 }  // namespace lucerna::loader
