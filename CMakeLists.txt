@@ -10,6 +10,9 @@ option(LUCERNA_NATIVE "Build for the host CPU (-march=native); OFF gives a porta
 option(LUCERNA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LUCERNA_BUILD_TESTS "Build the tests" ON)
 option(LUCERNA_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
+# libFuzzer targets for the loaders (fuzz/, docs/fuzzing.md): clang, ASan + UBSan, and only the
+# layers the loaders need (math, simd, core, scene, io); no renderer, apps, tests or benchmarks.
+option(LUCERNA_FUZZ "Build only the io layer and its libFuzzer targets (clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
@@ -27,6 +30,16 @@ endif()
 if(LUCERNA_SANITIZE)
   target_compile_options(lucerna_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)
+  target_link_options(lucerna_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(LUCERNA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LUCERNA_FUZZ needs clang (libFuzzer): use the `fuzz` preset")
+  endif()
+  # The library code gets libFuzzer's coverage instrumentation without its main(); the fuzz
+  # targets link -fsanitize=fuzzer (fuzz/CMakeLists.txt).
+  target_compile_options(lucerna_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(lucerna_options INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -48,6 +61,10 @@ add_subdirectory(src/simd)
 add_subdirectory(src/core)
 add_subdirectory(src/scene)
 add_subdirectory(src/io)
+add_subdirectory(fuzz)
+if(LUCERNA_FUZZ)
+  return()
+endif()
 add_subdirectory(src/raster)
 add_subdirectory(src/shading)
 add_subdirectory(src/raytrace)

@@ -25,6 +25,8 @@ lucerna_test(image_io_test SOURCES image_io_test.cpp)
 lucerna_test(io_toml_test SOURCES io_toml_test.cpp)
 lucerna_test(io_gltf_test SOURCES io_gltf_test.cpp)
 lucerna_test(io_obj_test SOURCES io_obj_test.cpp)
+# The inputs the fuzzers found, through the fuzz targets' entry points (docs/fuzzing.md).
+lucerna_test(fuzz_regression_test SOURCES fuzz_regression_test.cpp LIBS lucerna_fuzz_entry)
 lucerna_test(raster_test SOURCES raster_test.cpp LIBS lucerna_raster)
 lucerna_test(debug_view_test SOURCES debug_view_test.cpp LIBS lucerna_shadows)
 lucerna_test(render_test SOURCES render_test.cpp LIBS lucerna_render lucerna_shading)
