@@ -2,14 +2,13 @@
 // that found it (fuzz/entry_points.h): tests/data/fuzz/TARGET/FILE must load or be refused with
 // lucerna::Error, never crash, hang or throw anything else (under the ASan build: no memory
 // error either). Inputs whose defect is not fixed yet lie in tests/data/fuzz/TARGET/pending/
-// and run as DISABLED_ tests (--gtest_also_run_disabled_tests runs them); fixing one means
+// and run in a DISABLED_ test (--gtest_also_run_disabled_tests runs it); fixing one means
 // moving its file up a folder.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cctype>
+#include <cstdio>
 #include <filesystem>
-#include <ostream>
 #include <string>
 #include <vector>
 
@@ -27,11 +26,8 @@ struct KeptInput {
     fs::path file;
 };
 
-void PrintTo(const KeptInput& in, std::ostream* os) {
-    *os << in.file.string();
-}
-
-// Every file of tests/data/fuzz/TARGET/ (or of its pending/ folder), sorted.
+// Every file of tests/data/fuzz/TARGET/ (or of its pending/ folder), sorted. Read when the test
+// runs, so a file added there needs no rebuild.
 std::vector<KeptInput> keptInputs(bool pending) {
     std::vector<KeptInput> inputs;
     std::error_code ec;
@@ -47,31 +43,31 @@ std::vector<KeptInput> keptInputs(bool pending) {
     return inputs;
 }
 
-std::string testName(const testing::TestParamInfo<KeptInput>& info) {
-    std::string name = info.param.target + "_" + info.param.file.filename().string();
-    for (char& c : name)
-        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    return name;
-}
-
-class FuzzRegression : public testing::TestWithParam<KeptInput> {};
-
-TEST_P(FuzzRegression, LoadsOrIsRefusedWithAnError) {
-    const KeptInput& in = GetParam();
-    const lucerna::fuzz::EntryPoint entry = lucerna::fuzz::entryPoint(in.target);
-    ASSERT_NE(entry, nullptr) << "tests/data/fuzz/" << in.target << " names no fuzz target";
-    const std::string bytes = lucerna::loader::readWholeFile(in.file.string());
-    try {
-        entry(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
-    } catch (const lucerna::Error& e) {
-        SUCCEED() << e.what();
+// Feeds each input to its entry point; the file's name goes to stderr first, so that a crash's
+// report follows the name of the input that caused it.
+void feedEach(const std::vector<KeptInput>& inputs) {
+    for (const KeptInput& in : inputs) {
+        SCOPED_TRACE(in.file.string());
+        std::fprintf(stderr, "fuzz_regression_test: %s\n", in.file.c_str());
+        const lucerna::fuzz::EntryPoint entry = lucerna::fuzz::entryPoint(in.target);
+        ASSERT_NE(entry, nullptr) << "tests/data/fuzz/" << in.target << " names no fuzz target";
+        const std::string bytes = lucerna::loader::readWholeFile(in.file.string());
+        try {
+            entry(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+        } catch (const lucerna::Error&) {
+            // a clean refusal
+        }
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Kept, FuzzRegression, testing::ValuesIn(keptInputs(false)), testName);
-INSTANTIATE_TEST_SUITE_P(DISABLED_Pending, FuzzRegression, testing::ValuesIn(keptInputs(true)),
-                         testName);
-GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(FuzzRegression);
+TEST(FuzzRegression, KeptInputsLoadOrAreRefusedWithAnError) {
+    feedEach(keptInputs(false));
+}
+
+// The inputs of defects not fixed yet; run with --gtest_also_run_disabled_tests.
+TEST(FuzzRegression, DISABLED_PendingInputsLoadOrAreRefusedWithAnError) {
+    feedEach(keptInputs(true));
+}
 
 // Every folder under tests/data/fuzz is named after a fuzz target (else its inputs would not run).
 TEST(FuzzRegression, EveryFolderNamesAFuzzTarget) {
