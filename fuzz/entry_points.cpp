@@ -25,21 +25,23 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// This process's folder for input files, created on first use and removed at exit.
+// This process's folder for input files, created on first use and removed at exit. Held by a
+// pointer that is never deleted, so that it outlives the static destructors the exit handler
+// may run after.
 const fs::path& scratchFolder() {
-    static const fs::path folder = [] {
+    static const fs::path* const folder = [] {
         const fs::path shm = "/dev/shm";
         std::error_code ec;
         const fs::path base = fs::is_directory(shm, ec) ? shm : fs::temp_directory_path();
-        fs::path f = base / ("lucerna-fuzz-" + std::to_string(::getpid()));
-        fs::create_directories(f);
+        auto* f = new fs::path(base / ("lucerna-fuzz-" + std::to_string(::getpid())));
+        fs::create_directories(*f);
         std::atexit([] {
             std::error_code ignored;
             fs::remove_all(scratchFolder(), ignored);
         });
         return f;
     }();
-    return folder;
+    return *folder;
 }
 
 std::string writeScratch(const std::string& name, std::string_view bytes) {
