@@ -374,6 +374,25 @@ TEST_F(ImageIoTest, DecodeImageFromMemoryMatchesFile) {
     EXPECT_TRUE(contains(message, "buffer view 3")) << message;
 }
 
+// stb_image decodes more formats than Lucerna reads; those are refused by name. A 16-bit PNM
+// (maxval > 255) was read as 16-bit from stb's 8-bit buffer: twice its size (found by fuzzing).
+TEST_F(ImageIoTest, FormatsBeyondTheDocumentedOnesAreRefusedByName) {
+    const struct {
+        std::string bytes, format;
+    } cases[] = {{"P6 1 9 3043\n" + std::string(54, 'x'), "PNM"},
+                 {"P3\n1 1\n255\n0 0 0\n", "PNM"},
+                 {"GIF89a" + std::string(40, '\0'), "GIF"},
+                 {"8BPS" + std::string(40, '\0'), "PSD"}};
+    for (const auto& c : cases) {
+        const std::string message = errorOf([&] {
+            decodeImage(reinterpret_cast<const unsigned char*>(c.bytes.data()), c.bytes.size(),
+                        "tex.img", false);
+        });
+        EXPECT_TRUE(contains(message, "tex.img")) << message;
+        EXPECT_TRUE(contains(message, c.format + " images are not read")) << message;
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Writers: errors and atomicity
 
@@ -455,7 +474,7 @@ TEST_F(ImageIoTest, FailedRenameRemovesTheTemporaryFile) {
 TEST_F(ImageIoTest, MissingFileNamesTheFile) {
     const std::string message = errorOf([&] { readImage(path("nothing.png")); });
     EXPECT_TRUE(contains(message, path("nothing.png"))) << message;
-    EXPECT_TRUE(contains(message, "No such file")) << message;
+    EXPECT_TRUE(contains(message, "file not found")) << message;
 }
 
 TEST_F(ImageIoTest, FolderAndEmptyFileAreErrors) {

@@ -122,7 +122,7 @@ TEST(ObjLoader, MissingNormalsAreComputedAndMissingMtlIsAWarning) {
     ASSERT_EQ(scene.materials.size(), 1u);
     EXPECT_EQ(scene.materials[0].diffuse, Material{}.diffuse);
     ASSERT_FALSE(warnings.empty());
-    EXPECT_THAT(warnings[0], HasSubstr("material library 'nothere.mtl' not found"));
+    EXPECT_THAT(warnings[0], HasSubstr("material library 'nothere.mtl' (resolved to "));
     EXPECT_THAT(warnings[0], HasSubstr("no_normals.obj"));
 }
 

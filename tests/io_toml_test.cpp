@@ -479,14 +479,18 @@ TEST(TomlScene, NoCameraAndBadCameraAreErrors) {
 
 TEST(TomlScene, MissingFilesAndUnknownExtensionsAreErrors) {
     std::string msg = parseError(kCamera + "[[objects]]\nmesh = \"nothere.obj\"\n");
-    EXPECT_THAT(msg, HasSubstr("bad.toml:4:8: objects[0].mesh: mesh file 'nothere.obj' not "
-                               "found"));
+    EXPECT_THAT(msg, HasSubstr("bad.toml:4:8: objects[0].mesh: mesh file 'nothere.obj' "
+                               "(resolved to 'nothere.obj'): file not found"));
     msg = parseError(kCamera + "[[objects]]\nmesh = \"model.ply\"\n");
     EXPECT_THAT(msg, HasSubstr("objects[0].mesh: unsupported mesh file extension '.ply' in "
                                "'model.ply', expected .obj, .gltf or .glb"));
     msg = parseError(kCamera + "[[materials]]\nname = \"m\"\ndiffuse_map = \"nothere.png\"\n");
     EXPECT_THAT(msg, HasSubstr("bad.toml:5:15: materials[0].diffuse_map: texture file "
-                               "'nothere.png' not found"));
+                               "'nothere.png' (resolved to "));
+    EXPECT_THAT(msg, HasSubstr("nothere.png'): file not found"));
+    // A folder where a texture file should be says so.
+    msg = parseError(kCamera + "[[materials]]\nname = \"m\"\ndiffuse_map = \".\"\n");
+    EXPECT_THAT(msg, HasSubstr("is a directory, expected a file"));
     msg = errorOf([] { loadTomlScene(test::testDataPath("io/does-not-exist.toml")); });
     EXPECT_THAT(msg, HasSubstr("does-not-exist.toml: file not found"));
     // An error inside a referenced mesh file names both files.

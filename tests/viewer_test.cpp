@@ -299,9 +299,16 @@ namespace fs = std::filesystem;
 // The display stack's own allocations are not Lucerna's leaks (ASan builds).
 const std::string kLsan = "LSAN_OPTIONS=suppressions=" LUCERNA_TEST_DATA "/../lsan_viewer.supp ";
 
+// The running test's command log: ctest runs the tests in parallel, a process each, so each
+// writes its own.
+std::string logPath() {
+    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    return std::string(LUCERNA_TEST_OUTPUT) + "/viewer_" + test->test_suite_name() + "." +
+           test->name() + ".log";
+}
+
 int run(const std::string& command) {
-    const int status =
-        std::system((kLsan + command + " > " + LUCERNA_TEST_OUTPUT "/viewer_cmd.log 2>&1").c_str());
+    const int status = std::system((kLsan + command + " > " + logPath() + " 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -374,7 +381,7 @@ void checkHeadlessRun(const std::string& prefix, const std::string& name) {
     const std::string again = (dir / "again.png").string();
     ASSERT_EQ(
         run(LUCERNA_CLI " render --settings " + (dir / "shot.json").string() + " -o " + again), 0)
-        << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+        << readText(logPath());
     const Image re = readImage(again, false);
     ASSERT_EQ(re.width(), 960);
     ASSERT_EQ(re.height(), 540);
@@ -413,12 +420,12 @@ TEST(ViewerHeadless, StartsFromASavedView) {
             "--lights 8 --panels none --screenshot " +
             first),
         0)
-        << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+        << readText(logPath());
     ASSERT_EQ(
         run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view --settings " +
             (dir / "first.json").string() + " --frames 1 --panels none --screenshot " + second),
         0)
-        << readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+        << readText(logPath());
     const SavedView a = loadSavedView((dir / "first.json").string());
     const SavedView b = loadSavedView((dir / "second.json").string());
     EXPECT_EQ(a.scene, "builtin:cube");
@@ -434,7 +441,7 @@ TEST(ViewerInteractive, RunsUntilQuitAndReports) {
     const int rc = run("SDL_VIDEODRIVER=dummy timeout -s TERM 8 " LUCERNA_CLI
                        " view builtin:demo --size 320x180 --threads 2 --animate --stats json");
     EXPECT_EQ(rc, 124) << "timeout's code: the viewer ran until it was told to quit";
-    const std::string stats = readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log");
+    const std::string stats = readText(logPath());
     const size_t at = stats.find("\"frames\":");
     ASSERT_NE(at, std::string::npos) << stats;
     // At least one frame shown: an ASan build on a loaded machine may take seconds to start.
@@ -506,8 +513,7 @@ TEST(ViewerHeadless, BadOptionsFailBeforeAWindowOpens) {
                   " view builtin:demo --frames 2 --pipeline deferred "
                   "--shading gouraud"),
               2);
-    EXPECT_NE(readText(LUCERNA_TEST_OUTPUT "/viewer_cmd.log").find("shading phong"),
-              std::string::npos);
+    EXPECT_NE(readText(logPath()).find("shading phong"), std::string::npos);
     EXPECT_EQ(
         run("SDL_VIDEODRIVER=dummy " LUCERNA_CLI " view builtin:demo --frames 2 --light-range 3,1"),
         2);

@@ -27,8 +27,8 @@
 //   colour is white; point and spot lights use inverse-square attenuation with the range
 //   window when `range` is given (0 or absent: infinite);
 // - cameras look down their node's −z with +y up; perspective yfov (radians) → fovYDeg, a
-//   missing zfar → 1000 × the size of the file's geometry; orthographic ymag → orthoHeight =
-//   2·ymag.
+//   missing zfar → 1000 × the size of the file's geometry (at most 2^24 × znear); orthographic ymag
+//   → orthoHeight = 2·ymag.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -733,7 +733,10 @@ private:
             c.fovYDeg = degrees(finite(gc.perspective.yfov, "yfov"));
             c.zNear = finite(gc.perspective.znear, "znear");
             const float zfar = finite(gc.perspective.zfar, "zfar");
-            c.zFar = zfar > 0 ? zfar : std::max(1000.0f * sceneSize, 1000.0f * c.zNear);
+            // Missing zfar: within the depth range a float depth buffer resolves.
+            c.zFar = zfar > 0 ? zfar
+                              : std::min(std::max(1000.0f * sceneSize, 1000.0f * c.zNear),
+                                         float(c.zNear * Camera::kMaxFarOverNear));
         } else if (gc.type == "orthographic") {
             c.projection = Camera::Projection::Orthographic;
             c.orthoHeight = 2.0f * std::abs(finite(gc.orthographic.ymag, "ymag"));

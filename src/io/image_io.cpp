@@ -16,6 +16,7 @@
 // PFM is written by hand because no packaged library reads or writes it and it is a 3-line
 // header plus raw floats ("PF\n<w> <h>\n<scale>\n", scale < 0 means little-endian).
 #include "io/image_io.h"
+#include "io/loader_util.h"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -124,40 +125,6 @@ std::string lowerExtension(const std::string& path) {
 
 // ---------------------------------------------------------------------------------------------
 // Readers
-
-std::string readFileBytes(const std::string& path) {
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) fail("{}: cannot open image: {}", path, errnoMessage(errno));
-    std::string bytes;
-    struct stat info {};
-    int error = 0;
-    const char* what = nullptr;
-    if (::fstat(fd, &info) != 0) {
-        error = errno;
-        what = "cannot stat";
-    } else if (!S_ISREG(info.st_mode)) {
-        ::close(fd);
-        fail("{}: not a regular file", path);
-    } else {
-        bytes.resize(size_t(info.st_size));
-        size_t done = 0;
-        while (done < bytes.size()) {
-            ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
-            if (n < 0 && errno == EINTR) continue;
-            if (n < 0) {
-                error = errno;
-                what = "cannot read";
-                break;
-            }
-            if (n == 0) break;  // file shrank while reading: treat what we have as the file
-            done += size_t(n);
-        }
-        bytes.resize(done);
-    }
-    ::close(fd);
-    if (what) fail("{}: {}: {}", path, what, errnoMessage(error));
-    return bytes;
-}
 
 bool isPfm(const unsigned char* data, size_t size) {
     return size >= 3 && data[0] == 'P' && (data[1] == 'F' || data[1] == 'f') &&
@@ -304,6 +271,21 @@ const char* formatName(const unsigned char* data, size_t size) {
     return "image";
 }
 
+// The formats stb_image decodes beyond those Lucerna reads (PNM, PSD, GIF, Softimage PIC), by
+// their magic bytes; nullptr for any other data. They are refused: Lucerna documents and tests
+// the others only, and Debian's stb returns 8-bit pixels for a PNM with maxval > 255 while
+// saying it is 16-bit (read as 16-bit, twice the buffer).
+const char* unreadFormat(const unsigned char* data, size_t size) {
+    auto starts = [&](std::string_view magic) {
+        return size >= magic.size() && std::memcmp(data, magic.data(), magic.size()) == 0;
+    };
+    if (size >= 2 && data[0] == 'P' && data[1] >= '1' && data[1] <= '7') return "PNM";
+    if (starts("8BPS")) return "PSD";
+    if (starts("GIF8")) return "GIF";
+    if (starts("\x53\x80\xf6\x34")) return "Softimage PIC";
+    return nullptr;
+}
+
 // The size a PNG, JPEG, BMP, GIF or Radiance HDR header claims, read here because stb_image's
 // own header check refuses large sizes with the reason of the last format it tried ("unknown
 // image type"); nullopt for other formats and headers too short to say.
@@ -389,6 +371,9 @@ void checkDecode(const std::string& name, int64_t width, int64_t height, int byt
 TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
     if (size > size_t(std::numeric_limits<int>::max()))
         fail("{}: file too large to decode ({} bytes)", name, size);
+    if (const char* other = unreadFormat(data, size))
+        fail("{}: {} images are not read (expected PNG, JPEG, TGA, BMP, HDR, PFM or EXR)", name,
+             other);
     if (const std::optional<HeaderSize> header = headerSize(data, size)) {
         checkSize(name, header->width, header->height);
         checkDecode(name, header->width, header->height, header->bytesPerChannel);
@@ -441,7 +426,8 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
         if (!finite) fail("{}: HDR contains NaN or infinite values", name);
         return image;
     }
-    if (stbi_is_16_bit_from_memory(data, length)) {
+    if (stbi_is_16_bit_from_memory(data, length) &&
+        std::string_view(formatName(data, size)) == "PNG") {
         checkDecode(name, width, height, 2);
         stbi_us* pixels = stbi_load_16_from_memory(data, length, &w, &h, &n, 4);
         checkDecoded(pixels);
@@ -728,7 +714,7 @@ TexelImage decodeTexture(const unsigned char* data, size_t size, const std::stri
 }
 
 TexelImage readTexture(const std::string& path, bool srgb) {
-    const std::string bytes = readFileBytes(path);
+    const std::string bytes = loader::readWholeFile(path);
     if (bytes.empty()) fail("{}: empty file", path);
     return decodeTexture(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), path,
                          srgb);

@@ -293,10 +293,10 @@ public:
                     std::map<std::string, int>* byName, std::string* warn,
                     std::string* err) override {
         const std::string path = loader::resolveBeside(objPath_, name);
-        if (!loader::isRegularFile(path)) {
-            loader::warn(warnings_, fmt::format("{}: material library '{}' not found (resolved to "
-                                                "'{}'), using the default material",
-                                                objPath_, name, path));
+        if (const std::string problem = loader::fileProblem(path); !problem.empty()) {
+            loader::warn(warnings_, fmt::format("{}: material library '{}' (resolved to '{}'): "
+                                                "{}, using the default material",
+                                                objPath_, name, path, problem));
             return false;
         }
         std::string text;
@@ -350,10 +350,9 @@ TextureSlot objTexture(Scene& scene, const std::string& mtlPath, const std::stri
         std::replace(portable.begin(), portable.end(), '\\', '/');
         path = loader::resolveBeside(base, portable);
     }
-    if (!loader::isRegularFile(path)) {
-        loader::warn(warnings, fmt::format("{}: texture '{}' not found (resolved to '{}'), "
-                                           "ignoring it",
-                                           base, name, path));
+    if (const std::string problem = loader::fileProblem(path); !problem.empty()) {
+        loader::warn(warnings, fmt::format("{}: texture '{}' (resolved to '{}'): {}, ignoring it",
+                                           base, name, path, problem));
         return slot;
     }
     try {

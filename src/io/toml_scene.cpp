@@ -160,9 +160,9 @@ private:
         auto relative = r.string(key);
         if (!relative) return slot;
         const std::string path = loader::resolveBeside(file_, *relative);
-        if (!loader::isRegularFile(path))
-            r.failKey(key, fmt::format("texture file '{}' not found (resolved to '{}')", *relative,
-                                       path));
+        if (const std::string problem = loader::fileProblem(path); !problem.empty())
+            r.failKey(key, fmt::format("texture file '{}' (resolved to '{}'): {}", *relative, path,
+                                       problem));
         try {
             slot.texture = loader::addTextureFile(out_.scene, path, srgb);
         } catch (const Error& e) {
@@ -285,9 +285,9 @@ private:
                 r.failKey("mesh", fmt::format("unsupported mesh file extension '{}' in '{}', "
                                               "expected {}",
                                               ext, relative, loader::kMeshExtensions));
-            if (!loader::isRegularFile(path))
-                r.failKey("mesh", fmt::format("mesh file '{}' not found (resolved to '{}')",
-                                              relative, path));
+            if (const std::string problem = loader::fileProblem(path); !problem.empty())
+                r.failKey("mesh", fmt::format("mesh file '{}' (resolved to '{}'): {}", relative,
+                                              path, problem));
             const int override = materialName ? materialIndex(r, "material", *materialName) : -1;
             std::vector<int> added;
             try {
@@ -601,7 +601,13 @@ LoadedScene parseTomlScene(const std::string& text, const std::string& path) {
              e.source().begin.column, e.description());
     }
     LoadedScene loaded;
-    SceneParser(path, loaded).parse(root);
+    try {
+        SceneParser(path, loaded).parse(root);
+    } catch (Error& e) {
+        // The warnings collected so far (a mesh file's skipped primitives, ...) may say why.
+        e.warnings.insert(e.warnings.begin(), loaded.warnings.begin(), loaded.warnings.end());
+        throw;
+    }
     return loaded;
 }
 

@@ -27,7 +27,8 @@
 //              background); their frusta; light assignment (LightAssigner, light_culling.h: the
 //              light's screen rectangle, 64×64 groups of 2×2 tiles, then tiles; per cluster the
 //              depth interval, containment, the side planes, the box, the cone) into index lists;
-//   lighting   the visible fragments (shadeVisible, frame.h: those the pre-pass kept, or with
+//   lighting   the visible fragments (shadeVisible, pipeline_context.h: those the pre-pass kept, or
+//   with
 //              --rasterize-twice the opaque objects again with depth test EQUAL; without the
 //              pre-pass the opaque objects shaded as drawn): per 4×4 pack the lanes are grouped by
 //              slice (one slice nearly always, two or three at silhouettes) and the kernel runs
@@ -191,7 +192,7 @@ std::span<const shading::PreparedLight> ClusteredPipeline::gathered(size_t clust
     return {arena.data() + e.offset, e.count};
 }
 
-void ClusteredPipeline::render(FrameContext& frame) {
+void ClusteredPipeline::render(PipelineContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     const bool withPrepass = options.depthPrepass || heatmap;

@@ -7,8 +7,8 @@
 #include <span>
 #include <vector>
 
-#include "pipelines/frame.h"
 #include "pipelines/light_culling.h"
+#include "pipelines/pipeline_context.h"
 
 namespace lucerna::pipelines {
 
@@ -28,7 +28,7 @@ public:
         bool depthPrepass = true;
     } options;
 
-    void render(FrameContext& frame);
+    void render(PipelineContext& frame);
 
     // Slice boundaries and light assignment for the view; the lists of the last frame are
     // replaced. With `depth` (the frame buffer after the depth pre-pass) only the clusters that

@@ -198,7 +198,7 @@ LightVolume lightVolume(const PreparedLight& light, const VolumeView& view) {
 
 // ---------------------------------------------------------------------------------------------
 
-void DeferredPipeline::render(FrameContext& frame) {
+void DeferredPipeline::render(PipelineContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const std::span<const PreparedLight> lights = frame.shading.lights;
     const bool ambient = std::any_of(lights.begin(), lights.end(),
@@ -221,7 +221,7 @@ void DeferredPipeline::render(FrameContext& frame) {
     transparentPass(frame);
 }
 
-void DeferredPipeline::cullLights(FrameContext& frame) {
+void DeferredPipeline::cullLights(PipelineContext& frame) {
     Timer timer;
     const raster::Framebuffer& fb = frame.framebuffer;
     const std::span<const PreparedLight> lights = frame.shading.lights;
@@ -402,7 +402,7 @@ Vec3L addLightRuns(Vec3L c, const TileLights& tl, int maxGap, const shading::Sur
 
 }  // namespace
 
-void DeferredPipeline::lightingPass(FrameContext& frame) {
+void DeferredPipeline::lightingPass(PipelineContext& frame) {
     Timer timer;
     raster::Framebuffer& fb = frame.framebuffer;
     const ShadingContext& ctx = frame.shading;
@@ -466,7 +466,7 @@ void DeferredPipeline::lightingPass(FrameContext& frame) {
     frame.log.add("lighting", timer.elapsedMs());
 }
 
-void DeferredPipeline::transparentPass(FrameContext& frame) {
+void DeferredPipeline::transparentPass(PipelineContext& frame) {
     if (frame.transparent.empty()) return;
     // Per-object light lists of the transparent objects, as the forward pipeline makes them.
     Timer timer;
@@ -486,7 +486,7 @@ void DeferredPipeline::transparentPass(FrameContext& frame) {
 }
 
 // The G-buffer views: one channel of the covered pixels as a display value in [0, 1].
-void DeferredPipeline::gbufferView(FrameContext& frame) {
+void DeferredPipeline::gbufferView(PipelineContext& frame) {
     Timer timer;
     raster::Framebuffer& fb = frame.framebuffer;
     const DebugView view = frame.settings.view;

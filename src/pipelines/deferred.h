@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "pipelines/frame.h"
 #include "pipelines/gbuffer.h"
+#include "pipelines/pipeline_context.h"
 
 namespace lucerna::pipelines {
 
@@ -39,15 +39,15 @@ LightVolume lightVolume(const shading::PreparedLight& light, const VolumeView& v
 
 class DeferredPipeline {
 public:
-    void render(FrameContext& frame);
+    void render(PipelineContext& frame);
 
     const GBuffer& gbuffer() const { return gbuffer_; }
 
 private:
-    void cullLights(FrameContext& frame);
-    void lightingPass(FrameContext& frame);
-    void gbufferView(FrameContext& frame);
-    void transparentPass(FrameContext& frame);
+    void cullLights(PipelineContext& frame);
+    void lightingPass(PipelineContext& frame);
+    void gbufferView(PipelineContext& frame);
+    void transparentPass(PipelineContext& frame);
 
     GBuffer gbuffer_;
     std::vector<LightVolume> volumes_;               // per prepared light

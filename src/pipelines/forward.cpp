@@ -14,10 +14,10 @@
 //  - `sortFrontToBack`: opaque objects drawn in order of the view depth of their bounds'
 //    centre, nearest first, so early z rejects more of what lies behind;
 //  - `depthPrepass`: a depth-only pass first, then the shading pass of the visible fragments
-//    only (depthPrepass/shadeVisible in frame.h): every pixel is shaded exactly once, for the
-//    price of a depth pass (and of rasterizing twice, with depth test EQUAL and no depth
+//    only (depthPrepass/shadeVisible in pipeline_context.h): every pixel is shaded exactly once,
+//    for the price of a depth pass (and of rasterizing twice, with depth test EQUAL and no depth
 //    writes, with RenderSettings::rasterizeTwice, as a GPU runs it).
-// Transparent objects come last, sorted far to near, blended (FrameContext::transparent).
+// Transparent objects come last, sorted far to near, blended (PipelineContext::transparent).
 //
 // Cost: the shading pass runs the kernel for (fragments that pass early z) × (lights of the
 // object). Memory: per-object light lists, sizeof(PreparedLight) × the total of the lists.
@@ -49,7 +49,7 @@ bool reachesBounds(const shading::PreparedLight& light, const Bounds3f& bounds) 
     return distance2(bounds, light.position) < light.range2;
 }
 
-void ForwardPipeline::render(FrameContext& frame) {
+void ForwardPipeline::render(PipelineContext& frame) {
     const std::span<const shading::PreparedLight> all = frame.shading.lights;
     const RenderSettings::ForwardOptions& opt = frame.settings.forward;
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "pipelines/frame.h"
+#include "pipelines/pipeline_context.h"
 
 namespace lucerna::pipelines {
 
@@ -24,7 +24,7 @@ struct ObjectLightLists {
 
 class ForwardPipeline {
 public:
-    void render(FrameContext& frame);
+    void render(PipelineContext& frame);
 
 private:
     std::vector<std::vector<shading::PreparedLight>> lists_;  // per object

@@ -19,7 +19,7 @@
 //                  (TileLightLists): every visible pixel is shaded once, in packed calls
 //                  (PassState::packFragments: the lanes of several small triangles in one
 //                  16-lane pack). The pre-pass kept which triangle each pixel shows, so the
-//                  triangles are not walked again (frame.h, shadeVisible); with
+//                  triangles are not walked again (pipeline_context.h, shadeVisible); with
 //                  --rasterize-twice the opaque objects are rasterized again with depth test
 //                  EQUAL and no depth writes, as a GPU runs it, for the same image;
 //   transparent    the transparent objects, far to near, blended, with the transparent lists.
@@ -88,7 +88,7 @@ void ForwardPlusPipeline::cull(const ThreadPool& pool,
     });
 }
 
-void ForwardPlusPipeline::render(FrameContext& frame) {
+void ForwardPlusPipeline::render(PipelineContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
     const raster::RetainedPass prepass = depthPrepass(frame, "depth prepass", frame.opaque);
 

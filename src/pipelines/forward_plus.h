@@ -6,8 +6,8 @@
 #include <span>
 #include <vector>
 
-#include "pipelines/frame.h"
 #include "pipelines/light_culling.h"
+#include "pipelines/pipeline_context.h"
 
 namespace lucerna::pipelines {
 
@@ -36,7 +36,7 @@ class ForwardPlusPipeline {
 public:
     static constexpr int kTileSize = 16;  // pixels per tile side (Harada et al.)
 
-    void render(FrameContext& frame);
+    void render(PipelineContext& frame);
 
     // The culling pass: tile depth bounds from fb's depth (after the pre-pass), the tiles' cells,
     // the light lists and their copies. With `transparentLists`, also the lists for transparent

@@ -4,7 +4,7 @@
 
 namespace lucerna::pipelines {
 
-void Pipelines::render(PipelineKind kind, FrameContext& frame) {
+void Pipelines::render(PipelineKind kind, PipelineContext& frame) {
     switch (kind) {
         case PipelineKind::Forward:
             forward.render(frame);

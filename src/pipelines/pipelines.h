@@ -8,7 +8,7 @@
 #include "pipelines/deferred.h"
 #include "pipelines/forward.h"
 #include "pipelines/forward_plus.h"
-#include "pipelines/frame.h"
+#include "pipelines/pipeline_context.h"
 
 namespace lucerna::pipelines {
 
@@ -18,7 +18,7 @@ struct Pipelines {
     ForwardPlusPipeline forwardPlus;
     ClusteredPipeline clustered;
 
-    void render(PipelineKind kind, FrameContext& frame);
+    void render(PipelineKind kind, PipelineContext& frame);
 };
 
 }  // namespace lucerna::pipelines

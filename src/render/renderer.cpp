@@ -233,20 +233,20 @@ void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, F
                                 settings.height};
     if (view.pipeline) {
         pipelines::PassLog log(stats);
-        pipelines::FrameContext fc{scene,
-                                   settings,
-                                   camera,
-                                   clipFromWorld,
-                                   ctx.viewFromWorld,
-                                   camera.clipFromView(aspect),
-                                   ctx,
-                                   sceneView,
-                                   r.vertexStage.draws,
-                                   r.vertexStage.transparentDraws,
-                                   r.pool,
-                                   r.rasterizer,
-                                   r.framebuffer,
-                                   log};
+        pipelines::PipelineContext fc{scene,
+                                      settings,
+                                      camera,
+                                      clipFromWorld,
+                                      ctx.viewFromWorld,
+                                      camera.clipFromView(aspect),
+                                      ctx,
+                                      sceneView,
+                                      r.vertexStage.draws,
+                                      r.vertexStage.transparentDraws,
+                                      r.pool,
+                                      r.rasterizer,
+                                      r.framebuffer,
+                                      log};
         r.pipelines.render(settings.pipeline, fc);  // its passes log into stats
     } else {
         r.renderDebugView(debug, stats);

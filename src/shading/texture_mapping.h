@@ -58,14 +58,14 @@ namespace lucerna::shading {
 namespace mapping_detail {
 
 // The bounds as the formulas use them: lo, centre, 1/extent and 2/extent (0 on flat axes).
-struct Frame {
+struct MappingBounds {
     Vec3f lo, centre, invExtent, twoOverExtent;
 };
 
-inline Frame frameOf(const Bounds3f& bounds) {
+inline MappingBounds mappingBounds(const Bounds3f& bounds) {
     const Bounds3f b = bounds.empty() ? Bounds3f{Vec3f(-1.0f), Vec3f(1.0f)} : bounds;
     const Vec3f e = b.extent();
-    Frame f;
+    MappingBounds f;
     f.lo = b.lo;
     f.centre = b.center();
     for (int i = 0; i < 3; ++i) {
@@ -76,12 +76,12 @@ inline Frame frameOf(const Bounds3f& bounds) {
 }
 
 template <class F>
-Vec3T<F> normalised(const Vec3T<F>& p, const Frame& f) {  // q ∈ [0, 1]³ inside the bounds
+Vec3T<F> normalised(const Vec3T<F>& p, const MappingBounds& f) {  // q ∈ [0, 1]³ inside the bounds
     return {(p.x - F(f.lo.x)) * F(f.invExtent.x), (p.y - F(f.lo.y)) * F(f.invExtent.y),
             (p.z - F(f.lo.z)) * F(f.invExtent.z)};
 }
 template <class F>
-Vec3T<F> centred(const Vec3T<F>& p, const Frame& f) {  // d ∈ [−1, 1]³ inside the bounds
+Vec3T<F> centred(const Vec3T<F>& p, const MappingBounds& f) {  // d ∈ [−1, 1]³ inside the bounds
     return {(p.x - F(f.centre.x)) * F(f.twoOverExtent.x),
             (p.y - F(f.centre.y)) * F(f.twoOverExtent.y),
             (p.z - F(f.centre.z)) * F(f.twoOverExtent.z)};
@@ -127,14 +127,14 @@ F seamDerivative(F d) {
 template <class F>
 UvT<F> planarMapping(const Vec3T<F>& p, [[maybe_unused]] const Vec3T<F>& n,
                      const Bounds3f& bounds) {
-    const Vec3T<F> q = mapping_detail::normalised(p, mapping_detail::frameOf(bounds));
+    const Vec3T<F> q = mapping_detail::normalised(p, mapping_detail::mappingBounds(bounds));
     return {q.x, F(1.0f) - q.z};
 }
 
 template <class F>
 UvT<F> cylindricalMapping(const Vec3T<F>& p, [[maybe_unused]] const Vec3T<F>& n,
                           const Bounds3f& bounds) {
-    const mapping_detail::Frame f = mapping_detail::frameOf(bounds);
+    const mapping_detail::MappingBounds f = mapping_detail::mappingBounds(bounds);
     const Vec3T<F> d = mapping_detail::centred(p, f);
     const Vec3T<F> q = mapping_detail::normalised(p, f);
     return {fastAtan2(d.x, d.z) * F(mapping_detail::kInvTwoPi) + F(0.5f), q.y};
@@ -143,7 +143,7 @@ UvT<F> cylindricalMapping(const Vec3T<F>& p, [[maybe_unused]] const Vec3T<F>& n,
 template <class F>
 UvT<F> sphericalMapping(const Vec3T<F>& p, [[maybe_unused]] const Vec3T<F>& n,
                         const Bounds3f& bounds) {
-    const Vec3T<F> d = mapping_detail::centred(p, mapping_detail::frameOf(bounds));
+    const Vec3T<F> d = mapping_detail::centred(p, mapping_detail::mappingBounds(bounds));
     const F theta = fastAtan2(simd::sqrt(d.x * d.x + d.z * d.z), d.y);  // [0, π]
     return {fastAtan2(d.x, d.z) * F(mapping_detail::kInvTwoPi) + F(0.5f),
             F(1.0f) - theta * F(mapping_detail::kInvPi)};
@@ -152,7 +152,7 @@ UvT<F> sphericalMapping(const Vec3T<F>& p, [[maybe_unused]] const Vec3T<F>& n,
 template <class F>
 UvT<F> boxMapping(const Vec3T<F>& p, const Vec3T<F>& n, const Bounds3f& bounds) {
     using mapping_detail::abs;
-    const Vec3T<F> q = mapping_detail::normalised(p, mapping_detail::frameOf(bounds));
+    const Vec3T<F> q = mapping_detail::normalised(p, mapping_detail::mappingBounds(bounds));
     const F ax = abs(n.x), ay = abs(n.y), az = abs(n.z);
     const auto useX = (ax >= ay) && (ax >= az);
     const auto useY = !useX && (ay >= az);
@@ -187,7 +187,7 @@ UvT<F> mapUv(TextureMapping mapping, const Vec3T<F>& p, const Vec3T<F>& n, const
 
 // Scalar reference of the angular maps with std::atan2 (the test oracle).
 inline UvT<float> referenceAngularMapping(TextureMapping mapping, Vec3f p, const Bounds3f& bounds) {
-    const mapping_detail::Frame f = mapping_detail::frameOf(bounds);
+    const mapping_detail::MappingBounds f = mapping_detail::mappingBounds(bounds);
     const double dx = (p.x - f.centre.x) * f.twoOverExtent.x;
     const double dy = (p.y - f.centre.y) * f.twoOverExtent.y;
     const double dz = (p.z - f.centre.z) * f.twoOverExtent.z;

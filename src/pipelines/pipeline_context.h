@@ -62,7 +62,7 @@ private:
     size_t firstPass_;  // the pipeline's first pass in stats_.passes
 };
 
-struct FrameContext {
+struct PipelineContext {
     const Scene& scene;
     const RenderSettings& settings;
     const Camera& camera;
@@ -85,7 +85,7 @@ struct FrameContext {
     }
 };
 
-// (FrameContext continued) A depth pre-pass and then the shading pass of the fragments it
+// (PipelineContext continued) A depth pre-pass and then the shading pass of the fragments it
 // found visible, over the same draws (Forward+, clustered, forward's --depth-prepass). The
 // pre-pass sets the triangles up once and keeps them (the shading pass sets up nothing):
 // depthPrepass returns the handle (raster::RetainedPass) that shadeVisible takes. By
@@ -101,7 +101,7 @@ inline raster::PassState prepassState() {
     s.depthFunc = raster::CompareFunc::Less;
     return s;
 }
-inline raster::RetainedPass depthPrepass(FrameContext& frame, const std::string& name,
+inline raster::RetainedPass depthPrepass(PipelineContext& frame, const std::string& name,
                                          std::span<const raster::DrawCall> draws) {
     raster::RetainedPass kept;
     if (draws.empty()) return kept;
@@ -118,8 +118,9 @@ inline raster::RetainedPass depthPrepass(FrameContext& frame, const std::string&
     return kept;
 }
 template <raster::FragmentProgram P>
-void shadeVisible(FrameContext& frame, const raster::RetainedPass& prepass, const std::string& name,
-                  std::span<const raster::DrawCall> draws, const P& program) {
+void shadeVisible(PipelineContext& frame, const raster::RetainedPass& prepass,
+                  const std::string& name, std::span<const raster::DrawCall> draws,
+                  const P& program) {
     if (draws.empty()) return;
     raster::Rasterizer& r = frame.rasterizer;
     raster::PassState equal;
@@ -144,7 +145,7 @@ inline raster::PassState blendedState() {
 
 // Instantiates LitProgram for the settings' shading frequency and calls fn(program).
 template <class Lights, class Fn>
-void withLitProgram(const FrameContext& frame, const Lights& lights, Fn&& fn) {
+void withLitProgram(const PipelineContext& frame, const Lights& lights, Fn&& fn) {
     switch (frame.settings.shading) {
         case ShadingMode::Phong:
             fn(LitProgram<ShadingMode::Phong, Lights>{frame.view, &frame.shading, &lights});
