@@ -584,6 +584,36 @@ TEST_F(ImageIoTest, TruncatedOrCorruptExrIsAnError) {
     EXPECT_TRUE(contains(errorOf([&] { readImage(path("noise.exr")); }), "noise.exr"));
 }
 
+// A header is checked before OpenEXR reads it: OpenEXR allocates an attribute's declared size
+// and the line offset table of the data window before reading either, so a file of a few dozen
+// bytes could claim gigabytes.
+TEST_F(ImageIoTest, ExrHeaderClaimsAreCheckedAgainstTheFile) {
+    auto int32 = [](int32_t v) {
+        std::string b(4, '\0');
+        for (int i = 0; i < 4; ++i) b[size_t(i)] = char(uint32_t(v) >> (8 * i) & 0xff);
+        return b;
+    };
+    const std::string magic = std::string("v/1\x01", 4) + int32(2);
+    auto attribute = [&](const std::string& name, const std::string& type, int32_t bytes) {
+        return name + '\0' + type + '\0' + int32(bytes);
+    };
+    writeBytes(path("big-attribute.exr"), magic + attribute("comments", "string", 1 << 30) + "x");
+    std::string message = errorOf([&] { readImage(path("big-attribute.exr")); });
+    EXPECT_TRUE(contains(message, "big-attribute.exr")) << message;
+    EXPECT_TRUE(contains(message, "'comments' claims 1073741824 bytes, 1 remain")) << message;
+
+    const std::string window = int32(0) + int32(0) + int32(1 << 30) + int32(1 << 30);
+    writeBytes(path("big-window.exr"),
+               magic + attribute("dataWindow", "box2i", 16) + window + std::string(1, '\0'));
+    message = errorOf([&] { readImage(path("big-window.exr")); });
+    EXPECT_TRUE(contains(message, "big-window.exr: image too large: 1073741825x1073741825"))
+        << message;
+
+    writeBytes(path("no-end.exr"), magic + "channels");
+    message = errorOf([&] { readImage(path("no-end.exr")); });
+    EXPECT_TRUE(contains(message, "truncated or malformed EXR header")) << message;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Golden comparison
 

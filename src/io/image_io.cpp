@@ -218,7 +218,46 @@ private:
     size_t pos_ = 0;
 };
 
+// Walks the attributes of an EXR file's first header (name, type name, a 4-byte size, the value:
+// OpenEXR file layout, §"Header") before OpenEXR parses it: OpenEXR allocates each attribute's
+// declared size, and the line offset table for the data window's height, before it reads a
+// byte of either, so a 52-byte file could claim gigabytes. Refuses an attribute larger than the
+// rest of the file, and a data window larger than the size limit.
+void checkExrHeader(const unsigned char* data, size_t size, const std::string& name) {
+    size_t pos = 8;  // magic number and version field
+    auto text = [&](const char* what) {
+        const size_t begin = pos;
+        while (pos < size && data[pos] != 0 && pos - begin < 256) ++pos;
+        if (pos >= size || data[pos] != 0)
+            fail("{}: truncated or malformed EXR header (an attribute's {})", name, what);
+        return std::string_view(reinterpret_cast<const char*>(data) + begin, pos++ - begin);
+    };
+    auto int32At = [&](size_t at) {
+        uint32_t v = 0;
+        for (int i = 3; i >= 0; --i) v = v << 8 | data[at + size_t(i)];  // little-endian
+        return int32_t(v);
+    };
+    while (true) {
+        const std::string_view attribute = text("name");
+        if (attribute.empty()) return;  // the end of the header
+        const std::string_view type = text("type");
+        if (size - pos < 4) fail("{}: truncated EXR header (attribute '{}')", name, attribute);
+        const int32_t bytes = int32At(pos);
+        pos += 4;
+        if (bytes < 0 || size_t(bytes) > size - pos)
+            fail("{}: truncated or malformed EXR header: attribute '{}' claims {} bytes, {} remain",
+                 name, attribute, bytes, size - pos);
+        if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
+            const int64_t width = int64_t(int32At(pos + 8)) - int32At(pos) + 1;
+            const int64_t height = int64_t(int32At(pos + 12)) - int32At(pos + 4) + 1;
+            checkSize(name, width, height);
+        }
+        pos += size_t(bytes);
+    }
+}
+
 Image decodeExr(const unsigned char* data, size_t size, const std::string& name) {
+    checkExrHeader(data, size, name);
     try {
         MemoryIStream stream(name, data, size);
         Imf::RgbaInputFile file(stream);
