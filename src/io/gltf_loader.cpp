@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <span>
@@ -49,23 +50,12 @@ namespace lucerna {
 
 namespace {
 
+// glTF's primitive modes by value (glTF 2.0 §3.7.2.1; TINYGLTF_MODE_POINTS .. _TRIANGLE_FAN).
 const char* modeName(int mode) {
-    switch (mode) {
-        case TINYGLTF_MODE_POINTS:
-            return "POINTS";
-        case TINYGLTF_MODE_LINE:
-            return "LINES";
-        case TINYGLTF_MODE_LINE_LOOP:
-            return "LINE_LOOP";
-        case TINYGLTF_MODE_LINE_STRIP:
-            return "LINE_STRIP";
-        case TINYGLTF_MODE_TRIANGLE_STRIP:
-            return "TRIANGLE_STRIP";
-        case TINYGLTF_MODE_TRIANGLE_FAN:
-            return "TRIANGLE_FAN";
-        default:
-            return "unknown";
-    }
+    constexpr const char* kNames[] = {"POINTS",    "LINES",          "LINE_LOOP",   "LINE_STRIP",
+                                      "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN"};
+    static_assert(TINYGLTF_MODE_POINTS == 0 && TINYGLTF_MODE_TRIANGLE_FAN == 6);
+    return mode >= 0 && mode < int(std::size(kNames)) ? kNames[mode] : "unknown";
 }
 
 class GltfImporter {

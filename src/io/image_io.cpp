@@ -437,6 +437,18 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
             fail("{}: decoder reported {}x{} after a header of {}x{}", name, w, h, width, height);
         }
     };
+    // The float image that stb's decoded `pixels` (bytesPerChannel each) are copied into; out of
+    // memory frees them and names the file and the size.
+    auto floatImage = [&](void* pixels, int bytesPerChannel) {
+        try {
+            return Image(width, height);
+        } catch (const std::bad_alloc&) {
+            stbi_image_free(pixels);
+            fail("out of memory allocating {} for {}: a {}×{} image",
+                 memory::formatBytes(decodeBytes(width, height, bytesPerChannel)), name, width,
+                 height);
+        }
+    };
     // stb pads to 4 channels: grey is replicated into RGB, missing alpha is opaque.
     if (stbi_is_hdr_from_memory(data, length)) {
         // Radiance HDR: linear already; no sRGB decoding whatever `srgb` says.
@@ -446,14 +458,7 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
         checkDecode(name, width, height, 4);
         float* pixels = stbi_loadf_from_memory(data, length, &w, &h, &n, 4);
         checkDecoded(pixels);
-        Image image;
-        try {
-            image = Image(width, height);
-        } catch (const std::bad_alloc&) {
-            stbi_image_free(pixels);
-            fail("out of memory allocating {} for {}: a {}×{} image",
-                 memory::formatBytes(decodeBytes(width, height, 4)), name, width, height);
-        }
+        Image image = floatImage(pixels, 4);
         auto& out = image.pixels();
         bool finite = true;
         for (size_t i = 0; i < out.size(); ++i) {
@@ -470,14 +475,7 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
         checkDecode(name, width, height, 2);
         stbi_us* pixels = stbi_load_16_from_memory(data, length, &w, &h, &n, 4);
         checkDecoded(pixels);
-        Image image;
-        try {
-            image = Image(width, height);
-        } catch (const std::bad_alloc&) {
-            stbi_image_free(pixels);
-            fail("out of memory allocating {} for {}: a {}×{} image",
-                 memory::formatBytes(decodeBytes(width, height, 2)), name, width, height);
-        }
+        Image image = floatImage(pixels, 2);
         auto colour = [srgb](stbi_us v) {
             const float f = float(v) / 65535.0f;
             return srgb ? srgbToLinear(f) : f;

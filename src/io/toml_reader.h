@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -50,27 +51,15 @@ struct TomlFormat {
         auto&& [name, node] = *it;
         return name.source().begin.line != 0 ? located(file, name.source()) : where(file, node);
     }
+    // What a value is, for messages, by toml::node_type (none, table, array, string, integer,
+    // floating_point, boolean, date, time, date_time).
     static std::string describe(const Node& node) {
-        switch (node.type()) {
-            case toml::node_type::table:
-                return "a table";
-            case toml::node_type::array:
-                return "an array";
-            case toml::node_type::string:
-                return "a string";
-            case toml::node_type::integer:
-                return "an integer";
-            case toml::node_type::floating_point:
-                return "a float";
-            case toml::node_type::boolean:
-                return "a boolean";
-            case toml::node_type::date:
-            case toml::node_type::time:
-            case toml::node_type::date_time:
-                return "a date or time";
-            default:
-                return "nothing";
-        }
+        constexpr const char* kNames[] = {
+            "nothing", "a table",   "an array",       "a string",       "an integer",
+            "a float", "a boolean", "a date or time", "a date or time", "a date or time"};
+        static_assert(int(toml::node_type::date_time) == 9);
+        const size_t type = size_t(node.type());
+        return type < std::size(kNames) ? kNames[type] : "nothing";
     }
     static std::string arrayOfTables(std::string_view key) {
         return fmt::format("an array of tables ([[{}]])", key);

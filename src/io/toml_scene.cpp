@@ -22,6 +22,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -307,6 +308,17 @@ private:
         const Shape shape = *r.choice<Shape>("shape", "shape", kShapeNames);
         Mesh mesh;
         const char* shapeName = "";
+        // A sphere's or torus's `segments` around and `second` count along it (the last keys of
+        // their tables), checked together against the mesh-size limit.
+        auto grid = [&](const char* second, int secondDefault, int secondMin, auto meshSize) {
+            const int segments = r.integer("segments", 32, 3, kMaxSegments);
+            const int other = r.integer(second, secondDefault, secondMin, kMaxSegments);
+            r.finish(fmt::format("for a {} object", shapeName));
+            checkPrimitive(r, meshSize(segments, other),
+                           fmt::format("{} × {} = {}×{}", r.field("segments"), r.field(second),
+                                       segments, other));
+            return std::pair{segments, other};
+        };
         switch (shape) {
             case Shape::Plane: {
                 shapeName = "plane";
@@ -329,12 +341,7 @@ private:
             case Shape::Sphere: {
                 shapeName = "sphere";
                 const float radius = r.number("radius", 0.5f, kPositive);
-                const int segments = r.integer("segments", 32, 3, kMaxSegments);
-                const int rings = r.integer("rings", 16, 2, kMaxSegments);
-                r.finish("for a sphere object");
-                checkPrimitive(r, sphereSize(segments, rings),
-                               fmt::format("{} × {} = {}×{}", r.field("segments"), r.field("rings"),
-                                           segments, rings));
+                const auto [segments, rings] = grid("rings", 16, 2, sphereSize);
                 mesh = makeSphere(radius, segments, rings);
                 break;
             }
@@ -356,12 +363,7 @@ private:
                 shapeName = "torus";
                 const float major = r.number("major", 0.5f, kPositive);
                 const float minor = r.number("minor", 0.2f, kPositive);
-                const int segments = r.integer("segments", 32, 3, kMaxSegments);
-                const int sides = r.integer("sides", 16, 3, kMaxSegments);
-                r.finish("for a torus object");
-                checkPrimitive(r, torusSize(segments, sides),
-                               fmt::format("{} × {} = {}×{}", r.field("segments"), r.field("sides"),
-                                           segments, sides));
+                const auto [segments, sides] = grid("sides", 16, 3, torusSize);
                 mesh = makeTorus(major, minor, segments, sides);
                 break;
             }

@@ -12,21 +12,19 @@ Mat4f transpose(const Mat4f& a) {
 }
 
 Mat4f inverse(const Mat4f& a, bool* ok) {
-    // Cofactor expansion by 2×2 sub-determinants (Laplace), in double for accuracy.
+    // Cofactor expansion by 2×2 sub-determinants (Laplace), in double for accuracy. lo[p] and
+    // hi[p] are the determinants of rows 0–1 and of rows 2–3 in the columns of pair p: (0, 1),
+    // (0, 2), (0, 3), (1, 2), (1, 3), (2, 3).
     const auto& m = a.m;
-    double s0 = double(m[0][0]) * m[1][1] - double(m[1][0]) * m[0][1];
-    double s1 = double(m[0][0]) * m[1][2] - double(m[1][0]) * m[0][2];
-    double s2 = double(m[0][0]) * m[1][3] - double(m[1][0]) * m[0][3];
-    double s3 = double(m[0][1]) * m[1][2] - double(m[1][1]) * m[0][2];
-    double s4 = double(m[0][1]) * m[1][3] - double(m[1][1]) * m[0][3];
-    double s5 = double(m[0][2]) * m[1][3] - double(m[1][2]) * m[0][3];
-    double c5 = double(m[2][2]) * m[3][3] - double(m[3][2]) * m[2][3];
-    double c4 = double(m[2][1]) * m[3][3] - double(m[3][1]) * m[2][3];
-    double c3 = double(m[2][1]) * m[3][2] - double(m[3][1]) * m[2][2];
-    double c2 = double(m[2][0]) * m[3][3] - double(m[3][0]) * m[2][3];
-    double c1 = double(m[2][0]) * m[3][2] - double(m[3][0]) * m[2][2];
-    double c0 = double(m[2][0]) * m[3][1] - double(m[3][0]) * m[2][1];
-    double det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0;
+    const auto pair = [](int x, int y) { return x == 0 ? y - 1 : x + y; };  // x < y
+    double lo[6], hi[6];
+    for (int x = 0; x < 4; ++x)
+        for (int y = x + 1; y < 4; ++y) {
+            lo[pair(x, y)] = double(m[0][x]) * m[1][y] - double(m[1][x]) * m[0][y];
+            hi[pair(x, y)] = double(m[2][x]) * m[3][y] - double(m[3][x]) * m[2][y];
+        }
+    const double det = lo[0] * hi[5] - lo[1] * hi[4] + lo[2] * hi[3] + lo[3] * hi[2] -
+                       lo[4] * hi[1] + lo[5] * hi[0];
     Mat4f r;
     if (det == 0 || !std::isfinite(det)) {
         for (auto& row : r.m)
@@ -34,23 +32,23 @@ Mat4f inverse(const Mat4f& a, bool* ok) {
         if (ok) *ok = false;
         return r;
     }
-    double inv = 1.0 / det;
-    r.m[0][0] = float((m[1][1] * c5 - m[1][2] * c4 + m[1][3] * c3) * inv);
-    r.m[0][1] = float((-m[0][1] * c5 + m[0][2] * c4 - m[0][3] * c3) * inv);
-    r.m[0][2] = float((m[3][1] * s5 - m[3][2] * s4 + m[3][3] * s3) * inv);
-    r.m[0][3] = float((-m[2][1] * s5 + m[2][2] * s4 - m[2][3] * s3) * inv);
-    r.m[1][0] = float((-m[1][0] * c5 + m[1][2] * c2 - m[1][3] * c1) * inv);
-    r.m[1][1] = float((m[0][0] * c5 - m[0][2] * c2 + m[0][3] * c1) * inv);
-    r.m[1][2] = float((-m[3][0] * s5 + m[3][2] * s2 - m[3][3] * s1) * inv);
-    r.m[1][3] = float((m[2][0] * s5 - m[2][2] * s2 + m[2][3] * s1) * inv);
-    r.m[2][0] = float((m[1][0] * c4 - m[1][1] * c2 + m[1][3] * c0) * inv);
-    r.m[2][1] = float((-m[0][0] * c4 + m[0][1] * c2 - m[0][3] * c0) * inv);
-    r.m[2][2] = float((m[3][0] * s4 - m[3][1] * s2 + m[3][3] * s0) * inv);
-    r.m[2][3] = float((-m[2][0] * s4 + m[2][1] * s2 - m[2][3] * s0) * inv);
-    r.m[3][0] = float((-m[1][0] * c3 + m[1][1] * c1 - m[1][2] * c0) * inv);
-    r.m[3][1] = float((m[0][0] * c3 - m[0][1] * c1 + m[0][2] * c0) * inv);
-    r.m[3][2] = float((-m[3][0] * s3 + m[3][1] * s1 - m[3][2] * s0) * inv);
-    r.m[3][3] = float((m[2][0] * s3 - m[2][1] * s1 + m[2][2] * s0) * inv);
+    const double inv = 1.0 / det;
+    // Row i of the inverse holds the cofactors of column i (the adjugate's transpose): entry j
+    // expands along row j ^ 1 (1, 0, 3, 2) of the other three columns, with the sub-determinants
+    // of the other two rows.
+    for (int i = 0; i < 4; ++i) {
+        int c[3], n = 0;
+        for (int k = 0; k < 4; ++k)
+            if (k != i) c[n++] = k;
+        for (int j = 0; j < 4; ++j) {
+            const auto& row = m[j ^ 1];
+            const double* minor = j < 2 ? hi : lo;
+            const double e = row[c[0]] * minor[pair(c[1], c[2])] -
+                             row[c[1]] * minor[pair(c[0], c[2])] +
+                             row[c[2]] * minor[pair(c[0], c[1])];
+            r.m[i][j] = float(((i + j) % 2 ? -e : e) * inv);
+        }
+    }
     if (ok) *ok = true;
     return r;
 }

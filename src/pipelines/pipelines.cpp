@@ -5,22 +5,15 @@
 namespace lucerna::pipelines {
 
 void Pipelines::render(PipelineKind kind, PipelineContext& frame) {
+    // clang-format off
     switch (kind) {
-        case PipelineKind::Forward:
-            forward.render(frame);
-            return;
-        case PipelineKind::Deferred:
-            deferred.render(frame);
-            return;
-        case PipelineKind::ForwardPlus:
-            forwardPlus.render(frame);
-            return;
-        case PipelineKind::Clustered:
-            clustered.render(frame);
-            return;
-        default:
-            break;
+        case PipelineKind::Forward:     return forward.render(frame);
+        case PipelineKind::Deferred:    return deferred.render(frame);
+        case PipelineKind::ForwardPlus: return forwardPlus.render(frame);
+        case PipelineKind::Clustered:   return clustered.render(frame);
+        default: break;
     }
+    // clang-format on
     fail("pipeline {} is not available in this build", toString(kind));
 }
 

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <iterator>
 #include <mutex>
 
 #include "core/error.h"
@@ -18,24 +19,14 @@ namespace lucerna::raytrace {
 
 namespace {
 
+// Embree's error codes by value (rtcore_device.h: RTC_ERROR_NONE = 0 .. RTC_ERROR_CANCELLED = 6).
 const char* errorName(RTCError code) {
-    switch (code) {
-        case RTC_ERROR_NONE:
-            return "no error";
-        case RTC_ERROR_UNKNOWN:
-            return "unknown error";
-        case RTC_ERROR_INVALID_ARGUMENT:
-            return "invalid argument";
-        case RTC_ERROR_INVALID_OPERATION:
-            return "invalid operation";
-        case RTC_ERROR_OUT_OF_MEMORY:
-            return "out of memory";
-        case RTC_ERROR_UNSUPPORTED_CPU:
-            return "unsupported CPU";
-        case RTC_ERROR_CANCELLED:
-            return "cancelled";
-    }
-    return "unknown error";
+    constexpr const char* kNames[] = {"no error",          "unknown error", "invalid argument",
+                                      "invalid operation", "out of memory", "unsupported CPU",
+                                      "cancelled"};
+    static_assert(RTC_ERROR_NONE == 0 && RTC_ERROR_CANCELLED == 6);
+    const int i = int(code);
+    return i >= 0 && i < int(std::size(kNames)) ? kNames[i] : "unknown error";
 }
 
 // Mirroring transforms (negative determinant of the linear part) flip the winding.

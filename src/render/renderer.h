@@ -32,11 +32,10 @@ struct Frame {
 
 class Renderer {
 public:
-    // threads <= 0: all hardware threads.
+    // threads <= 0: all hardware threads. Not copyable or movable: it owns the worker threads
+    // and the buffers kept from frame to frame.
     explicit Renderer(int threads = 0);
     ~Renderer();
-    Renderer(const Renderer&) = delete;
-    Renderer& operator=(const Renderer&) = delete;
 
     int threadCount() const;
 

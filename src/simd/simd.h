@@ -80,16 +80,19 @@ inline constexpr bool kSplitKernels = false;
 // is one load from the pack's own bytes and setPart one store (tests/shading_test.cpp checks
 // the lane order); another layout would go through a copy in lane order.
 inline constexpr bool kPartsInPlace = sizeof(FloatL) == kParts * sizeof(FloatH);
-inline FloatH part(const FloatL& x, int i) {
-    if constexpr (kPartsInPlace) {
-        FloatH r;
-        std::memcpy(static_cast<void*>(&r), reinterpret_cast<const char*>(&x) + i * sizeof(FloatH),
-                    sizeof(FloatH));
+// Part i of a float or int pack (FloatH or IntH).
+template <class T>
+inline Rebind<T, FloatH> part(const stdx::fixed_size_simd<T, kLanes>& x, int i) {
+    using Part = Rebind<T, FloatH>;
+    if constexpr (sizeof(x) == kParts * sizeof(Part)) {
+        Part r;
+        std::memcpy(static_cast<void*>(&r), reinterpret_cast<const char*>(&x) + i * sizeof(Part),
+                    sizeof(Part));
         return r;
     } else {
-        alignas(64) float t[kLanes];
+        alignas(64) T t[kLanes];
         x.copy_to(t, stdx::vector_aligned);
-        return FloatH(t + i * int(FloatH::size()), stdx::vector_aligned);
+        return Part(t + i * int(Part::size()), stdx::vector_aligned);
     }
 }
 inline void setPart(FloatL& x, int i, const FloatH& v) {
@@ -103,18 +106,6 @@ inline void setPart(FloatL& x, int i, const FloatH& v) {
         x = FloatL(t, stdx::vector_aligned);
     }
 }
-inline IntH part(const IntL& x, int i) {
-    if constexpr (sizeof(IntL) == kParts * sizeof(IntH)) {
-        IntH r;
-        std::memcpy(static_cast<void*>(&r), reinterpret_cast<const char*>(&x) + i * sizeof(IntH),
-                    sizeof(IntH));
-        return r;
-    } else {
-        alignas(64) int32_t t[kLanes];
-        x.copy_to(t, stdx::vector_aligned);
-        return IntH(t + i * int(IntH::size()), stdx::vector_aligned);
-    }
-}
 // The active lanes of each part (a bitset under AVX2 becomes kParts vector masks).
 inline std::array<MaskH, kParts> parts(const FloatL::mask_type& m) {
     bool t[kLanes];
@@ -125,40 +116,34 @@ inline std::array<MaskH, kParts> parts(const FloatL::mask_type& m) {
     return r;
 }
 
-inline MaskL toMask(const IntMaskL& m) {
-    return stdx::__proposed::static_simd_cast<MaskL>(m);
+// The float mask of int lanes' mask and back, for packs (MaskL ↔ IntMaskL) and native registers
+// (MaskH ↔ IntMaskH) alike.
+template <class Abi>
+inline auto toMask(const stdx::simd_mask<int32_t, Abi>& m) {
+    using Mask = typename Rebind<float, stdx::simd<int32_t, Abi>>::mask_type;
+    return stdx::__proposed::static_simd_cast<Mask>(m);
 }
-inline IntMaskL toIntMask(const MaskL& m) {
-    return stdx::__proposed::static_simd_cast<IntMaskL>(m);
+template <class Abi>
+inline auto toIntMask(const stdx::simd_mask<float, Abi>& m) {
+    using Mask = typename Rebind<int32_t, stdx::simd<float, Abi>>::mask_type;
+    return stdx::__proposed::static_simd_cast<Mask>(m);
 }
-inline FloatL toFloat(const IntL& v) {
-    return stdx::static_simd_cast<FloatL>(v);
-}
-inline IntL toInt(const FloatL& v) {
-    return stdx::static_simd_cast<IntL>(v);
-}  // truncates
 
-inline bool any(const MaskL& m) {
-    return stdx::any_of(m);
-}
-inline bool none(const MaskL& m) {
+// Reductions of a mask (any is with the lane vocabulary below, for bool too).
+template <class T, class Abi>
+inline bool none(const stdx::simd_mask<T, Abi>& m) {
     return stdx::none_of(m);
 }
-inline bool all(const MaskL& m) {
+template <class T, class Abi>
+inline bool all(const stdx::simd_mask<T, Abi>& m) {
     return stdx::all_of(m);
 }
-inline int popcount(const MaskL& m) {
+template <class T, class Abi>
+inline int popcount(const stdx::simd_mask<T, Abi>& m) {
     return stdx::popcount(m);
 }
 
-// The same conversions for one native register.
 using IntMaskH = IntH::mask_type;
-inline MaskH toMask(const IntMaskH& m) {
-    return stdx::__proposed::static_simd_cast<MaskH>(m);
-}
-inline IntMaskH toIntMask(const MaskH& m) {
-    return stdx::__proposed::static_simd_cast<IntMaskH>(m);
-}
 // Bit i set where lane i of m is: GCC's own conversion to bits (vmovmskps for AVX's vector
 // masks, the mask register itself with AVX-512). GCC 12's conversion of an AVX2 mask to __m256
 // does not compile (it returns the int vector it stores), hence its __to_bitset.
@@ -263,31 +248,6 @@ inline uint32_t bitsFromMask(const MaskL& m) {
     return stdx::reduce(v, std::bit_or<>());
 }
 
-[[gnu::always_inline]] inline FloatL select(const MaskL& m, const FloatL& a, const FloatL& b) {
-    FloatL r = b;
-    stdx::where(m, r) = a;
-    return r;
-}
-[[gnu::always_inline]] inline IntL select(const IntMaskL& m, const IntL& a, const IntL& b) {
-    IntL r = b;
-    stdx::where(m, r) = a;
-    return r;
-}
-
-inline FloatH select(const MaskH& m, const FloatH& a, const FloatH& b) {
-    FloatH r = b;
-    stdx::where(m, r) = a;
-    return r;
-}
-inline IntH select(const IntMaskH& m, const IntH& a, const IntH& b) {
-    IntH r = b;
-    stdx::where(m, r) = a;
-    return r;
-}
-inline bool any(const MaskH& m) {
-    return stdx::any_of(m);
-}
-
 // The smallest and largest lane (horizontal reductions).
 inline float hmin(const FloatL& x) {
     return stdx::hmin(x);
@@ -329,12 +289,10 @@ inline void prefetch(const void* p) {
 using stdx::max;  // integers
 using stdx::min;
 namespace detail {
-// m ? a : b per lane.
-template <class Abi>
-inline stdx::simd<float, Abi> pick(const typename stdx::simd<float, Abi>::mask_type& m,
-                                   const stdx::simd<float, Abi>& a,
-                                   const stdx::simd<float, Abi>& b) {
-    stdx::simd<float, Abi> r = b;
+// m ? a : b per lane, for any pack (select below is the public name).
+template <class V>
+[[gnu::always_inline]] inline V pick(const typename V::mask_type& m, const V& a, const V& b) {
+    V r = b;
     stdx::where(m, r) = a;
     return r;
 }
@@ -354,55 +312,35 @@ inline stdx::simd<float, Abi> min(const stdx::simd<float, Abi>& a,
 }
 // max/min of one native register: vmaxps/vminps (a > b ? a : b, like stdx::max, also for NaN).
 // GCC 12's stdx::max for native_simd carries [[gnu::optimize("finite-math-only")]], which
-// blocks inlining into the [[gnu::flatten]] kernels: each max would be a call. The AVX-512
-// intrinsics read _mm512_undefined_ps() (the false positive of sqrt below).
+// blocks inlining into the [[gnu::flatten]] kernels: each max would be a call. GCC 12's
+// AVX-512 intrinsics read _mm512_undefined_ps() and trip -Wuninitialized (a false positive in
+// the compiler's own header), silenced around them here and below.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline FloatH max(const FloatH& a, const FloatH& b) {
+namespace detail {
+template <bool kMax>
+inline FloatH maxOrMin(const FloatH& a, const FloatH& b) {
 #if defined(__AVX512F__)
-    return FloatH(_mm512_max_ps(static_cast<__m512>(a), static_cast<__m512>(b)));
+    const __m512 x = static_cast<__m512>(a), y = static_cast<__m512>(b);
+    return FloatH(kMax ? _mm512_max_ps(x, y) : _mm512_min_ps(x, y));
 #elif defined(__AVX__)
-    return FloatH(_mm256_max_ps(static_cast<__m256>(a), static_cast<__m256>(b)));
+    const __m256 x = static_cast<__m256>(a), y = static_cast<__m256>(b);
+    return FloatH(kMax ? _mm256_max_ps(x, y) : _mm256_min_ps(x, y));
 #else
-    return FloatH(_mm_max_ps(static_cast<__m128>(a), static_cast<__m128>(b)));
+    const __m128 x = static_cast<__m128>(a), y = static_cast<__m128>(b);
+    return FloatH(kMax ? _mm_max_ps(x, y) : _mm_min_ps(x, y));
 #endif
 }
+}  // namespace detail
+inline FloatH max(const FloatH& a, const FloatH& b) {
+    return detail::maxOrMin<true>(a, b);
+}
 inline FloatH min(const FloatH& a, const FloatH& b) {
-#if defined(__AVX512F__)
-    return FloatH(_mm512_min_ps(static_cast<__m512>(a), static_cast<__m512>(b)));
-#elif defined(__AVX__)
-    return FloatH(_mm256_min_ps(static_cast<__m256>(a), static_cast<__m256>(b)));
-#else
-    return FloatH(_mm_min_ps(static_cast<__m128>(a), static_cast<__m128>(b)));
-#endif
+    return detail::maxOrMin<false>(a, b);
 }
 #pragma GCC diagnostic pop
 
-// GCC 12's AVX-512 sqrt intrinsic reads _mm512_undefined_ps() and trips -Wuninitialized
-// (a false positive in the compiler's own header); silence it here, once.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline FloatL sqrt(const FloatL& x) {
-    return stdx::sqrt(x);
-}
-// One native register's (vsqrtps): the vertex stage's unit normals.
-inline FloatH sqrt(const FloatH& x) {
-    return stdx::sqrt(x);
-}
-// Round to nearest, ties to even (the current rounding mode, like std::lrint).
-inline FloatL nearbyint(const FloatL& x) {
-    return stdx::nearbyint(x);
-}
-#pragma GCC diagnostic pop
-// |x| and x·y + z rounded once, per lane.
-inline FloatL abs(const FloatL& x) {
-    return stdx::abs(x);
-}
-inline FloatH abs(const FloatH& x) {
-    return stdx::abs(x);
-}
 inline FloatL fma(const FloatL& x, const FloatL& y, const FloatL& z) {
     return stdx::fma(x, y, z);
 }
@@ -445,13 +383,6 @@ template <class V>
 inline V fromBits(const IntOf<V>& b) {
     return stdx::__proposed::simd_bit_cast<V>(b);
 }
-template <class V>
-inline V pick(const typename V::mask_type& m, const V& a, const V& b) {
-    V r = b;
-    stdx::where(m, r) = a;
-    return r;
-}
-
 // The bit-field versions, for any float simd type V. Subnormal x are first scaled by 2^23 so
 // the exponent field is meaningful (with DAZ on they read as 0 and give 2^−150·m).
 constexpr float kMinNormal = 1.17549435e-38f;
@@ -494,26 +425,37 @@ inline V scaleByPow2Bits(const V& p, const V& e) {
 }
 }  // namespace detail
 
-// The AVX-512 intrinsics read _mm512_undefined_ps() (the same false positive as sqrt above).
+// The AVX-512 intrinsics read _mm512_undefined_ps() (the false positive of max above).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+namespace detail {
+// The instruction's estimate of 1/x (kRoot false) or 1/√x (kRoot true) where there is one,
+// else the exact value.
+template <bool kRoot, class V>
+inline V estimate(const V& x) {
+#if defined(__AVX512F__)
+    const __m512 r = raw(x);
+    return wrap<V>(kRoot ? _mm512_rsqrt14_ps(r) : _mm512_rcp14_ps(r));
+#else
+#if defined(__AVX__)
+    if constexpr (std::is_same_v<V, FloatH>) {
+        const __m256 r = static_cast<__m256>(x);
+        return FloatH(kRoot ? _mm256_rsqrt_ps(r) : _mm256_rcp_ps(r));
+    }
+#endif
+    return V(1.0f) / (kRoot ? stdx::sqrt(x) : x);
+#endif
+}
+}  // namespace detail
 
 // 1/x with relative error ≤ 2^−14 (AVX-512 vrcp14ps, ~4× the throughput of a divide), ≤ 1.5·2^−12
 // for FloatH with AVX2 (vrcpps); other builds return 1/x. One Newton step r' = r + r·(1 − x·r)
 // turns the error ε into ε² (about 1 ulp after 14 bits, ~2e-7 after 12).
 template <LaneFloat V>
 inline V reciprocalEstimate(const V& x) {
-#if defined(__AVX512F__)
-    return detail::wrap<V>(_mm512_rcp14_ps(detail::raw(x)));
-#elif defined(__AVX__)
-    if constexpr (std::is_same_v<V, FloatH>)
-        return FloatH(_mm256_rcp_ps(static_cast<__m256>(x)));
-    else
-        return V(1.0f) / x;
-#else
-    return V(1.0f) / x;
-#endif
+    return detail::estimate<false>(x);
 }
 
 // The estimate and one Newton step on V as it is (for FloatL with AVX2 that is a division and
@@ -542,16 +484,7 @@ inline FloatL reciprocalNewton(const FloatL& x) {
 // about 1.5ε².
 template <LaneFloat V>
 inline V rsqrtEstimate(const V& x) {
-#if defined(__AVX512F__)
-    return detail::wrap<V>(_mm512_rsqrt14_ps(detail::raw(x)));
-#elif defined(__AVX__)
-    if constexpr (std::is_same_v<V, FloatH>)
-        return FloatH(_mm256_rsqrt_ps(static_cast<__m256>(x)));
-    else
-        return V(1.0f) / stdx::sqrt(x);
-#else
-    return V(1.0f) / stdx::sqrt(x);
-#endif
+    return detail::estimate<true>(x);
 }
 
 // For finite x > 0 (subnormals included): x = 2^e · m with m ∈ [0.75, 1.5). exponentOf returns
@@ -625,9 +558,10 @@ using Mask = decltype(F() < F());
 inline float select(bool m, float a, float b) {
     return m ? a : b;
 }
-template <class Abi>
-inline FloatOf<Abi> select(const typename FloatOf<Abi>::mask_type& m, const FloatOf<Abi>& a,
-                           const FloatOf<Abi>& b) {
+template <class T, class Abi>
+[[gnu::always_inline]] inline stdx::simd<T, Abi> select(
+    const typename stdx::simd<T, Abi>::mask_type& m, const stdx::simd<T, Abi>& a,
+    const stdx::simd<T, Abi>& b) {
     return detail::pick(m, a, b);
 }
 // max/min of floats as the simd ones: a > b ? a : b (so the second operand where either is NaN).
@@ -650,6 +584,7 @@ inline float sqrt(float x) {
 inline float nearbyint(float x) {
     return std::nearbyint(x);
 }  // ties to even
+// stdx::sqrt of AVX-512 registers: the same false positive.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -662,6 +597,11 @@ inline FloatOf<Abi> nearbyint(const FloatOf<Abi>& x) {  // ties to even, like st
     return stdx::nearbyint(x);
 }
 #pragma GCC diagnostic pop
+// |x|.
+template <class Abi>
+inline FloatOf<Abi> abs(const FloatOf<Abi>& x) {
+    return stdx::abs(x);
+}
 inline bool any(bool m) {
     return m;
 }
