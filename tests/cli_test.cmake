@@ -196,8 +196,13 @@ run(2 "--size: each side must be in" bench shadows --size 4294967297x1)
 run(2 "--camera: expected an integer >= -1, got '-5'" render -o ${OUT}/x.png --camera -5)
 run(2 "--camera: camera 5 does not exist: the scene has 1 camera" render builtin:cube
     -o ${OUT}/x.png --size 8x8 --camera 5)
-run(2 "--shadow-light: light 99 does not exist: the scene has [0-9]+ light" render builtin:cube
+run(2 "--shadow-light: light 99 does not exist: the frame has [0-9]+ light" render builtin:cube
     -o ${OUT}/x.png --size 8x8 --shadow-light 99)
+# The viewer counts the lights it will generate: 3 replace the scene's, or join them.
+run(2 "--shadow-light: light 3 does not exist: the frame has 3 lights \\(0..2" view
+    builtin:cube --frames 1 --lights 3 --shadow-light 3)
+run(2 "--shadow-light: light 9 does not exist: the frame has [4-9] lights" view builtin:cube
+    --frames 1 --lights 3 --keep-scene-lights --shadow-light 9)
 
 # A camera whose depth range a float depth buffer cannot hold is refused, naming the camera;
 # a frame in which nothing is rasterized says so.
@@ -208,6 +213,8 @@ file(WRITE ${OUT}/away.toml "[[cameras]]\neye = [0, 0, 5]\ntarget = [0, 0, 10]\n
      "[[objects]]\nshape = \"box\"\n")
 run(0 "warning: nothing was rasterized: all 12 triangles were culled" render ${OUT}/away.toml
     -o ${OUT}/away.png --size 8x8)
+run(0 "warning: nothing was rasterized: all 12 triangles were culled" bench frame
+    ${OUT}/away.toml --size 8x8 --frames 1)
 
 # A saved view's relative scene is found beside the view, from any working folder.
 file(MAKE_DIRECTORY ${OUT}/views)

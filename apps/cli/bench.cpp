@@ -19,6 +19,7 @@
 #include "io/settings_json.h"
 #include "io/stats_json.h"
 #include "option_checks.h"
+#include "render/frame_warnings.h"
 #include "render/renderer.h"
 #include "scene/settings_schema.h"
 
@@ -101,6 +102,7 @@ int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& 
     const PassTimes& passes = timed.passes;
     const FrameStats& last = timed.last;
     const double ms = median(frames);
+    for (const std::string& w : frameWarnings(last)) fmt::print(stderr, "warning: {}\n", w);
     fmt::print("{} {}x{}, {} threads, {} frames: median {:.2f} ms (min {:.2f}, max {:.2f})\n",
                source, settings.width, settings.height, renderer.threadCount(), o.frames, ms,
                percentile(frames, 0), percentile(frames, 100));

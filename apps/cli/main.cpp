@@ -18,6 +18,7 @@
 #include "io/settings_json.h"
 #include "io/stats_json.h"
 #include "option_checks.h"
+#include "render/frame_warnings.h"
 #include "render/renderer.h"
 #include "settings_options.h"
 #include "simd/simd.h"
@@ -53,9 +54,9 @@ struct RenderOptions {
 };
 
 // The indices into the scene that the options name: a camera and a light that exist. Throws
-// Error naming the flag and the count. Without `lightsKnown` (the viewer generates its lights
-// later) the light index is left to the frame.
-void checkSceneIndices(const RenderSettings& settings, const Scene& scene, bool lightsKnown) {
+// Error naming the flag and the count. `lights`: how many the frame will have (the viewer
+// generates its own after this check).
+void checkSceneIndices(const RenderSettings& settings, const Scene& scene, size_t lights) {
     if (settings.camera >= 0 && size_t(settings.camera) >= scene.cameras.size())
         fail(
             "--camera: camera {} does not exist: the scene has {} camera{} (0..{}; -1: the "
@@ -63,12 +64,10 @@ void checkSceneIndices(const RenderSettings& settings, const Scene& scene, bool 
             settings.camera, scene.cameras.size(), scene.cameras.size() == 1 ? "" : "s",
             int(scene.cameras.size()) - 1);
     const int light = settings.shadowOptions.debugLight;
-    if (lightsKnown && light >= 0 && size_t(light) >= scene.lights.size())
-        fail("--shadow-light: light {} does not exist: the scene has {} light{}{}", light,
-             scene.lights.size(), scene.lights.size() == 1 ? "" : "s",
-             scene.lights.empty()
-                 ? ""
-                 : fmt::format(" (0..{}; -1: the first shadowed one)", scene.lights.size() - 1));
+    if (light >= 0 && size_t(light) >= lights)
+        fail("--shadow-light: light {} does not exist: the frame has {} light{}{}", light, lights,
+             lights == 1 ? "" : "s",
+             lights == 0 ? "" : fmt::format(" (0..{}; -1: the first shadowed one)", lights - 1));
 }
 
 // The options of render, view and bench frame, checked, with the scene they name loaded.
@@ -120,23 +119,17 @@ int settingsFromOptions(const RenderOptions& o, CLI::App& app, const char* comma
     if (generateLights) o.lights.applyTo(loaded.scene, source);
     try {
         settings.validate();  // combinations of options (a view its pipeline lacks, ...)
-        checkSceneIndices(settings, loaded.scene, generateLights);
+        const size_t sceneLights = loaded.scene.lights.size();
+        const size_t generated = size_t(std::max(o.lights.count, 0));
+        checkSceneIndices(settings, loaded.scene,
+                          generateLights || generated == 0 ? sceneLights
+                          : o.lights.keepSceneLights       ? sceneLights + generated
+                                                           : generated);
     } catch (const Error& e) {
         fmt::print(stderr, "lucerna {}: {}\n", command, e.what());
         return kUsageError;
     }
     return 0;
-}
-
-// A frame in which every triangle was culled (outside the view, back-facing) or degenerate is
-// the background alone: worth a word, since it is written and exits 0 like any other.
-void warnIfNothingRasterized(const FrameStats& stats) {
-    const size_t triangles = stats.trianglesIn + stats.trianglesCulled;
-    if (stats.trianglesRasterized == 0 && triangles > 0)
-        fmt::print(stderr,
-                   "warning: nothing was rasterized: all {} triangle{} were culled (outside the "
-                   "view or facing away) or degenerate; the image shows the background only\n",
-                   triangles, triangles == 1 ? "" : "s");
 }
 
 int runRender(const RenderOptions& o, CLI::App& app) {
@@ -148,10 +141,7 @@ int runRender(const RenderOptions& o, CLI::App& app) {
         return code;
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
-    warnIfNothingRasterized(frame.stats);
-    if (frame.stats.nonFiniteValues > 0)
-        fmt::print(stderr, "warning: {} pixel values were NaN or infinite and were written as 0\n",
-                   frame.stats.nonFiniteValues);
+    for (const std::string& w : frameWarnings(frame.stats)) fmt::print(stderr, "warning: {}\n", w);
     writeImage(o.output, frame.image, frame.encoding);
     if (o.stats == "json")
         fmt::print("{}\n", statsJson(frame.stats, settings, loaded.scene.name).dump());

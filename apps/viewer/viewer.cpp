@@ -26,6 +26,7 @@
 #include "frame_worker.h"
 #include "io/image_io.h"
 #include "io/stats_json.h"
+#include "render/frame_warnings.h"
 #include "simd/simd.h"
 
 namespace lucerna::viewer {
@@ -365,6 +366,9 @@ private:
         const double t = clock_.elapsedMs() / 1000.0;
         const double intervalMs = arrived_ == 0 ? shownRenderMs_ : (t - lastArrival_) * 1000.0;
         lastArrival_ = t;
+        if (arrived_ == 0)  // said once, of the first frame (the camera moves after it)
+            for (const std::string& w : frameWarnings(shown_->stats))
+                fmt::print(stderr, "warning: {}\n", w);
         history_.add(FrameSample{t, intervalMs, shownRenderMs_, shown_->stats.passes});
         // Statistics from the third frame: the first built the caches, the second's interval
         // holds the first's start-up.
