@@ -16,6 +16,9 @@
 namespace lucerna::fuzz {
 
 inline constexpr size_t kMaxInput = size_t(1) << 20;
+// The memory budget (core/memory_budget.h) the fuzz targets run under: what the loaders may
+// allocate for one input, well below libFuzzer's RSS limit.
+inline constexpr size_t kBudgetBytes = size_t(512) << 20;
 
 // A TOML scene (parseTomlScene), as if it were a file in tests/data/io: its relative mesh and
 // texture paths name that folder's files (checker2x2.png, lights.gltf, obj/two_materials.obj).

@@ -9,10 +9,15 @@
 #include <cstdlib>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "entry_points.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static const lucerna::fuzz::EntryPoint entry = [] {
+        // Inputs the budget allows must fit libFuzzer's -rss_limit_mb (tools/fuzz: 2048 MB)
+        // with ASan's shadow and quarantine on top, so an out-of-memory finding is an estimate
+        // that fell short, not an input the default budget (half the machine) would allow.
+        lucerna::memory::setBudget(lucerna::fuzz::kBudgetBytes);
         const auto e = lucerna::fuzz::entryPoint(LUCERNA_FUZZ_ENTRY);
         if (!e) {
             std::fprintf(stderr, "fuzz: no entry point named %s\n", LUCERNA_FUZZ_ENTRY);

@@ -12,6 +12,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
@@ -609,6 +610,23 @@ TEST_F(ImageIoTest, ExrHeaderClaimsAreCheckedAgainstTheFile) {
     EXPECT_TRUE(contains(message, "big-window.exr: image too large: 1073741825x1073741825"))
         << message;
 
+    // A preview claiming 65535² texels (16 GiB) in 8 bytes; a box2i whose size field says 4.
+    writeBytes(path("preview.exr"), magic + attribute("preview", "preview", 8) + int32(65535) +
+                                        int32(65535) + std::string(1, '\0'));
+    message = errorOf([&] { readImage(path("preview.exr")); });
+    EXPECT_TRUE(contains(message, "attribute 'preview' (preview, 8 bytes): the preview's size"))
+        << message;
+    writeBytes(path("short-box.exr"),
+               magic + attribute("dataWindow", "box2i", 4) + int32(0) + std::string(1, '\0'));
+    message = errorOf([&] { readImage(path("short-box.exr")); });
+    EXPECT_TRUE(contains(message, "attribute 'dataWindow' (box2i, 4 bytes): the type takes 16"))
+        << message;
+    // A string vector whose one string claims 2 GiB.
+    writeBytes(path("strings.exr"), magic + attribute("names", "stringvector", 6) +
+                                        int32(0x7fffffff) + "ab" + std::string(1, '\0'));
+    message = errorOf([&] { readImage(path("strings.exr")); });
+    EXPECT_TRUE(contains(message, "a string runs past the attribute's end")) << message;
+
     writeBytes(path("no-end.exr"), magic + "channels");
     message = errorOf([&] { readImage(path("no-end.exr")); });
     EXPECT_TRUE(contains(message, "truncated or malformed EXR header")) << message;
@@ -880,6 +898,44 @@ TEST_F(ImageIoTest, HdrHeaderLargerThanItsFileIsRefusedBeforeDecoding) {
     const std::string message = errorOf([&] { readTexture(path("a.hdr"), false); });
     EXPECT_TRUE(contains(message, "a.hdr")) << message;
     EXPECT_TRUE(contains(message, "truncated HDR: 16384x16384")) << message;
+}
+
+// stb_image reads past the end of a BMP, TGA or JPEG as zeros: a header alone would decode as
+// a whole image (gigabytes of black from a few bytes). Each is refused below the fewest bytes
+// its claimed size needs; a complete file of the same header still reads.
+TEST_F(ImageIoTest, BmpTgaAndJpegShorterThanTheirHeaderClaimsAreTruncated) {
+    // TGA type 2, 2×2 at 24 bits: 18 + 12 bytes.
+    std::string tga(18, '\0');
+    tga[2] = 2, tga[12] = 2, tga[14] = 2, tga[16] = 24;
+    // BMP, 2×2 at 24 bits: 54 bytes of headers, rows of 6 bytes padded to 8.
+    std::string bmp = "BM";
+    bmp.resize(54, '\0');
+    bmp[10] = 54, bmp[14] = 40, bmp[18] = 2, bmp[22] = 2, bmp[26] = 1, bmp[28] = 24;
+    for (auto [name, header, body] : {std::tuple{"a.tga", tga, 12}, std::tuple{"a.bmp", bmp, 16}}) {
+        SCOPED_TRACE(name);
+        writeBytes(path(name), header + std::string(size_t(body), '\x7f'));
+        EXPECT_EQ(readImage(path(name), false).width(), 2);
+        writeBytes(path(name), header + std::string(size_t(body - 1), '\x7f'));
+        const std::string message = errorOf([&] { readImage(path(name), false); });
+        EXPECT_TRUE(contains(message, std::string(name) + ": truncated")) << message;
+        EXPECT_TRUE(contains(message, "2x2 needs at least " + std::to_string(header.size() + body) +
+                                          " bytes, the file has " +
+                                          std::to_string(header.size() + body - 1)))
+            << message;
+    }
+    // 4096² TGA (run-length coded) and JPEG headers with nothing behind them.
+    tga[2] = 10, tga[12] = 0, tga[13] = 16, tga[14] = 0, tga[15] = 16;
+    writeBytes(path("rle.tga"), tga + "\x81\x01\x02\x03");
+    std::string message = errorOf([&] { readImage(path("rle.tga"), false); });
+    EXPECT_TRUE(contains(message, "rle.tga: truncated TGA: 4096x4096 needs at least 524306 bytes"))
+        << message;
+    std::string jpeg = "\xff\xd8\xff\xc0";
+    jpeg += std::string{0, 11, 8, 16, 0, 16, 0, 1, 1, 0x11, 0};
+    jpeg.resize(64, '\0');
+    writeBytes(path("a.jpg"), jpeg);
+    message = errorOf([&] { readImage(path("a.jpg"), false); });
+    EXPECT_TRUE(contains(message, "a.jpg: truncated JPEG: 4096x4096 needs at least 32768 bytes"))
+        << message;
 }
 
 TEST_F(ImageIoTest, EightBitFilesStayEightBitAndDecodeToTheFloats) {

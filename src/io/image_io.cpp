@@ -218,19 +218,40 @@ private:
     size_t pos_ = 0;
 };
 
+// The bytes OpenEXR's reader of an attribute type consumes whatever the attribute's size field
+// says, for the types of fixed layout (OpenEXR file layout, "Predefined Attribute Types"); 0 for
+// the others.
+size_t exrFixedBytes(std::string_view type) {
+    static constexpr std::pair<std::string_view, size_t> kFixed[] = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    for (const auto& [name, bytes] : kFixed)
+        if (name == type) return bytes;
+    return 0;
+}
+
 // Walks the attributes of an EXR file's first header (name, type name, a 4-byte size, the value:
-// OpenEXR file layout, §"Header") before OpenEXR parses it: OpenEXR allocates each attribute's
-// declared size, and the line offset table for the data window's height, before it reads a
-// byte of either, so a 52-byte file could claim gigabytes. Refuses an attribute larger than the
-// rest of the file, and a data window larger than the size limit.
+// OpenEXR file layout, "Header") before OpenEXR parses it. OpenEXR allocates what a header
+// claims before it reads it (an unknown attribute's size, a preview's width × height, each
+// string of a string vector, the line offset table of the data window's height) and reads a
+// typed attribute by its own layout, not by its size field; so a file of a few dozen bytes could
+// claim gigabytes. Refused here: an attribute larger than the rest of the file, a typed value
+// whose size field disagrees with its layout (the two parsers would part ways), a preview or
+// string larger than its attribute, a data window beyond the size limit.
 void checkExrHeader(const unsigned char* data, size_t size, const std::string& name) {
     size_t pos = 8;  // magic number and version field
-    auto text = [&](const char* what) {
-        const size_t begin = pos;
-        while (pos < size && data[pos] != 0 && pos - begin < 256) ++pos;
-        if (pos >= size || data[pos] != 0)
+    auto text = [&](size_t& at, size_t end, const char* what) {
+        const size_t begin = at;
+        while (at < end && data[at] != 0 && at - begin < 256) ++at;
+        if (at >= end || data[at] != 0)
             fail("{}: truncated or malformed EXR header (an attribute's {})", name, what);
-        return std::string_view(reinterpret_cast<const char*>(data) + begin, pos++ - begin);
+        return std::string_view(reinterpret_cast<const char*>(data) + begin, at++ - begin);
     };
     auto int32At = [&](size_t at) {
         uint32_t v = 0;
@@ -238,21 +259,45 @@ void checkExrHeader(const unsigned char* data, size_t size, const std::string& n
         return int32_t(v);
     };
     while (true) {
-        const std::string_view attribute = text("name");
-        if (attribute.empty()) return;  // the end of the header
-        const std::string_view type = text("type");
+        const std::string_view key = text(pos, size, "name");
+        if (key.empty()) return;  // the end of the header
+        const std::string attribute = loader::printable(key);
+        const std::string_view type = text(pos, size, "type");
         if (size - pos < 4) fail("{}: truncated EXR header (attribute '{}')", name, attribute);
         const int32_t bytes = int32At(pos);
         pos += 4;
         if (bytes < 0 || size_t(bytes) > size - pos)
             fail("{}: truncated or malformed EXR header: attribute '{}' claims {} bytes, {} remain",
                  name, attribute, bytes, size - pos);
-        if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
+        const size_t end = pos + size_t(bytes);
+        auto malformed = [&](const std::string& why) {
+            fail("{}: malformed EXR header: attribute '{}' ({}, {} bytes): {}", name, attribute,
+                 loader::printable(type), bytes, why);
+        };
+        if (const size_t fixed = exrFixedBytes(type); fixed != 0 && size_t(bytes) != fixed)
+            malformed(fmt::format("the type takes {} bytes", fixed));
+        if (type == "chlist") {  // channels: a name, 16 bytes, ...; an empty name ends the list
+            size_t at = pos;
+            while (!text(at, end, "channel name").empty()) at += 16;
+            if (at != end) malformed("the channel list does not end where the attribute does");
+        } else if (type == "preview") {  // width, height, then 4 bytes a texel
+            const uint64_t texels =
+                bytes >= 8 ? uint64_t(uint32_t(int32At(pos))) * uint32_t(int32At(pos + 4)) : 0;
+            if (bytes < 8 || 8 + 4 * texels != uint64_t(bytes))
+                malformed("the preview's size does not match its texels");
+        } else if (type == "stringvector") {  // strings, each a 4-byte length and its bytes
+            for (size_t at = pos; at < end;) {
+                const int32_t length = end - at >= 4 ? int32At(at) : -1;
+                if (length < 0 || size_t(length) > end - at - 4)
+                    malformed("a string runs past the attribute's end");
+                at += 4 + size_t(length);
+            }
+        } else if (key == "dataWindow" && type == "box2i") {
             const int64_t width = int64_t(int32At(pos + 8)) - int32At(pos) + 1;
             const int64_t height = int64_t(int32At(pos + 12)) - int32At(pos + 4) + 1;
             checkSize(name, width, height);
         }
-        pos += size_t(bytes);
+        pos = end;
     }
 }
 
@@ -385,13 +430,40 @@ std::optional<HeaderSize> headerSize(const unsigned char* data, size_t size) {
     return std::nullopt;
 }
 
-// The fewest bytes a Radiance HDR body of width × height can take in stb_image's reader: each
-// scanline of width 8 … 32767 is run-length coded per channel (a 4-byte header, then runs of at
-// most 127 texels in 2 bytes, for each of 4 channels); other widths are flat (4 bytes a texel).
-size_t minimumHdrBytes(int64_t width, int64_t height) {
-    const int64_t line =
-        width >= 8 && width < 32768 ? 4 + 4 * 2 * ((width + 126) / 127) : 4 * width;
-    return memory::mul(size_t(line), size_t(height));
+// The fewest bytes a file of `format` that claims width × height can have, or 0 where the
+// format has no useful bound. stb_image reads past the end of a BMP, TGA or JPEG as zeros and
+// returns an image, so without this a 22-byte TGA header decodes as gigabytes of black.
+//   - Radiance HDR: each scanline of width 8 … 32767 is run-length coded per channel (a 4-byte
+//     header, then runs of at most 127 texels in 2 bytes, for each of 4 channels); other widths
+//     are flat (4 bytes a texel).
+//   - BMP (uncompressed or bit fields, the codings stb reads): the pixel data's offset, then rows
+//     of bits per pixel × width, padded to 4 bytes.
+//   - TGA: the 18-byte header, the image ID, the colour map, then the pixels: flat for types
+//     1..3, for the run-length types 9..11 at least one packet (1 byte and one pixel) per 128.
+//   - JPEG: at least one bit for each 8×8 block of the first component (its DC code).
+size_t minimumFileBytes(std::string_view format, const unsigned char* data, size_t size,
+                        int64_t width, int64_t height) {
+    const size_t w = size_t(width), h = size_t(height), pixels = memory::mul(w, h);
+    auto le16 = [&](size_t i) { return size_t(data[i]) | size_t(data[i + 1]) << 8; };
+    auto le32 = [&](size_t i) { return le16(i) | le16(i + 2) << 16; };
+    if (format == "HDR") {
+        const size_t line = w >= 8 && w < 32768 ? 4 + 4 * 2 * ((w + 126) / 127) : 4 * w;
+        return memory::mul(line, h);
+    }
+    if (format == "BMP" && size >= 34 && le32(14) >= 40 && (le32(30) == 0 || le32(30) == 3)) {
+        const size_t row = memory::mul((memory::mul(w, le16(28)) + 31) / 32, 4);
+        return memory::add(le32(10), memory::mul(row, h));
+    }
+    if (format == "TGA" && size >= 18) {
+        const int type = data[2];
+        const size_t pixelBytes = (size_t(data[16]) + 7) / 8;
+        const size_t colourMap = data[1] == 1 ? le16(5) * ((size_t(data[7]) + 7) / 8) : 0;
+        const size_t body = type >= 9 ? memory::mul((pixels + 127) / 128, 1 + pixelBytes)
+                                      : memory::mul(pixels, pixelBytes);
+        return memory::add(18 + size_t(data[0]) + colourMap, body);
+    }
+    if (format == "JPEG") return ((w + 7) / 8) * ((h + 7) / 8) / 8;
+    return 0;
 }
 
 // Bytes the decode of a width × height image allocates at its peak: stb's RGBA buffer (1 byte
@@ -425,6 +497,12 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
             "{} header (stb_image: {})",
             name, formatName(data, size), stbi_failure_reason());
     checkSize(name, width, height);
+    // stb tries TGA last: a recognised file without another format's magic bytes is one.
+    const std::string_view format =
+        std::string_view(formatName(data, size)) == "image" ? "TGA" : formatName(data, size);
+    if (const size_t needed = minimumFileBytes(format, data, size, width, height); size < needed)
+        fail("{}: truncated {}: {}x{} needs at least {} bytes, the file has {}", name, format,
+             width, height, needed, size);
 
     int w = 0, h = 0, n = 0;
     // stbi_info and the decoder parse the same header; check anyway before copying w*h pixels.
@@ -452,9 +530,6 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
     // stb pads to 4 channels: grey is replicated into RGB, missing alpha is opaque.
     if (stbi_is_hdr_from_memory(data, length)) {
         // Radiance HDR: linear already; no sRGB decoding whatever `srgb` says.
-        if (size < minimumHdrBytes(width, height))
-            fail("{}: truncated HDR: {}x{} needs at least {} bytes, the file has {}", name, width,
-                 height, minimumHdrBytes(width, height), size);
         checkDecode(name, width, height, 4);
         float* pixels = stbi_loadf_from_memory(data, length, &w, &h, &n, 4);
         checkDecoded(pixels);

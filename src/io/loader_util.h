@@ -83,6 +83,15 @@ decltype(auto) keepingWarnings(std::vector<std::string>* warnings, F&& load) {
 std::vector<int> loadMeshFileInto(Scene& scene, const std::string& path, const Mat4f& worldFromFile,
                                   std::vector<std::string>* warnings);
 
+// Text from a file for a message: bytes outside printable ASCII become '?', so a binary file's
+// garbage cannot garble the terminal.
+inline std::string printable(std::string_view text) {
+    std::string out(text);
+    for (char& c : out)
+        if (c < 0x20 || c > 0x7e) c = '?';
+    return out;
+}
+
 // "line:column" (1-based) of byte `offset` in `text`, for formats whose parser reports
 // offsets.
 std::string lineColumn(std::string_view text, size_t offset);
