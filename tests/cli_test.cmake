@@ -3,18 +3,7 @@
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 
-# run(<expected exit code> <regex the combined output must match> args...)
-function(run expected pattern)
-  execute_process(COMMAND ${LUCERNA} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
-                  ERROR_VARIABLE err TIMEOUT 120)
-  if(NOT rc STREQUAL "${expected}")
-    message(FATAL_ERROR "lucerna ${ARGN}: exit ${rc}, expected ${expected}\n${out}\n${err}")
-  endif()
-  if(NOT "${out}${err}" MATCHES "${pattern}")
-    message(FATAL_ERROR "lucerna ${ARGN}: output does not match '${pattern}':\n${out}\n${err}")
-  endif()
-  set(last_out "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_run.cmake)
 
 run(0 "simd: " info)
 run(0 "wrote" render -o ${OUT}/demo.png --size 96x54)

@@ -22,12 +22,14 @@
 #include "core/memory_budget.h"
 #include "io/image_io.h"
 #include "support/golden.h"
+#include "support/test_util.h"
 
 namespace lucerna {
 namespace {
 
 namespace fs = std::filesystem;
 using test::compareWithGolden;
+using test::errorOf;
 using test::GoldenTolerance;
 using test::testOutputPath;
 
@@ -55,21 +57,6 @@ std::set<std::string> filesIn(const std::string& folder) {
     for (const auto& entry : fs::directory_iterator(folder))
         names.insert(entry.path().filename().string());
     return names;
-}
-
-// The message of the Error `f` throws; fails the test when it throws nothing or something else.
-template <class F>
-std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "threw a non-Error exception: " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "did not throw";
-    return {};
 }
 
 bool contains(const std::string& text, const std::string& part) {
@@ -838,20 +825,6 @@ TEST(TestPaths, OutputPathCreatesFoldersAndDataPathJoins) {
 // ---------------------------------------------------------------------------------------------
 // Sizes from the header, the memory budget, 8-bit textures
 
-namespace budget {
-
-// Sets the memory budget for one test and puts the one in force back afterwards.
-class ScopedBudget {
-public:
-    explicit ScopedBudget(size_t bytes) : saved_(memory::budget()) { memory::setBudget(bytes); }
-    ~ScopedBudget() { memory::setBudget(saved_); }
-
-private:
-    size_t saved_;
-};
-
-}  // namespace budget
-
 TEST_F(ImageIoTest, LargePngHeaderIsTooLargeNotUnknown) {
     // stb_image's own header check says "unknown image type" for this size.
     writeBytes(path("big.png"), makePng(60000, 60000, 1, 0, "", /*withData=*/false));
@@ -863,7 +836,7 @@ TEST_F(ImageIoTest, LargePngHeaderIsTooLargeNotUnknown) {
 }
 
 TEST_F(ImageIoTest, EveryDecoderChecksTheBudgetBeforeAllocating) {
-    const budget::ScopedBudget small(1 << 20);  // 1 MiB
+    const test::ScopedBudget small(1 << 20);  // 1 MiB
     // Headers of 2048² (16 MiB and more to decode) with no pixel data behind them: refused on
     // the header's size alone, before anything is allocated or decoded.
     std::string bmp = "BM";

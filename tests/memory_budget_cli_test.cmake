@@ -5,16 +5,7 @@
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 
-function(run expected pattern)
-  execute_process(COMMAND ${LUCERNA} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
-                  ERROR_VARIABLE err TIMEOUT 300)
-  if(NOT rc STREQUAL "${expected}")
-    message(FATAL_ERROR "lucerna ${ARGN}: exit ${rc}, expected ${expected}\n${out}\n${err}")
-  endif()
-  if(NOT "${out}${err}" MATCHES "${pattern}")
-    message(FATAL_ERROR "lucerna ${ARGN}: output does not match '${pattern}':\n${out}\n${err}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_run.cmake)
 
 # A refusal names a field with its value, the estimate and the budget with its option.
 set(field "(render\\.width × render\\.height = [0-9]+×[0-9]+|render\\.shadow_options\\.map_size|texture|segments|divisions|the scene.s meshes|: a [0-9]+×[0-9]+ image)")

@@ -13,28 +13,13 @@
 #include "render/memory_estimate.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
+#include "support/test_util.h"
 
 namespace lucerna {
 namespace {
 
-class ScopedBudget {
-public:
-    explicit ScopedBudget(size_t bytes) : saved_(memory::budget()) { memory::setBudget(bytes); }
-    ~ScopedBudget() { memory::setBudget(saved_); }
-
-private:
-    size_t saved_;
-};
-
-template <class F>
-std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using test::errorOf;
+using test::ScopedBudget;
 
 bool contains(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;

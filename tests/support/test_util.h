@@ -7,22 +7,39 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "math/vec.h"
 #include "support/golden.h"
 
 namespace lucerna::test {
 
-// The message of the Error that `load` throws; a test failure if it throws none.
+// The message of the Error that `f` throws; a test failure if it throws none, or something
+// other than an Error.
 template <class F>
-std::string errorOf(F&& load) {
+std::string errorOf(F&& f) {
     try {
-        load();
+        f();
     } catch (const Error& e) {
         return e.what();
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "threw a non-Error exception: " << e.what();
+        return {};
     }
     ADD_FAILURE() << "expected an Error, none was thrown";
     return {};
 }
+
+// Sets the memory budget (core/memory_budget.h) for one scope and puts the one in force back.
+class ScopedBudget {
+public:
+    explicit ScopedBudget(size_t bytes) : saved_(memory::budget()) { memory::setBudget(bytes); }
+    ~ScopedBudget() { memory::setBudget(saved_); }
+    ScopedBudget(const ScopedBudget&) = delete;
+    ScopedBudget& operator=(const ScopedBudget&) = delete;
+
+private:
+    size_t saved_;
+};
 
 // Writes `bytes` to `relativePath` under the test output folder and returns the full path.
 inline std::string writeTestFile(const std::string& relativePath, const std::string& bytes) {
