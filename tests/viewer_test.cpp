@@ -3,12 +3,14 @@
 // scene and the overlay, and `lucerna render --settings` reproduces its frame exactly.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "camera_control.h"
 #include "core/error.h"
@@ -435,11 +437,35 @@ TEST(ViewerHeadless, StartsFromASavedView) {
     EXPECT_EQ(b.settings.width, 160);
 }
 
+// Interactive, where no one can see the window (SDL's offscreen or dummy driver, xvfb-run's X
+// server), the viewer would run forever: it refuses at once, saying how to get a window or a
+// headless screenshot. With --frames the same drivers run and end by themselves (above).
+TEST(ViewerInteractive, RefusesAWindowNoOneCanSee) {
+    std::vector<std::string> prefixes = {"SDL_VIDEODRIVER=offscreen ", "SDL_VIDEODRIVER=dummy "};
+#ifdef LUCERNA_XVFB_RUN
+    prefixes.push_back("ASAN_OPTIONS=detect_leaks=0 " LUCERNA_XVFB_RUN " -a ");
+#endif
+    for (const std::string& prefix : prefixes) {
+        SCOPED_TRACE(prefix);
+        const auto start = std::chrono::steady_clock::now();
+        // timeout: a viewer that does not refuse is stopped (exit 124) instead of running on.
+        EXPECT_EQ(run(prefix + "timeout -s TERM 60 " LUCERNA_CLI " view builtin:cube"), 1);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const std::string log = readText(logPath());
+        EXPECT_NE(log.find("no window anyone can see"), std::string::npos) << log;
+        EXPECT_NE(log.find("--frames N --screenshot"), std::string::npos) << log;
+        // Within seconds (xvfb-run's server start and an ASan build included), not never.
+        EXPECT_LT(seconds, 20.0) << log;
+    }
+}
+
 // The interactive loop (frames rendered asynchronously, panels at ~60 Hz) runs until the
 // window is closed: SIGTERM becomes SDL_QUIT, and the run's statistics are still printed.
 TEST(ViewerInteractive, RunsUntilQuitAndReports) {
     const int rc = run("SDL_VIDEODRIVER=dummy timeout -s TERM 8 " LUCERNA_CLI
-                       " view builtin:demo --size 320x180 --threads 2 --animate --stats json");
+                       " view builtin:demo --size 320x180 --threads 2 --animate --stats json "
+                       "--any-display");
     EXPECT_EQ(rc, 124) << "timeout's code: the viewer ran until it was told to quit";
     const std::string stats = readText(logPath());
     const size_t at = stats.find("\"frames\":");

@@ -158,7 +158,7 @@ struct ViewOptions {
     int frames = 0;
     float scale = 1.0f, animateSpeed = 0.5f;
     std::string panels = "all";
-    bool animate = false, fly = false, vsync = false, followWindow = false;
+    bool animate = false, fly = false, vsync = false, followWindow = false, anyDisplay = false;
     // --screenshot, --window were on the command line (even if empty)
     bool screenshotGiven = false, windowGiven = false;
 };
@@ -209,6 +209,7 @@ int runView(const RenderOptions& ro, const ViewOptions& vo, CLI::App& app) {
                : vo.panels == "stats" ? viewer::UiState::Panels::Stats
                                       : viewer::UiState::Panels::None;
     o.vsync = vo.vsync;
+    o.anyDisplay = vo.anyDisplay;
     o.frames = vo.frames;
     o.screenshot = vo.screenshot;
     o.screenshotDir = vo.screenshotDir;
@@ -308,6 +309,9 @@ int main(int argc, char** argv) {
                      "stats, default), stats or none (Tab cycles)")
         ->check(CLI::IsMember({"all", "stats", "none"}));
     view->add_flag("--vsync", vo.vsync, "wait for the display's refresh");
+    view->add_flag("--any-display", vo.anyDisplay,
+                   "run the interactive viewer even where no one can see its window (SDL's dummy "
+                   "or offscreen driver, xvfb-run): for tests and remote frame buffers");
     view->add_option("--frames", vo.frames, "headless: run N frames (scripted camera) and exit");
     view->add_option("--screenshot", vo.screenshot,
                      "after the last frame write PATH.png (window), PATH.frame.png and PATH.json");

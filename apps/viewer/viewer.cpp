@@ -12,12 +12,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string_view>
 
 #include "controls.h"
 #include "core/error.h"
@@ -64,6 +66,25 @@ struct Session {
     SdlPtr<SDL_Renderer> renderer;
     bool imgui = false;
 };
+
+// An interactive run needs a window someone can see: without a display SDL falls back to its
+// offscreen (or, asked, its dummy) driver, and xvfb-run's X server (recognised by the
+// XAUTHORITY file xvfb-run makes, /tmp/xvfb-run.XXXXXX/Xauthority) shows nothing; either would
+// run forever. Throws Error saying how to get a window or a headless screenshot.
+void checkVisibleDisplay() {
+    const char* current = SDL_GetCurrentVideoDriver();
+    const std::string driver = current ? current : "";
+    const char* auth = std::getenv("XAUTHORITY");
+    const bool xvfb =
+        driver == "x11" && auth && std::string_view(auth).find("/xvfb-run.") != std::string::npos;
+    if (driver != "offscreen" && driver != "dummy" && !xvfb) return;
+    fail(
+        "no window anyone can see ({}): the interactive viewer would run forever. On a desktop "
+        "run it there (or over ssh -X); headless, render frames and a screenshot: lucerna view "
+        "SCENE --frames N --screenshot out.png (under xvfb-run or SDL_VIDEODRIVER=dummy), or "
+        "lucerna render SCENE -o out.png; --any-display runs the interactive viewer anyway",
+        xvfb ? "xvfb-run's virtual X server" : "SDL's " + driver + " video driver");
+}
 
 std::string withoutPng(const std::string& path) {
     const std::string ext = ".png";
@@ -154,6 +175,7 @@ private:
 
     void openWindow() {
         sdl_.emplace();
+        if (!headless_ && !o_.script && !o_.anyDisplay) checkVisibleDisplay();
         const int winW = o_.windowWidth > 0 ? o_.windowWidth : o_.settings.width;
         const int winH = o_.windowHeight > 0 ? o_.windowHeight : o_.settings.height;
         sdl_->window.reset(SDL_CreateWindow(fmt::format("Lucerna: {}", o_.source).c_str(),

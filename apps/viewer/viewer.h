@@ -35,6 +35,10 @@ struct ViewerOptions {
     std::string screenshot;
     std::string screenshotDir = ".";  // where F12 writes lucerna-NNNN.png
     bool statsJson = false;           // print the run's statistics as JSON on exit
+    // Interactive (frames == 0, no script) only where someone can see the window: SDL's
+    // offscreen and dummy drivers and xvfb-run's X server are refused (checkVisibleDisplay),
+    // unless this is set.
+    bool anyDisplay = false;
     // Called at the start of every loop iteration with its index and the number of frames
     // shown so far, before the events are read: a script can push SDL events (keys, mouse,
     // SDL_QUIT) to drive the window (the tests do).
@@ -42,8 +46,9 @@ struct ViewerOptions {
 };
 
 // Runs the window until closed (or `frames` frames). Throws Error when no window can be
-// opened (no display: run under xvfb-run or with SDL_VIDEODRIVER=dummy) or a file can't be
-// written. Returns the process exit code.
+// opened (no display: run under xvfb-run or with SDL_VIDEODRIVER=dummy), when an interactive
+// run would open one no one can see (see anyDisplay), or a file can't be written. Returns the
+// process exit code.
 int runViewer(ViewerOptions options);
 
 }  // namespace lucerna::viewer
