@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
@@ -143,6 +144,55 @@ TEST_F(ImageIoTest, PngLinearRoundTripIsByteExact) {
     ASSERT_EQ(back.width(), 16);
     ASSERT_EQ(back.height(), 16);
     EXPECT_EQ(encode8(back, Encoding::Linear), encode8(image, Encoding::Linear));
+}
+
+// A PNG says how its bytes are encoded, so a viewer shows a linear file as linear: an sRGB
+// chunk and gAMA 1/2.2 for sRGB, gAMA 1.0 for linear, right after IHDR, with valid CRCs (zlib's
+// crc32 of type and data, computed here bit by bit).
+TEST_F(ImageIoTest, PngsAreTaggedWithTheirEncoding) {
+    auto crc = [](const std::string& bytes) {
+        uint32_t c = 0xffffffffu;
+        for (const char b : bytes) {
+            c ^= uint8_t(b);
+            for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1)));
+        }
+        return ~c;
+    };
+    auto be32 = [](const std::string& s, size_t at) {
+        return uint32_t(uint8_t(s[at])) << 24 | uint32_t(uint8_t(s[at + 1])) << 16 |
+               uint32_t(uint8_t(s[at + 2])) << 8 | uint32_t(uint8_t(s[at + 3]));
+    };
+    for (const Encoding encoding : {Encoding::Srgb, Encoding::Linear}) {
+        SCOPED_TRACE(toString(encoding));
+        writePng(path("tagged.png"), Image(4, 2), encoding);
+        const std::string png = readBytes(path("tagged.png"));
+        std::vector<std::string> types;
+        std::map<std::string, std::string> data;
+        for (size_t at = 8; at + 12 <= png.size();) {  // length, type, data, CRC
+            const size_t length = be32(png, at);
+            ASSERT_LE(at + 12 + length, png.size());
+            const std::string type = png.substr(at + 4, 4), body = png.substr(at + 4, 4 + length);
+            EXPECT_EQ(be32(png, at + 8 + length), crc(body)) << type;
+            types.push_back(type);
+            data[type] = png.substr(at + 8, length);
+            at += 12 + length;
+        }
+        ASSERT_GE(types.size(), 3u);
+        EXPECT_EQ(types.front(), "IHDR");
+        EXPECT_EQ(types.back(), "IEND");
+        const std::string gamma = data["gAMA"];
+        ASSERT_EQ(gamma.size(), 4u);
+        if (encoding == Encoding::Srgb) {
+            EXPECT_EQ(types[1], "sRGB");
+            EXPECT_EQ(data["sRGB"], std::string(1, '\0'));  // perceptual
+            EXPECT_EQ(be32(gamma, 0), 45455u);
+        } else {
+            EXPECT_EQ(types[1], "gAMA");
+            EXPECT_EQ(data.count("sRGB"), 0u);
+            EXPECT_EQ(be32(gamma, 0), 100000u);
+        }
+        EXPECT_EQ(readImage(path("tagged.png")).width(), 4);  // still reads
+    }
 }
 
 TEST_F(ImageIoTest, PngSrgbRoundTripWithinOneStep) {

@@ -101,11 +101,8 @@ void writeWindow(SDL_Renderer* r, const std::string& path) {
     std::vector<uint8_t> bytes(size_t(w) * size_t(h) * 4);
     if (SDL_RenderReadPixels(r, nullptr, SDL_PIXELFORMAT_RGBA32, bytes.data(), w * 4) != 0)
         fail("{}: cannot read the window back: {}", path, SDL_GetError());
-    Image image(w, h);
-    for (size_t i = 0; i < image.pixels().size(); ++i)
-        image.pixels()[i] = {bytes[4 * i] / 255.0f, bytes[4 * i + 1] / 255.0f,
-                             bytes[4 * i + 2] / 255.0f, 1.0f};
-    writePng(path, image, Encoding::Linear);  // the bytes as they are
+    for (size_t i = 3; i < bytes.size(); i += 4) bytes[i] = 255;  // opaque, as shown
+    writePngBytes(path, w, h, bytes, Encoding::Srgb);  // the bytes as the display shows them
 }
 
 // The run's figures for `--stats json`; the first frame (caches, page faults) is left out.

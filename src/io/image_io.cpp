@@ -763,15 +763,55 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
     }
 }
 
-void writePng(const std::string& path, const Image& image, Encoding encoding) {
-    checkWritable(path, image, false);
-    const std::vector<uint8_t> rgba = encode8(image, encoding);
+// The CRC of a PNG chunk (ISO/IEC 15948 Annex D: CRC-32, polynomial 0xedb88320) over its type
+// and data.
+uint32_t pngCrc(std::string_view bytes) {
+    static const std::array<uint32_t, 256> kTable = [] {
+        std::array<uint32_t, 256> t{};
+        for (uint32_t n = 0; n < 256; ++n) {
+            uint32_t c = n;
+            for (int k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+            t[n] = c;
+        }
+        return t;
+    }();
+    uint32_t c = 0xffffffffu;
+    for (const char b : bytes) c = kTable[(c ^ uint8_t(b)) & 0xff] ^ (c >> 8);
+    return c ^ 0xffffffffu;
+}
+
+std::string bigEndian32(uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16 & 0xff), char(v >> 8 & 0xff), char(v & 0xff)};
+}
+
+// A chunk: its data's length, its type, the data and the CRC.
+std::string pngChunk(std::string_view type, std::string_view data) {
+    const std::string body = std::string(type) + std::string(data);
+    return bigEndian32(uint32_t(data.size())) + body + bigEndian32(pngCrc(body));
+}
+
+void writePngBytes(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba,
+                   Encoding encoding) {
+    if (width <= 0 || height <= 0 || rgba.size() != size_t(width) * size_t(height) * 4)
+        fail("{}: cannot write {} bytes as a {}x{} RGBA image", path, rgba.size(), width, height);
+    checkSize(path, width, height);
     std::string png;
     png.reserve(rgba.size() / 2 + 1024);
-    if (!stbi_write_png_to_func(appendToString, &png, image.width(), image.height(), 4, rgba.data(),
-                                image.width() * 4))
+    if (!stbi_write_png_to_func(appendToString, &png, width, height, 4, rgba.data(), width * 4))
         fail("{}: PNG encoding failed", path);
+    // After the signature (8 bytes) and IHDR (4 + 4 + 13 + 4): how the bytes are encoded, so a
+    // viewer shows a linear file as linear. sRGB: the sRGB chunk (perceptual intent) with the
+    // gAMA its specification pairs with it (1/2.2 as 45455); linear: gAMA 1.0 (100000).
+    const std::string tags = encoding == Encoding::Srgb ? pngChunk("sRGB", std::string(1, '\0')) +
+                                                              pngChunk("gAMA", bigEndian32(45455))
+                                                        : pngChunk("gAMA", bigEndian32(100000));
+    png.insert(33, tags);
     writeFileAtomic(path, png);
+}
+
+void writePng(const std::string& path, const Image& image, Encoding encoding) {
+    checkWritable(path, image, false);
+    writePngBytes(path, image.width(), image.height(), encode8(image, encoding), encoding);
 }
 
 void writePfm(const std::string& path, const Image& image) {

@@ -6,14 +6,21 @@
 // formats refuse NaN and infinity on write and on read; EXR clamps to the half range ±65504.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/image.h"
 
 namespace lucerna {
 
-// 8-bit RGBA PNG, sRGB-encoded by default (Encoding::Linear writes the linear values).
+// 8-bit RGBA PNG, sRGB-encoded by default (Encoding::Linear writes the linear values), tagged
+// with what it holds: an sRGB chunk, or a gamma of 1.0 for linear values.
 void writePng(const std::string& path, const Image& image, Encoding encoding = Encoding::Srgb);
+// 8-bit RGBA bytes (width × height × 4, top row first) as they are, tagged as `encoding` says
+// they were encoded (the viewer's window as shown).
+void writePngBytes(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba,
+                   Encoding encoding);
 // Linear float RGB: Portable Float Map (.pfm) or OpenEXR (.exr, half float, RGBA).
 void writePfm(const std::string& path, const Image& image);
 void writeExr(const std::string& path, const Image& image);
