@@ -6,6 +6,9 @@ file(MAKE_DIRECTORY ${OUT})
 include(${CMAKE_CURRENT_LIST_DIR}/cli_run.cmake)
 
 run(0 "simd: " info)
+# What built the binary: version, commit, build type, compiler, SIMD target.
+run(0 "^lucerna [0-9]+\\.[0-9]+\\.[0-9]+ \\(git ([0-9a-f]+(-dirty)?|unknown), [A-Za-z]+, (GCC|clang) [0-9][^,]*, (AVX-512|AVX2|SSE4\\.2|scalar)\\)" --version)
+run(0 "^lucerna [0-9.]+ \\(git " info)
 run(0 "wrote" render -o ${OUT}/demo.png --size 96x54)
 if(NOT EXISTS ${OUT}/demo.png)
   message(FATAL_ERROR "render did not write demo.png")

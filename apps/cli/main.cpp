@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "bench.h"
+#include "build_info.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "io/image_io.h"
@@ -239,12 +240,25 @@ int runBenchFrame(const RenderOptions& ro, const BenchOptions& bo, CLI::App& app
     return benchFrame(bo, loaded.scene, settings, source);
 }
 
+// "0.1.0 (git 1a2b3c4d5e6f, Release, GCC 12.2.0, AVX-512)": what built this binary, for
+// --version and info (bug reports, benchmark records).
+std::string versionText() {
+#if defined(__clang__)
+    const std::string compiler = "clang " __clang_version__;
+#else
+    const std::string compiler = "GCC " __VERSION__;
+#endif
+    const std::string type = LUCERNA_BUILD_TYPE;
+    return fmt::format("{} (git {}, {}, {}, {})", LUCERNA_VERSION, LUCERNA_GIT_COMMIT,
+                       type.empty() ? "no build type" : type, compiler, simd::targetName());
+}
+
 int runInfo(bool settings) {
     if (settings) {
         fmt::print("{}", cli::settingsMarkdown());
         return 0;
     }
-    fmt::print("lucerna {}\n", LUCERNA_VERSION);
+    fmt::print("lucerna {}\n", versionText());
     fmt::print("simd: {} ({} lanes per kernel, {} native float lanes)\n", simd::targetName(),
                simd::kLanes, simd::nativeLanes());
     fmt::print("threads: {} hardware\n", ThreadPool::hardwareThreads());
@@ -278,7 +292,7 @@ void addBenchSceneOptions(CLI::App* cmd, BenchOptions& bo, const char* scenes) {
 
 int main(int argc, char** argv) {
     CLI::App app{"Lucerna: real-time lighting and shading, rendered in software"};
-    app.set_version_flag("--version", LUCERNA_VERSION);
+    app.set_version_flag("--version", "lucerna " + versionText());
     app.require_subcommand(0, 1);
 
     RenderOptions ro;
