@@ -544,9 +544,9 @@ inline V scaleByPow2(const V& p, const V& e) {
 // ---------------------------------------------------------------------------------------------
 // The lane vocabulary: the same name for `float` and every float simd type (FloatL, FloatH), so
 // a kernel written once over F reads like scalar math (STYLE principle 5). The simd versions are
-// templates over the simd ABI (a non-template overload above wins for its own type: the same
-// operation). Mask<F> is bool for float and F::mask_type for lanes; Int<F> is int32_t or the
-// int lanes of F.
+// templates over the simd ABI, one for every pack type (max and min of one native register
+// above are the exception: their instruction). Mask<F> is bool for float and F::mask_type for
+// lanes; Int<F> is int32_t or the int lanes of F.
 template <class Abi>
 using FloatOf = stdx::simd<float, Abi>;
 template <class Abi>
