@@ -441,7 +441,10 @@ TEST(ViewerHeadless, StartsFromASavedView) {
 // server), the viewer would run forever: it refuses at once, saying how to get a window or a
 // headless screenshot. With --frames the same drivers run and end by themselves (above).
 TEST(ViewerInteractive, RefusesAWindowNoOneCanSee) {
-    std::vector<std::string> prefixes = {"SDL_VIDEODRIVER=offscreen ", "SDL_VIDEODRIVER=dummy "};
+    // Leak checking off where SDL loads a platform's libraries (offscreen: EGL; xvfb: X11), as
+    // for the xvfb screenshot above; the dummy run checks the refusal path for leaks.
+    std::vector<std::string> prefixes = {"ASAN_OPTIONS=detect_leaks=0 SDL_VIDEODRIVER=offscreen ",
+                                         "SDL_VIDEODRIVER=dummy "};
 #ifdef LUCERNA_XVFB_RUN
     prefixes.push_back("ASAN_OPTIONS=detect_leaks=0 " LUCERNA_XVFB_RUN " -a ");
 #endif
