@@ -664,6 +664,13 @@ TEST_F(ImageIoTest, ExrHeaderClaimsAreCheckedAgainstTheFile) {
     message = errorOf([&] { readImage(path("strings.exr")); });
     EXPECT_TRUE(contains(message, "a string runs past the attribute's end")) << message;
 
+    // A multi-part file (version flag 0x1000): the second part's header is checked too.
+    const std::string parts = std::string("v/1\x01", 4) + int32(2 | 0x1000);
+    writeBytes(path("parts.exr"), parts + attribute("name", "string", 1) + "a" + '\0' +
+                                      attribute("comments", "string", 1 << 30) + "x");
+    message = errorOf([&] { readImage(path("parts.exr")); });
+    EXPECT_TRUE(contains(message, "'comments' claims 1073741824 bytes")) << message;
+
     writeBytes(path("no-end.exr"), magic + "channels");
     message = errorOf([&] { readImage(path("no-end.exr")); });
     EXPECT_TRUE(contains(message, "truncated or malformed EXR header")) << message;
@@ -913,6 +920,19 @@ TEST_F(ImageIoTest, EveryDecoderChecksTheBudgetBeforeAllocating) {
     }
 }
 
+// readImage widens an 8-bit file to float RGBA, 16 bytes a texel beside the 4 of the 8-bit
+// texels: the budget counts both, while readTexture keeps (and counts) the 8-bit texels alone.
+TEST_F(ImageIoTest, ReadImageCountsTheFloatImageItWidensTo) {
+    writePng(path("wide.png"), Image(1024, 1024), Encoding::Srgb);  // 4 MiB as 8-bit
+    const test::ScopedBudget small(size_t(16) << 20);               // 20 MiB needed as float
+    EXPECT_TRUE(readTexture(path("wide.png"), true).is8Bit());
+    const std::string message = errorOf([&] { readImage(path("wide.png")); });
+    EXPECT_TRUE(contains(message,
+                         "wide.png: a 1024×1024 image needs 20.0 MiB for decoding to "
+                         "float; the budget is 16.0 MiB"))
+        << message;
+}
+
 TEST_F(ImageIoTest, HdrHeaderLargerThanItsFileIsRefusedBeforeDecoding) {
     // 16384² claimed by 60 bytes: at least 17 MB of run-length data are needed; refused without
     // the 4 GiB stb_image would allocate first.
@@ -946,6 +966,15 @@ TEST_F(ImageIoTest, BmpTgaAndJpegShorterThanTheirHeaderClaimsAreTruncated) {
                                           std::to_string(header.size() + body - 1)))
             << message;
     }
+    // A BMP whose coding field is not one stb knows is read as rows all the same; a TGA
+    // header cut short is read with zeros for its missing bytes.
+    bmp[30] = '\x00', bmp[31] = bmp[32] = bmp[33] = '\xff';
+    writeBytes(path("odd.bmp"), bmp + std::string(15, '\x7f'));
+    EXPECT_TRUE(contains(errorOf([&] { readImage(path("odd.bmp"), false); }),
+                         "odd.bmp: truncated BMP: 2x2 needs at least 70 bytes, the file has 69"));
+    writeBytes(path("short.tga"), tga.substr(0, 17));
+    EXPECT_TRUE(contains(errorOf([&] { readImage(path("short.tga"), false); }),
+                         "short.tga: truncated TGA"));
     // 4096² TGA (run-length coded) and JPEG headers with nothing behind them.
     tga[2] = 10, tga[12] = 0, tga[13] = 16, tga[14] = 0, tga[15] = 16;
     writeBytes(path("rle.tga"), tga + "\x81\x01\x02\x03");

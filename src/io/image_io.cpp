@@ -236,7 +236,7 @@ size_t exrFixedBytes(std::string_view type) {
     return 0;
 }
 
-// Walks the attributes of an EXR file's first header (name, type name, a 4-byte size, the value:
+// Walks the attributes of an EXR file's headers (name, type name, a 4-byte size, the value:
 // OpenEXR file layout, "Header") before OpenEXR parses it. OpenEXR allocates what a header
 // claims before it reads it (an unknown attribute's size, a preview's width × height, each
 // string of a string vector, the line offset table of the data window's height) and reads a
@@ -258,9 +258,15 @@ void checkExrHeader(const unsigned char* data, size_t size, const std::string& n
         for (int i = 3; i >= 0; --i) v = v << 8 | data[at + size_t(i)];  // little-endian
         return int32_t(v);
     };
+    // A multi-part file (version flag bit 12) has a header per part, each ended by an empty
+    // name, and an empty header after the last.
+    const bool multiPart = size > 5 && (data[5] & 0x10) != 0;
     while (true) {
         const std::string_view key = text(pos, size, "name");
-        if (key.empty()) return;  // the end of the header
+        if (key.empty()) {  // the end of a header
+            if (!multiPart || (pos < size && data[pos] == 0)) return;
+            continue;
+        }
         const std::string attribute = loader::printable(key);
         const std::string_view type = text(pos, size, "type");
         if (size - pos < 4) fail("{}: truncated EXR header (attribute '{}')", name, attribute);
@@ -385,7 +391,7 @@ std::optional<HeaderSize> headerSize(const unsigned char* data, size_t size) {
     auto starts = [&](std::string_view magic) {
         return size >= magic.size() && std::memcmp(data, magic.data(), magic.size()) == 0;
     };
-    if (starts("\x89PNG\r\n\x1a\n") && size >= 24 && std::memcmp(data + 12, "IHDR", 4) == 0)
+    if (starts("\x89PNG\r\n\x1a\n") && size >= 25 && std::memcmp(data + 12, "IHDR", 4) == 0)
         return HeaderSize{be32(16), be32(20), data[24] == 16 ? 2 : 1};
     if (starts("GIF8") && size >= 10) return HeaderSize{le16(6), le16(8)};
     if (starts("BM") && size >= 26) return HeaderSize{le32s(18), std::abs(le32s(22))};
@@ -436,9 +442,10 @@ std::optional<HeaderSize> headerSize(const unsigned char* data, size_t size) {
 //   - Radiance HDR: each scanline of width 8 … 32767 is run-length coded per channel (a 4-byte
 //     header, then runs of at most 127 texels in 2 bytes, for each of 4 channels); other widths
 //     are flat (4 bytes a texel).
-//   - BMP (uncompressed or bit fields, the codings stb reads): the pixel data's offset, then rows
-//     of bits per pixel × width, padded to 4 bytes.
-//   - TGA: the 18-byte header, the image ID, the colour map, then the pixels: flat for types
+//   - BMP (stb reads every coding but run-length as rows, and the OS/2 header too): the pixel
+//     data's offset, then rows of bits per pixel × width, padded to 4 bytes.
+//   - TGA: the 18-byte header (stb reads a shorter file's missing bytes as 0), the image ID, the
+//   colour map, then the pixels: flat for types
 //     1..3, for the run-length types 9..11 at least one packet (1 byte and one pixel) per 128.
 //   - JPEG: at least one bit for each 8×8 block of the first component (its DC code).
 size_t minimumFileBytes(std::string_view format, const unsigned char* data, size_t size,
@@ -450,11 +457,17 @@ size_t minimumFileBytes(std::string_view format, const unsigned char* data, size
         const size_t line = w >= 8 && w < 32768 ? 4 + 4 * 2 * ((w + 126) / 127) : 4 * w;
         return memory::mul(line, h);
     }
-    if (format == "BMP" && size >= 34 && le32(14) >= 40 && (le32(30) == 0 || le32(30) == 3)) {
-        const size_t row = memory::mul((memory::mul(w, le16(28)) + 31) / 32, 4);
+    if (format == "BMP" && size >= 26) {
+        // The OS/2 header (12 bytes) has its bits per pixel at 24; the others at 28, with the
+        // coding at 30: stb refuses run-length coding (1, 2) and reads any other as rows.
+        const bool os2 = le32(14) == 12;
+        if (!os2 && (size < 34 || le32(30) == 1 || le32(30) == 2)) return 0;
+        const size_t bits = os2 ? le16(24) : le16(28);
+        const size_t row = memory::mul((memory::mul(w, bits) + 31) / 32, 4);
         return memory::add(le32(10), memory::mul(row, h));
     }
-    if (format == "TGA" && size >= 18) {
+    if (format == "TGA" && size < 18) return 18;  // stb reads the missing header bytes as 0
+    if (format == "TGA") {
         const int type = data[2];
         const size_t pixelBytes = (size_t(data[16]) + 7) / 8;
         const size_t colourMap = data[1] == 1 ? le16(5) * ((size_t(data[7]) + 7) / 8) : 0;
@@ -872,14 +885,28 @@ TexelImage readTexture(const std::string& path, bool srgb) {
                          srgb);
 }
 
+namespace {
+
+// Texels as float RGBA (readImage's result). An 8-bit decode is widened, which is checked
+// against the budget first: the float image (16 bytes a texel) and the 8-bit texels it is made
+// from (4) are held together.
+Image floatsOf(TexelImage texels, const std::string& name) {
+    if (!texels.is8Bit()) return std::move(texels.floats());
+    const size_t pixels = memory::mul(size_t(texels.width()), size_t(texels.height()));
+    memory::check(memory::mul(pixels, 4 + sizeof(Vec4f)),
+                  fmt::format("{}: a {}×{} image", name, texels.width(), texels.height()),
+                  "decoding to float");
+    return texels.toImage();
+}
+
+}  // namespace
+
 Image decodeImage(const unsigned char* data, size_t size, const std::string& name, bool srgb) {
-    TexelImage texels = decodeTexture(data, size, name, srgb);
-    return texels.is8Bit() ? texels.toImage() : std::move(texels.floats());
+    return floatsOf(decodeTexture(data, size, name, srgb), name);
 }
 
 Image readImage(const std::string& path, bool srgb) {
-    TexelImage texels = readTexture(path, srgb);
-    return texels.is8Bit() ? texels.toImage() : std::move(texels.floats());
+    return floatsOf(readTexture(path, srgb), path);
 }
 
 }  // namespace lucerna
