@@ -53,6 +53,14 @@ namespace lucerna {
 
 namespace {
 
+// The little-endian unsigned fields of a file header at p (BMP, TGA, GIF, EXR).
+uint32_t le16At(const unsigned char* p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8;
+}
+uint32_t le32At(const unsigned char* p) {
+    return le16At(p) | le16At(p + 2) << 16;
+}
+
 // Largest image we read or write: 16384 per side and 2^28 pixels (4 GiB as float RGBA).
 // Anything bigger in a header is treated as hostile and refused before allocating.
 constexpr int kMaxSide = 16384;
@@ -253,11 +261,7 @@ void checkExrHeader(const unsigned char* data, size_t size, const std::string& n
             fail("{}: truncated or malformed EXR header (an attribute's {})", name, what);
         return std::string_view(reinterpret_cast<const char*>(data) + begin, at++ - begin);
     };
-    auto int32At = [&](size_t at) {
-        uint32_t v = 0;
-        for (int i = 3; i >= 0; --i) v = v << 8 | data[at + size_t(i)];  // little-endian
-        return int32_t(v);
-    };
+    auto int32At = [&](size_t at) { return int32_t(le32At(data + at)); };
     // A multi-part file (version flag bit 12) has a header per part, each ended by an empty
     // name, and an empty header after the last.
     const bool multiPart = size > 5 && (data[5] & 0x10) != 0;
@@ -386,8 +390,8 @@ struct HeaderSize {
 std::optional<HeaderSize> headerSize(const unsigned char* data, size_t size) {
     auto be16 = [&](size_t i) { return int64_t(data[i]) << 8 | data[i + 1]; };
     auto be32 = [&](size_t i) { return be16(i) << 16 | be16(i + 2); };
-    auto le16 = [&](size_t i) { return int64_t(data[i]) | int64_t(data[i + 1]) << 8; };
-    auto le32s = [&](size_t i) { return int64_t(int32_t(uint32_t(le16(i) | le16(i + 2) << 16))); };
+    auto le16 = [&](size_t i) { return int64_t(le16At(data + i)); };
+    auto le32s = [&](size_t i) { return int64_t(int32_t(le32At(data + i))); };
     auto starts = [&](std::string_view magic) {
         return size >= magic.size() && std::memcmp(data, magic.data(), magic.size()) == 0;
     };
@@ -444,15 +448,15 @@ std::optional<HeaderSize> headerSize(const unsigned char* data, size_t size) {
 //     are flat (4 bytes a texel).
 //   - BMP (stb reads every coding but run-length as rows, and the OS/2 header too): the pixel
 //     data's offset, then rows of bits per pixel × width, padded to 4 bytes.
-//   - TGA: the 18-byte header (stb reads a shorter file's missing bytes as 0), the image ID, the
-//   colour map, then the pixels: flat for types
-//     1..3, for the run-length types 9..11 at least one packet (1 byte and one pixel) per 128.
+//   - TGA: the 18-byte header (stb reads a shorter file's missing bytes as 0), the image ID,
+//     the colour map, then the pixels: flat for types 1..3, for the run-length types 9..11 at
+//     least one packet (1 byte and one pixel) per 128.
 //   - JPEG: at least one bit for each 8×8 block of the first component (its DC code).
 size_t minimumFileBytes(std::string_view format, const unsigned char* data, size_t size,
                         int64_t width, int64_t height) {
     const size_t w = size_t(width), h = size_t(height), pixels = memory::mul(w, h);
-    auto le16 = [&](size_t i) { return size_t(data[i]) | size_t(data[i + 1]) << 8; };
-    auto le32 = [&](size_t i) { return le16(i) | le16(i + 2) << 16; };
+    auto le16 = [&](size_t i) { return size_t(le16At(data + i)); };
+    auto le32 = [&](size_t i) { return size_t(le32At(data + i)); };
     if (format == "HDR") {
         const size_t line = w >= 8 && w < 32768 ? 4 + 4 * 2 * ((w + 126) / 127) : 4 * w;
         return memory::mul(line, h);
