@@ -502,6 +502,18 @@ TexelImage decodeStb(const unsigned char* data, size_t size, const std::string& 
     if (const char* other = unreadFormat(data, size))
         fail("{}: {} images are not read (expected PNG, JPEG, TGA, BMP, HDR, PFM or EXR)", name,
              other);
+    // PNG chunks: stb grows its buffer for the image data to each chunk's declared length
+    // before reading it, so a 77-byte file claiming a 1.2 GB chunk allocated 2 GB. Every chunk
+    // must fit in the file (length, type, data, CRC).
+    if (size >= 8 && std::memcmp(data, "\x89PNG\r\n\x1a\n", 8) == 0)
+        for (size_t at = 8; at + 8 <= size;) {
+            const size_t length = size_t(data[at]) << 24 | size_t(data[at + 1]) << 16 |
+                                  size_t(data[at + 2]) << 8 | data[at + 3];
+            if (length > size - at - 8)
+                fail("{}: truncated or malformed PNG: a chunk claims {} bytes, {} remain", name,
+                     length, size - at - 8);
+            at += 12 + length;
+        }
     if (const std::optional<HeaderSize> header = headerSize(data, size)) {
         checkSize(name, header->width, header->height);
         checkDecode(name, header->width, header->height, header->bytesPerChannel);
