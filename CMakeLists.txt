@@ -55,6 +55,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# Cairo (libcairo2-dev): 2D drawing with real fonts, for the benchmark charts and the legends.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 add_subdirectory(src/math)
 add_subdirectory(src/simd)
