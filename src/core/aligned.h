@@ -2,10 +2,14 @@
 // Blocks of 2 MiB or more are aligned to 2 MiB and advised as transparent huge pages: frame
 // buffers are touched once per frame, and on a virtual machine 4 KiB page faults on 20 MB cost
 // tens of milliseconds where huge pages cost almost nothing.
+// UninitVector's resize() leaves new elements default-initialised (indeterminate for floats):
+// for buffers whose every element is written before it is read, it saves a pass of zeroes.
 #pragma once
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #if defined(__linux__)
@@ -14,17 +18,27 @@
 
 namespace lucerna {
 
-template <class T, size_t Alignment = 64>
+template <class T, size_t Alignment = 64, bool DefaultInit = false>
 struct AlignedAllocator {
     using value_type = T;
     static constexpr size_t kHugePage = size_t(1) << 21;
     template <class U>
     struct rebind {
-        using other = AlignedAllocator<U, Alignment>;
+        using other = AlignedAllocator<U, Alignment, DefaultInit>;
     };
     AlignedAllocator() = default;
     template <class U>
-    AlignedAllocator(const AlignedAllocator<U, Alignment>&) {}
+    AlignedAllocator(const AlignedAllocator<U, Alignment, DefaultInit>&) {}
+
+    // resize() value-initialises (zeroes) new elements; with DefaultInit it leaves them as
+    // they are. Any other construction is the usual one.
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        if constexpr (DefaultInit && sizeof...(Args) == 0)
+            ::new (static_cast<void*>(p)) U;
+        else
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
 
     T* allocate(size_t n) {
         const size_t bytes = n * sizeof(T);
@@ -46,12 +60,14 @@ struct AlignedAllocator {
             ::operator delete(p, std::align_val_t(Alignment));
     }
     template <class U>
-    bool operator==(const AlignedAllocator<U, Alignment>&) const {
+    bool operator==(const AlignedAllocator<U, Alignment, DefaultInit>&) const {
         return true;
     }
 };
 
 template <class T>
 using AlignedVector = std::vector<T, AlignedAllocator<T>>;
+template <class T>
+using UninitVector = std::vector<T, AlignedAllocator<T, 64, true>>;
 
 }  // namespace lucerna

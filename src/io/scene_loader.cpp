@@ -16,8 +16,10 @@ namespace lucerna {
 LoadedScene loadScene(const std::string& pathOrBuiltin) {
     constexpr std::string_view kBuiltin = "builtin:";
     if (pathOrBuiltin.starts_with(kBuiltin)) {
+        const std::string name = pathOrBuiltin.substr(kBuiltin.size());
         LoadedScene loaded;
-        loaded.scene = makeBuiltinScene(pathOrBuiltin.substr(kBuiltin.size()));
+        loaded.scene = makeBuiltinScene(name);
+        loaded.settings = builtinSceneSettings(name);
         return loaded;
     }
     const std::string ext = loader::lowerExtension(pathOrBuiltin);

@@ -75,13 +75,7 @@ void ForwardPipeline::render(PipelineContext& frame) {
     std::span<const raster::DrawCall> opaque = frame.opaque;
     if (opt.sortFrontToBack) {
         sorted_.assign(frame.opaque.begin(), frame.opaque.end());
-        std::vector<float> depth(objects, 0.0f);
-        for (const raster::DrawCall& d : sorted_)
-            depth[d.drawId] =
-                -frame.viewFromWorld.point(frame.view.worldBounds(d.drawId).center()).z;
-        std::stable_sort(sorted_.begin(), sorted_.end(), [&](const auto& a, const auto& b) {
-            return depth[a.drawId] < depth[b.drawId];
-        });
+        sortFrontToBack(sorted_, frame.view, frame.viewFromWorld);
         opaque = sorted_;
     }
 

@@ -6,6 +6,7 @@
 // illumination model: everything else is here, shared.
 #pragma once
 
+#include <algorithm>
 #include <span>
 #include <string>
 #include <utility>
@@ -84,6 +85,21 @@ struct PipelineContext {
         log.record(name, rasterizer.draw(pool, draws, state, program, framebuffer), P::kShades);
     }
 };
+
+// Sorts draws nearest first by the view depth of their objects' bounds' centres (ties keep
+// their order): forward shading's --front-to-back, and the overdraw view drawing as it does.
+inline void sortFrontToBack(std::vector<raster::DrawCall>& draws, const SceneView& view,
+                            const Mat4f& viewFromWorld) {
+    const auto depth = [&](const raster::DrawCall& d) {
+        return -viewFromWorld.point(view.worldBounds(d.drawId).center()).z;
+    };
+    std::vector<std::pair<float, raster::DrawCall>> keyed;
+    keyed.reserve(draws.size());
+    for (const raster::DrawCall& d : draws) keyed.emplace_back(depth(d), d);
+    std::stable_sort(keyed.begin(), keyed.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t i = 0; i < draws.size(); ++i) draws[i] = keyed[i].second;
+}
 
 // (PipelineContext continued) A depth pre-pass and then the shading pass of the fragments it
 // found visible, over the same draws (Forward+, clustered, forward's --depth-prepass). The

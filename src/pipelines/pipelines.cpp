@@ -17,4 +17,17 @@ void Pipelines::render(PipelineKind kind, PipelineContext& frame) {
     fail("pipeline {} is not available in this build", toString(kind));
 }
 
+OpaqueShading Pipelines::opaqueShading(const RenderSettings& settings) const {
+    switch (settings.pipeline) {
+        case PipelineKind::Forward:
+            return {settings.forward.sortFrontToBack, settings.forward.depthPrepass};
+        case PipelineKind::ForwardPlus:
+            return {false, true};
+        case PipelineKind::Clustered:
+            return {false, clustered.options.depthPrepass};
+        default:
+            return {};  // deferred: the G-buffer pass, in scene order
+    }
+}
+
 }  // namespace lucerna::pipelines

@@ -12,6 +12,14 @@
 
 namespace lucerna::pipelines {
 
+// How a pipeline's opaque shading pass draws: in scene order or nearest first, and after a
+// depth pre-pass (which leaves it only the visible fragments, one per pixel) or not. The
+// overdraw view draws the same way, so that it counts the fragments the pipeline shades.
+struct OpaqueShading {
+    bool frontToBack = false;
+    bool prepass = false;
+};
+
 struct Pipelines {
     ForwardPipeline forward;
     DeferredPipeline deferred;
@@ -19,6 +27,7 @@ struct Pipelines {
     ClusteredPipeline clustered;
 
     void render(PipelineKind kind, PipelineContext& frame);
+    OpaqueShading opaqueShading(const RenderSettings& settings) const;
 };
 
 }  // namespace lucerna::pipelines

@@ -100,7 +100,7 @@ struct PrimitiveIdProgram {
     }
 };
 
-// Adds one to the red channel per covered fragment (depth test off): the overdraw count.
+// Adds one to the red channel per fragment drawn (blend additive): the overdraw count.
 struct CountProgram {
     static constexpr bool kShades = true;
     void shade(const Fragments&, ColorL& out) const {
@@ -150,9 +150,45 @@ raster::RasterStats drawDepth(const ThreadPool& pool, raster::Rasterizer& raster
     return rasterizer.draw(pool, in.draws, raster::PassState{}, raster::DepthOnlyProgram{}, fb);
 }
 
-// Every covered fragment counts (depth test off, additive blend).
+// Overdraw: the fragments the frame's pipeline shades, counted as it draws them. Its opaque
+// pass in its order with depth test Less, each fragment that passes adding one — or, after a
+// depth pre-pass, only the visible fragment of each pixel (depth test Equal, packed: one per
+// pixel even at exact depth ties, as the pipelines shade) — then the transparent pass, tested
+// against the opaque depths and not writing them. The counts sum to the frame's `fragments`.
 raster::RasterStats drawOverdraw(const ThreadPool& pool, raster::Rasterizer& rasterizer,
                                  const DebugViewInputs& in, raster::Framebuffer& fb) {
+    std::vector<raster::DrawCall> opaque(in.draws.begin(), in.draws.end());
+    if (in.opaqueShading.frontToBack)
+        pipelines::sortFrontToBack(opaque, in.scene, in.camera.viewFromWorld());
+    raster::PassState add;
+    add.blend = raster::BlendMode::Additive;
+    raster::RasterStats stats;
+    if (in.opaqueShading.prepass) {
+        rasterizer.draw(pool, opaque, pipelines::prepassState(), raster::DepthOnlyProgram{}, fb);
+        raster::PassState visible;
+        visible.depthFunc = raster::CompareFunc::Equal;
+        visible.depthWrite = false;
+        visible.packFragments = true;
+        stats = rasterizer.draw(pool, opaque, visible, CountProgram{}, fb);  // writes 1
+    } else {
+        stats = rasterizer.draw(pool, opaque, add, CountProgram{}, fb);
+    }
+    if (!in.transparentDraws.empty()) {
+        add.depthWrite = false;
+        const raster::RasterStats t =
+            rasterizer.draw(pool, in.transparentDraws, add, CountProgram{}, fb);
+        stats.trianglesIn += t.trianglesIn;
+        stats.trianglesSetUp += t.trianglesSetUp;
+        stats.fragments += t.fragments;
+        stats.setupMs += t.setupMs;
+        stats.rasterMs += t.rasterMs;
+    }
+    return stats;
+}
+
+// Depth complexity: every fragment rasterized counts (depth test off, additive blend).
+raster::RasterStats drawDepthComplexity(const ThreadPool& pool, raster::Rasterizer& rasterizer,
+                                        const DebugViewInputs& in, raster::Framebuffer& fb) {
     raster::PassState state;
     state.depthFunc = raster::CompareFunc::Always;
     state.depthWrite = false;
@@ -246,7 +282,7 @@ auto izbSamplePixels(const DebugViewInputs& in) {
     };
 }
 
-// Overdraw view: the red channel holds the fragment count.
+// Overdraw and depth complexity: the red channel holds the fragment count.
 auto overdrawPixels() {
     return [](int, int64_t, Vec4f& p) {
         const Vec3f c = overdrawColor(int(std::lround(p.x)));
@@ -294,6 +330,8 @@ raster::RasterStats drawDebugView(const ThreadPool& pool, raster::Rasterizer& ra
             return drawDepth(pool, rasterizer, in, fb);
         case DebugView::Overdraw:
             return drawOverdraw(pool, rasterizer, in, fb);
+        case DebugView::DepthComplexity:
+            return drawDepthComplexity(pool, rasterizer, in, fb);
         case DebugView::ShadowMask:
         case DebugView::Penumbra:
         case DebugView::ShadowError:
@@ -314,6 +352,7 @@ size_t resolveDebugView(const ThreadPool& pool, const DebugViewInputs& in,
         case DebugView::IzbSamples:
             return resolvePixels(pool, frame, izbSamplePixels(in));
         case DebugView::Overdraw:
+        case DebugView::DepthComplexity:
             return resolvePixels(pool, frame, overdrawPixels());
         default:
             return resolvePixels(pool, frame, identityPixels());

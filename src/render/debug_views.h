@@ -1,8 +1,8 @@
 // The debug views the renderer draws itself (DESIGN §3 step 6, STYLE principle 12): the
-// geometric views (depth, normal, primitive id, overdraw), drawn in one raster pass of the
-// whole scene, the same in every pipeline; the shadow views (shadow mask, penumbra, shadow
-// error: a raster pass; shadow map, izb-samples: resampled from the technique's data); and the
-// resolve that turns their frame buffer into display values. The colour views are the
+// geometric views (depth, normal, primitive id, overdraw, depth complexity), drawn in one raster
+// pass of the whole scene, the same in every pipeline; the shadow views (shadow mask, penumbra,
+// shadow error: a raster pass; shadow map, izb-samples: resampled from the technique's data); and
+// the resolve that turns their frame buffer into display values. The colour views are the
 // pipelines' (src/pipelines), the pipeline-buffer views the owning pipeline's; the table of all
 // views is scene/debug_view.h. CLI: `--view NAME`.
 // Each view is one function (its fragment program, its per-pixel display value), chosen once per
@@ -15,6 +15,7 @@
 #include <span>
 
 #include "core/parallel.h"
+#include "pipelines/pipelines.h"
 #include "pipelines/scene_view.h"
 #include "raster/framebuffer.h"
 #include "raster/rasterizer.h"
@@ -34,6 +35,9 @@ struct DebugViewInputs {
     int shadowLight = -1;                            // Shadows::viewLight
     const Camera& camera;
     int width = 0, height = 0;  // the frame's
+    // The overdraw view: the blended draws (far to near) and how the pipeline draws the opaque.
+    std::span<const raster::DrawCall> transparentDraws = {};
+    pipelines::OpaqueShading opaqueShading = {};
 };
 
 // The raster pass of a geometric or shadow view into `fb` (cleared); none for the views that
@@ -43,7 +47,8 @@ raster::RasterStats drawDebugView(const ThreadPool& pool, raster::Rasterizer& ra
 
 // Resolves a frame buffer that holds display values (every view but the colour views) into
 // frame.image: the view's per-pixel display value (depth normalised over the covered pixels,
-// the shadow map's depths, the IZB's counts as a heat map, the overdraw palette; the others as
+// the shadow map's depths, the IZB's counts as a heat map, the overdraw palette (overdraw and
+// depth complexity); the others as
 // they are), non-finite channels set to 0, and frame.rgba8 encoded with frame.encoding when
 // frame.wantRgba8 (sized by the caller). Returns the number of non-finite channels.
 size_t resolveDebugView(const ThreadPool& pool, const DebugViewInputs& in,
@@ -52,8 +57,8 @@ size_t resolveDebugView(const ThreadPool& pool, const DebugViewInputs& in,
 // Encodes `count` pixels of frame.image's row y from x0 into frame.rgba8 (Frame::wantRgba8).
 void encodeRgba8Row(Frame& frame, int y, int x0, int count);
 
-// The colour of the overdraw view for a fragment count (0: black, 1: blue, 2: green, 3:
-// yellow, 4: orange, 5: red, 6: magenta, 7: grey, 8 or more: white).
+// The colour of the overdraw and depth-complexity views for a fragment count (0: black, 1: blue, 2:
+// green, 3: yellow, 4: orange, 5: red, 6: magenta, 7: grey, 8 or more: white).
 Vec3f overdrawColor(int count);
 
 // The izb-samples palette: 0 black, then blue (1) → green (4) → yellow (8) → red (12) →

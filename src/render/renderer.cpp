@@ -198,7 +198,9 @@ void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, F
     // Vertex stage, shadows (which need the camera's view for the screen-space techniques),
     // then the lit vertices of Gouraud and flat shading (which need the shadows).
     Timer vertexTimer;
-    r.vertexStage.run(r.pool, {scene, camera, clipFromWorld, view.worldVertices, view.pipeline});
+    // The overdraw view counts the transparent pass apart, as the pipelines draw it.
+    const bool blendTransparent = view.pipeline || settings.view == DebugView::Overdraw;
+    r.vertexStage.run(r.pool, {scene, camera, clipFromWorld, view.worldVertices, blendTransparent});
     stats.objectsCulled = r.vertexStage.stats.objectsCulled;
     stats.trianglesCulled = r.vertexStage.stats.trianglesCulled;
     double vertexMs = vertexTimer.elapsedMs();
@@ -230,7 +232,9 @@ void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, F
                                 r.shadows.viewLight(scene, settings.shadowOptions.debugLight),
                                 camera,
                                 settings.width,
-                                settings.height};
+                                settings.height,
+                                r.vertexStage.transparentDraws,
+                                r.pipelines.opaqueShading(settings)};
     if (view.pipeline) {
         pipelines::PassLog log(stats);
         pipelines::PipelineContext fc{scene,

@@ -101,16 +101,21 @@ Texture makeTileTexture(std::string name, int size, int cells, int line, Color3f
     return t;
 }
 
-// demo: a small showcase at 1280×720, every primitive with its own material.
+// demo: the lecture at a glance, 1280×720. A low sun (21° above the horizon) rakes the scene
+// and throws long shadows to the left; a spot light's cone lights a pool of floor with the box's
+// shadow in it; a rectangular area light over the back right gives the cylinder and the torus
+// soft shadows, a penumbra widening away from the contact; a warm point light fills the front.
+// The floor is textured, the box tiled (box-mapped), the sphere, the torus (which glows) and
+// the cylinder shiny. Exponential-squared haze of the background's colour swallows the floor's
+// far edge. Its render defaults (builtinSceneSettings) turn shadow maps on.
 Scene makeDemo() {
     Scene s;
     s.name = "demo";
-    s.ambient = Color3f{0.08f};
-    s.background = {0.05f, 0.06f, 0.09f};
-    // Faint exponential-squared fog of the background's colour: the far floor fades into it.
+    s.ambient = Color3f{0.06f};
+    s.background = {0.30f, 0.34f, 0.42f};
     s.fog.mode = Fog::Mode::Exponential2;
     s.fog.color = s.background;
-    s.fog.density = 0.045f;
+    s.fog.density = 0.055f;  // haze 1 − f: 17 % at 8 m, 54 % at 16 m, 85 % at 25 m
 
     s.textures.push_back(
         makeCheckerTexture("checker", 512, 8, {0.55f, 0.55f, 0.52f}, {0.2f, 0.2f, 0.21f}));
@@ -118,7 +123,7 @@ Scene makeDemo() {
         makeTileTexture("tiles", 256, 4, 6, {0.9f, 0.9f, 0.95f}, {0.25f, 0.22f, 0.2f}));
     Material floor = makePhongMaterial("floor", Color3f{1.0f}, Color3f{0.05f}, 8.0f);
     floor.diffuseMap.texture = 0;
-    floor.diffuseMap.scale = {4, 4};  // 32 × 32 squares of 0.5 m over the 16 m floor
+    floor.diffuseMap.scale = {7.5f, 7.5f};  // 60 × 60 squares of 0.5 m over the 30 m floor
     const int floorMat = s.addMaterial(floor);
     const int redMat = s.addMaterial(
         makePhongMaterial("red plastic", {0.75f, 0.08f, 0.06f}, Color3f{0.6f}, 96.0f));
@@ -127,13 +132,13 @@ Scene makeDemo() {
     blue.mapping = TextureMapping::Box;  // the box mesh's UVs are ignored: each face by its axis
     const int blueMat = s.addMaterial(blue);
     const int goldMat = s.addMaterial(makePhongMaterial(
-        "glowing gold", {0.55f, 0.4f, 0.12f}, {0.9f, 0.75f, 0.4f}, 48.0f, {0.35f, 0.2f, 0.05f}));
+        "glowing gold", {0.55f, 0.4f, 0.12f}, {0.9f, 0.75f, 0.4f}, 48.0f, {0.25f, 0.14f, 0.03f}));
     const int greenMat =
         s.addMaterial(makePhongMaterial("green satin", {0.15f, 0.55f, 0.2f}, Color3f{0.3f}, 24.0f));
     const int ivoryMat =
         s.addMaterial(makePhongMaterial("ivory", {0.85f, 0.8f, 0.7f}, Color3f{0.8f}, 256.0f));
 
-    s.addObject(s.addMesh(makePlane(16.0f, 20)), floorMat, Mat4f::identity(), "floor");
+    s.addObject(s.addMesh(makePlane(30.0f, 40)), floorMat, Mat4f::identity(), "floor");
     s.addObject(s.addMesh(makeSphere(0.75f, 64, 32)), redMat, translate({0, 0.75f, 0}), "sphere");
     s.addObject(s.addMesh(makeBox({1, 1, 1})), blueMat,
                 translate({-2.1f, 0.5f, 2.15f}) * rotate(30.0f, {0, 1, 0}), "box");
@@ -147,22 +152,36 @@ Scene makeDemo() {
     s.addObject(s.addMesh(makeCylinder(0.4f, 1.6f, 64)), ivoryMat, translate({0.1f, 0.8f, -2.6f}),
                 "cylinder");
 
+    // The key light: travelling left, towards the camera, 21° above the horizon.
     s.lights.push_back(
-        makeDirectionalLight("sun", {-0.4f, -1.0f, -0.3f}, {1.0f, 0.96f, 0.9f}, 0.45f));
-    s.lights.push_back(makePointLight("warm", {3.3f, 1.5f, 0.4f}, {1.0f, 0.55f, 0.2f}, 2.5f, 6.0f));
-    s.lights.push_back(makePointLight("cool", {-3.0f, 2.0f, 0.9f}, {0.3f, 0.5f, 1.0f}, 3.0f, 7.0f));
+        makeDirectionalLight("sun", {-0.8f, -0.36f, 0.45f}, {1.0f, 0.93f, 0.82f}, 1.3f));
     Light spot;
     spot.name = "spot";
-    spot.shape = SpotLight{.position = {0.5f, 5.0f, 3.0f},
-                           .direction = normalize(Vec3f{-0.5f, -5.0f, -3.0f}),
+    spot.shape = SpotLight{.position = {-3.4f, 4.5f, 0.4f},
+                           .direction = normalize(Vec3f{1.6f, -4.5f, 2.6f}),
                            .cone = SpotLight::Cone::Smooth,
-                           .innerDeg = 12.0f,
+                           .innerDeg = 17.0f,
                            .outerDeg = 22.0f};
-    spot.setColor({1.0f, 0.97f, 0.92f});
-    spot.intensity = 20.0f;
+    spot.setColor({0.75f, 0.85f, 1.0f});
+    spot.intensity = 22.0f;
     spot.attenuation.model = Attenuation::Model::InverseSquare;
     spot.attenuation.range = 15.0f;
     s.lights.push_back(spot);
+    Light panel;
+    panel.name = "panel";
+    panel.shape = AreaLight{.shape = AreaLight::Shape::Rectangle,
+                            .position = {0.0f, 3.6f, -4.0f},
+                            .normal = {0, -1, 0},
+                            .uAxis = {1, 0, 0},
+                            .halfWidth = 0.9f,
+                            .halfHeight = 0.45f,
+                            .samples = 16};
+    panel.setColor({1.0f, 0.85f, 0.65f});
+    panel.intensity = 40.0f;
+    panel.attenuation.model = Attenuation::Model::InverseSquare;
+    panel.attenuation.range = 12.0f;
+    s.lights.push_back(panel);
+    s.lights.push_back(makePointLight("warm", {2.6f, 1.4f, 1.8f}, {1.0f, 0.6f, 0.3f}, 1.2f, 6.0f));
 
     s.cameras.push_back(makeCamera({4.8f, 3.1f, 5.6f}, {-0.1f, 0.5f, -0.2f}, 45.0f, 0.1f, 40.0f));
     return s;
@@ -470,15 +489,73 @@ Scene makeSpheres() {
     return s;
 }
 
+// lowpoly: the shading frequencies' lesson. The spheres of `spheres`, coarsely tessellated (12
+// segments, 6 rings), and a floor of 2.5 m quads under a spot light whose cone falls between
+// the floor's vertices: flat shading shows the facets, Gouraud a polygonal highlight on each
+// sphere and no pool of light at all on the floor (its vertices lie outside the cone), Phong
+// round highlights and the round pool.
+Scene makeLowpoly() {
+    Scene s;
+    s.name = "lowpoly";
+    s.ambient = Color3f{0.1f};
+    const int ground =
+        s.addMaterial(makePhongMaterial("ground", Color3f{0.6f}, Color3f{0.0f}, 1.0f));
+    const int sphere = s.addMesh(makeSphere(0.5f, 12, 6));
+    const Color3f colors[3] = {{0.8f, 0.1f, 0.1f}, {0.1f, 0.7f, 0.15f}, {0.1f, 0.2f, 0.8f}};
+    const float shininess[3] = {16.0f, 64.0f, 256.0f};
+    s.addObject(s.addMesh(makePlane(10.0f, 4)), ground, Mat4f::identity(), "ground");
+    for (int i = 0; i < 3; ++i) {
+        const int mat = s.addMaterial(makePhongMaterial("sphere " + std::to_string(i), colors[i],
+                                                        Color3f{0.6f}, shininess[i]));
+        s.addObject(sphere, mat, translate({1.3f * float(i - 1), 0.5f, 0}),
+                    "sphere " + std::to_string(i));
+    }
+    s.lights.push_back(makeDirectionalLight("sun", {-0.3f, -1.0f, -0.5f}, Color3f{0.8f}, 0.8f));
+    Light spot;
+    spot.name = "spot";
+    spot.shape = SpotLight{.position = {0.0f, 3.5f, 2.6f},
+                           .direction = normalize(Vec3f{0.0f, -3.5f, -1.2f}),
+                           .cone = SpotLight::Cone::Smooth,
+                           .innerDeg = 12.0f,
+                           .outerDeg = 16.0f};
+    spot.setColor({1.0f, 0.9f, 0.7f});
+    spot.intensity = 10.0f;
+    spot.attenuation.model = Attenuation::Model::InverseSquare;
+    s.lights.push_back(spot);
+    s.cameras.push_back(makeCamera({0, 1.8f, 4.5f}, {0, 0.4f, 0}, 45.0f, 0.1f, 30.0f));
+    return s;
+}
+
+// The demo's render defaults: its image has shadows. Shadow maps, because they are what a
+// real-time renderer uses for every light type (a cube map for the point light, PCSS for the
+// area light's penumbra) and the frame stays well under a second; `--shadows raytraced` is the
+// exact answer to compare them with. 1024 texels a side: the point and area lights have six
+// faces each, and at 2048 the 13 maps would take 300 MB and most of the frame's time.
+void demoSettings(RenderSettings& r) {
+    r.shadows = ShadowTechnique::Map;
+    r.shadowOptions.mapSize = 1024;
+}
+
 struct BuiltinEntry {
     const char* name;
     Scene (*make)();
+    void (*settings)(RenderSettings&) = nullptr;  // the defaults a [render] table would change
 };
 
-constexpr BuiltinEntry kBuiltins[] = {
-    {"demo", makeDemo}, {"atrium", makeAtrium},   {"triangles-1m", makeTriangles1m},
-    {"cube", makeCube}, {"spheres", makeSpheres},
+const BuiltinEntry kBuiltins[] = {
+    {"demo", makeDemo, demoSettings},  {"atrium", makeAtrium},
+    {"triangles-1m", makeTriangles1m}, {"cube", makeCube},
+    {"spheres", makeSpheres},          {"lowpoly", makeLowpoly},
 };
+
+const BuiltinEntry& builtinEntry(const std::string& name) {
+    for (const BuiltinEntry& e : kBuiltins)
+        if (name == e.name) return e;
+    std::string valid;
+    for (const BuiltinEntry& e : kBuiltins)
+        valid += (valid.empty() ? "" : ", ") + std::string(e.name);
+    fail("unknown built-in scene '{}', expected one of: {}", name, valid);
+}
 
 }  // namespace
 
@@ -489,16 +566,15 @@ std::vector<std::string> builtinSceneNames() {
 }
 
 Scene makeBuiltinScene(const std::string& name) {
-    for (const BuiltinEntry& e : kBuiltins)
-        if (name == e.name) {
-            Scene scene = e.make();
-            scene.validate();
-            return scene;
-        }
-    std::string valid;
-    for (const BuiltinEntry& e : kBuiltins)
-        valid += (valid.empty() ? "" : ", ") + std::string(e.name);
-    fail("unknown built-in scene '{}', expected one of: {}", name, valid);
+    Scene scene = builtinEntry(name).make();
+    scene.validate();
+    return scene;
+}
+
+RenderSettings builtinSceneSettings(const std::string& name) {
+    RenderSettings settings;
+    if (const auto set = builtinEntry(name).settings) set(settings);
+    return settings;
 }
 
 Bounds3f atriumLightBounds() {

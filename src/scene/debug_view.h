@@ -4,7 +4,7 @@
 // against the pipeline and shading mode. Adding a view is one enumerator and one row (the
 // table's order is the enum's; a static_assert checks it), plus its fragment program or resolve
 // in src/render/debug_views.cpp or in the pipeline that owns its buffer.
-// Cost: a constexpr array of 22 rows; a lookup is one index.
+// Cost: a constexpr array of 23 rows; a lookup is one index.
 #pragma once
 
 #include <array>
@@ -16,11 +16,13 @@
 namespace lucerna {
 
 enum class DebugView {
-    Shaded,       // the lit image
-    Depth,        // linear eye depth, near white to far black
-    Normal,       // world-space normal, n·0.5 + 0.5
-    PrimitiveId,  // a distinct colour per (object, triangle)
-    Overdraw,     // how many fragments covered each pixel (before the depth test)
+    Shaded,           // the lit image
+    Depth,            // linear eye depth, near white to far black
+    Normal,           // world-space normal, n·0.5 + 0.5
+    PrimitiveId,      // a distinct colour per (object, triangle)
+    Overdraw,         // fragments shaded per pixel, drawn as the pipeline draws (its order, its
+                      // depth test, its depth pre-pass; then the transparent pass)
+    DepthComplexity,  // fragments rasterized per pixel, every one (depth test off)
     // The illumination equation's sums one at a time, at the chosen shading frequency, with
     // textures, without fog (shown like the shaded view: exposure, tone curve, encoding):
     Ambient,   // mA ⊗ (sA + Σ att·spot·lA)
@@ -98,7 +100,7 @@ using E = ViewEncoding;
 using V = DebugView;
 // Columns: view, name, category, encoding, lighting, lights, textures, worldVertices, shadows,
 // pipeline, background, buffer.
-inline constexpr std::array<DebugViewInfo, 22> kRows{{
+inline constexpr std::array<DebugViewInfo, 23> kRows{{
     {V::Shaded, "shaded", C::Color, E::Settings, true, true, true, true, true, true, true},
     {V::Depth, "depth", C::Geometric, E::Linear, false, false, false, false, false, false, false},
     {V::Normal, "normal", C::Geometric, E::Linear, false, false, false, true, false, false, false},
@@ -106,6 +108,8 @@ inline constexpr std::array<DebugViewInfo, 22> kRows{{
      false, false},
     {V::Overdraw, "overdraw", C::Geometric, E::Linear, false, false, false, false, false, false,
      false},
+    {V::DepthComplexity, "depth-complexity", C::Geometric, E::Linear, false, false, false, false,
+     false, false, false},
     {V::Ambient, "ambient", C::Color, E::Settings, true, true, true, true, true, true, false},
     {V::Diffuse, "diffuse", C::Color, E::Settings, true, true, true, true, true, true, false},
     {V::Specular, "specular", C::Color, E::Settings, true, true, true, true, true, true, false},
@@ -145,7 +149,7 @@ static_assert(inEnumOrder(), "one row per DebugView, in the enum's order");
 }  // namespace debug_view_table
 
 // Every view, in the enum's order.
-inline constexpr const std::array<DebugViewInfo, 22>& kDebugViews = debug_view_table::kRows;
+inline constexpr const std::array<DebugViewInfo, 23>& kDebugViews = debug_view_table::kRows;
 
 constexpr const DebugViewInfo& debugViewInfo(DebugView v) {
     return kDebugViews[size_t(v)];

@@ -57,6 +57,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/aligned.h"
 #include "core/parallel.h"
 #include "raster/framebuffer.h"
 #include "raster/geometry.h"
@@ -77,8 +78,10 @@ struct LightView {
     // World size of one texel: perspective, per unit of depth (2·tan(fov/2)/size); orthographic,
     // the larger of the two sides' texel sizes.
     float texelScale = 1.0f;
-    int size = 0;              // texels per side
-    std::vector<float> depth;  // size², row-major, row 0 at the top: linear depth, +inf if empty
+    int size = 0;  // texels per side
+    // size², row-major, row 0 at the top: linear depth, +inf if empty (every texel written by
+    // renderView, so resizing need not clear it)
+    UninitVector<float> depth;
 };
 
 // All maps of one light.
