@@ -88,3 +88,7 @@ lucerna_test(settings_schema_test
                      ${PROJECT_SOURCE_DIR}/apps/cli/option_checks.cpp
              LIBS lucerna_render CLI11::CLI11)
 target_include_directories(settings_schema_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli)
+
+# The bench modes' progress line and chart (apps/cli), compiled in.
+lucerna_test(progress_test SOURCES progress_test.cpp ${PROJECT_SOURCE_DIR}/apps/cli/progress.cpp)
+target_include_directories(progress_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli)
