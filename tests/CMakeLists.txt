@@ -92,3 +92,15 @@ target_include_directories(settings_schema_test PRIVATE ${PROJECT_SOURCE_DIR}/ap
 # The bench modes' progress line and chart (apps/cli), compiled in.
 lucerna_test(progress_test SOURCES progress_test.cpp ${PROJECT_SOURCE_DIR}/apps/cli/progress.cpp)
 target_include_directories(progress_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli)
+lucerna_test(chart_test SOURCES chart_test.cpp ${PROJECT_SOURCE_DIR}/apps/cli/chart.cpp
+             LIBS PkgConfig::CAIRO)
+target_include_directories(chart_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli)
+# The progress line through the CLI: none into pipes, one on a pseudo-terminal (`script`, from
+# bsdutils, essential on Debian; the terminal half is skipped where it is missing).
+find_program(SCRIPT_PROGRAM script)
+add_test(NAME bench_progress_cli_test COMMAND ${CMAKE_COMMAND}
+  -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench_progress_cli
+  -DSCRIPT=${SCRIPT_PROGRAM} -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_progress_cli_test.cmake)
+# `bench pipelines --out` interrupted by SIGINT keeps the results measured so far.
+add_test(NAME bench_interrupt_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_interrupt_test.sh
+  $<TARGET_FILE:lucerna> ${CMAKE_CURRENT_BINARY_DIR}/bench_interrupt)

@@ -11,7 +11,7 @@ add_custom_target(lucerna_build_info
 add_dependencies(lucerna lucerna_build_info)
 target_include_directories(lucerna PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(lucerna PRIVATE lucerna_render lucerna_shading lucerna_io CLI11::CLI11
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 if(LUCERNA_HAVE_VIEWER)
   target_link_libraries(lucerna PRIVATE lucerna_viewer)
   target_compile_definitions(lucerna PRIVATE LUCERNA_HAVE_VIEWER)

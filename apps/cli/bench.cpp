@@ -19,6 +19,7 @@
 #include "io/settings_json.h"
 #include "io/stats_json.h"
 #include "option_checks.h"
+#include "progress.h"
 #include "render/frame_warnings.h"
 #include "render/renderer.h"
 #include "scene/settings_schema.h"
@@ -40,13 +41,17 @@ int benchRaster(const BenchOptions& o, int width, int height) {
     nlohmann::ordered_json results = nlohmann::ordered_json::array();
     fmt::print("{:<22} {:>7} {:>10} {:>9} {:>8} {:>8} {:>8} {:>10} {:>10}\n", "scene", "threads",
                "triangles", "frame ms", "vertex", "setup", "raster", "Mtri/s", "Mfrag/s");
+    std::fflush(stdout);
+    cli::Progress progress("raster", int(scenes.size() * threads.size()));
     for (const std::string& name : scenes) {
+        progress.begin(fmt::format("{} (loading)", name));
         LoadedScene loaded = loadScene(name);
         RenderSettings settings;
         settings.width = width;
         settings.height = height;
         settings.view = DebugView::Depth;
         for (int t : threads) {
+            progress.begin(fmt::format("{} {} threads", name, t == 0 ? "all" : std::to_string(t)));
             Renderer renderer(t);
             std::vector<double> total, vertex, setup, raster;
             FrameStats last;
@@ -64,6 +69,7 @@ int benchRaster(const BenchOptions& o, int width, int height) {
             double ms = median(total);
             double mtri = double(last.trianglesIn) / (ms * 1e3);
             double mfrag = double(last.fragments) / (ms * 1e3);
+            progress.clear();
             fmt::print(
                 "{:<22} {:>7} {:>10} {:>9.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>10.1f} {:>10.1f}\n",
                 name, renderer.threadCount(), last.trianglesIn, ms, median(vertex), median(setup),
@@ -84,10 +90,10 @@ int benchRaster(const BenchOptions& o, int width, int height) {
             j["triangles_per_second"] = mtri * 1e6;
             j["fragments_per_second"] = mfrag * 1e6;
             results.push_back(j);
+            // The results so far, after each one: an interrupted run keeps them.
+            if (!o.json.empty()) writeFileAtomic(o.json, results.dump(2) + "\n");
+            progress.done();
         }
-    }
-    if (!o.json.empty()) {
-        writeFileAtomic(o.json, results.dump(2) + "\n");
     }
     return 0;
 }
@@ -97,7 +103,14 @@ int benchRaster(const BenchOptions& o, int width, int height) {
 int benchFrame(const BenchOptions& o, const Scene& scene, const RenderSettings& settings,
                const std::string& source) {
     Renderer renderer(settings.threads);
-    const TimedFrames timed = timeFrames(renderer, scene, settings, o.frames);
+    cli::Progress progress("frame", o.frames + 1);
+    progress.begin(source + " (first frame: warm-up)");
+    const TimedFrames timed = timeFrames(renderer, scene, settings, o.frames,
+                                         std::numeric_limits<double>::infinity(), [&] {
+                                             if (progress.doneCount() == 0) progress.begin(source);
+                                             progress.done();
+                                         });
+    progress.finish();
     const std::vector<double>& frames = timed.frameMs;
     const PassTimes& passes = timed.passes;
     const FrameStats& last = timed.last;

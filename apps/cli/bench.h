@@ -21,6 +21,7 @@ struct BenchOptions {
     std::vector<std::string> pipelines;  // default: all
     std::string out;                     // directory for CSV, JSON, SVG and PNG
     double budgetMs = 3000;              // a line ends after a frame slower than this
+    std::string chartFrom;               // a pipelines.csv to draw instead of measuring
     // shadows mode
     std::vector<std::string> techniques;  // default: map, raytraced
     int lightsToTest = 2;                 // the scene's first lights, one at a time

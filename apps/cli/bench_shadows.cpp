@@ -16,12 +16,11 @@
 #include "core/statistics.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
+#include "progress.h"
 #include "render/renderer.h"
 #include "timed_frames.h"
 
 using namespace lucerna;
-
-namespace {}  // namespace
 
 int benchShadows(const BenchOptions& o, int width, int height) {
     if (o.frames < 1) fail("--frames must be >= 1, got {}", o.frames);
@@ -37,7 +36,10 @@ int benchShadows(const BenchOptions& o, int width, int height) {
     nlohmann::ordered_json results = nlohmann::ordered_json::array();
     fmt::print("{:<10} {:>5} {:<10} {:>11} {:>10} {:>10}\n", "technique", "light", "kind",
                "shadows ms", "frame ms", "mismatch");
+    std::fflush(stdout);
+    cli::Progress progress("shadows", lightCount * int(techniques.size()));
     for (int li = 0; li < lightCount; ++li) {
+        progress.begin(fmt::format("light {} reference mask", li));
         Scene scene = base;
         scene.lights = {base.lights[size_t(li)]};
         scene.lights[0].castsShadows = true;
@@ -63,6 +65,7 @@ int benchShadows(const BenchOptions& o, int width, int height) {
             },
             scene.lights[0].shape);
         for (ShadowTechnique t : techniques) {
+            progress.begin(fmt::format("{} light {}", toString(t), li));
             settings.shadows = t;
             settings.view = DebugView::ShadowMask;
             const Image mask = renderer.render(scene, settings).image;
@@ -78,6 +81,7 @@ int benchShadows(const BenchOptions& o, int width, int height) {
                 if (name == "shadows") shadowMs = samples;
             const std::vector<double>& frameMs = timed.frameMs;
             const double mismatch = covered ? double(differ) / double(covered) : 0.0;
+            progress.clear();
             fmt::print("{:<10} {:>5} {:<10} {:>11.2f} {:>10.2f} {:>9.3f}%\n", toString(t), li, kind,
                        median(shadowMs), median(frameMs), 100.0 * mismatch);
             std::fflush(stdout);
@@ -92,8 +96,10 @@ int benchShadows(const BenchOptions& o, int width, int height) {
             j["frame_ms"] = median(frameMs);
             j["mismatch"] = mismatch;
             results.push_back(j);
+            // The results so far, after each one: an interrupted run keeps them.
+            if (!o.json.empty()) writeFileAtomic(o.json, results.dump(2) + "\n");
+            progress.done();
         }
     }
-    if (!o.json.empty()) writeFileAtomic(o.json, results.dump(2) + "\n");
     return 0;
 }

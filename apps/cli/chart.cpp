@@ -1,22 +1,35 @@
 #include "chart.h"
 
+#include <cairo-svg.h>
+#include <cairo.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "stb/stb_easy_font.h"
+#include "core/error.h"
 
 namespace lucerna::chart {
 
 namespace {
 
-constexpr double kPanelWidth = 560, kPanelHeight = 420, kTitleHeight = 36;
-constexpr double kLeft = 76, kRight = 24, kTop = 40, kBottom = 64;
+// Layout in pixels: a header (title, legend) over the panels; inside a panel, margins around the
+// plot area for the panel title (top), the y tick labels and axis title (left) and the x tick
+// labels and axis title (bottom).
+constexpr double kPanelWidth = 560, kPanelHeight = 430, kHeaderHeight = 70;
+constexpr double kLeft = 80, kRight = 22, kTop = 34, kBottom = 58;
+constexpr double kXPad = 0.25;  // log2 units
+constexpr const char* kFont = "DejaVu Sans";
+
+struct Rgb {
+    double r, g, b;
+};
+constexpr Rgb kInk{0.13, 0.13, 0.13}, kMuted{0.4, 0.4, 0.4}, kMajorGrid{0.84, 0.84, 0.84},
+    kMinorGrid{0.93, 0.93, 0.93}, kFrame{0.55, 0.55, 0.55};
 
 // Shared axis ranges of every panel, so the panels compare at a glance.
 struct Axes {
-    double x0 = 1, x1 = 2;  // log2 range
+    double x0 = 0, x1 = 1;  // log2 range (whole powers)
     double y0 = 0, y1 = 1;  // log10 range (whole decades)
 };
 
@@ -25,7 +38,7 @@ Axes axesOf(const Chart& c) {
     for (const Panel& p : c.panels)
         for (const Series& s : p.series)
             for (auto [x, y] : s.points) {
-                if (!(x > 0 && y > 0)) continue;
+                if (!(x > 0 && y > 0) || !std::isfinite(x) || !std::isfinite(y)) continue;
                 xmin = std::min(xmin, x), xmax = std::max(xmax, x);
                 ymin = std::min(ymin, y), ymax = std::max(ymax, y);
             }
@@ -38,211 +51,305 @@ Axes axesOf(const Chart& c) {
     return a;
 }
 
-// Pixel position of a data point in panel `i`.
+// Pixel position of a data point in panel `panel`.
 struct Mapper {
     Axes a;
     int panel;
-    double px(double x) const {
-        const double w = kPanelWidth - kLeft - kRight;
-        return panel * kPanelWidth + kLeft + (std::log2(x) - a.x0) / (a.x1 - a.x0) * w;
-    }
-    double py(double y) const {
-        const double h = kPanelHeight - kTop - kBottom;
-        return kTitleHeight + kTop + h - (std::log10(y) - a.y0) / (a.y1 - a.y0) * h;
-    }
     double left() const { return panel * kPanelWidth + kLeft; }
     double right() const { return (panel + 1) * kPanelWidth - kRight; }
-    double top() const { return kTitleHeight + kTop; }
-    double bottom() const { return kTitleHeight + kPanelHeight - kBottom; }
+    double top() const { return kHeaderHeight + kTop; }
+    double bottom() const { return kHeaderHeight + kPanelHeight - kBottom; }
+    // A quarter of a power of two is left free at either end, so that a point on the first or
+    // last power and its marker are not cut by the frame.
+    double px(double x) const {
+        return left() +
+               (std::log2(x) - a.x0 + kXPad) / (a.x1 - a.x0 + 2 * kXPad) * (right() - left());
+    }
+    double py(double y) const {
+        return bottom() - (std::log10(y) - a.y0) / (a.y1 - a.y0) * (bottom() - top());
+    }
 };
 
-std::string hex(Color3f c) {
-    auto ch = [](float v) { return int(std::lround(std::clamp(v, 0.0f, 1.0f) * 255)); };
-    return fmt::format("#{:02x}{:02x}{:02x}", ch(c.x), ch(c.y), ch(c.z));
+// 0.01, 0.1, 1, 10, 100, 1000, 10000: decades as plain numbers (no exponent notation).
+std::string decadeLabel(double log10Value) {
+    const int e = int(std::lround(log10Value));
+    if (e >= 0) return fmt::format("{:.0f}", std::pow(10.0, e));
+    return fmt::format("{:.{}f}", std::pow(10.0, e), -e);
 }
 
-std::string escape(const std::string& s) {
-    std::string out;
-    for (char ch : s) {
-        if (ch == '<')
-            out += "&lt;";
-        else if (ch == '>')
-            out += "&gt;";
-        else if (ch == '&')
-            out += "&amp;";
-        else
-            out += ch;
+void setColor(cairo_t* cr, Rgb c) {
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+}
+void setColor(cairo_t* cr, Color3f c) {
+    cairo_set_source_rgb(cr, std::clamp(c.x, 0.0f, 1.0f), std::clamp(c.y, 0.0f, 1.0f),
+                         std::clamp(c.z, 0.0f, 1.0f));
+}
+
+struct Font {
+    double size = 12;
+    bool bold = false, italic = false;
+};
+
+void useFont(cairo_t* cr, Font f) {
+    cairo_select_font_face(cr, kFont, f.italic ? CAIRO_FONT_SLANT_ITALIC : CAIRO_FONT_SLANT_NORMAL,
+                           f.bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, f.size);
+}
+
+double textWidth(cairo_t* cr, const std::string& s, Font f) {
+    useFont(cr, f);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, s.c_str(), &e);
+    return e.x_advance;
+}
+
+// Text anchored at (x, y): alignX 0 left, 0.5 centre, 1 right; vertically centred on y (the
+// middle of the font's capital height). `angle` in radians about the anchor.
+void text(cairo_t* cr, const std::string& s, double x, double y, Font f, double alignX,
+          double angle = 0) {
+    useFont(cr, f);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, s.c_str(), &e);
+    cairo_save(cr);
+    cairo_translate(cr, x, y);
+    cairo_rotate(cr, angle);
+    cairo_move_to(cr, -e.x_advance * alignX, 0.36 * f.size);
+    cairo_show_text(cr, s.c_str());
+    cairo_restore(cr);
+}
+
+void line(cairo_t* cr, double x0, double y0, double x1, double y1) {
+    cairo_move_to(cr, x0, y0);
+    cairo_line_to(cr, x1, y1);
+    cairo_stroke(cr);
+}
+
+void marker(cairo_t* cr, double x, double y, Color3f c) {
+    cairo_arc(cr, x, y, 3.6, 0, 2 * M_PI);
+    setColor(cr, c);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+}
+
+void cross(cairo_t* cr, double x, double y, double r, Color3f c) {
+    setColor(cr, c);
+    cairo_set_line_width(cr, 2.6);
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+    line(cr, x - r, y - r, x + r, y + r);
+    line(cr, x - r, y + r, x + r, y - r);
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+}
+
+// The legend under the title: one entry per series of the first panel, then the over-budget
+// marker when a line stopped, then the note, centred as one row.
+void drawLegend(cairo_t* cr, const Chart& c, double width) {
+    if (c.panels.empty()) return;
+    const Font font{12.5};
+    const Font note{12.5, false, true};
+    const double y = 52, sample = 26, gap = 22;
+    bool anyStopped = false;
+    for (const Panel& p : c.panels)
+        for (const Series& s : p.series) anyStopped |= s.stoppedAtBudget;
+    const std::string stoppedText = "over budget: the line stops";
+    const std::string noteText = "lower is better";
+    double total = 0;
+    for (const Series& s : c.panels.front().series)
+        total += sample + 6 + textWidth(cr, s.name, font) + gap;
+    if (anyStopped) total += 14 + 6 + textWidth(cr, stoppedText, font) + gap;
+    total += 12 + 6 + textWidth(cr, noteText, note);
+    double x = std::max(8.0, (width - total) / 2);
+    for (const Series& s : c.panels.front().series) {
+        setColor(cr, s.color);
+        cairo_set_line_width(cr, 2.4);
+        line(cr, x, y, x + sample, y);
+        marker(cr, x + sample / 2, y, s.color);
+        x += sample + 6;
+        setColor(cr, kInk);
+        text(cr, s.name, x, y, font, 0);
+        x += textWidth(cr, s.name, font) + gap;
     }
-    return out;
-}
-
-std::string tickLabel(double log10Value) {
-    const double v = std::pow(10.0, log10Value);
-    return v >= 1 ? fmt::format("{:g}", v) : fmt::format("{:.{}f}", v, int(-log10Value));
-}
-
-// ---- raster drawing for the PNG -----------------------------------------------------------
-
-struct Canvas {
-    Image& img;
-    void dot(double cx, double cy, double r, Color3f c) {
-        const int x0 = int(std::floor(cx - r)), x1 = int(std::ceil(cx + r));
-        const int y0 = int(std::floor(cy - r)), y1 = int(std::ceil(cy + r));
-        for (int y = std::max(0, y0); y <= std::min(img.height() - 1, y1); ++y)
-            for (int x = std::max(0, x0); x <= std::min(img.width() - 1, x1); ++x) {
-                const double dx = x + 0.5 - cx, dy = y + 0.5 - cy;
-                if (dx * dx + dy * dy <= r * r) img.at(x, y) = {c.x, c.y, c.z, 1.0f};
-            }
+    if (anyStopped) {
+        cross(cr, x + 7, y, 5, {0.25f, 0.25f, 0.25f});
+        x += 14 + 6;
+        setColor(cr, kInk);
+        text(cr, stoppedText, x, y, font, 0);
+        x += textWidth(cr, stoppedText, font) + gap;
     }
-    void line(double x0, double y0, double x1, double y1, double width, Color3f c) {
-        const double len = std::hypot(x1 - x0, y1 - y0);
-        const int steps = std::max(1, int(std::ceil(len * 2)));
-        for (int i = 0; i <= steps; ++i) {
-            const double t = double(i) / steps;
-            dot(x0 + (x1 - x0) * t, y0 + (y1 - y0) * t, width * 0.5, c);
+    // A small down arrow drawn as a path (no dependence on the font having the glyph).
+    setColor(cr, kMuted);
+    cairo_set_line_width(cr, 1.6);
+    line(cr, x + 6, y - 7, x + 6, y + 5);
+    cairo_move_to(cr, x + 1.5, y + 1);
+    cairo_line_to(cr, x + 6, y + 7);
+    cairo_line_to(cr, x + 10.5, y + 1);
+    cairo_stroke(cr);
+    text(cr, noteText, x + 12 + 6, y, note, 0);
+}
+
+void drawPanel(cairo_t* cr, const Chart& c, const Axes& a, int index) {
+    const Mapper m{a, index};
+    const Panel& p = c.panels[size_t(index)];
+    const Font tick{11.5}, axisTitle{12.5}, panelTitle{14, true};
+
+    // Grid: minor lines at 2…9 × each decade, major lines at decades and powers of two.
+    cairo_set_line_width(cr, 1);
+    setColor(cr, kMinorGrid);
+    for (double e = a.y0; e < a.y1; e += 1)
+        for (int k = 2; k <= 9; ++k) {
+            const double y = std::round(m.py(k * std::pow(10.0, e))) + 0.5;
+            line(cr, m.left(), y, m.right(), y);
         }
+    setColor(cr, kMajorGrid);
+    for (double e = a.y0; e <= a.y1 + 1e-9; e += 1) {
+        const double y = std::round(m.py(std::pow(10.0, e))) + 0.5;
+        line(cr, m.left(), y, m.right(), y);
     }
-    void rect(double x0, double y0, double x1, double y1, Color3f c) {
-        for (int y = std::max(0, int(std::floor(y0)));
-             y < std::min(img.height(), int(std::ceil(y1))); ++y)
-            for (int x = std::max(0, int(std::floor(x0)));
-                 x < std::min(img.width(), int(std::ceil(x1))); ++x)
-                img.at(x, y) = {c.x, c.y, c.z, 1.0f};
+    const bool everyPower = a.x1 - a.x0 <= 8;
+    for (double e = a.x0; e <= a.x1 + 1e-9; e += 1) {
+        const double x = std::round(m.px(std::pow(2.0, e))) + 0.5;
+        setColor(cr, kMajorGrid);
+        line(cr, x, m.top(), x, m.bottom());
+        setColor(cr, kInk);
+        line(cr, x, m.bottom(), x, m.bottom() + 4);
+        if (everyPower || int(e - a.x0) % 2 == 0)
+            text(cr, fmt::format("{:.0f}", std::pow(2.0, e)), x, m.bottom() + 15, tick, 0.5);
     }
-    // Text with its anchor: align 0 left, 0.5 centre, 1 right; `scale` × stb_easy_font's size
-    // (about 6 × 7 pixels per character at scale 1).
-    void text(const std::string& s, double x, double y, double scale, double align, Color3f c,
-              bool vertical = false) {
-        std::string t = s;
-        static thread_local std::vector<float> buffer(99999);
-        const int quads = stb_easy_font_print(0, 0, t.data(), nullptr, buffer.data(),
-                                              int(buffer.size() * sizeof(float)));
-        const double w = stb_easy_font_width(t.data()) * scale;
-        for (int q = 0; q < quads; ++q) {
-            const float* v = buffer.data() + q * 16;  // 4 vertices of x, y, z, colour
-            double ax = v[0] * scale - w * align, ay = v[1] * scale - 3.5 * scale;
-            double bx = v[8] * scale - w * align, by = v[9] * scale - 3.5 * scale;
-            if (vertical)
-                rect(x + ay, y - bx, x + by, y - ax, c);
+    setColor(cr, kInk);
+    for (double e = a.y0; e <= a.y1 + 1e-9; e += 1) {
+        const double y = std::round(m.py(std::pow(10.0, e))) + 0.5;
+        line(cr, m.left() - 4, y, m.left(), y);
+        text(cr, decadeLabel(e), m.left() - 7, y, tick, 1);
+    }
+    setColor(cr, kFrame);
+    cairo_rectangle(cr, std::round(m.left()) + 0.5, std::round(m.top()) + 0.5,
+                    std::round(m.right() - m.left()), std::round(m.bottom() - m.top()));
+    cairo_stroke(cr);
+
+    // Titles: the panel's above, the axes' below and left (the y title on every panel: each
+    // has its own tick labels and may be read alone).
+    setColor(cr, kInk);
+    text(cr, p.title, (m.left() + m.right()) / 2, m.top() - 16, panelTitle, 0.5);
+    text(cr, c.xLabel, (m.left() + m.right()) / 2, m.bottom() + 38, axisTitle, 0.5);
+    text(cr, c.yLabel, m.left() - 56, (m.top() + m.bottom()) / 2, axisTitle, 0.5, -M_PI / 2);
+
+    // The budget line, where it falls inside the axes.
+    const double yBudget = c.budget > 0 ? std::log10(c.budget) : -INFINITY;
+    if (yBudget >= a.y0 && yBudget <= a.y1) {
+        const double y = m.py(c.budget);
+        const double dash[] = {5, 4};
+        cairo_set_dash(cr, dash, 2, 0);
+        cairo_set_line_width(cr, 1.2);
+        setColor(cr, kMuted);
+        line(cr, m.left(), y, m.right(), y);
+        cairo_set_dash(cr, nullptr, 0, 0);
+        const Font budgetFont{10.5, false, true};
+        text(cr, fmt::format("budget {:g} ms", c.budget), m.left() + 6, y - 8, budgetFont, 0);
+    }
+
+    // The lines, clipped to the plot area, then their markers and over-budget crosses.
+    cairo_save(cr);
+    cairo_rectangle(cr, m.left(), m.top() - 8, m.right() - m.left(), m.bottom() - m.top() + 16);
+    cairo_clip(cr);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    for (const Series& s : p.series) {
+        if (s.points.empty()) continue;
+        cairo_new_path(cr);
+        for (auto [x, y] : s.points) cairo_line_to(cr, m.px(x), m.py(y));
+        setColor(cr, s.color);
+        cairo_set_line_width(cr, 2.4);
+        cairo_stroke(cr);
+    }
+    for (const Series& s : p.series)
+        for (size_t i = 0; i < s.points.size(); ++i) {
+            const double x = m.px(s.points[i].first), y = m.py(s.points[i].second);
+            if (i + 1 == s.points.size() && s.stoppedAtBudget)
+                cross(cr, x, y, 5.5, s.color);
             else
-                rect(x + ax, y + ay, x + bx, y + by, c);
+                marker(cr, x, y, s.color);
         }
+    cairo_restore(cr);
+
+    // "over budget" above each cross, one line higher where it would overlap another label.
+    const Font font{10.5, false, true};
+    const double w = textWidth(cr, "over budget", font);
+    std::vector<std::pair<double, double>> labelled;  // centres of the labels placed
+    for (const Series& s : p.series) {
+        if (!s.stoppedAtBudget || s.points.empty()) continue;
+        // Centred on the cross, kept inside the panel.
+        const double x = std::clamp(m.px(s.points.back().first), m.left() + w / 2 + 2,
+                                    m.right() + kRight - w / 2 - 2);
+        double y = std::max(m.py(s.points.back().second) - 15, m.top() - 4);
+        auto overlaps = [&](double yy) {
+            return std::any_of(labelled.begin(), labelled.end(), [&](auto q) {
+                return std::fabs(q.first - x) < w + 6 && std::fabs(q.second - yy) < 13;
+            });
+        };
+        if (overlaps(y)) y -= 13;
+        if (overlaps(y)) continue;  // the labels around already say it
+        labelled.emplace_back(x, y);
+        setColor(cr, kMuted);
+        text(cr, "over budget", x, y, font, 0.5);
     }
-};
+}
+
+void draw(cairo_t* cr, const Chart& c) {
+    const auto [width, height] = chartSize(c);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    setColor(cr, kInk);
+    text(cr, c.title, width / 2.0, 24, {17, true}, 0.5);
+    drawLegend(cr, c, width);
+    const Axes a = axesOf(c);
+    for (size_t i = 0; i < c.panels.size(); ++i) drawPanel(cr, c, a, int(i));
+}
+
+cairo_status_t appendTo(void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+}
+
+void check(cairo_status_t status, const char* what) {
+    if (status != CAIRO_STATUS_SUCCESS) fail("chart: {}: {}", what, cairo_status_to_string(status));
+}
 
 }  // namespace
 
-std::string toSvg(const Chart& c) {
-    const Axes a = axesOf(c);
-    const double width = kPanelWidth * double(std::max<size_t>(1, c.panels.size()));
-    const double height = kTitleHeight + kPanelHeight;
-    std::string s = fmt::format(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
-        "{}\" "
-        "font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
-        width, height, width, height);
-    s += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"18\" text-anchor=\"middle\">{}</text>\n",
-                     width / 2, escape(c.title));
-    for (size_t i = 0; i < c.panels.size(); ++i) {
-        const Mapper m{a, int(i)};
-        const Panel& p = c.panels[i];
-        s += fmt::format(
-            "<text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
-            (m.left() + m.right()) / 2, m.top() - 12, escape(p.title));
-        // Grid and ticks.
-        for (double e = a.y0; e <= a.y1 + 1e-9; e += 1) {
-            const double y = m.py(std::pow(10.0, e));
-            s += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#ddd\"/>\n",
-                             m.left(), y, m.right(), y);
-            s += fmt::format(
-                "<text x=\"{}\" y=\"{}\" font-size=\"12\" text-anchor=\"end\">{}</text>\n",
-                m.left() - 6, y + 4, tickLabel(e));
-        }
-        for (double e = a.x0; e <= a.x1 + 1e-9; e += 1) {
-            const double x = m.px(std::pow(2.0, e));
-            s += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#eee\"/>\n", x,
-                             m.top(), x, m.bottom());
-            if (int(e) % 2 == 0 || a.x1 - a.x0 <= 8)
-                s += fmt::format(
-                    "<text x=\"{}\" y=\"{}\" font-size=\"12\" text-anchor=\"middle\">{:g}</text>\n",
-                    x, m.bottom() + 16, std::pow(2.0, e));
-        }
-        s += fmt::format(
-            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n",
-            m.left(), m.top(), m.right() - m.left(), m.bottom() - m.top());
-        s += fmt::format(
-            "<text x=\"{}\" y=\"{}\" font-size=\"13\" text-anchor=\"middle\">{}</text>\n",
-            (m.left() + m.right()) / 2, m.bottom() + 36, escape(c.xLabel));
-        s += fmt::format(
-            "<text x=\"{}\" y=\"{}\" font-size=\"13\" text-anchor=\"middle\" "
-            "transform=\"rotate(-90 {} {})\">{}</text>\n",
-            m.left() - 52, (m.top() + m.bottom()) / 2, m.left() - 52, (m.top() + m.bottom()) / 2,
-            escape(c.yLabel));
-        // Lines, markers, legend.
-        for (size_t k = 0; k < p.series.size(); ++k) {
-            const Series& se = p.series[k];
-            std::string pts;
-            for (auto [x, y] : se.points) pts += fmt::format("{:.1f},{:.1f} ", m.px(x), m.py(y));
-            s += fmt::format(
-                "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2.5\"/>\n", pts,
-                hex(se.color));
-            for (auto [x, y] : se.points)
-                s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3.5\" fill=\"{}\"/>\n",
-                                 m.px(x), m.py(y), hex(se.color));
-            const double ly = m.top() + 16 + 18 * double(k);
-            s += fmt::format(
-                "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" "
-                "stroke-width=\"3\"/>\n",
-                m.left() + 10, ly, m.left() + 32, ly, hex(se.color));
-            s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\">{}</text>\n", m.left() + 38,
-                             ly + 4, escape(se.name));
-        }
-    }
-    s += "</svg>\n";
-    return s;
+std::pair<int, int> chartSize(const Chart& c) {
+    return {int(kPanelWidth) * int(std::max<size_t>(1, c.panels.size())),
+            int(kHeaderHeight + kPanelHeight)};
 }
 
-Image toImage(const Chart& c) {
-    const Axes a = axesOf(c);
-    const int width = int(kPanelWidth) * int(std::max<size_t>(1, c.panels.size()));
-    const int height = int(kTitleHeight + kPanelHeight);
-    Image img(width, height, {1, 1, 1, 1});
-    Canvas cv{img};
-    const Color3f black{0, 0, 0}, grid{0.87f, 0.87f, 0.87f}, faint{0.93f, 0.93f, 0.93f};
-    cv.text(c.title, width / 2.0, 18, 2.0, 0.5, black);
-    for (size_t i = 0; i < c.panels.size(); ++i) {
-        const Mapper m{a, int(i)};
-        const Panel& p = c.panels[i];
-        cv.text(p.title, (m.left() + m.right()) / 2, m.top() - 16, 1.6, 0.5, black);
-        for (double e = a.x0; e <= a.x1 + 1e-9; e += 1) {
-            const double x = m.px(std::pow(2.0, e));
-            cv.line(x, m.top(), x, m.bottom(), 1, faint);
-            if (int(e) % 2 == 0 || a.x1 - a.x0 <= 8)
-                cv.text(fmt::format("{:g}", std::pow(2.0, e)), x, m.bottom() + 14, 1.4, 0.5, black);
-        }
-        for (double e = a.y0; e <= a.y1 + 1e-9; e += 1) {
-            const double y = m.py(std::pow(10.0, e));
-            cv.line(m.left(), y, m.right(), y, 1, grid);
-            cv.text(tickLabel(e), m.left() - 8, y, 1.4, 1.0, black);
-        }
-        cv.line(m.left(), m.top(), m.right(), m.top(), 1, black);
-        cv.line(m.left(), m.bottom(), m.right(), m.bottom(), 1, black);
-        cv.line(m.left(), m.top(), m.left(), m.bottom(), 1, black);
-        cv.line(m.right(), m.top(), m.right(), m.bottom(), 1, black);
-        cv.text(c.xLabel, (m.left() + m.right()) / 2, m.bottom() + 38, 1.5, 0.5, black);
-        cv.text(c.yLabel, m.left() - 56, (m.top() + m.bottom()) / 2, 1.5, 0.5, black, true);
-        for (size_t k = 0; k < p.series.size(); ++k) {
-            const Series& se = p.series[k];
-            for (size_t j = 1; j < se.points.size(); ++j)
-                cv.line(m.px(se.points[j - 1].first), m.py(se.points[j - 1].second),
-                        m.px(se.points[j].first), m.py(se.points[j].second), 2.5, se.color);
-            for (auto [x, y] : se.points) cv.dot(m.px(x), m.py(y), 3.5, se.color);
-            const double ly = m.top() + 16 + 18 * double(k);
-            cv.line(m.left() + 10, ly, m.left() + 32, ly, 3, se.color);
-            cv.text(se.name, m.left() + 38, ly, 1.4, 0.0, black);
-        }
-    }
-    return img;
+std::string toSvg(const Chart& c) {
+    const auto [width, height] = chartSize(c);
+    std::string svg;
+    cairo_surface_t* surface = cairo_svg_surface_create_for_stream(appendTo, &svg, width, height);
+    cairo_t* cr = cairo_create(surface);
+    draw(cr, c);
+    const cairo_status_t drawn = cairo_status(cr);
+    cairo_destroy(cr);
+    cairo_surface_finish(surface);  // writes the document
+    const cairo_status_t written = cairo_surface_status(surface);
+    cairo_surface_destroy(surface);
+    check(drawn, "drawing the SVG");
+    check(written, "writing the SVG");
+    return svg;
+}
+
+std::string toPng(const Chart& c) {
+    const auto [width, height] = chartSize(c);
+    cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+    cairo_t* cr = cairo_create(surface);
+    draw(cr, c);
+    const cairo_status_t drawn = cairo_status(cr);
+    cairo_destroy(cr);
+    std::string png;
+    const cairo_status_t written = cairo_surface_write_to_png_stream(surface, appendTo, &png);
+    cairo_surface_destroy(surface);
+    check(drawn, "drawing the PNG");
+    check(written, "writing the PNG");
+    return png;
 }
 
 }  // namespace lucerna::chart

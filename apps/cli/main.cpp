@@ -359,6 +359,9 @@ int main(int argc, char** argv) {
     benchPipelinesCmd->add_option("--out", bo.out, "write pipelines.csv/.json/.svg/.png here");
     benchPipelinesCmd->add_option("--budget-ms", bo.budgetMs,
                                   "stop a line after a frame slower than this (default 3000)");
+    benchPipelinesCmd->add_option(
+        "--chart-from", bo.chartFrom,
+        "measure nothing: draw the chart of this pipelines.csv into --out");
 
     CLI::App* benchShadowsCmd = bench->add_subcommand(
         "shadows", "each shadow technique's time and error against ray-traced shadows");
