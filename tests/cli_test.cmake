@@ -101,6 +101,18 @@ list(LENGTH rows nrows)
 if(NOT nrows EQUAL 5)  # header + 2 counts × 2 ranges
   message(FATAL_ERROR "pipelines.csv has ${nrows} rows, expected 5: ${rows}")
 endif()
+# The chart alone, redrawn from that CSV; refused without a folder or with a foreign CSV.
+run(0 "wrote .*pipelines.svg, .png \\(4 results of" bench pipelines
+    --chart-from ${OUT}/bench/pipelines.csv --out ${OUT}/chart)
+foreach(f pipelines.svg pipelines.png)
+  if(NOT EXISTS ${OUT}/chart/${f})
+    message(FATAL_ERROR "bench pipelines --chart-from did not write ${f}")
+  endif()
+endforeach()
+run(1 "--chart-from needs --out" bench pipelines --chart-from ${OUT}/bench/pipelines.csv)
+file(WRITE ${OUT}/foreign.csv "a,b\n1,2\n")
+run(1 "foreign.csv: no column 'pipeline'" bench pipelines --chart-from ${OUT}/foreign.csv
+    --out ${OUT}/chart)
 
 # The shadow benchmark: time and mismatch per technique and light (a tiny run).
 run(0 "raytraced +0 directional" bench shadows --scene builtin:cube --size 64x36 --frames 1
