@@ -271,23 +271,24 @@ void drawPanel(cairo_t* cr, const Chart& c, const Axes& a, int index) {
         }
     cairo_restore(cr);
 
-    // "over budget" above each cross, one line higher where it would overlap another label.
+    // "over budget" above the crosses: one label for crosses close together, above the
+    // highest of them.
+    std::vector<std::pair<double, double>> crosses;  // pixel positions
+    for (const Series& s : p.series)
+        if (s.stoppedAtBudget && !s.points.empty())
+            crosses.emplace_back(m.px(s.points.back().first), m.py(s.points.back().second));
+    std::sort(crosses.begin(), crosses.end(), [](auto u, auto v) { return u.second < v.second; });
     const Font font{10.5, false, true};
     const double w = textWidth(cr, "over budget", font);
     std::vector<std::pair<double, double>> labelled;  // centres of the labels placed
-    for (const Series& s : p.series) {
-        if (!s.stoppedAtBudget || s.points.empty()) continue;
-        // Centred on the cross, kept inside the panel.
-        const double x = std::clamp(m.px(s.points.back().first), m.left() + w / 2 + 2,
-                                    m.right() + kRight - w / 2 - 2);
-        double y = std::max(m.py(s.points.back().second) - 15, m.top() - 4);
-        auto overlaps = [&](double yy) {
-            return std::any_of(labelled.begin(), labelled.end(), [&](auto q) {
-                return std::fabs(q.first - x) < w + 6 && std::fabs(q.second - yy) < 13;
-            });
-        };
-        if (overlaps(y)) y -= 13;
-        if (overlaps(y)) continue;  // the labels around already say it
+    for (auto [cx, cy] : crosses) {
+        // Centred on the cross, kept inside the plot area.
+        const double x = std::clamp(cx, m.left() + w / 2 + 2, m.right() - w / 2 - 2);
+        const double y = std::max(cy - 15, m.top() - 4);
+        if (std::any_of(labelled.begin(), labelled.end(), [&](auto q) {
+                return std::fabs(q.first - x) < w + 6 && std::fabs(q.second - y) < 48;
+            }))
+            continue;
         labelled.emplace_back(x, y);
         setColor(cr, kMuted);
         text(cr, "over budget", x, y, font, 0.5);
