@@ -6,7 +6,8 @@
 // DIR/pipelines.json, and the chart DIR/pipelines.svg and DIR/pipelines.png (frame time
 // against light count, one line per pipeline, one panel per range, `chart.h`). The four files
 // are rewritten (atomically) after every configuration, so an interrupted sweep keeps what it
-// measured. On a terminal, stderr shows a progress line (`progress.h`).
+// measured. On a terminal, stderr shows a progress line (`progress.h`). --chart-from CSV draws
+// the chart of a pipelines.csv written before, and measures nothing.
 //
 // A configuration whose median exceeds --budget-ms (default 3000) ends that pipeline's line for
 // that range: larger N would only be slower, and minutes per frame would measure nothing new.
@@ -268,9 +269,8 @@ int benchPipelines(const BenchOptions& o, int width, int height) {
         if (n < 1 || n > 1000000) fail("--lights: each count must be in 1..1000000, got {}", n);
     std::vector<RangeSpec> ranges;
     for (const std::string& r :
-         o.ranges.empty() ? std::vector<std::string>{"small", "large"} : o.ranges) {
+         o.ranges.empty() ? std::vector<std::string>{"small", "large"} : o.ranges)
         ranges.push_back(rangeSpec(r));
-    }
     std::vector<Variant> variants;
     for (const std::string& p :
          o.pipelines.empty()
