@@ -207,7 +207,7 @@ public:
     }
     std::optional<Vec3f> unitDirection(std::string_view key) {
         const std::optional<Vec3f> v = direction(key);
-        return v ? std::optional<Vec3f>(normalize(*v)) : std::nullopt;
+        return v ? std::optional<Vec3f>(unitVector(*v)) : std::nullopt;
     }
     // A number s (grey: [s, s, s]) or an array of 3 numbers, each in `range`; `what` names the
     // value in messages ("a scale").

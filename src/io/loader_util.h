@@ -57,6 +57,15 @@ int addTextureFile(Scene& scene, const std::string& path, bool srgb);
 int findTexture(const Scene& scene, const std::string& key, bool srgb);
 int addTexture(Scene& scene, const std::string& key, bool srgb, TexelImage image);
 
+// `v` as it is when it has unit length to float precision (|v|² within 4 ulps of 1), else
+// normalize(v). Normalising a unit vector again can change its last bits, so a direction or a
+// normal a writer took from the scene model (scene_writer.h) loads back bit for bit.
+inline Vec3f unitVector(Vec3f v) {
+    const float len2 = dot(v, v);
+    constexpr float kUlps = 4 * std::numeric_limits<float>::epsilon();
+    return len2 >= 1.0f - kUlps && len2 <= 1.0f + kUlps ? v : normalize(v);
+}
+
 // Appends `message` to `warnings` when the caller asked for them.
 void warn(std::vector<std::string>* warnings, std::string message);
 

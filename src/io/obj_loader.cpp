@@ -28,7 +28,8 @@
 //   origin at the image's lower left (OpenGL);
 // - a missing MTL file or texture, or an unknown material name, is a warning: the default
 //   material (or no texture) is used;
-// - vertices without normals get Mesh::computeNormals.
+// - normals are normalised (kept as written when already of unit length to float precision);
+//   vertices without normals get Mesh::computeNormals.
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -519,7 +520,7 @@ std::vector<int> loadObjInto(Scene& scene, const std::string& path, const Mat4f&
                         g.mesh.positions.push_back(corners[corner]);
                         if (key.vn >= 0) {
                             const float* q = &attrib.normals[3 * size_t(key.vn)];
-                            g.mesh.normals.push_back(normalize(Vec3f{q[0], q[1], q[2]}));
+                            g.mesh.normals.push_back(loader::unitVector(Vec3f{q[0], q[1], q[2]}));
                             ++g.withNormal;
                         } else {
                             g.mesh.normals.push_back({});

@@ -156,10 +156,30 @@ private:
                                          f.start, f.end));
     }
 
-    TextureSlot textureSlot(Reader& r, std::string_view key, bool srgb) {
+    // A texture map: a path, or a table { file = PATH, wrap, uv_scale, uv_offset } whose keys
+    // override the material's for this map alone.
+    struct MapEntry {
         TextureSlot slot;
-        auto relative = r.string(key);
-        if (!relative) return slot;
+        std::optional<TextureWrap> wrap;
+        std::optional<Vec2f> scale, offset;
+    };
+    MapEntry textureSlot(Reader& r, std::string_view key, bool srgb) {
+        MapEntry entry;
+        TextureSlot& slot = entry.slot;
+        std::optional<std::string> relative;
+        const toml::node* node = r.get(key);
+        if (node && node->is_table()) {
+            Reader map = *r.child(key);
+            relative = map.string("file");
+            if (!relative) map.failHere("a texture map table needs a `file`");
+            entry.wrap = map.choice<TextureWrap>("wrap", "texture wrap", kWrapNames);
+            entry.scale = map.vec2("uv_scale");
+            entry.offset = map.vec2("uv_offset");
+            map.finish("for a texture map");
+        } else {
+            relative = r.string(key);
+        }
+        if (!relative) return entry;
         const std::string path = loader::resolveBeside(file_, *relative);
         if (const std::string problem = loader::fileProblem(path); !problem.empty())
             r.failKey(key, fmt::format("texture file '{}' (resolved to '{}'): {}", *relative, path,
@@ -169,7 +189,7 @@ private:
         } catch (const Error& e) {
             r.failKey(key, e.what());
         }
-        return slot;
+        return entry;
     }
 
     void parseMaterial(Reader& r) {
@@ -186,18 +206,22 @@ private:
         m.specular = r.color("specular").value_or(m.specular);
         m.shininess = r.number("shininess", m.shininess, kNonNegative);
         m.emission = r.color("emission").value_or(m.emission);
-        m.diffuseMap = textureSlot(r, "diffuse_map", true);
-        m.specularMap = textureSlot(r, "specular_map", false);
-        m.emissionMap = textureSlot(r, "emission_map", true);
+        const MapEntry maps[] = {textureSlot(r, "diffuse_map", true),
+                                 textureSlot(r, "specular_map", false),
+                                 textureSlot(r, "emission_map", true)};
         m.mapping = r.choice<TextureMapping>("mapping", "texture mapping", kMappingNames)
                         .value_or(m.mapping);
         const auto wrap = r.choice<TextureWrap>("wrap", "texture wrap", kWrapNames);
         const auto uvScale = r.vec2("uv_scale");
         const auto uvOffset = r.vec2("uv_offset");
-        for (TextureSlot* slot : {&m.diffuseMap, &m.specularMap, &m.emissionMap}) {
-            if (wrap) slot->wrap = *wrap;
-            if (uvScale) slot->scale = *uvScale;
-            if (uvOffset) slot->offset = *uvOffset;
+        TextureSlot* slots[] = {&m.diffuseMap, &m.specularMap, &m.emissionMap};
+        for (size_t i = 0; i < 3; ++i) {
+            TextureSlot& slot = *slots[i];
+            slot = maps[i].slot;
+            // The map's own keys over the material's.
+            if (auto w = maps[i].wrap ? maps[i].wrap : wrap) slot.wrap = *w;
+            if (auto v = maps[i].scale ? maps[i].scale : uvScale) slot.scale = *v;
+            if (auto v = maps[i].offset ? maps[i].offset : uvOffset) slot.offset = *v;
         }
         m.reflectivity = r.number("reflectivity", m.reflectivity, kUnit);
         if (r.present("opacity") && r.present("transparency"))
@@ -511,7 +535,7 @@ private:
                 u = std::abs(a.normal.x) < 0.9f ? cross(a.normal, {1, 0, 0})
                                                 : cross(a.normal, {0, 1, 0});
             }
-            a.uAxis = normalize(u);
+            a.uAxis = loader::unitVector(u);
             a.halfWidth = 0.5f * r.number("width", 2.0f * a.halfWidth, kPositive);
             a.halfHeight = 0.5f * r.number("height", 2.0f * a.halfHeight, kPositive);
         }
