@@ -49,6 +49,8 @@ lucerna_test(deferred_test SOURCES deferred_test.cpp LIBS lucerna_render)
 lucerna_test(light_culling_test SOURCES light_culling_test.cpp LIBS lucerna_render)
 lucerna_test(forward_plus_test SOURCES forward_plus_test.cpp LIBS lucerna_render)
 lucerna_test(settings_json_test SOURCES settings_json_test.cpp LIBS lucerna_render)
+# Scenes exported as TOML load back and render the same image (src/io/scene_writer.cpp).
+lucerna_test(scene_export_test SOURCES scene_export_test.cpp LIBS lucerna_render)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.
@@ -64,6 +66,10 @@ endif()
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND}
   -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli
   -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
+# lucerna export and lucerna info SCENE [--json] (apps/cli/scene_commands.cpp).
+add_test(NAME scene_commands_cli_test COMMAND ${CMAKE_COMMAND}
+  -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene_commands_cli
+  -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_commands_cli_test.cmake)
 # Every built-in scene and test file under a small --max-memory: refused naming the field.
 add_test(NAME memory_budget_cli_test COMMAND ${CMAKE_COMMAND}
   -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/memory_budget_cli

@@ -1,4 +1,4 @@
-// The `lucerna` command line (conventions of pbrt and Mitsuba): render, bench, info.
+// The `lucerna` command line (conventions of pbrt and Mitsuba): render, view, bench, info, export.
 // Exit codes: 0 success, 1 runtime error (bad scene file, failed write), 2 usage error.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -21,6 +21,7 @@
 #include "option_checks.h"
 #include "render/frame_warnings.h"
 #include "render/renderer.h"
+#include "scene_commands.h"
 #include "settings_options.h"
 #include "simd/simd.h"
 #ifdef LUCERNA_HAVE_VIEWER
@@ -383,10 +384,24 @@ int main(int argc, char** argv) {
                               "frames timed, the median reported (default 15)");
     benchFrameCmd->add_option("--json", bo.json, "also write the results as JSON to this file");
 
-    bool infoSettings = false;
-    app.add_subcommand("info", "version, SIMD target and thread count")
-        ->add_flag("--settings", infoSettings,
+    bool infoSettings = false, infoJson = false;
+    std::string infoScene;
+    CLI::App* info = app.add_subcommand(
+        "info", "version, SIMD target and thread count; with SCENE: what the scene holds");
+    info->add_option("scene", infoScene,
+                     "SCENE.toml, .gltf, .glb, .obj or builtin:NAME: its bounds, counts, "
+                     "materials, textures, lights, cameras, fog and [render] defaults");
+    info->add_flag("--json", infoJson, "with SCENE: the same as one JSON object");
+    info->add_flag("--settings", infoSettings,
                    "instead: every render setting as a Markdown table (docs/settings.md)");
+
+    std::string exportScene, exportOutput;
+    CLI::App* exportCmd = app.add_subcommand(
+        "export", "write a scene as a TOML scene file, its meshes (OBJ) and textures beside it");
+    exportCmd->add_option("scene", exportScene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME")
+        ->required();
+    exportCmd->add_option("-o,--output", exportOutput, "the scene file to write: FILE.toml")
+        ->required();
 
     try {
         app.parse(argc, argv);
@@ -394,7 +409,33 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : kUsageError;
     }
     try {
-        if (app.got_subcommand("info")) return runInfo(infoSettings);
+        if (app.got_subcommand("info")) {
+            try {
+                if (infoSettings && (!infoScene.empty() || infoJson))
+                    throw CLI::ValidationError("--settings", "takes no SCENE and no --json");
+                if (infoJson && infoScene.empty())
+                    throw CLI::ValidationError("--json", "needs a SCENE");
+            } catch (const CLI::Error& e) {
+                info->exit(e);
+                return kUsageError;
+            }
+            if (!infoScene.empty()) return cli::runSceneInfo(infoScene, infoJson);
+            return runInfo(infoSettings);
+        }
+        if (app.got_subcommand("export")) {
+            try {
+                if (exportOutput.size() < 6 ||
+                    exportOutput.compare(exportOutput.size() - 5, 5, ".toml") != 0)
+                    throw CLI::ValidationError(
+                        "--output",
+                        "expected a scene file name ending in .toml, got '" + exportOutput + "'");
+                cli::checkFileOutput(exportOutput, "--output");
+            } catch (const CLI::Error& e) {
+                exportCmd->exit(e);
+                return kUsageError;
+            }
+            return cli::runExport(exportScene, exportOutput);
+        }
         if (app.got_subcommand("view")) {
             ro.sceneGiven = viewScene->count() > 0;
             vo.screenshotGiven = view->count("--screenshot") > 0;
