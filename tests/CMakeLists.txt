@@ -51,6 +51,10 @@ lucerna_test(forward_plus_test SOURCES forward_plus_test.cpp LIBS lucerna_render
 lucerna_test(settings_json_test SOURCES settings_json_test.cpp LIBS lucerna_render)
 # Scenes exported as TOML load back and render the same image (src/io/scene_writer.cpp).
 lucerna_test(scene_export_test SOURCES scene_export_test.cpp LIBS lucerna_render)
+# Every examples/**/*.toml loads and renders; examples/builtin matches the built-in scenes.
+lucerna_test(examples_test SOURCES examples_test.cpp LIBS lucerna_render)
+target_compile_definitions(examples_test PRIVATE
+  LUCERNA_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.
