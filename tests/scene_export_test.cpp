@@ -63,6 +63,8 @@ LoadedScene roundTrip(const Scene& scene, const RenderSettings& settings, const 
     const Scene& s = back.scene;
     EXPECT_EQ(s.objects.size(), scene.objects.size()) << name;
     EXPECT_EQ(s.triangleCount(), scene.triangleCount()) << name;
+    // Objects that share a mesh share one OBJ file, and the loader one Mesh for it.
+    EXPECT_LE(s.meshes.size(), scene.meshes.size()) << name;
     EXPECT_EQ(s.lights.size(), scene.lights.size()) << name;
     EXPECT_EQ(s.cameras.size(), scene.cameras.size()) << name;
     EXPECT_EQ(s.activeCamera, scene.activeCamera) << name;

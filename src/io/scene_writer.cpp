@@ -244,7 +244,10 @@ private:
     }
 
     void writeMaterials(std::string& out) {
+        std::vector<bool> used(scene_.materials.size(), false);
+        for (const Object& o : scene_.objects) used[size_t(o.material)] = true;
         for (size_t i = 0; i < scene_.materials.size(); ++i) {
+            if (!used[i]) continue;  // no object refers to it: it changes nothing rendered
             const Material& m = scene_.materials[i];
             const std::string where = fmt::format("material {} ('{}')", i, m.name);
             out += "\n[[materials]]\n";

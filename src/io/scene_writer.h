@@ -8,8 +8,9 @@
 //     object that instances the mesh;
 //   - one image per texture a material uses: 8-bit texels as a PNG of the same bytes, float
 //     texels (the built-in scenes' procedural textures) as a PFM of the same 32-bit floats.
-// Objects are written with `mesh =` and a row-major `matrix`, materials and lights with every
-// field their kind has, floats as the shortest decimal that reads back as the same float.
+// Objects are written with `mesh =` and a row-major `matrix`, materials (those an object uses)
+// and lights with every field their kind has, floats as the shortest decimal that reads back
+// as the same float.
 //
 // A material whose maps share wrap, uv scale and uv offset gets them as material keys; else
 // each map is written as a table with its own (`diffuse_map = { file = ..., uv_scale = ... }`).

@@ -315,10 +315,21 @@ private:
                                               path, problem));
             const int override = materialName ? materialIndex(r, "material", *materialName) : -1;
             std::vector<int> added;
-            try {
-                added = loader::loadMeshFileInto(scene, path, worldFromObject, &out_.warnings);
-            } catch (const Error& e) {
-                r.failKey("mesh", e.what());
+            // An OBJ file brings only meshes and materials: objects that name the same file
+            // again share them (one read, one copy in memory). A glTF file is read each time,
+            // since each instance brings its own lights and cameras.
+            if (auto it = objParts_.find(path); it != objParts_.end()) {
+                for (const Object& part : it->second)
+                    added.push_back(
+                        scene.addObject(part.mesh, part.material, worldFromObject, part.name));
+            } else {
+                try {
+                    added = loader::loadMeshFileInto(scene, path, worldFromObject, &out_.warnings);
+                } catch (const Error& e) {
+                    r.failKey("mesh", e.what());
+                }
+                if (ext == ".obj")
+                    for (int o : added) objParts_[path].push_back(scene.objects[size_t(o)]);
             }
             for (int o : added) {
                 Object& object = scene.objects[size_t(o)];
@@ -613,6 +624,7 @@ private:
     const std::string& file_;
     LoadedScene& out_;
     std::map<std::string, MaterialEntry> materials_;
+    std::map<std::string, std::vector<Object>> objParts_;  // by resolved path, as first loaded
     int defaultMaterial_ = -1;
 };
 
