@@ -280,7 +280,8 @@ run(1 "no-such-scene.toml" bench raster --scene ${OUT}/no-such-scene.toml --size
 run(1 "broken.toml" bench frame ${OUT}/broken.toml --size 8x8 --frames 1)
 # info
 run(2 "--bogus" info --bogus)
-run(2 "bogus" info bogus)
+run(1 "bogus: unrecognised scene" info bogus)  # SCENE: the forms loadScene accepts
+run(2 "bogus" info builtin:cube bogus)
 file(GLOB leftovers ${OUT}/*.tmp* ${OUT}/*/*.tmp*)
 if(leftovers)
   message(FATAL_ERROR "temporary files left behind: ${leftovers}")
