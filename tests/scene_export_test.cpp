@@ -117,6 +117,50 @@ TEST(SceneExport, TomlSourceWithEveryFeatureRoundTrips) {
     EXPECT_EQ(back.scene.textures.size(), full.scene.textures.size());
 }
 
+// A [render] table with a group (shadow_options) and the fog override (a colour among its
+// values), a disk light with polynomial attenuation and an OpenGL spot cone.
+TEST(SceneExport, RenderTableAndLightKindsRoundTrip) {
+    const LoadedScene toml = parseTomlScene(R"(
+[camera]
+eye = [0, 1, 5]
+[render]
+pipeline = "deferred"
+shadows = "map"
+exposure = 0.3
+[render.fog]
+mode = "exp"
+density = 0.1
+color = [0.1, 0.2, 0.3]
+[render.shadow_options]
+pcf = 3
+[[objects]]
+shape = "sphere"
+[[lights]]
+type = "area"
+shape = "disk"
+position = [0, 3, 0]
+radius = 0.4
+samples = 4
+attenuation = "polynomial"
+constant = 1
+linear = 0.2
+range = 9
+[[lights]]
+type = "spot"
+cone = "opengl"
+cutoff = 20
+exponent = 4
+position = [1, 3, 0]
+direction = [0, -1, 0.3]
+)",
+                                            "inline.toml");
+    const LoadedScene back = roundTrip(toml.scene, toml.settings, "render-table");
+    EXPECT_EQ(back.settings.pipeline, PipelineKind::Deferred);
+    EXPECT_EQ(back.settings.shadowOptions.pcf, 3);
+    ASSERT_TRUE(back.settings.fog.color.has_value());
+    EXPECT_EQ(*back.settings.fog.color, (Color3f{0.1f, 0.2f, 0.3f}));
+}
+
 TEST(SceneExport, FloatTextReadsBackExactly) {
     for (const float f : {0.1f, 1.0f / 3.0f, 1e-38f, 3.4e38f, -0.0f, 0.0f, 16777216.0f, 1e20f,
                           123456789.0f, 0.55f}) {

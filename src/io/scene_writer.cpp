@@ -99,6 +99,12 @@ std::string jsonValueText(const nlohmann::ordered_json& v, const std::string& ke
         return s;
     }
     if (v.is_string()) return tomlString(v.get<std::string>());
+    if (v.is_array()) {  // a colour
+        std::string s = "[";
+        for (size_t i = 0; i < v.size(); ++i)
+            s += (i ? ", " : "") + jsonValueText(v[i], fmt::format("{}[{}]", key, i));
+        return s + "]";
+    }
     fail("[render] {}: a setting of this kind cannot be written to a scene file", key);
 }
 
