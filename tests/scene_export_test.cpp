@@ -183,7 +183,7 @@ TEST(SceneExport, MapsWithTheirOwnSamplingRoundTrip) {
     m.emission = Color3f{0.2f};
     const LoadedScene back = roundTrip(scene, RenderSettings{}, "own-sampling");
     const Material& b = back.scene.materials[0];
-    EXPECT_EQ(b.diffuseMap.scale, (Vec2f{4, 4}));
+    EXPECT_EQ(b.diffuseMap.scale, m.diffuseMap.scale);
     EXPECT_EQ(b.emissionMap.scale, (Vec2f{2, 3}));
     EXPECT_EQ(b.emissionMap.wrap, TextureWrap::Clamp);
 }

@@ -433,7 +433,8 @@ float viewDepth(const Camera& camera, Vec3f p) {
 
 TEST(BuiltinScenes, NamesAndUnknownName) {
     const std::vector<std::string> names = builtinSceneNames();
-    const std::set<std::string> expected{"demo", "atrium", "triangles-1m", "cube", "spheres"};
+    const std::set<std::string> expected{"demo", "atrium",  "triangles-1m",
+                                         "cube", "spheres", "lowpoly"};
     EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), expected);
     try {
         makeBuiltinScene("cornell-box");
@@ -496,22 +497,35 @@ TEST(BuiltinScenes, TriangleCounts) {
 
 TEST(BuiltinScenes, DemoHasTheShowcaseIngredients) {
     const Scene s = makeBuiltinScene("demo");
-    EXPECT_NEAR(s.ambient.x, 0.08f, 1e-6f);
-    int directional = 0, smoothSpots = 0;
-    std::vector<Color3f> pointColors;
+    EXPECT_NEAR(s.ambient.x, 0.06f, 1e-6f);
+    // One light of each type: a raking sun (under 30° above the horizon: long shadows), a
+    // smooth spot light, an area light (a penumbra) and a point light of finite range.
+    int directional = 0, smoothSpots = 0, areas = 0, points = 0;
     for (const Light& l : s.lights) {
-        directional += std::holds_alternative<DirectionalLight>(l.shape);
+        if (const auto* d = std::get_if<DirectionalLight>(&l.shape)) {
+            ++directional;
+            const float elevation =
+                std::asin(-normalize(d->direction).y) * 180.0f / std::numbers::pi_v<float>;
+            EXPECT_LT(elevation, 30.0f) << l.name;
+            EXPECT_GT(elevation, 10.0f) << l.name;
+        }
         if (const auto* spot = std::get_if<SpotLight>(&l.shape))
             smoothSpots += spot->cone == SpotLight::Cone::Smooth;
+        areas += std::holds_alternative<AreaLight>(l.shape);
         if (std::holds_alternative<PointLight>(l.shape)) {
             EXPECT_TRUE(l.attenuation.finiteRange()) << l.name;
-            pointColors.push_back(l.diffuse);
+            ++points;
         }
+        EXPECT_TRUE(l.castsShadows) << l.name;
     }
     EXPECT_EQ(directional, 1);
     EXPECT_EQ(smoothSpots, 1);
-    ASSERT_EQ(pointColors.size(), 2u);
-    EXPECT_FALSE(pointColors[0] == pointColors[1]);
+    EXPECT_EQ(areas, 1);
+    EXPECT_EQ(points, 1);
+    // Its render defaults: shadow maps (builtinSceneSettings); the other scenes: none.
+    EXPECT_EQ(builtinSceneSettings("demo").shadows, ShadowTechnique::Map);
+    for (const std::string& name : builtinSceneNames())
+        if (name != "demo") EXPECT_EQ(builtinSceneSettings(name).shadows, ShadowTechnique::None);
     // Six objects, each its own material, of distinct shininess; exactly one emissive.
     ASSERT_EQ(s.objects.size(), 6u);
     std::set<int> materials;

@@ -254,7 +254,7 @@ TEST(TexturedRender, ChangedTexturesAreRebuiltBetweenFrames) {
 }
 
 TEST(TermViews, AddUpToTheShadedImageInEveryShadingMode) {
-    // The demo (textured floor and box, every light type but area) without fog: ambient +
+    // The demo (textured floor and box, every light type) without fog: ambient +
     // diffuse + specular + emission = shaded, wherever the shaded pixel is not clipped by the
     // tone curve.
     Scene scene = makeBuiltinScene("demo");
