@@ -115,3 +115,6 @@ add_test(NAME bench_progress_cli_test COMMAND ${CMAKE_COMMAND}
 # `bench pipelines --out` interrupted by SIGINT keeps the results measured so far.
 add_test(NAME bench_interrupt_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_interrupt_test.sh
   $<TARGET_FILE:lucerna> ${CMAKE_CURRENT_BINARY_DIR}/bench_interrupt)
+# Every render command of docs/tour.md runs and writes its image.
+add_test(NAME docs_commands_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.sh
+  $<TARGET_FILE:lucerna> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/docs_commands)
