@@ -49,6 +49,7 @@ lucerna_test(deferred_test SOURCES deferred_test.cpp LIBS lucerna_render)
 lucerna_test(light_culling_test SOURCES light_culling_test.cpp LIBS lucerna_render)
 lucerna_test(forward_plus_test SOURCES forward_plus_test.cpp LIBS lucerna_render)
 lucerna_test(settings_json_test SOURCES settings_json_test.cpp LIBS lucerna_render)
+lucerna_test(legend_test SOURCES legend_test.cpp LIBS lucerna_render)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.

@@ -35,6 +35,7 @@ RenderSettings settingsFor(PipelineKind pipeline, int w = 320, int h = 180,
     s.view = view;
     s.pipeline = pipeline;
     s.encoding = Encoding::Linear;
+    s.legend = false;  // the heat map's counts alone, no colour key over them
     return s;
 }
 

@@ -174,6 +174,7 @@ RenderSettings renderSettings(ShadowTechnique t, PipelineKind pipeline) {
     rs.height = kHeight;
     rs.shadows = t;
     rs.pipeline = pipeline;
+    rs.legend = false;  // the views' values alone, no colour key over them
     return rs;
 }
 

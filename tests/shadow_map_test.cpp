@@ -72,6 +72,7 @@ RenderSettings settings(DebugView view, ShadowTechnique t, int mapSize = 2048, i
     s.shadows = t;
     s.shadowOptions.mapSize = mapSize;
     s.shadowOptions.pcf = pcf;
+    s.legend = false;  // the views' values alone, no colour key over them
     return s;
 }
 

@@ -68,12 +68,12 @@ struct ShadowMaskProgram {
         const Vec3L ng = shading::broadcast<FloatL>(cross(b - a, c - a));
         const simd::IntL pixel = shadows::blockPixels(f.x, f.y, width, height);
         const FloatL v = average(provider, samples, p, ng, f.active, pixel);
-        if (penumbra) {
+        if (penumbra) {  // penumbraColor(v)
             const simd::MaskL lit = v >= 1.0f, umbra = v <= 0.0f;
-            const FloatL lightGrey(0.8f);
-            out = {simd::select(lit, lightGrey, simd::select(umbra, FloatL(0.1f), FloatL(1.0f))),
-                   simd::select(lit, lightGrey, simd::select(umbra, FloatL(0.1f), v)),
-                   simd::select(lit, lightGrey, simd::select(umbra, FloatL(0.35f), FloatL(0.0f))),
+            const Vec3f l = kPenumbraLitColor, u = kPenumbraUmbraColor;
+            out = {simd::select(lit, FloatL(l.x), simd::select(umbra, FloatL(u.x), FloatL(1.0f))),
+                   simd::select(lit, FloatL(l.y), simd::select(umbra, FloatL(u.y), v)),
+                   simd::select(lit, FloatL(l.z), simd::select(umbra, FloatL(u.z), FloatL(0.0f))),
                    FloatL(1.0f)};
             return;
         }
@@ -84,11 +84,13 @@ struct ShadowMaskProgram {
         const FloatL truth = average(reference, samples, p, ng, f.active, pixel);
         const simd::MaskL lit = v >= 0.5f, litTruth = truth >= 0.5f;
         const simd::MaskL falseShadow = !lit && litTruth, falseLight = lit && !litTruth;
-        const FloatL grey = simd::select(lit, FloatL(0.75f), FloatL(0.3f));
-        out = {
-            simd::select(falseShadow, FloatL(1.0f), simd::select(falseLight, FloatL(0.0f), grey)),
-            simd::select(falseLight, FloatL(1.0f), simd::select(falseShadow, FloatL(0.0f), grey)),
-            simd::select(falseShadow || falseLight, FloatL(0.0f), grey), FloatL(1.0f)};
+        const auto channel = [&](float Vec3f::*ch) {
+            const FloatL grey =
+                simd::select(lit, FloatL(kAgreeLitColor.*ch), FloatL(kAgreeShadowedColor.*ch));
+            return simd::select(falseShadow, FloatL(kFalseShadowColor.*ch),
+                                simd::select(falseLight, FloatL(kFalseLightColor.*ch), grey));
+        };
+        out = {channel(&Vec3f::x), channel(&Vec3f::y), channel(&Vec3f::z), FloatL(1.0f)};
     }
 };
 
@@ -109,6 +111,12 @@ struct CountProgram {
 };
 
 }  // namespace
+
+Vec3f penumbraColor(float v) {
+    if (v >= 1.0f) return kPenumbraLitColor;
+    if (v <= 0.0f) return kPenumbraUmbraColor;
+    return {1.0f, v, 0.0f};
+}
 
 Vec3f izbHeat(uint32_t count) {
     if (count == 0) return {0, 0, 0};

@@ -56,6 +56,20 @@ void encodeRgba8Row(Frame& frame, int y, int x0, int count);
 // yellow, 4: orange, 5: red, 6: magenta, 7: grey, 8 or more: white).
 Vec3f overdrawColor(int count);
 
+// The penumbra view's colour for a light's visibility v in [0, 1] (what its fragment program
+// writes): fully lit (v ≥ 1) light grey, umbra (v ≤ 0) dark blue, penumbra (0 < v < 1) (1, v, 0),
+// red at the umbra's side through orange to yellow at the light's side.
+inline constexpr Vec3f kPenumbraLitColor{0.8f, 0.8f, 0.8f};
+inline constexpr Vec3f kPenumbraUmbraColor{0.1f, 0.1f, 0.35f};
+Vec3f penumbraColor(float visibility);
+
+// The shadow-error view's colours: the technique's mask against the ray-traced one, each
+// thresholded at visibility 0.5.
+inline constexpr Vec3f kFalseShadowColor{1, 0, 0};  // technique shadowed, rays lit
+inline constexpr Vec3f kFalseLightColor{0, 1, 0};   // technique lit, rays shadowed
+inline constexpr Vec3f kAgreeLitColor{0.75f, 0.75f, 0.75f};
+inline constexpr Vec3f kAgreeShadowedColor{0.3f, 0.3f, 0.3f};
+
 // The izb-samples palette: 0 black, then blue (1) → green (4) → yellow (8) → red (12) →
 // white (16 or more), linear in between.
 Vec3f izbHeat(uint32_t count);

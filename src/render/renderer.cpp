@@ -15,6 +15,7 @@
 #include "raster/rasterizer.h"
 #include "raster/vertex_stage.h"
 #include "render/debug_views.h"
+#include "render/legend.h"
 #include "render/memory_estimate.h"
 #include "shading/tonemap.h"
 #include "shadows/shadows.h"
@@ -264,6 +265,13 @@ void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, F
     stats.nonFiniteValues = encoded ? r.resolveShaded(settings, frame)
                                     : resolveDebugView(r.pool, debug, r.framebuffer, frame);
     stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
+    // The colour key of a palette-coded view, drawn into the finished image.
+    if (settings.legend && hasLegend(settings.view)) {
+        Timer legendTimer;
+        if (const std::optional<Legend> legend = legendFor(settings.view, settings, stats))
+            drawLegend(*legend, frame);
+        stats.passes.emplace_back("legend", legendTimer.elapsedMs());
+    }
     stats.frameMs = frameTimer.elapsedMs();
 }
 

@@ -164,6 +164,22 @@ constexpr bool isShadowView(DebugView v) {
     return debugViewInfo(v).category == DebugViewCategory::Shadow;
 }
 
+// Views whose image carries a colour key of its palette (render/legend.h), unless
+// RenderSettings::legend is off.
+constexpr bool hasLegend(DebugView v) {
+    switch (v) {
+        case DebugView::Overdraw:
+        case DebugView::LightHeatmap:
+        case DebugView::ShadowMask:
+        case DebugView::IzbSamples:
+        case DebugView::ShadowError:
+        case DebugView::Penumbra:
+            return true;
+        default:
+            return false;
+    }
+}
+
 // The views' names in the idiom of core/enum_names.h (toString, parseEnum<DebugView>), taken
 // from the table.
 inline constexpr auto kDebugViewNames = [] {

@@ -170,6 +170,9 @@ struct RenderSettings {
     int height = 720;
     int threads = 0;  // 0: all hardware threads
     DebugView view = DebugView::Shaded;
+    // The palette-coded debug views (hasLegend) draw their colour key into the image
+    // (render/legend.h); false leaves it out, for comparing images by machine.
+    bool legend = true;
     ShadingMode shading = ShadingMode::Phong;
     SpecularModel specular = SpecularModel::Blinn;
     ToneMap toneMap = ToneMap::Clamp;

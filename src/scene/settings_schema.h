@@ -146,6 +146,12 @@ void visitSettings(Settings& s, Visit&& visit) {
                       .help = "what the image shows: the lit image, one term of the "
                               "illumination model, or a debug view"},
           s.view);
+    visit(SettingSpec{.key = "legend",
+                      .flag = "--legend",
+                      .help = "draw the colour key (title, palette bar, numbers) into the "
+                              "palette-coded debug views",
+                      .applies = [](R r) { return hasLegend(r.view); }},
+          s.legend);
     visit(SettingSpec{.key = "texture_filter",
                       .flag = "--texture-filter",
                       .help = "texture filtering (trilinear: mipmapped)"},
