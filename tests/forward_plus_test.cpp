@@ -471,6 +471,22 @@ TEST(LightHeatmap, CountsTheLightsOfEachTileAndCluster) {
     }
 }
 
+// The heat map's only pass is its depth pre-pass: its triangle counts are the frame's, the
+// same as the lit view's (an opaque scene), and its fragments those that passed the depth test.
+TEST(LightHeatmap, CountsTheTrianglesOfTheLitView) {
+    Renderer r(2);
+    const Scene s = makeBuiltinScene("demo");
+    for (PipelineKind kind : kTiled) {
+        const Frame lit = r.render(s, settingsFor(kind, 320, 180));
+        const Frame heat = r.render(s, settingsFor(kind, 320, 180, DebugView::LightHeatmap));
+        EXPECT_GT(heat.stats.trianglesIn, 0u) << toString(kind);
+        EXPECT_GT(heat.stats.trianglesRasterized, 0u) << toString(kind);
+        EXPECT_GT(heat.stats.fragments, 0u) << toString(kind);
+        EXPECT_EQ(heat.stats.trianglesIn, lit.stats.trianglesIn) << toString(kind);
+        EXPECT_EQ(heat.stats.trianglesRasterized, lit.stats.trianglesRasterized) << toString(kind);
+    }
+}
+
 TEST(LightHeatmap, NeedsATiledPipeline) {
     Renderer r(1);
     const Scene s = makeBuiltinScene("cube");

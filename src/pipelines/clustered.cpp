@@ -197,7 +197,7 @@ void ClusteredPipeline::render(PipelineContext& frame) {
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
     const bool withPrepass = options.depthPrepass || heatmap;
     raster::RetainedPass prepass;
-    if (withPrepass) prepass = depthPrepass(frame, "depth prepass", frame.opaque);
+    if (withPrepass) prepass = depthPrepass(frame, "depth prepass", frame.opaque, heatmap);
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
     cull(frame.pool, frame.shading.lights, view, withPrepass ? &fb : nullptr,

@@ -90,9 +90,10 @@ void ForwardPlusPipeline::cull(const ThreadPool& pool,
 
 void ForwardPlusPipeline::render(PipelineContext& frame) {
     raster::Framebuffer& fb = frame.framebuffer;
-    const raster::RetainedPass prepass = depthPrepass(frame, "depth prepass", frame.opaque);
-
     const bool heatmap = frame.settings.view == DebugView::LightHeatmap;
+    const raster::RetainedPass prepass =
+        depthPrepass(frame, "depth prepass", frame.opaque, heatmap);
+
     Timer cullTimer;
     const CullingView view(frame.clipFromView, frame.viewFromWorld, fb.width(), fb.height());
     cull(frame.pool, frame.shading.lights, view, fb, !frame.transparent.empty() && !heatmap);

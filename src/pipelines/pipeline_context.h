@@ -101,8 +101,11 @@ inline raster::PassState prepassState() {
     s.depthFunc = raster::CompareFunc::Less;
     return s;
 }
+// `onlyPass`: no shading pass follows (the light heat map), so the pre-pass's triangle and
+// fragment counts are the frame's.
 inline raster::RetainedPass depthPrepass(PipelineContext& frame, const std::string& name,
-                                         std::span<const raster::DrawCall> draws) {
+                                         std::span<const raster::DrawCall> draws,
+                                         bool onlyPass = false) {
     raster::RetainedPass kept;
     if (draws.empty()) return kept;
     raster::Rasterizer& r = frame.rasterizer;
@@ -112,7 +115,7 @@ inline raster::RetainedPass depthPrepass(PipelineContext& frame, const std::stri
             ? r.drawRetained(frame.pool, draws, prepassState(), raster::DepthOnlyProgram{},
                              frame.framebuffer, kept)
             : r.prepassVisible(frame.pool, draws, prepassState(), frame.framebuffer, kept),
-        false);
+        onlyPass);
     if (!frame.settings.rasterizeTwice)
         frame.log.memory.emplace_back("visibility", r.visibilityBytes());
     return kept;
