@@ -74,7 +74,7 @@ add_test(NAME memory_budget_cli_test COMMAND ${CMAKE_COMMAND}
 # under SDL's dummy driver and under xvfb-run (xvfb, installed by tools/install-deps).
 if(LUCERNA_HAVE_VIEWER)
   lucerna_test(viewer_test SOURCES viewer_test.cpp LIBS lucerna_viewer)
-  target_link_libraries(viewer_test PRIVATE SDL2::SDL2)
+  target_link_libraries(viewer_test PRIVATE SDL2::SDL2 nlohmann_json::nlohmann_json)
   add_dependencies(viewer_test lucerna)
   target_compile_definitions(viewer_test PRIVATE LUCERNA_CLI="$<TARGET_FILE:lucerna>")
   find_program(XVFB_RUN xvfb-run)

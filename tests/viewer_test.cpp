@@ -23,6 +23,8 @@
 
 #include <SDL.h>
 
+#include <nlohmann/json.hpp>
+
 using namespace lucerna;
 using namespace lucerna::viewer;
 
@@ -435,6 +437,81 @@ TEST(ViewerHeadless, StartsFromASavedView) {
     ASSERT_TRUE(a.lights && b.lights);
     EXPECT_EQ(b.lights->size(), 8u);
     EXPECT_EQ(b.settings.width, 160);
+}
+
+namespace {
+
+// `lucerna view ARGS --frames 3 --stats json` under SDL's dummy driver (with `env` before it):
+// the run's statistics.
+nlohmann::json headlessStats(const std::string& args, const std::string& env = "") {
+    const std::string out = logPath() + ".json";
+    const std::string command = kLsan + "SDL_VIDEODRIVER=dummy " + env + " " LUCERNA_CLI " view " +
+                                args + " --threads 2 --frames 3 --stats json > " + out + " 2> " +
+                                logPath();
+    const int status = std::system(command.c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command << "\n"
+                                                               << readText(logPath());
+    try {
+        return nlohmann::json::parse(readText(out));
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << e.what() << "\n" << readText(out);
+        return {};
+    }
+}
+
+double rectArea(const nlohmann::json& r) {
+    return r.at(2).get<double>() * r.at(3).get<double>();
+}
+
+}  // namespace
+
+// The panels follow the window: at 960×540 the controls cover under 26 % of it and the stats
+// overlay under 22 %, in DejaVu Sans of 15 px; at 1920×1080 the text is twice as tall and the
+// controls at most 26 % of the width.
+TEST(ViewerHeadless, PanelsScaleWithTheWindow) {
+    const nlohmann::json small = headlessStats("builtin:demo --size 960x540");
+    ASSERT_TRUE(small.contains("ui")) << small.dump();
+    const nlohmann::json& ui = small["ui"];
+    EXPECT_NE(ui["font"].get<std::string>().find("DejaVuSans"), std::string::npos) << ui.dump();
+    EXPECT_EQ(ui["font_px"].get<double>(), 15.0);
+    const double window = 960.0 * 540.0;
+    EXPECT_LT(rectArea(ui["controls"]), 0.26 * window) << ui.dump();
+    EXPECT_GT(rectArea(ui["controls"]), 0.05 * window) << ui.dump();  // drawn at all
+    EXPECT_LT(rectArea(ui["stats"]), 0.22 * window) << ui.dump();
+    EXPECT_GT(rectArea(ui["stats"]), 0.02 * window) << ui.dump();
+
+    const nlohmann::json large = headlessStats("builtin:demo --size 1920x1080");
+    const nlohmann::json& big = large["ui"];
+    EXPECT_EQ(big["font_px"].get<double>(), 30.0) << big.dump();
+    EXPECT_LE(big["controls"][2].get<double>(), 0.26 * 1920 + 1) << big.dump();
+    EXPECT_GT(big["controls"][2].get<double>(), 1.8 * ui["controls"][2].get<double>())
+        << "the panel grows with its text";
+}
+
+// Without its font file the viewer runs on Dear ImGui's built-in font, scaled.
+TEST(ViewerHeadless, MissingFontFallsBackToTheBuiltInOne) {
+    const nlohmann::json s =
+        headlessStats("builtin:cube --size 960x540", "LUCERNA_VIEWER_FONT=/no/such/font.ttf");
+    ASSERT_TRUE(s.contains("ui")) << s.dump();
+    EXPECT_NE(s["ui"]["font"].get<std::string>().find("default"), std::string::npos) << s.dump();
+    EXPECT_LT(rectArea(s["ui"]["controls"]), 0.26 * 960 * 540) << s.dump();
+}
+
+// The light heat map draws the same opaque triangles as the lit view (its depth pre-pass is
+// its only pass): the overlay's and the JSON's counts are the lit view's, not zero.
+TEST(ViewerHeadless, HeatmapCountsTheTrianglesOfTheLitView) {
+    for (const char* pipeline : {"forward-plus", "clustered"}) {
+        const std::string args =
+            std::string("builtin:cube --size 320x180 --panels stats --pipeline ") + pipeline;
+        const nlohmann::json lit = headlessStats(args);
+        const nlohmann::json heat = headlessStats(args + " --view light-heatmap");
+        ASSERT_TRUE(lit.contains("triangles_in") && heat.contains("triangles_in"))
+            << lit.dump() << heat.dump();
+        EXPECT_GT(heat["triangles_in"].get<size_t>(), 0u) << pipeline;
+        EXPECT_GT(heat["triangles_rasterized"].get<size_t>(), 0u) << pipeline;
+        EXPECT_EQ(heat["triangles_in"], lit["triangles_in"]) << pipeline;
+        EXPECT_EQ(heat["triangles_rasterized"], lit["triangles_rasterized"]) << pipeline;
+    }
 }
 
 // Interactive, where no one can see the window (SDL's offscreen or dummy driver, xvfb-run's X

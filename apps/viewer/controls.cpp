@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "scene/settings_schema.h"
+#include "shadows/shadows.h"
 #include "simd/simd.h"
 
 namespace lucerna::viewer {
@@ -268,23 +269,39 @@ ImU32 passColor(const std::string& name) {
 
 }  // namespace
 
+float uiFontPixels(int height) {
+    return std::clamp(std::round(float(height) / 36.0f), 13.0f, 32.0f);
+}
+
+float controlsWidth(int width, float fontPx) {
+    return std::clamp(17.0f * fontPx, 0.2f * float(width), 0.26f * float(width));
+}
+
 void drawControls(ViewerState& s, UiState& ui) {
     const ImGuiViewport* vp = ImGui::GetMainViewport();
-    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x - 10, vp->WorkPos.y + 10),
-                            ImGuiCond_FirstUseEver, ImVec2(1, 0));
-    ImGui::SetNextWindowSize(ImVec2(380, std::min(vp->WorkSize.y - 20, 640.0f)),
-                             ImGuiCond_FirstUseEver);
+    const float margin = std::round(0.6f * ImGui::GetFontSize());
+    const float width = controlsWidth(int(vp->WorkSize.x), ImGui::GetFontSize());
+    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x - margin, vp->WorkPos.y + margin),
+                            ImGuiCond_Always, ImVec2(1, 0));
+    // Width fixed, height fitted to the open sections (0), at most the window's.
+    ImGui::SetNextWindowSizeConstraints(ImVec2(width, 0),
+                                        ImVec2(width, std::max(vp->WorkSize.y - 2 * margin, 1.0f)));
+    ImGui::SetNextWindowSize(ImVec2(width, 0), ImGuiCond_Always);
     ImGui::SetNextWindowBgAlpha(0.85f);
-    if (!ImGui::Begin("Lucerna controls")) {
+    const bool open = ImGui::Begin("Lucerna controls", nullptr, ImGuiWindowFlags_NoResize);
+    const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    ui.controlsRect = {pos.x, pos.y, size.x, size.y};
+    if (!open) {
         ImGui::End();
         return;
     }
-    ImGui::PushItemWidth(170);
+    // Controls take a little over half the width, their labels the rest.
+    ImGui::PushItemWidth(std::round(ImGui::GetContentRegionAvail().x * 0.55f));
     if (ImGui::CollapsingHeader("render", ImGuiTreeNodeFlags_DefaultOpen)) renderSection(s, ui);
-    if (ImGui::CollapsingHeader("shadows", ImGuiTreeNodeFlags_DefaultOpen)) shadowSection(s);
-    if (ImGui::CollapsingHeader("lights", ImGuiTreeNodeFlags_DefaultOpen)) lightsSection(s, ui);
+    if (ImGui::CollapsingHeader("shadows")) shadowSection(s);
+    if (ImGui::CollapsingHeader("lights")) lightsSection(s, ui);
     if (ImGui::CollapsingHeader("fog")) fogSection(s);
-    if (ImGui::CollapsingHeader("camera", ImGuiTreeNodeFlags_DefaultOpen)) cameraSection(s, ui);
+    if (ImGui::CollapsingHeader("camera")) cameraSection(s, ui);
     ImGui::PopItemWidth();
     ImGui::Separator();
     if (ImGui::Button("screenshot (F12)")) ui.requestScreenshot = true;
@@ -300,24 +317,32 @@ void drawControls(ViewerState& s, UiState& ui) {
 
 void drawStats(const ViewerState& s, const OverlayInfo& info) {
     const ImGuiViewport* vp = ImGui::GetMainViewport();
-    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + 10, vp->WorkPos.y + 10), ImGuiCond_Always);
+    const float em = ImGui::GetFontSize();
+    const float margin = std::round(0.6f * em);
+    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + margin, vp->WorkPos.y + margin),
+                            ImGuiCond_Always);
     ImGui::SetNextWindowBgAlpha(0.6f);
     const ImGuiWindowFlags flags =
         ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
         ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
         ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoMove;
-    if (!ImGui::Begin("stats", nullptr, flags)) {
+    const bool open = ImGui::Begin("stats", nullptr, flags);
+    if (info.rect) {
+        const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+        *info.rect = {pos.x, pos.y, size.x, size.y};
+    }
+    if (!open) {
         ImGui::End();
         return;
     }
     const FrameHistory& h = *info.history;
     const double loopMs = h.smoothedLoopMs();
-    ImGui::Text("%.1f fps   frame %.1f ms   render %.1f ms", loopMs > 0 ? 1000.0 / loopMs : 0.0,
+    ImGui::Text("%.1f fps  frame %.1f ms  render %.1f ms", loopMs > 0 ? 1000.0 / loopMs : 0.0,
                 loopMs, h.smoothedRenderMs());
 
     // The passes of each frame of the last seconds, stacked, newest on the right; lines at 30
     // and 60 frames per second.
-    const float width = 320, height = 70;
+    const float width = std::round(20 * em), height = std::round(3.5f * em);
     const ImVec2 p0 = ImGui::GetCursorScreenPos();
     ImDrawList* dl = ImGui::GetWindowDrawList();
     dl->AddRectFilled(p0, ImVec2(p0.x + width, p0.y + height), IM_COL32(0, 0, 0, 120));
@@ -342,31 +367,49 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
         dl->AddLine(ImVec2(p0.x, y), ImVec2(p0.x + width, y), IM_COL32(255, 255, 255, 90));
     }
     ImGui::Dummy(ImVec2(width, height));
-    ImGui::TextDisabled("passes, last %.0f s (top %.0f ms; lines 30, 60 fps)",
-                        FrameHistory::kSeconds, top);
+    ImGui::TextDisabled("passes, %.0f s (top %.0f ms; 30, 60 fps)", FrameHistory::kSeconds, top);
     if (info.stats) {
         const FrameStats& st = *info.stats;
         int column = 0;
         for (const auto& [name, ms] : st.passes) {
-            if (column++ % 2) ImGui::SameLine(170);
+            if (column++ % 2) ImGui::SameLine(std::round(12.5f * em));
             ImGui::ColorButton(name.c_str(), ImGui::ColorConvertU32ToFloat4(passColor(name)),
-                               ImGuiColorEditFlags_NoTooltip, ImVec2(10, 10));
+                               ImGuiColorEditFlags_NoTooltip,
+                               ImVec2(std::round(0.7f * em), std::round(0.7f * em)));
             ImGui::SameLine();
             ImGui::Text("%s %.1f ms", name.c_str(), ms);
         }
         ImGui::Separator();
-        ImGui::Text("triangles %zu in, %zu drawn   fragments %zu", st.trianglesIn,
-                    st.trianglesRasterized, st.fragments);
+        const RenderSettings& rs = s.settings;
+        const DebugViewInfo& view = debugViewInfo(rs.view);
+        // The shadow-map and izb-samples views resample the light's data: no camera pass.
+        if (rs.view != DebugView::ShadowMap && rs.view != DebugView::IzbSamples) {
+            ImGui::Text("triangles %zu in, %zu drawn", st.trianglesIn, st.trianglesRasterized);
+            ImGui::Text("fragments %zu", st.fragments);
+        } else {
+            ImGui::TextDisabled("no camera pass: the light's data");
+            ImGui::TextDisabled("resampled to the image");
+        }
         ImGui::Text("lights %zu", s.scene().lights.size());
         if (!st.lightListCell.empty()) {
             ImGui::SameLine();
             ImGui::Text("  per %s: mean %.1f, max %u", st.lightListCell.c_str(),
                         st.lightsPerCellMean, st.lightsPerCellMax);
         }
-        ImGui::Text("%dx%d in %dx%d window   %d threads   %s", s.settings.width, s.settings.height,
+        ImGui::Text("%dx%d in %dx%d, %d threads, %s", s.settings.width, s.settings.height,
                     info.windowWidth, info.windowHeight, st.threads, simd::targetName());
-        ImGui::Text("%s, %s, %s shadows", toString(s.settings.pipeline),
-                    toString(s.settings.shading), toString(s.settings.shadows));
+        // What made this image: the pipeline and shading frequency for the views a pipeline
+        // renders, one raster pass for the geometric and shadow views; the shadow technique
+        // the frame built (shadows::techniqueFor: none for the unlit views).
+        const ShadowTechnique built = shadows::techniqueFor(rs);
+        const char* shadowName = built == ShadowTechnique::None ? "off" : toString(built);
+        if (view.pipeline) {
+            ImGui::Text("view %s, pipeline %s", view.name, toString(rs.pipeline));
+            ImGui::Text("shading %s, shadows: %s", toString(rs.shading), shadowName);
+        } else {
+            ImGui::Text("view %s (its own pass)", view.name);
+            ImGui::Text("shadows: %s", shadowName);
+        }
     }
     ImGui::End();
 }

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -130,6 +131,37 @@ void upload(SDL_Texture* texture, const Frame& frame) {
     SDL_UnlockTexture(texture);
 }
 
+// The panels' font: DejaVu Sans (fonts-dejavu-core), or the file LUCERNA_VIEWER_FONT names;
+// where it cannot be read, Dear ImGui's built-in font (ProggyClean, drawn for 13 px) scaled.
+std::string uiFontPath() {
+    const char* path = std::getenv("LUCERNA_VIEWER_FONT");
+    return path ? path : "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+}
+
+// Loads the panels' font at `px` pixels and scales the style's sizes to match (the dark style's
+// sizes are made for 13 px); the renderer's font texture is rebuilt at the next frame. Returns
+// the font's name.
+std::string loadUiFont(float px) {
+    ImGuiIO& io = ImGui::GetIO();
+    io.Fonts->Clear();
+    const std::string path = uiFontPath();
+    std::string name = "Dear ImGui default (" + path + " not readable)";
+    io.FontGlobalScale = 1.0f;
+    if (std::ifstream(path, std::ios::binary).good() &&
+        io.Fonts->AddFontFromFileTTF(path.c_str(), px)) {
+        name = path;
+    } else {
+        io.Fonts->AddFontDefault();
+        io.FontGlobalScale = px / 13.0f;
+    }
+    ImGuiStyle style;
+    ImGui::StyleColorsDark(&style);
+    style.ScaleAllSizes(px / 13.0f);
+    ImGui::GetStyle() = style;
+    ImGui_ImplSDLRenderer_DestroyFontsTexture();  // NewFrame builds it from the new atlas
+    return name;
+}
+
 // The viewer's main loop, one step a method. Headless, in lockstep: iteration i submits frame
 // i, shows frame i − 1 while it renders, then waits for it; the extra last iteration only shows
 // (and screenshots) frame N − 1. Interactive: a frame is submitted whenever the worker is free
@@ -199,6 +231,14 @@ private:
         sdl_->imgui = true;
     }
 
+    // The panels' font follows the window's height (uiFontPixels), reloaded when it changes.
+    void scaleUi(int outH) {
+        const float px = uiFontPixels(outH);
+        if (px == ui_.fontPx && !ui_.fontName.empty()) return;
+        ui_.fontName = loadUiFont(px);
+        ui_.fontPx = px;
+    }
+
     void step(int i) {
         const double now = clock_.elapsedMs() / 1000.0;
         const float dt = headless_ ? 1.0f / 60.0f : float(std::min(now - last_, 0.25));
@@ -207,6 +247,7 @@ private:
         const CameraInput input = pollEvents(dt);
         int outW = 0, outH = 0;
         SDL_GetRendererOutputSize(sr_, &outW, &outH);
+        scaleUi(outH);
         moveCamera(i, dt, input, outW, outH);
 
         bool submitted = false;
@@ -327,8 +368,8 @@ private:
         ImGui::NewFrame();
         if (ui_.panels == UiState::Panels::All) drawControls(state_, ui_);
         if (ui_.panels != UiState::Panels::None)
-            drawStats(state_,
-                      OverlayInfo{shown_ ? &shown_->stats : nullptr, &history_, outW, outH});
+            drawStats(state_, OverlayInfo{shown_ ? &shown_->stats : nullptr, &history_, outW, outH,
+                                          &ui_.statsRect});
         ImGui::Render();
         SDL_SetRenderDrawColor(sr_, 0, 0, 0, 255);
         SDL_RenderClear(sr_);
@@ -436,6 +477,16 @@ private:
                            {"ui_and_draw", median(run_.uiMs)},
                            {"present", median(run_.presentMs)}};
         j["passes_median_ms"] = medianPassesJson(run_.passes);
+        // The panels as last drawn: their font and rectangles (x, y, width, height in window
+        // pixels; zero where hidden).
+        const auto rect = [](const PanelRect& r) {
+            return nlohmann::ordered_json::array({r.x, r.y, r.width, r.height});
+        };
+        j["ui"] = {
+            {"font", ui_.fontName},
+            {"font_px", ui_.fontPx},
+            {"controls", rect(ui_.panels == UiState::Panels::All ? ui_.controlsRect : PanelRect{})},
+            {"stats", rect(ui_.panels != UiState::Panels::None ? ui_.statsRect : PanelRect{})}};
         if (shown_) {
             const FrameStats& s = shown_->stats;
             j["triangles_in"] = s.trianglesIn;
