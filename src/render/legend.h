@@ -6,10 +6,11 @@
 // backing are drawn with Cairo (the toy text API, "DejaVu Sans") and composited over the image
 // in its display encoding. The legend sits in the bottom-left corner, sized by the image height
 // (text ≈ height / 40 pixels, at least 10), and is left out of images too small to hold it
-// legibly (under 160 × 90). RenderSettings::legend (CLI `--no-legend`) leaves it out for
+// legibly: under 160 × 90, or narrower than its title at that size (about 300 pixels for the
+// longest titles at 10-pixel text). RenderSettings::legend (CLI `--no-legend`) leaves it out for
 // machine comparison: the image is then exactly the view's without any legend.
-// Cost: one Cairo surface the size of the legend (≈ 40 % of the width × 12 % of the height),
-// a few text runs, one pass over its pixels; under a millisecond at 1920 × 1080.
+// Cost: one Cairo surface the size of the legend (4-6 % of a 1920 × 1080 image), a few text
+// runs, one pass over its pixels: 0.3 ms at 960 × 540 (the viewer's "legend" pass).
 #pragma once
 
 #include <functional>
