@@ -56,6 +56,7 @@ lucerna_test(scene_export_test SOURCES scene_export_test.cpp LIBS lucerna_render
 lucerna_test(examples_test SOURCES examples_test.cpp LIBS lucerna_render)
 target_compile_definitions(examples_test PRIVATE
   LUCERNA_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+lucerna_test(legend_test SOURCES legend_test.cpp LIBS lucerna_render)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.
@@ -84,7 +85,7 @@ add_test(NAME memory_budget_cli_test COMMAND ${CMAKE_COMMAND}
 # under SDL's dummy driver and under xvfb-run (xvfb, installed by tools/install-deps).
 if(LUCERNA_HAVE_VIEWER)
   lucerna_test(viewer_test SOURCES viewer_test.cpp LIBS lucerna_viewer)
-  target_link_libraries(viewer_test PRIVATE SDL2::SDL2)
+  target_link_libraries(viewer_test PRIVATE SDL2::SDL2 nlohmann_json::nlohmann_json)
   add_dependencies(viewer_test lucerna)
   target_compile_definitions(viewer_test PRIVATE LUCERNA_CLI="$<TARGET_FILE:lucerna>")
   find_program(XVFB_RUN xvfb-run)

@@ -35,6 +35,7 @@ RenderSettings settingsFor(PipelineKind pipeline, int w = 320, int h = 180,
     s.view = view;
     s.pipeline = pipeline;
     s.encoding = Encoding::Linear;
+    s.legend = false;  // the heat map's counts alone, no colour key over them
     return s;
 }
 
@@ -467,6 +468,22 @@ TEST(LightHeatmap, CountsTheLightsOfEachTileAndCluster) {
         EXPECT_LT(floor5, 320 * 40) << toString(kind);
         EXPECT_EQ(f.image.at(160, 10).xyz(), Vec3f(0.0f)) << toString(kind);
         EXPECT_EQ(f.image.at(5, 175).xyz(), four) << toString(kind);
+    }
+}
+
+// The heat map's only pass is its depth pre-pass: its triangle counts are the frame's, the
+// same as the lit view's (an opaque scene), and its fragments those that passed the depth test.
+TEST(LightHeatmap, CountsTheTrianglesOfTheLitView) {
+    Renderer r(2);
+    const Scene s = makeBuiltinScene("demo");
+    for (PipelineKind kind : kTiled) {
+        const Frame lit = r.render(s, settingsFor(kind, 320, 180));
+        const Frame heat = r.render(s, settingsFor(kind, 320, 180, DebugView::LightHeatmap));
+        EXPECT_GT(heat.stats.trianglesIn, 0u) << toString(kind);
+        EXPECT_GT(heat.stats.trianglesRasterized, 0u) << toString(kind);
+        EXPECT_GT(heat.stats.fragments, 0u) << toString(kind);
+        EXPECT_EQ(heat.stats.trianglesIn, lit.stats.trianglesIn) << toString(kind);
+        EXPECT_EQ(heat.stats.trianglesRasterized, lit.stats.trianglesRasterized) << toString(kind);
     }
 }
 
