@@ -59,6 +59,7 @@ LoadedScene demo() {
     d.settings.width = kWidth;
     d.settings.height = kHeight;
     d.settings.threads = 2;
+    d.settings.legend = false;  // the views' values alone
     return d;
 }
 
@@ -153,6 +154,7 @@ TEST(TeachingOverdraw, CountsWhatThePipelineShades) {
         s.forward.depthPrepass = prepass;
         s.forward.sortFrontToBack = frontToBack;
         s.rasterizeTwice = true;  // the pre-pass's second pass as a GPU draws it (depth Equal)
+        s.legend = false;
         return s;
     };
     auto fragments = [&](RenderSettings s, DebugView view) {

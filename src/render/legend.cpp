@@ -44,9 +44,10 @@ void cellBar(Legend& l, int cells, const Palette& palette, std::initializer_list
             {(i + 0.5) / cells, std::to_string(i) + (i == cells - 1 ? "+" : std::string())});
 }
 
-Legend overdrawLegend() {
+// Overdraw and depth complexity share the palette; the title says which count it is.
+Legend fragmentCountLegend(const char* title) {
     Legend l;
-    l.title = "fragments per pixel, before the depth test";
+    l.title = title;
     cellBar(l, 9, [](int n) { return overdrawColor(n); }, {0, 1, 2, 3, 4, 5, 6, 7, 8});
     return l;
 }
@@ -188,7 +189,9 @@ std::optional<Legend> legendFor(DebugView view, const RenderSettings& settings,
         case DebugView::LightHeatmap:
             return heatmapLegend(stats);
         case DebugView::Overdraw:
-            return overdrawLegend();
+            return fragmentCountLegend("fragments shaded per pixel");
+        case DebugView::DepthComplexity:
+            return fragmentCountLegend("fragments rasterized per pixel, hidden ones too");
         case DebugView::IzbSamples:
             return izbLegend();
         case DebugView::Penumbra:
