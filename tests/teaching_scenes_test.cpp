@@ -214,3 +214,20 @@ TEST(TeachingOverdraw, DepthComplexityCountsHiddenFragmentsToo) {
     s.forward.sortFrontToBack = true;
     EXPECT_GT(all, renderer.render(scene, s).stats.fragments);
 }
+
+// The shadow-error view judges a technique only where the light reaches: the demo's spot light
+// has a shadow map over its cone alone, and outside the cone (the sphere, the cylinder, the
+// torus) rays find occluders that do not matter. Almost no false light is left (the box's
+// edges, a few pixels at 256 texels).
+TEST(TeachingShadowError, IgnoresWhereTheLightDoesNotReach) {
+    LoadedScene d = demo();
+    RenderSettings s = d.settings;
+    s.view = DebugView::ShadowError;
+    s.shadowOptions.debugLight = lightIndex(d.scene, "spot");
+    s.shadowOptions.mapSize = 256;
+    Renderer renderer(2);
+    const Image error = renderer.render(d.scene, s).image;
+    int falseLight = 0;
+    for (const Vec4f& p : error.pixels()) falseLight += p.xyz() == kFalseLightColor;
+    EXPECT_LT(falseLight, kWidth * kHeight / 200) << falseLight << " pixels of false light";
+}

@@ -59,6 +59,21 @@ struct ShadowMaskProgram {
             v = v + provider->visibility(p, ng, samples[k], active, pixel);
         return v * (1.0f / float(n));
     }
+    // Lanes that some sample lights at all: inside its range and its cone (a spot light's, an
+    // area sample's emitting side). Outside them a shadow technique may answer anything (a
+    // spot's shadow map covers its cone only).
+    simd::MaskL reaches(const Vec3L& p) const {
+        simd::MaskL any(false);
+        for (const shading::PreparedLight& l : samples) {
+            if (l.kind == shading::PreparedLight::Kind::Directional) return !any;
+            const Vec3L L = shading::broadcast<FloatL>(l.position) - p;
+            const FloatL d2 = shading::dot(L, L);
+            const FloatL invD = simd::rsqrt(simd::max(d2, FloatL(1e-12f)));
+            any = any || (d2 < FloatL(l.range2) && shading::detail::spotFactor(l, L, invD) > 0.0f);
+        }
+        return any;
+    }
+
     void shade(const Fragments& f, ColorL& out) const {
         const ObjectVertices& data = view.data(f);
         const Vec3L p = view.attribute(f, data.positions);
@@ -83,7 +98,10 @@ struct ShadowMaskProgram {
         }
         const FloatL truth = average(reference, samples, p, ng, f.active, pixel);
         const simd::MaskL lit = v >= 0.5f, litTruth = truth >= 0.5f;
-        const simd::MaskL falseShadow = !lit && litTruth, falseLight = lit && !litTruth;
+        // Where no sample of the light reaches the point, its shadow cannot be wrong.
+        const simd::MaskL reached = reaches(p);
+        const simd::MaskL falseShadow = reached && !lit && litTruth;
+        const simd::MaskL falseLight = reached && lit && !litTruth;
         const auto channel = [&](float Vec3f::*ch) {
             const FloatL grey =
                 simd::select(lit, FloatL(kAgreeLitColor.*ch), FloatL(kAgreeShadowedColor.*ch));

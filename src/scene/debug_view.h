@@ -51,7 +51,8 @@ enum class DebugView {
     IzbSamples,
     // The selected technique's mask of one light against the ray-traced mask, per pixel: red
     // false shadow (technique dark, rays lit), green false light, grey agreement (lit light
-    // grey, shadowed dark grey), black background.
+    // grey, shadowed dark grey), black background. Where the light reaches nothing (outside a
+    // spot's cone or the range) the two agree by definition.
     ShadowError,
     // Umbra and penumbra of one light: the same visibility as shadow-mask, coloured — fully lit
     // light grey, umbra (visibility 0) dark blue, penumbra (0 < v < 1) red at the umbra's side
