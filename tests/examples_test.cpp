@@ -83,16 +83,20 @@ TEST_P(BuiltinExample, MatchesTheBuiltInScene) {
         const Image expected = renderer.render(builtin, s).image;
         const Image actual = renderer.render(exported.scene, s).image;
         ASSERT_EQ(expected.pixels().size(), actual.pixels().size());
+        // The files were written by one build; another (the sanitizer preset's -O1, another
+        // machine's instruction set) computes the built-in meshes' sines and normals with other
+        // roundings, a few ulps apart, and a handful of edge pixels change. So: at most 0.5 % of
+        // the pixels more than 1/255 apart. A stale file differs far more; that an export
+        // renders bit for bit what it was exported from is scene_export_test's check.
         size_t differing = 0;
         for (size_t i = 0; i < expected.pixels().size(); ++i) {
             const Vec4f p = expected.pixels()[i], q = actual.pixels()[i];
-            differing += std::bit_cast<uint32_t>(p.x) != std::bit_cast<uint32_t>(q.x) ||
-                         std::bit_cast<uint32_t>(p.y) != std::bit_cast<uint32_t>(q.y) ||
-                         std::bit_cast<uint32_t>(p.z) != std::bit_cast<uint32_t>(q.z);
+            differing += std::max({std::abs(p.x - q.x), std::abs(p.y - q.y), std::abs(p.z - q.z)}) >
+                         1.0f / 255.0f;
         }
-        EXPECT_EQ(differing, 0u) << "examples/builtin/" << name
-                                 << ".toml no longer renders what builtin:" << name
-                                 << " renders (shadows " << toString(shadows) << ")" << fix;
+        EXPECT_LE(differing, expected.pixels().size() / 200)
+            << "examples/builtin/" << name << ".toml no longer renders what builtin:" << name
+            << " renders (shadows " << toString(shadows) << ")" << fix;
     }
 }
 
