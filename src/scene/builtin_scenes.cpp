@@ -18,6 +18,7 @@
 #include "scene/builtin_scenes.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -64,6 +65,25 @@ Light makePointLight(std::string name, Vec3f position, Color3f color, float inte
     return l;
 }
 
+// An inverse-square spot light with glTF's smooth cone (full inside innerDeg, none beyond
+// outerDeg), windowed to exactly zero at `range` when it is finite.
+Light makeSmoothSpotLight(std::string name, Vec3f position, Vec3f direction, float innerDeg,
+                          float outerDeg, Color3f color, float intensity,
+                          float range = std::numeric_limits<float>::infinity()) {
+    Light l;
+    l.name = std::move(name);
+    l.shape = SpotLight{.position = position,
+                        .direction = normalize(direction),
+                        .cone = SpotLight::Cone::Smooth,
+                        .innerDeg = innerDeg,
+                        .outerDeg = outerDeg};
+    l.setColor(color);
+    l.intensity = intensity;
+    l.attenuation.model = Attenuation::Model::InverseSquare;
+    l.attenuation.range = range;
+    return l;
+}
+
 // ---------------------------------------------------------------------------------------------
 // A size × size texture of `cells` × `cells` squares alternating between colours a and b.
 Texture makeCheckerTexture(std::string name, int size, int cells, Color3f a, Color3f b) {
@@ -103,8 +123,9 @@ Texture makeTileTexture(std::string name, int size, int cells, int line, Color3f
 
 // demo: the lecture at a glance, 1280×720. A low sun (21° above the horizon) rakes the scene
 // and throws long shadows to the left; a spot light's cone lights a pool of floor with the box's
-// shadow in it; a rectangular area light over the back right gives the cylinder and the torus
-// soft shadows, a penumbra widening away from the contact; a warm point light fills the front.
+// shadow in it; a rectangular area light high behind the objects gives them soft shadows
+// towards the camera, a penumbra widening away from the contact; a warm point light fills the
+// front.
 // The floor is textured, the box tiled (box-mapped), the sphere, the torus (which glows) and
 // the cylinder shiny. Exponential-squared haze of the background's colour swallows the floor's
 // far edge. Its render defaults (builtinSceneSettings) turn shadow maps on.
@@ -155,18 +176,8 @@ Scene makeDemo() {
     // The key light: travelling left, towards the camera, 21° above the horizon.
     s.lights.push_back(
         makeDirectionalLight("sun", {-0.8f, -0.36f, 0.45f}, {1.0f, 0.93f, 0.82f}, 1.3f));
-    Light spot;
-    spot.name = "spot";
-    spot.shape = SpotLight{.position = {-3.4f, 4.5f, 0.4f},
-                           .direction = normalize(Vec3f{1.6f, -4.5f, 2.6f}),
-                           .cone = SpotLight::Cone::Smooth,
-                           .innerDeg = 17.0f,
-                           .outerDeg = 22.0f};
-    spot.setColor({0.75f, 0.85f, 1.0f});
-    spot.intensity = 22.0f;
-    spot.attenuation.model = Attenuation::Model::InverseSquare;
-    spot.attenuation.range = 15.0f;
-    s.lights.push_back(spot);
+    s.lights.push_back(makeSmoothSpotLight("spot", {-3.4f, 4.5f, 0.4f}, {1.6f, -4.5f, 2.6f}, 17.0f,
+                                           22.0f, {0.75f, 0.85f, 1.0f}, 22.0f, 15.0f));
     Light panel;
     panel.name = "panel";
     panel.shape = AreaLight{.shape = AreaLight::Shape::Rectangle,
@@ -511,17 +522,8 @@ Scene makeLowpoly() {
                     "sphere " + std::to_string(i));
     }
     s.lights.push_back(makeDirectionalLight("sun", {-0.3f, -1.0f, -0.5f}, Color3f{0.8f}, 0.8f));
-    Light spot;
-    spot.name = "spot";
-    spot.shape = SpotLight{.position = {0.0f, 3.5f, 2.6f},
-                           .direction = normalize(Vec3f{0.0f, -3.5f, -1.2f}),
-                           .cone = SpotLight::Cone::Smooth,
-                           .innerDeg = 12.0f,
-                           .outerDeg = 16.0f};
-    spot.setColor({1.0f, 0.9f, 0.7f});
-    spot.intensity = 10.0f;
-    spot.attenuation.model = Attenuation::Model::InverseSquare;
-    s.lights.push_back(spot);
+    s.lights.push_back(makeSmoothSpotLight("spot", {0.0f, 3.5f, 2.6f}, {0.0f, -3.5f, -1.2f}, 12.0f,
+                                           16.0f, {1.0f, 0.9f, 0.7f}, 10.0f));
     s.cameras.push_back(makeCamera({0, 1.8f, 4.5f}, {0, 0.4f, 0}, 45.0f, 0.1f, 30.0f));
     return s;
 }
