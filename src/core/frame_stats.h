@@ -37,6 +37,11 @@ struct FrameStats {
     // Memory the frame's buffers hold, by name (frame buffer, G-buffer, light lists), in bytes.
     std::vector<std::pair<std::string, size_t>> memory;
     int threads = 1;
+    // Ray-traced methods (--method whitted|distributed|path): samples per pixel in the image
+    // (more than this frame traced when it continued the last one), and the rays this frame
+    // traced by kind; all 0 for the raster method.
+    int64_t samplesPerPixel = 0;
+    int64_t primaryRays = 0, secondaryRays = 0, shadowRays = 0, pathVertices = 0;
 };
 
 // The time of pass `name` in `s` (ms); 0 when the frame has no such pass.

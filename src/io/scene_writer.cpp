@@ -186,6 +186,9 @@ private:
             else
                 out += fmt::format("height = {}\n", floatText(c.orthoHeight));
             out += fmt::format("near = {}\nfar = {}\n", floatText(c.zNear), floatText(c.zFar));
+            if (c.aperture != 0.0f) out += fmt::format("aperture = {}\n", floatText(c.aperture));
+            if (c.focusDistance != 0.0f)
+                out += fmt::format("focus_distance = {}\n", floatText(c.focusDistance));
         }
     }
 

@@ -52,6 +52,12 @@ inline nlohmann::ordered_json frameStatsJson(const FrameStats& s) {
     j["shadow_fallback_lanes"] = s.shadowFallbackLanes;
     j["memory_bytes"] = namedJson(s.memory);
     if (!s.lightListCell.empty()) j["light_lists"] = lightListsJson(s);
+    if (s.samplesPerPixel > 0)
+        j["rays"] = {{"samples_per_pixel", s.samplesPerPixel},
+                     {"primary", s.primaryRays},
+                     {"secondary", s.secondaryRays},
+                     {"shadow", s.shadowRays},
+                     {"path_vertices", s.pathVertices}};
     j["threads"] = s.threads;
     return j;
 }

@@ -142,6 +142,8 @@ private:
             c.orthoHeight = r.number("height", c.orthoHeight, kPositive);
         c.zNear = r.number("near", c.zNear, perspective ? kPositive : kAnyNumber);
         c.zFar = r.number("far", c.zFar);
+        c.aperture = r.number("aperture", c.aperture, kNonNegative);
+        c.focusDistance = r.number("focus_distance", c.focusDistance, kNonNegative);
         r.finish(perspective ? "for a perspective camera" : "for an orthographic camera");
         c.validate(r.where() + ": " + r.path());
         return c;

@@ -98,6 +98,31 @@ struct ShadingContext {
     }
 };
 
+// What the illumination model needs this frame (the shadow provider is set once the shadows
+// are built).
+inline ShadingContext shadingContext(const Scene& scene, const RenderSettings& settings,
+                                     const Camera& camera,
+                                     std::span<const shading::PreparedLight> lights,
+                                     const std::vector<shading::MipTexture>& textures) {
+    ShadingContext ctx;
+    ctx.lights = lights;
+    ctx.specular = settings.specular;
+    ctx.sceneAmbient = scene.ambient;
+    ctx.eye = camera.eye;
+    ctx.orthographic = camera.projection == Camera::Projection::Orthographic;
+    ctx.towardsViewer = normalize(camera.eye - camera.target);
+    ctx.fog = settings.fog.appliedTo(scene.fog);
+    ctx.vertexFog = settings.vertexFog;
+    ctx.clampBeforeFog = settings.clampBeforeFog;
+    ctx.viewFromWorld = camera.viewFromWorld();
+    ctx.view = settings.view;
+    ctx.terms = termsOf(settings.view);
+    ctx.textures = {&textures, settings.textureFilter};
+    ctx.frameWidth = settings.width;
+    ctx.frameHeight = settings.height;
+    return ctx;
+}
+
 // A surface point per lane with the object's material, for the kernel.
 inline shading::SurfaceT<FloatL> surface(const Material& m, const Vec3L& p, const Vec3L& n,
                                          const ShadingContext& ctx) {

@@ -132,7 +132,7 @@ void VertexStage::run(const ThreadPool& pool, const VertexStageInputs& in) {
         ObjectVertices& ov = vertices[i];
         // View-frustum culling per object: one wholly outside a plane of the view volume draws
         // nothing, so it skips the vertex stage and triangle set-up (the image is the same).
-        if (outsideViewVolume(in.clipFromWorld, ov.worldBounds)) {
+        if (in.cull && outsideViewVolume(in.clipFromWorld, ov.worldBounds)) {
             ++stats.objectsCulled;
             stats.trianglesCulled += mesh.triangleCount();
             continue;

@@ -56,6 +56,8 @@ struct VertexStageInputs {
     bool worldVertices = false;     // fill ObjectVertices::positions and normals
     bool blendTransparent = false;  // transparent materials go to the blended list (colour
                                     // views); false: every draw is opaque
+    bool cull = true;  // view-frustum culling per object; false: every object (ray tracing,
+                       // whose secondary rays see what the camera does not)
 };
 
 struct VertexStageStats {

@@ -241,6 +241,43 @@ Hit EmbreeScene::intersect(const Ray& r) const {
     return hit;
 }
 
+HitL EmbreeScene::intersect(const RayL& r, const simd::MaskL& active, bool coherent) const {
+    using simd::FloatL;
+    HitL out;
+    const simd::MaskL valid = active && (r.tfar >= r.tnear);
+    if (simd::none(valid)) return out;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    RTCRayHit16 rh;  // 64-byte aligned by its declaration
+    const auto put = [](const FloatL& v, float* o) { simd::storeUnaligned(v, o); };
+    put(r.origin.x, rh.ray.org_x), put(r.origin.y, rh.ray.org_y), put(r.origin.z, rh.ray.org_z);
+    put(r.direction.x, rh.ray.dir_x), put(r.direction.y, rh.ray.dir_y);
+    put(r.direction.z, rh.ray.dir_z);
+    put(r.tnear, rh.ray.tnear), put(r.tfar, rh.ray.tfar), put(FloatL(0.0f), rh.ray.time);
+    alignas(64) int validLanes[16];
+    const uint32_t bits = simd::bitsFromMask(valid);
+    for (int i = 0; i < 16; ++i) {
+        validLanes[i] = (bits >> i) & 1u ? -1 : 0;
+        rh.ray.mask[i] = ~0u, rh.ray.id[i] = unsigned(i), rh.ray.flags[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(validLanes, impl_->scene, &context, &rh);
+    impl_->check("tracing a packet of rays");
+    for (int i = 0; i < 16; ++i) {
+        if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+        out.t[i] = rh.ray.tfar[i];
+        out.u[i] = rh.hit.u[i];
+        out.v[i] = rh.hit.v[i];
+        out.object[i] = int(rh.hit.geomID[i]);
+        out.triangle[i] = int(rh.hit.primID[i]);
+    }
+    return out;
+}
+
 std::array<Vec3f, 3> EmbreeScene::triangle(int object, int tri) const {
     if (object < 0 || size_t(object) >= impl_->objects.size())
         fail("object {} out of range ({} objects)", object, impl_->objects.size());

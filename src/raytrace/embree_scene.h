@@ -64,6 +64,17 @@ struct Hit {
     bool valid() const { return object >= 0; }
 };
 
+// The closest hits of 16 rays, one per lane: object −1 where the ray hit nothing (or the lane
+// was inactive); t is +∞ there.
+struct HitL {
+    simd::FloatL t{std::numeric_limits<float>::infinity()};
+    simd::FloatL u{0.0f}, v{0.0f};
+    simd::IntL object{-1}, triangle{-1};
+    Hit lane(int i) const {
+        return object[i] < 0 ? Hit{} : Hit{t[i], object[i], triangle[i], u[i], v[i]};
+    }
+};
+
 struct EmbreeSceneOptions {
     // Embree's device configuration string ("verbose=1", "isa=avx2", ...); empty: defaults.
     // A string Embree rejects throws lucerna::Error.
@@ -94,6 +105,9 @@ public:
     simd::MaskL occluded(const RayL& rays, const simd::MaskL& active, bool coherent = true) const;
     // The closest hit with t in [tnear, tfar]; Hit::valid() is false for a miss.
     Hit intersect(const Ray& ray) const;
+    // 16 rays at once (rtcIntersect16); lanes outside `active` come back as misses. `coherent`
+    // as for occluded(); the hits are those of intersect() ray by ray.
+    HitL intersect(const RayL& rays, const simd::MaskL& active, bool coherent = true) const;
 
     // World-space vertices of a triangle (counter-clockwise seen from the front, as in the mesh;
     // an object whose transform mirrors keeps the mesh's order, and geometricNormal accounts

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <new>
@@ -10,6 +11,7 @@
 #include "core/memory_budget.h"
 #include "core/parallel.h"
 #include "core/timer.h"
+#include "global/global_renderer.h"
 #include "pipelines/pipelines.h"
 #include "pipelines/vertex_lighting.h"
 #include "raster/rasterizer.h"
@@ -64,31 +66,6 @@ const Camera& frameCamera(const Scene& scene, const RenderSettings& settings) {
     return scene.cameras[size_t(index)];
 }
 
-// What the illumination model needs this frame (the shadow provider is set once the shadows
-// are built).
-pipelines::ShadingContext shadingContext(const Scene& scene, const RenderSettings& settings,
-                                         const Camera& camera,
-                                         std::span<const shading::PreparedLight> lights,
-                                         const std::vector<shading::MipTexture>& textures) {
-    pipelines::ShadingContext ctx;
-    ctx.lights = lights;
-    ctx.specular = settings.specular;
-    ctx.sceneAmbient = scene.ambient;
-    ctx.eye = camera.eye;
-    ctx.orthographic = camera.projection == Camera::Projection::Orthographic;
-    ctx.towardsViewer = normalize(camera.eye - camera.target);
-    ctx.fog = settings.fog.appliedTo(scene.fog);
-    ctx.vertexFog = settings.vertexFog;
-    ctx.clampBeforeFog = settings.clampBeforeFog;
-    ctx.viewFromWorld = camera.viewFromWorld();
-    ctx.view = settings.view;
-    ctx.terms = pipelines::termsOf(settings.view);
-    ctx.textures = {&textures, settings.textureFilter};
-    ctx.frameWidth = settings.width;
-    ctx.frameHeight = settings.height;
-    return ctx;
-}
-
 }  // namespace
 
 struct Renderer::Impl {
@@ -100,6 +77,7 @@ struct Renderer::Impl {
     std::vector<TextureKey> textureKeys;
     pipelines::Pipelines pipelines;  // one of each, so their buffers live from frame to frame
     shadows::Shadows shadows;        // one of each technique, their data kept between frames
+    global::GlobalRenderer global;   // the ray-traced methods, their image kept for progression
 
     explicit Impl(int threads) : pool(threads) {}
 
@@ -177,8 +155,48 @@ void Renderer::render(const Scene& scene, const RenderSettings& settings, Frame&
     }
 }
 
-void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, Frame& frame) {
+// The ray-traced methods: the tracer's mean radiance, then exposure, tone curve and encoding.
+void Renderer::renderTraced(const Scene& scene, const RenderSettings& settings, Frame& frame) {
     Impl& r = *impl_;
+    Timer frameTimer;
+    frame.stats = {};
+    FrameStats& stats = frame.stats;
+    stats.threads = r.pool.threadCount();
+    stats.pixels = size_t(settings.width) * size_t(settings.height);
+    r.updateTextures(scene);
+    r.global.render(scene, settings, frameCamera(scene, settings), r.textures, r.pool,
+                    frame.accumulate, frame.radiance, stats);
+    Timer resolveTimer;
+    frame.encoding = settings.encoding;
+    if (frame.image.width() != settings.width || frame.image.height() != settings.height)
+        frame.image = Image(settings.width, settings.height);
+    if (frame.wantRgba8) frame.rgba8.resize(stats.pixels * 4);
+    const float exposure = shading::exposureScale(settings.exposure);
+    std::atomic<size_t> nonFinite{0};
+    r.pool.parallelFor(settings.height, 8, [&](int64_t y0, int64_t y1) {
+        size_t bad = 0;
+        for (int64_t y = y0; y < y1; ++y) {
+            for (int x = 0; x < settings.width; ++x) {
+                const Vec4f& in = frame.radiance.at(x, int(y));
+                Color3f c{in.x, in.y, in.z};
+                for (int k = 0; k < 3; ++k)
+                    if (!std::isfinite(c[k])) c[k] = 0, ++bad;
+                const Color3f t = shading::toneMap(settings.toneMap, c, exposure);
+                frame.image.at(x, int(y)) = {t.x, t.y, t.z, 1.0f};
+            }
+            if (frame.wantRgba8) encodeRgba8Row(frame, int(y), 0, settings.width);
+        }
+        nonFinite += bad;
+    });
+    stats.nonFiniteValues = nonFinite;
+    stats.passes.emplace_back("resolve", resolveTimer.elapsedMs());
+    stats.frameMs = frameTimer.elapsedMs();
+}
+
+void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, Frame& frame) {
+    if (settings.method != RenderMethod::Raster) return renderTraced(scene, settings, frame);
+    Impl& r = *impl_;
+    frame.radiance = Image();
     Timer frameTimer;
     frame.stats = {};
     FrameStats& stats = frame.stats;
@@ -194,7 +212,8 @@ void Renderer::renderFrame(const Scene& scene, const RenderSettings& settings, F
     if (view.lights)
         lights = shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples);
     if (view.textures) r.updateTextures(scene);
-    pipelines::ShadingContext ctx = shadingContext(scene, settings, camera, lights, r.textures);
+    pipelines::ShadingContext ctx =
+        pipelines::shadingContext(scene, settings, camera, lights, r.textures);
 
     // Vertex stage, shadows (which need the camera's view for the screen-space techniques),
     // then the lit vertices of Gouraud and flat shading (which need the shadows).

@@ -28,6 +28,14 @@ struct Frame {
     // viewer's texture).
     bool wantRgba8 = false;
     std::vector<uint8_t> rgba8;
+    // The ray-traced methods (RenderSettings::method other than Raster): the mean radiance of
+    // the samples per pixel, linear and unclamped, before exposure and tone curve (what an EXR
+    // of the reference should hold); empty for the raster method.
+    Image radiance;
+    // Set by the caller: the scene and settings are those of this frame's last render — the
+    // ray-traced methods add their samples to the image instead of starting over (progressive
+    // rendering). Ignored by the raster method.
+    bool accumulate = false;
 };
 
 class Renderer {
@@ -49,6 +57,7 @@ public:
 
 private:
     void renderFrame(const Scene& scene, const RenderSettings& settings, Frame& frame);
+    void renderTraced(const Scene& scene, const RenderSettings& settings, Frame& frame);
 
     struct Impl;
     std::unique_ptr<Impl> impl_;

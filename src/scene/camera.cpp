@@ -23,6 +23,12 @@ void Camera::validate(const std::string& context) const {
         fail("{}: camera '{}' has eye == target, expected distinct points", context, name);
     if (length(cross(normalize(forward), normalize(up))) < 1e-6f)
         fail("{}: camera '{}' up vector is zero or parallel to the view direction", context, name);
+    if (!(aperture >= 0) || !std::isfinite(aperture))
+        fail("{}: camera '{}' aperture must be >= 0 (the lens diameter; 0: a pinhole), got {}",
+             context, name, aperture);
+    if (!(focusDistance >= 0) || !std::isfinite(focusDistance))
+        fail("{}: camera '{}' focus_distance must be >= 0 (0: the distance to the target), got {}",
+             context, name, focusDistance);
     if (!(zFar > zNear) || !std::isfinite(zFar))
         fail("{}: camera '{}' far ({}) must be finite and greater than near ({})", context, name,
              zFar, zNear);

@@ -21,6 +21,13 @@ struct Camera {
     float orthoHeight = 2.0f;  // orthographic: full height of the view volume in world units
     float zNear = 0.1f;
     float zFar = 1000.0f;
+    // Thin lens (the ray-traced methods' depth of field; the rasterizer is a pinhole): the lens
+    // diameter in world units (0: a pinhole, everything sharp) and the distance along the view
+    // direction of the plane in focus (0: the distance from the eye to the target). A point at
+    // depth z is blurred to a circle of diameter aperture·|z − focus|/z on the focus plane.
+    float aperture = 0.0f;
+    float focusDistance = 0.0f;
+    float focusPlane() const { return focusDistance > 0 ? focusDistance : length(target - eye); }
 
     Mat4f viewFromWorld() const { return lookAt(eye, target, up); }
     Mat4f clipFromView(float aspect) const;
@@ -37,7 +44,7 @@ struct Camera {
     // the view direction) or bad planes (near <= 0 for perspective, far <= near, fov outside
     // (0, 180)), or a depth range a float depth buffer cannot hold: perspective far / near
     // above kMaxFarOverNear, or a projection term 2·far·near / (far − near) that is not a
-    // normal float.
+    // normal float; a negative or non-finite aperture or focus distance.
     void validate(const std::string& context) const;
 };
 

@@ -36,6 +36,9 @@ void RenderSettings::validate() const {
     visitSettings(*this,
                   [](const SettingSpec& spec, const auto& value) { checkRange(spec, value); });
     const DebugViewInfo& viewInfo = debugViewInfo(view);
+    if (method != RenderMethod::Raster && view != DebugView::Shaded)
+        fail("view {} is a raster view: use --method raster, or --view shaded with --method {}",
+             toString(view), toString(method));
     if (pipeline != PipelineKind::Forward && shading != ShadingMode::Phong && viewInfo.pipeline)
         fail(
             "pipeline {} shades per pixel: use shading phong (flat and Gouraud shading light "

@@ -136,6 +136,51 @@ constexpr EnumInfo<PipelineKind> enumInfo(PipelineKind) {
     return {"pipeline", kPipelineNames};
 }
 
+// How the frame is computed (CLI `--method`): the raster pipelines (`--pipeline` picks one), or
+// one of the ray-traced global methods of src/global — Whitted's recursive ray tracing (the
+// reflected and refracted rays added to the local model), Cook's distributed ray tracing (soft
+// shadows, glossy rays, depth of field, antialiasing by sampling) and Kajiya's path tracing
+// (the physically based reference).
+enum class RenderMethod { Raster, Whitted, Distributed, Path };
+inline constexpr EnumName<RenderMethod> kRenderMethodNames[] = {
+    {RenderMethod::Raster, "raster"},
+    {RenderMethod::Whitted, "whitted"},
+    {RenderMethod::Distributed, "distributed"},
+    {RenderMethod::Path, "path"}};
+constexpr EnumInfo<RenderMethod> enumInfo(RenderMethod) {
+    return {"render method", kRenderMethodNames};
+}
+
+// The ray-traced methods' pixel filter (src/global/pixel_sampler.h): each sample's offset from
+// the pixel centre is drawn with the filter's density, so a sample counts for its own pixel only.
+//   box       uniform over the pixel (radius 0.5)
+//   tent      the triangle filter of radius 1 pixel
+//   gaussian  exp(−x²/(2σ²)) with σ = 0.5 pixel, cut off at 1.5 pixels
+enum class PixelFilter { Box, Tent, Gaussian };
+inline constexpr EnumName<PixelFilter> kPixelFilterNames[] = {
+    {PixelFilter::Box, "box"}, {PixelFilter::Tent, "tent"}, {PixelFilter::Gaussian, "gaussian"}};
+constexpr EnumInfo<PixelFilter> enumInfo(PixelFilter) {
+    return {"pixel filter", kPixelFilterNames};
+}
+
+// Parameters of the ray-traced methods. Ranges: settings_schema.h.
+struct TraceOptions {
+    // Samples per pixel; unset: the method's own default (defaultSamples).
+    std::optional<int> spp;
+    int maxDepth = 6;      // Whitted, distributed: reflected/refracted generations; path: bounces
+    bool fresnel = false;  // Whitted, distributed: Schlick's reflectance on dielectrics
+    PixelFilter filter = PixelFilter::Box;
+    float cutoff = 1e-3f;  // a ray whose weight (max channel) falls below this is not traced
+    int seed = 0;          // with the pixel and the sample, seeds the sample sequence
+
+    // Whitted 1 (the pixel centre), distributed 16, path 64.
+    static int defaultSamples(RenderMethod m) {
+        return m == RenderMethod::Whitted ? 1 : m == RenderMethod::Distributed ? 16 : 64;
+    }
+    int samples(RenderMethod m) const { return spp ? *spp : defaultSamples(m); }
+    bool operator==(const TraceOptions&) const = default;
+};
+
 // The tone curve applied to the shaded view's linear colour after exposure
 // (src/shading/tonemap.h): saturate, Reinhard per channel, or Narkowicz's ACES fit.
 enum class ToneMap { Clamp, Reinhard, Aces };
@@ -196,6 +241,9 @@ struct RenderSettings {
 
     ShadowTechnique shadows = ShadowTechnique::None;
     ShadowOptions shadowOptions;
+
+    RenderMethod method = RenderMethod::Raster;
+    TraceOptions trace;
 
     PipelineKind pipeline = PipelineKind::Forward;
     // Pipelines with a depth pre-pass (Forward+, clustered, forward's depthPrepass): false, the

@@ -105,6 +105,60 @@ void visitSettings(Settings& s, Visit&& visit) {
                       .uiHi = 64},
           s.threads);
 
+    // How the frame is computed.
+    auto traced = [](R r) { return r.method != RenderMethod::Raster; };
+    visit(SettingSpec{.key = "method",
+                      .flag = "--method",
+                      .help = "the raster pipelines, or a ray-traced global method: Whitted's "
+                              "recursive rays, distributed ray tracing, the path-traced reference"},
+          s.method);
+    visit(SettingSpec{.key = "trace.spp",
+                      .flag = "--spp",
+                      .help = "ray-traced methods: samples per pixel (unset: whitted 1, "
+                              "distributed 16, path 64)",
+                      .range = {1, 1 << 20},
+                      .ui = false},
+          s.trace.spp);
+    visit(SettingSpec{.key = "trace.max_depth",
+                      .flag = "--max-depth",
+                      .help = "ray-traced methods: reflected and refracted generations (path: "
+                              "bounces) at most",
+                      .range = {0, 64},
+                      .uiLo = 0,
+                      .uiHi = 16,
+                      .applies = traced},
+          s.trace.maxDepth);
+    visit(SettingSpec{.key = "trace.fresnel",
+                      .flag = "--fresnel",
+                      .help = "whitted, distributed: Schlick's Fresnel reflectance on refracting "
+                              "surfaces (off: the material's reflectivity and opacity as they are)",
+                      .applies =
+                          [](R r) {
+                              return r.method == RenderMethod::Whitted ||
+                                     r.method == RenderMethod::Distributed;
+                          }},
+          s.trace.fresnel);
+    visit(SettingSpec{.key = "trace.filter",
+                      .flag = "--filter",
+                      .help = "ray-traced methods: the pixel filter the samples are drawn from",
+                      .applies = traced},
+          s.trace.filter);
+    visit(SettingSpec{.key = "trace.cutoff",
+                      .flag = "--ray-cutoff",
+                      .help = "whitted, distributed: rays whose weight falls below this are not "
+                              "traced",
+                      .range = {0, 1},
+                      .uiLo = 0,
+                      .uiHi = 0.1,
+                      .applies = traced},
+          s.trace.cutoff);
+    visit(SettingSpec{.key = "trace.seed",
+                      .flag = "--seed",
+                      .help = "ray-traced methods: seed of the sample sequences",
+                      .range = {0, kInt},
+                      .ui = false},
+          s.trace.seed);
+
     // How the frame is shaded.
     visit(SettingSpec{.key = "pipeline",
                       .flag = "--pipeline",

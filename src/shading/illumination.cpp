@@ -60,6 +60,63 @@ void setLambertCone(PreparedLight& p, Vec3f normal, bool twoSided) {
 
 }  // namespace
 
+AreaSurface areaSurface(const Light& light) {
+    const auto* ar = std::get_if<AreaLight>(&light.shape);
+    if (!ar) fail("light '{}' is not an area light", light.name);
+    AreaSurface a;
+    a.shape = ar->shape;
+    a.centre = ar->position;
+    a.normal = unitOrFail(ar->normal, light, "area normal");
+    // Orthonormal frame (u, v, normal); uAxis is made perpendicular to the normal.
+    Vec3f u = ar->uAxis - a.normal * dot(ar->uAxis, a.normal);
+    if (!(dot(u, u) > 1e-12f))
+        u = std::abs(a.normal.x) < 0.9f ? cross(a.normal, Vec3f{1, 0, 0})
+                                        : cross(a.normal, Vec3f{0, 1, 0});
+    a.u = normalize(u);
+    a.v = cross(a.normal, a.u);
+    a.halfWidth = ar->halfWidth;
+    a.halfHeight = ar->halfHeight;
+    a.radius = ar->radius;
+    a.twoSided = ar->twoSided;
+    return a;
+}
+
+float AreaSurface::area() const {
+    return shape == AreaLight::Shape::Rectangle ? 4.0f * halfWidth * halfHeight
+                                                : kPi * radius * radius;
+}
+
+Vec3f AreaSurface::point(Vec2f s) const {
+    if (shape == AreaLight::Shape::Rectangle)
+        return centre + u * ((2 * s.x - 1) * halfWidth) + v * ((2 * s.y - 1) * halfHeight);
+    const Vec2f disk = concentricDisk(s.x, s.y);
+    return centre + u * (disk.x * radius) + v * (disk.y * radius);
+}
+
+float AreaSurface::intersect(Vec3f origin, Vec3f direction, float tMax) const {
+    const float dn = dot(direction, normal);
+    if (!(std::abs(dn) > 1e-12f)) return -1.0f;
+    if (!twoSided && dn >= 0) return -1.0f;  // the back of a one-sided emitter
+    const float t = dot(centre - origin, normal) / dn;
+    if (!(t > 0 && t < tMax)) return -1.0f;
+    const Vec3f q = origin + direction * t - centre;
+    const float a = dot(q, u), b = dot(q, v);
+    const bool inside = shape == AreaLight::Shape::Rectangle
+                            ? std::abs(a) <= halfWidth && std::abs(b) <= halfHeight
+                            : a * a + b * b <= radius * radius;
+    return inside ? t : -1.0f;
+}
+
+PreparedLight prepareAreaSample(const Light& light, int source, Vec3f position, float scale) {
+    const auto* ar = std::get_if<AreaLight>(&light.shape);
+    if (!ar) fail("light '{}' is not an area light", light.name);
+    PreparedLight p = prepareCommon(light, source, scale);
+    p.position = position;
+    setLambertCone(p, unitOrFail(ar->normal, light, "area normal"), ar->twoSided);
+    p.path = PreparedLight::Path::General;
+    return p;
+}
+
 std::vector<PreparedLight> prepareLights(std::span<const Light> lights, int areaSamples) {
     std::vector<PreparedLight> out;
     out.reserve(lights.size());
@@ -103,28 +160,11 @@ std::vector<PreparedLight> prepareLights(std::span<const Light> lights, int area
         } else if (const auto* ar = std::get_if<AreaLight>(&light.shape)) {
             const int n = areaSamples > 0 ? areaSamples : ar->samples;
             if (n < 1) fail("light '{}': area light needs at least one sample", light.name);
-            const Vec3f normal = unitOrFail(ar->normal, light, "area normal");
-            // Orthonormal frame (u, v, normal); uAxis is made perpendicular to the normal.
-            Vec3f u = ar->uAxis - normal * dot(ar->uAxis, normal);
-            if (!(dot(u, u) > 1e-12f))
-                u = std::abs(normal.x) < 0.9f ? cross(normal, Vec3f{1, 0, 0})
-                                              : cross(normal, Vec3f{0, 1, 0});
-            u = normalize(u);
-            const Vec3f v = cross(normal, u);
+            const AreaSurface surface = areaSurface(light);
             for (int k = 0; k < n; ++k) {
                 const float su = (float(k) + 0.5f) / float(n), sv = radicalInverse2(uint32_t(k));
-                Vec3f offset;
-                if (ar->shape == AreaLight::Shape::Rectangle) {
-                    offset =
-                        u * ((2 * su - 1) * ar->halfWidth) + v * ((2 * sv - 1) * ar->halfHeight);
-                } else {
-                    const Vec2f disk = concentricDisk(su, sv);
-                    offset = u * (disk.x * ar->radius) + v * (disk.y * ar->radius);
-                }
-                PreparedLight p = prepareCommon(light, source, 1.0f / float(n));
-                p.position = ar->position + offset;
-                setLambertCone(p, normal, ar->twoSided);
-                out.push_back(p);
+                out.push_back(
+                    prepareAreaSample(light, source, surface.point({su, sv}), 1.0f / float(n)));
             }
         }
     }

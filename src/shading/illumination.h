@@ -197,6 +197,28 @@ inline constexpr float kMinConeWidth = 1e-3f;    // cosInner − cosOuter, as in
 // negative attenuation coefficients, a non-positive range or a sample count < 1.
 std::vector<PreparedLight> prepareLights(std::span<const Light> lights, int areaSamples = 0);
 
+// An area light's surface (rectangle or disk) in an orthonormal frame (u, v, normal): where
+// prepareLights puts its samples, and what the ray-traced methods sample and hit.
+struct AreaSurface {
+    AreaLight::Shape shape = AreaLight::Shape::Rectangle;
+    Vec3f centre{0, 0, 0}, u{1, 0, 0}, v{0, 0, 1}, normal{0, -1, 0};
+    float halfWidth = 0.5f, halfHeight = 0.5f, radius = 0.5f;
+    bool twoSided = false;
+
+    float area() const;
+    // The point of s ∈ [0, 1)²: the rectangle's (u, v) square, or the disk by Shirley–Chiu's
+    // concentric map; uniform in area for uniform s.
+    Vec3f point(Vec2f s) const;
+    // The t of origin + t·direction on the emitter (its emitting side, or either when two-sided)
+    // in (0, tMax), or −1.
+    float intersect(Vec3f origin, Vec3f direction, float tMax) const;
+};
+// Throws lucerna::Error for a light that is not an area light or has a zero normal.
+AreaSurface areaSurface(const Light& light);
+// One point of an area light as the kernel lights with it: the light's colours × intensity ×
+// scale at `position`, emitting like a Lambertian element about the light's normal.
+PreparedLight prepareAreaSample(const Light& light, int source, Vec3f position, float scale);
+
 // ---------------------------------------------------------------------------------------------
 // The scalar reference (test oracle): the textbook formula with std::pow, one light at a time.
 struct SurfacePoint {

@@ -10,6 +10,8 @@
 // 25 M rays per CPU-second on the atrium (docs/techniques/raytraced-shadows.md).
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <memory>
 
 #include "core/parallel.h"
@@ -31,10 +33,13 @@ public:
     bool perSource() const override { return false; }
 
     const raytrace::EmbreeScene* scene() const { return embree_.get(); }
+    // Shadow rays traced since build (the ray-traced methods' statistics).
+    int64_t raysTraced() const { return rays_.load(std::memory_order_relaxed); }
     size_t memoryBytes() const;
 
 private:
     std::unique_ptr<raytrace::EmbreeScene> embree_;
+    mutable std::atomic<int64_t> rays_{0};
 };
 
 }  // namespace lucerna::shadows

@@ -1,0 +1,120 @@
+// The sample points of the ray-traced methods: an Owen-scrambled Sobol sequence per pixel, in
+// pairs of dimensions, each pair decorrelated from the others by its own shuffle of the sample
+// index; and the pixel filters' sampling.
+//
+// Sources: I. M. Sobol', "On the distribution of points in a cube and the approximate
+// evaluation of integrals", 1967 (the first two dimensions: the van der Corput sequence and the
+// Pascal-matrix dimension, a (0, 2)-sequence in base 2); A. B. Owen, "Randomly permuted
+// (t,m,s)-nets and (t,s)-sequences", 1995 (nested uniform scrambling); B. Burley, "Practical
+// Hash-based Owen Scrambling", JCGT 9(4), 2020 (the hash-based scramble and the shuffled index
+// per dimension pair, "padding"); S. Laine, T. Karras, "Stratified Sampling for Stochastic
+// Transparency", EGSR 2011 (the permutation hash).
+//
+// Determinism: point(pixel, sample, dimension) is a pure function of the three and the seed —
+// the same for any thread count, tile order or number of samples asked for, so a progressive
+// render that adds samples 16..31 to samples 0..15 gives the image a 32-sample render gives.
+// Every prefix of 4^k samples of a pair is stratified in each of the 4^k elementary intervals
+// of both dimensions (the (0, 2) property survives Owen scrambling).
+// Cost: ~30 integer operations per 2D point.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "math/vec.h"
+#include "scene/render_settings.h"
+
+namespace lucerna::global {
+
+inline uint32_t reverseBits(uint32_t x) {
+    x = (x << 16u) | (x >> 16u);
+    x = ((x & 0x00FF00FFu) << 8u) | ((x & 0xFF00FF00u) >> 8u);
+    x = ((x & 0x0F0F0F0Fu) << 4u) | ((x & 0xF0F0F0F0u) >> 4u);
+    x = ((x & 0x33333333u) << 2u) | ((x & 0xCCCCCCCCu) >> 2u);
+    x = ((x & 0x55555555u) << 1u) | ((x & 0xAAAAAAAAu) >> 1u);
+    return x;
+}
+
+// A 32-bit integer hash (Wellons' "lowbias32").
+inline uint32_t hash32(uint32_t x) {
+    x ^= x >> 16u;
+    x *= 0x7feb352du;
+    x ^= x >> 15u;
+    x *= 0x846ca68bu;
+    x ^= x >> 16u;
+    return x;
+}
+inline uint32_t hashCombine(uint32_t seed, uint32_t v) {
+    return seed ^ (hash32(v) + 0x9e3779b9u + (seed << 6u) + (seed >> 2u));
+}
+
+// Nested uniform scramble of a 32-bit fraction (bit 31 the first binary digit): Burley's
+// Laine–Karras permutation on the reversed bits, so each digit is flipped by a hash of the
+// digits above it.
+inline uint32_t owenScramble(uint32_t x, uint32_t seed) {
+    x = reverseBits(x);
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return reverseBits(x);
+}
+
+// The first two Sobol dimensions of point `index`, as 32-bit fractions.
+inline uint32_t sobol0(uint32_t index) {
+    return reverseBits(index);
+}
+inline uint32_t sobol1(uint32_t index) {
+    uint32_t r = 0;
+    for (uint32_t v = 1u << 31u; index; index >>= 1u, v ^= v >> 1u)
+        if (index & 1u) r ^= v;
+    return r;
+}
+
+inline float toUnit(uint32_t bits) {  // [0, 1), 24 bits
+    return float(bits >> 8u) * (1.0f / 16777216.0f);
+}
+
+// The sample sequence of one pixel: point2(sample, pair) is the 2D point of dimension pair
+// `pair` (0: the pixel filter, 1: the lens, 2, 3, ...: what each method draws next).
+struct PixelSequence {
+    uint32_t seed = 0;
+
+    PixelSequence(uint32_t pixel, uint32_t globalSeed)
+        : seed(hashCombine(hash32(globalSeed + 0x51ed27u), pixel)) {}
+
+    Vec2f point2(uint32_t sample, uint32_t pair) const {
+        const uint32_t s = hashCombine(seed, pair);
+        const uint32_t i = owenScramble(sample, hash32(s));  // the pair's shuffle of the index
+        return {toUnit(owenScramble(sobol0(i), hash32(s ^ 0xa511e9b3u))),
+                toUnit(owenScramble(sobol1(i), hash32(s ^ 0x63d83595u)))};
+    }
+    float point1(uint32_t sample, uint32_t pair) const { return point2(sample, pair).x; }
+};
+
+// An offset from the pixel centre, in pixels, drawn with the filter's density from a uniform
+// point u ∈ [0, 1)² (filter importance sampling: every sample then weighs 1 and counts for its
+// own pixel only).
+inline float tentOffset(float u) {  // density 1 − |x| on [−1, 1]
+    return u < 0.5f ? std::sqrt(2.0f * u) - 1.0f : 1.0f - std::sqrt(2.0f - 2.0f * u);
+}
+inline Vec2f filterOffset(PixelFilter filter, Vec2f u) {
+    switch (filter) {
+        case PixelFilter::Box:
+            return {u.x - 0.5f, u.y - 0.5f};
+        case PixelFilter::Tent:
+            return {tentOffset(u.x), tentOffset(u.y)};
+        case PixelFilter::Gaussian: {
+            // Radially: r from the Gaussian's CDF truncated at 3σ = 1.5 pixels.
+            constexpr float kSigma = 0.5f, kRadius = 1.5f;
+            const float tail = 1.0f - std::exp(-kRadius * kRadius / (2 * kSigma * kSigma));
+            const float r = kSigma * std::sqrt(-2.0f * std::log(1.0f - u.x * tail));
+            const float phi = 2.0f * kPi * u.y;
+            return {r * std::cos(phi), r * std::sin(phi)};
+        }
+    }
+    return {0, 0};
+}
+
+}  // namespace lucerna::global
