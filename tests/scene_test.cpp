@@ -433,8 +433,8 @@ float viewDepth(const Camera& camera, Vec3f p) {
 
 TEST(BuiltinScenes, NamesAndUnknownName) {
     const std::vector<std::string> names = builtinSceneNames();
-    const std::set<std::string> expected{"demo", "atrium",  "triangles-1m",
-                                         "cube", "spheres", "lowpoly"};
+    const std::set<std::string> expected{"demo",    "atrium",  "triangles-1m", "cube",
+                                         "spheres", "lowpoly", "cornell",      "glass"};
     EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), expected);
     try {
         makeBuiltinScene("cornell-box");
@@ -465,10 +465,12 @@ TEST(BuiltinScenes, EachValidatesAndFitsItsCamera) {
         EXPECT_GT(farthest, 0.25f * cam.zFar) << "far plane much farther than the scene";
         EXPECT_LE(cam.zFar / cam.zNear, 1000.0f);
         // Open geometry only is double-sided: every mesh drawn with a single-sided material
-        // is closed, except the floors and walls seen from inside only (grids).
+        // is closed, except the floors and walls seen from inside only (grids, and the
+        // Cornell box's published wall quads).
         for (const Object& o : s.objects) {
             const Mesh& m = s.meshes[size_t(o.mesh)];
-            const bool open = m.name == "grid" || m.name == "plane" || m.name == "sheets";
+            const bool open =
+                m.name == "grid" || m.name == "plane" || m.name == "sheets" || m.name == "wall";
             if (s.materials[size_t(o.material)].doubleSided) {
                 EXPECT_TRUE(open) << o.name << " is closed but double-sided";
             } else if (!open) {
@@ -522,12 +524,20 @@ TEST(BuiltinScenes, DemoHasTheShowcaseIngredients) {
     EXPECT_EQ(smoothSpots, 1);
     EXPECT_EQ(areas, 1);
     EXPECT_EQ(points, 1);
-    // Its render defaults: shadow maps (builtinSceneSettings); the other scenes: none.
+    // Its render defaults: shadow maps (builtinSceneSettings); the area-lit cornell and glass:
+    // ray-traced shadows; the other scenes: none.
     EXPECT_EQ(builtinSceneSettings("demo").shadows, ShadowTechnique::Map);
-    for (const std::string& name : builtinSceneNames())
-        if (name != "demo") EXPECT_EQ(builtinSceneSettings(name).shadows, ShadowTechnique::None);
-    // Six objects, each its own material, of distinct shininess; exactly one emissive.
-    ASSERT_EQ(s.objects.size(), 6u);
+    for (const std::string& name : builtinSceneNames()) {
+        const bool rayTraced = name == "cornell" || name == "glass";
+        if (name == "demo") continue;
+        EXPECT_EQ(builtinSceneSettings(name).shadows,
+                  rayTraced ? ShadowTechnique::RayTraced : ShadowTechnique::None)
+            << name;
+    }
+    // Seven objects (the six of the lecture and a mirror sphere), each its own material, of
+    // distinct shininess; exactly one emissive, at least one that the ray-traced methods
+    // reflect or refract through.
+    ASSERT_EQ(s.objects.size(), 7u);
     std::set<int> materials;
     std::set<float> shininess;
     int emissive = 0;
@@ -536,8 +546,11 @@ TEST(BuiltinScenes, DemoHasTheShowcaseIngredients) {
         shininess.insert(m.shininess);
         emissive += maxComponent(m.emission) > 0;
     }
-    EXPECT_EQ(materials.size(), 6u);
+    EXPECT_EQ(materials.size(), 7u);
     EXPECT_EQ(shininess.size(), s.materials.size());
+    EXPECT_TRUE(std::any_of(s.materials.begin(), s.materials.end(), [](const Material& m) {
+        return m.reflectivity > 0 || m.opacity < 1;
+    })) << "the demo has nothing for ray tracing to reflect or refract";
     EXPECT_EQ(emissive, 1);
     // The camera shows every object but the floor whole at 16:9, in front of the near plane.
     const Camera& cam = s.cameras[0];
@@ -552,6 +565,98 @@ TEST(BuiltinScenes, DemoHasTheShowcaseIngredients) {
             EXPECT_LE(std::abs(clip.y / clip.w), 1.0f) << o.name << " leaves the frame";
         }
     }
+}
+
+// The Cornell box's published numbers (Cornell Program of Computer Graphics, "Cornell Box
+// Data"), in metres: the room 556 × 548.8 × 559.2 mm, the light 130 × 105 mm under the
+// ceiling opening (x 213..343, z 227..332), the camera at (278, 273, −800) mm looking along +z
+// with a vertical fov of 2·atan(12.5 / 35).
+TEST(BuiltinScenes, CornellBoxHasItsPublishedDimensions) {
+    const Scene s = makeBuiltinScene("cornell");
+    const Bounds3f b = s.bounds();
+    EXPECT_NEAR(b.lo.x, 0.0f, 1e-6f);
+    EXPECT_NEAR(b.hi.x, 0.556f, 1e-6f);
+    EXPECT_NEAR(b.lo.y, 0.0f, 1e-6f);
+    EXPECT_NEAR(b.hi.y, 0.5488f, 1e-6f);
+    EXPECT_NEAR(b.lo.z, 0.0f, 1e-6f);
+    EXPECT_NEAR(b.hi.z, 0.5592f, 1e-6f);
+    // The measured irregular corners: the floor's far corner on the red side at x = 549.6 mm,
+    // the red wall's foot at the front at x = 552.8 mm.
+    auto hasVertex = [&](Vec3f p) {
+        for (const Mesh& m : s.meshes)
+            for (const Vec3f& q : m.positions)
+                if (length(q - p) < 1e-6f) return true;
+        return false;
+    };
+    EXPECT_TRUE(hasVertex({0.5496f, 0.0f, 0.5592f}));
+    EXPECT_TRUE(hasVertex({0.5528f, 0.0f, 0.0f}));
+    EXPECT_TRUE(hasVertex({0.423f, 0.33f, 0.247f}));  // the tall block's top
+    EXPECT_TRUE(hasVertex({0.13f, 0.165f, 0.065f}));  // the short block's top
+    ASSERT_EQ(s.lights.size(), 1u);
+    const Light& l = s.lights[0];
+    const auto* area = std::get_if<AreaLight>(&l.shape);
+    ASSERT_NE(area, nullptr);
+    EXPECT_EQ(area->shape, AreaLight::Shape::Rectangle);
+    EXPECT_NEAR(2 * area->halfWidth, 0.130f, 1e-6f);
+    EXPECT_NEAR(2 * area->halfHeight, 0.105f, 1e-6f);
+    EXPECT_NEAR(length(normalize(area->uAxis) - Vec3f{1, 0, 0}), 0.0f, 1e-6f);  // 130 along x
+    EXPECT_NEAR(area->position.x, 0.278f, 1e-6f);
+    EXPECT_NEAR(area->position.z, 0.2795f, 1e-6f);
+    // Inside the room, within 2 mm under the ceiling, facing down.
+    EXPECT_LT(area->position.y, 0.5488f);
+    EXPECT_GT(area->position.y, 0.5468f);
+    EXPECT_NEAR(dot(normalize(area->normal), Vec3f{0, -1, 0}), 1.0f, 1e-6f);
+    EXPECT_GE(area->samples, 32);
+    EXPECT_EQ(l.attenuation.model, Attenuation::Model::InverseSquare);
+    EXPECT_GT(l.intensity, 0.0f);
+    // Diffuse only, with the published colours' usual RGB reduction.
+    for (const Material& m : s.materials) EXPECT_EQ(maxComponent(m.specular), 0.0f) << m.name;
+    const Camera& cam = s.cameras[0];
+    EXPECT_NEAR(length(cam.eye - Vec3f{0.278f, 0.273f, -0.8f}), 0.0f, 1e-6f);
+    EXPECT_NEAR(dot(normalize(cam.target - cam.eye), Vec3f{0, 0, 1}), 1.0f, 1e-6f);
+    EXPECT_NEAR(cam.fovYDeg, 2 * std::atan(12.5 / 35.0) * 180 / kPiD, 1e-3);
+    const RenderSettings r = builtinSceneSettings("cornell");
+    EXPECT_EQ(r.width, 512);
+    EXPECT_EQ(r.height, 512);
+}
+
+// builtin:glass has what reflection and refraction need: glass (ior 1.5, mostly transparent),
+// a mirror, a textured floor for refraction to displace, an area light over the glass sphere.
+TEST(BuiltinScenes, GlassHasAMirrorGlassAndATexturedFloor) {
+    const Scene s = makeBuiltinScene("glass");
+    int glass = 0, mirrors = 0;
+    for (const Material& m : s.materials) {
+        glass += m.ior == 1.5f && m.opacity < 1;
+        mirrors += m.reflectivity >= 0.8f;
+    }
+    EXPECT_GE(glass, 1);
+    EXPECT_GE(mirrors, 1);
+    const Object* floor = nullptr;
+    const Object* glassSphere = nullptr;
+    for (const Object& o : s.objects) {
+        if (o.name == "floor") floor = &o;
+        if (o.name == "glass sphere") glassSphere = &o;
+    }
+    ASSERT_NE(floor, nullptr);
+    EXPECT_TRUE(s.materials[size_t(floor->material)].diffuseMap.present());
+    ASSERT_NE(glassSphere, nullptr);
+    const Material& g = s.materials[size_t(glassSphere->material)];
+    EXPECT_EQ(g.ior, 1.5f);
+    EXPECT_LT(g.opacity, 1.0f);
+    // The caustic: the glass sphere right under the area light, which faces down.
+    const Bounds3f sb =
+        transformBounds(glassSphere->worldFromObject, s.meshes[size_t(glassSphere->mesh)].bounds());
+    const AreaLight* area = nullptr;
+    for (const Light& l : s.lights)
+        if (const auto* a = std::get_if<AreaLight>(&l.shape)) area = a;
+    ASSERT_NE(area, nullptr);
+    const Vec3f c = (sb.lo + sb.hi) * 0.5f;
+    EXPECT_NEAR(area->position.x, c.x, 0.05f);
+    EXPECT_NEAR(area->position.z, c.z, 0.05f);
+    EXPECT_GT(area->position.y, sb.hi.y);
+    EXPECT_LT(area->normal.y, 0.0f);
+    EXPECT_LT(sb.lo.y, 0.01f);  // resting on the floor
+    EXPECT_EQ(builtinSceneSettings("glass").shadows, ShadowTechnique::RayTraced);
 }
 
 TEST(BuiltinScenes, AtriumIsAHall) {

@@ -1,22 +1,29 @@
 // Built-in scenes (builtin_scenes.h), so a fresh machine renders without any asset and the
 // benchmarks have fixed, documented workloads. Conventions: right-handed, y up, units are
 // metres; every camera's near and far planes are sized to its scene and frame it at 16:9
-// (1280×720); materials use the Phong parameters with ambient = diffuse; only open geometry
-// that is seen from both sides (the banners) is double-sided. Fog is off except in the demo.
-// Textures are procedural (generated here in linear RGB), so no asset is needed.
+// (1280×720), but the Cornell box's (the published square camera, 512×512); materials use the Phong
+// parameters with ambient = diffuse; only open geometry that is seen from both sides (the banners)
+// is double-sided. Fog is off except in the demo. Textures are procedural (generated here in linear
+// RGB), so no asset is needed.
 //
-//   demo          9,260 triangles: floor (checker texture, UV), sphere, box (tile texture,
-//                 box mapping), torus (emissive), cone, cylinder; a directional light, two
-//                 coloured point lights, a smooth spot light, a faint exponential-squared fog
+//   demo          13,228 triangles: floor (checker texture, UV), sphere, box (tile texture,
+//                 box mapping), torus (emissive), cone, cylinder, a chrome mirror sphere; a
+//                 directional light, a point light, a smooth spot light, a rectangular area
+//                 light, a faint exponential-squared fog
 //   atrium        205,704 triangles: a 60 × 24 × 16 m Sponza-like hall, two storeys of columns
 //                 and arcades, a gallery, balustrades, banners, spheres; 8 point lights. The
 //                 many-light benchmark (DESIGN §7) adds lights inside atriumLightBounds()
 //   triangles-1m  1,000,000 triangles in one mesh: 16 wavy sheets that each fill the view,
 //                 so each pixel is covered 16 times by triangles of about 15 pixels
+//   cornell       the Cornell box from its published data (room, two blocks, camera), its
+//                 light as a rectangular area light; diffuse only, 34 triangles
+//   glass         reflection and refraction: a mirror sphere, a glass sphere over a caustic,
+//                 a glass slab on a checker floor under a rectangular area light
 //   cube          a unit box, a camera, one directional light (tests)
 //   spheres       three spheres on a plane, two lights (tests)
 #include "scene/builtin_scenes.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -127,8 +134,10 @@ Texture makeTileTexture(std::string name, int size, int cells, int line, Color3f
 // towards the camera, a penumbra widening away from the contact; a warm point light fills the
 // front.
 // The floor is textured, the box tiled (box-mapped), the sphere, the torus (which glows) and
-// the cylinder shiny. Exponential-squared haze of the background's colour swallows the floor's
-// far edge. Its render defaults (builtinSceneSettings) turn shadow maps on.
+// the cylinder shiny; a chrome sphere in the front right is a mirror for the ray-traced methods
+// (in the raster image a dark sphere with a sharp highlight). Exponential-squared haze of the
+// background's colour swallows the floor's far edge. Its render defaults (builtinSceneSettings)
+// turn shadow maps on.
 Scene makeDemo() {
     Scene s;
     s.name = "demo";
@@ -158,6 +167,11 @@ Scene makeDemo() {
         s.addMaterial(makePhongMaterial("green satin", {0.15f, 0.55f, 0.2f}, Color3f{0.3f}, 24.0f));
     const int ivoryMat =
         s.addMaterial(makePhongMaterial("ivory", {0.85f, 0.8f, 0.7f}, Color3f{0.8f}, 256.0f));
+    // A mirror for the ray-traced methods: dark local terms and a tight highlight, which is all
+    // the raster path shows of it (it ignores reflectivity).
+    Material chrome = makePhongMaterial("chrome", Color3f{0.04f}, Color3f{0.9f}, 512.0f);
+    chrome.reflectivity = 0.85f;
+    const int chromeMat = s.addMaterial(chrome);
 
     s.addObject(s.addMesh(makePlane(30.0f, 40)), floorMat, Mat4f::identity(), "floor");
     s.addObject(s.addMesh(makeSphere(0.75f, 64, 32)), redMat, translate({0, 0.75f, 0}), "sphere");
@@ -172,6 +186,8 @@ Scene makeDemo() {
                 "cone");
     s.addObject(s.addMesh(makeCylinder(0.4f, 1.6f, 64)), ivoryMat, translate({0.1f, 0.8f, -2.6f}),
                 "cylinder");
+    s.addObject(s.addMesh(makeSphere(0.45f, 64, 32)), chromeMat, translate({2.35f, 0.45f, 1.1f}),
+                "mirror sphere");
 
     // The key light: travelling left, towards the camera, 21° above the horizon.
     s.lights.push_back(
@@ -528,6 +544,224 @@ Scene makeLowpoly() {
     return s;
 }
 
+// ---------------------------------------------------------------------------------------------
+// cornell: the Cornell box as the Cornell Program of Computer Graphics publishes it ("Cornell
+// Box Data", www.graphics.cornell.edu/online/box/data.html), in millimetres there and in metres
+// here (every published number / 1000). The room is 556 × 548.8 × 559.2 mm with the measured,
+// slightly irregular corners (the floor's far right corner at x = 549.6, the red wall leaning
+// from x = 552.8 at the floor to 556 at the ceiling); the open side faces the camera at z = 0.
+// The published quads are kept vertex for vertex and split into two triangles each; the two
+// blocks get a bottom face on the floor (the data has none), so that they are closed solids.
+// Colours: the measured reflectance spectra reduced to linear RGB as in B. Bitterli's
+// "Rendering Resources" (2016) cornell-box scene: white (0.725, 0.71, 0.68), red (0.63, 0.065,
+// 0.05), green (0.14, 0.45, 0.091); no specular term. Seen from the camera, red is on the left
+// (x ≈ 556) and green on the right (x = 0).
+constexpr float kCornellMm = 0.001f;  // published millimetres to metres
+
+Vec3f cornellPoint(float x, float y, float z) {
+    return Vec3f{x, y, z} * kCornellMm;
+}
+
+// Appends the published quad a-b-c-d as the triangles (a, b, c), (a, c, d), each with its own
+// flat normal (the measured walls are not quite planar), wound so that the quad faces
+// `towards` (a point on its front side: the room's centre for the walls). The quad's
+// orientation is decided once from its Newell normal, so both triangles agree.
+void addCornellQuad(Mesh& m, Vec3f a, Vec3f b, Vec3f c, Vec3f d, Vec3f towards) {
+    const Vec3f newell = cross(c - a, d - b);
+    if (dot(newell, towards - a) < 0) std::swap(b, d);
+    for (const auto& [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
+        const Vec3f n = normalize(cross(q - p, r - p));
+        const uint32_t i = addVertex(m, p, n, {0, 0});
+        addVertex(m, q, n, {1, 0});
+        addVertex(m, r, n, {1, 1});
+        addTriangle(m, i, i + 1, i + 2);
+    }
+}
+
+// A published block: its top quad (four corners at height `h`) and the four sides down to the
+// floor, plus the bottom, each facing away from the block's centre.
+Mesh makeCornellBlock(std::string name, const std::array<Vec3f, 4>& top) {
+    Mesh m;
+    m.name = std::move(name);
+    std::array<Vec3f, 4> bottom = top;
+    for (Vec3f& p : bottom) p.y = 0;
+    Vec3f centre{0, 0, 0};
+    for (int i = 0; i < 4; ++i) centre = centre + (top[i] + bottom[i]) * 0.125f;
+    auto away = [&](Vec3f a, Vec3f b, Vec3f c, Vec3f d) {
+        const Vec3f mid = (a + b + c + d) * 0.25f;
+        addCornellQuad(m, a, b, c, d, mid + (mid - centre));
+    };
+    away(top[0], top[1], top[2], top[3]);
+    away(bottom[0], bottom[1], bottom[2], bottom[3]);
+    for (int i = 0; i < 4; ++i) {
+        const int j = (i + 1) % 4;
+        away(bottom[i], top[i], top[j], bottom[j]);
+    }
+    return m;
+}
+
+// The light: a rectangular area light of the published opening's 130 × 105 mm (x 213..343,
+// z 227..332), centred under it 1 mm below the ceiling, facing down, inverse-square, 64 samples
+// for smooth penumbrae. Its colour is a warm (1, 0.78, 0.5) scaled to unit luminance (Rec. 709
+// weights), so `intensity` alone sets how bright it is. At 0.25 the raster render's direct
+// light puts the floor under the light at about 0.6 and the walls' brightest at about 0.7 (only
+// the short block's top, 0.38 m from the light, clips), leaving headroom for the indirect light
+// a path tracer adds.
+constexpr float kCornellLightIntensity = 0.25f;
+
+Scene makeCornell() {
+    Scene s;
+    s.name = "cornell";
+    s.ambient = Color3f{0.02f};
+    s.background = Color3f{0.0f};
+    const int white =
+        s.addMaterial(makePhongMaterial("white", {0.725f, 0.71f, 0.68f}, Color3f{0.0f}, 1.0f));
+    const int red =
+        s.addMaterial(makePhongMaterial("red", {0.63f, 0.065f, 0.05f}, Color3f{0.0f}, 1.0f));
+    const int green =
+        s.addMaterial(makePhongMaterial("green", {0.14f, 0.45f, 0.091f}, Color3f{0.0f}, 1.0f));
+
+    const Vec3f inside = cornellPoint(278.0f, 274.4f, 279.6f);
+    auto wall = [&](const char* name, int material, Vec3f a, Vec3f b, Vec3f c, Vec3f d) {
+        Mesh m;
+        m.name = "wall";  // open: seen from inside the room only
+        addCornellQuad(m, a, b, c, d, inside);
+        s.addObject(s.addMesh(std::move(m)), material, Mat4f::identity(), name);
+    };
+    const auto P = cornellPoint;
+    wall("floor", white, P(552.8f, 0.0f, 0.0f), P(0.0f, 0.0f, 0.0f), P(0.0f, 0.0f, 559.2f),
+         P(549.6f, 0.0f, 559.2f));
+    wall("ceiling", white, P(556.0f, 548.8f, 0.0f), P(556.0f, 548.8f, 559.2f),
+         P(0.0f, 548.8f, 559.2f), P(0.0f, 548.8f, 0.0f));
+    wall("back wall", white, P(549.6f, 0.0f, 559.2f), P(0.0f, 0.0f, 559.2f),
+         P(0.0f, 548.8f, 559.2f), P(556.0f, 548.8f, 559.2f));
+    wall("green wall", green, P(0.0f, 0.0f, 559.2f), P(0.0f, 0.0f, 0.0f), P(0.0f, 548.8f, 0.0f),
+         P(0.0f, 548.8f, 559.2f));
+    wall("red wall", red, P(552.8f, 0.0f, 0.0f), P(549.6f, 0.0f, 559.2f), P(556.0f, 548.8f, 559.2f),
+         P(556.0f, 548.8f, 0.0f));
+    s.addObject(s.addMesh(makeCornellBlock("short block",
+                                           {P(130.0f, 165.0f, 65.0f), P(82.0f, 165.0f, 225.0f),
+                                            P(240.0f, 165.0f, 272.0f), P(290.0f, 165.0f, 114.0f)})),
+                white, Mat4f::identity(), "short block");
+    s.addObject(s.addMesh(makeCornellBlock("tall block",
+                                           {P(423.0f, 330.0f, 247.0f), P(265.0f, 330.0f, 296.0f),
+                                            P(314.0f, 330.0f, 456.0f), P(472.0f, 330.0f, 406.0f)})),
+                white, Mat4f::identity(), "tall block");
+
+    Light light;
+    light.name = "ceiling light";
+    light.shape = AreaLight{.shape = AreaLight::Shape::Rectangle,
+                            .position = P(278.0f, 547.8f, 279.5f),
+                            .normal = {0, -1, 0},
+                            .uAxis = {1, 0, 0},
+                            .halfWidth = 0.5f * 130.0f * kCornellMm,
+                            .halfHeight = 0.5f * 105.0f * kCornellMm,
+                            .samples = 64};
+    const Color3f warm{1.0f, 0.78f, 0.5f};
+    light.setColor(warm * (1.0f / (0.2126f * warm.x + 0.7152f * warm.y + 0.0722f * warm.z)));
+    light.intensity = kCornellLightIntensity;
+    light.attenuation.model = Attenuation::Model::InverseSquare;
+    s.lights.push_back(light);
+
+    // The published camera: at (278, 273, −800) mm looking along +z, a 35 mm lens on a
+    // 25 × 25 mm film: vertical fov 2·atan(12.5 / 35) ≈ 39.31°, a square image.
+    const float fovY = 2.0f * std::atan(12.5f / 35.0f) * 180.0f / std::numbers::pi_v<float>;
+    s.cameras.push_back(
+        makeCamera(P(278.0f, 273.0f, -800.0f), P(278.0f, 273.0f, 0.0f), fovY, 0.05f, 2.0f));
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// glass: reflection and refraction for the ray-traced methods (16:9). On a checker floor of
+// 0.25 m squares (so a refracted view visibly displaces its lines) before a tiled back wall
+// and a plain terracotta side wall: a mirror sphere (reflectivity 0.9) on the left, a clear
+// glass sphere (ior 1.5, opacity 0.05) resting on the floor straight under a rectangular area
+// light, so that a path tracer focuses the light through it into a bright caustic in its
+// shadow, and a glass slab (a 0.9 × 0.7 × 0.08 m box, ior 1.5) standing on the right, turned
+// to the view, that shifts the checker lines behind it. A small diffuse orange cube behind the
+// glass sphere shows up in it upside down; a weak point light near the camera fills the front.
+// Nothing is emissive: the area light is the one emitter a path tracer can hit.
+Scene makeGlass() {
+    Scene s;
+    s.name = "glass";
+    s.ambient = Color3f{0.03f};
+    s.background = Color3f{0.0f};
+
+    s.textures.push_back(
+        makeCheckerTexture("glass-checker", 256, 4, {0.8f, 0.8f, 0.78f}, {0.12f, 0.12f, 0.14f}));
+    s.textures.push_back(
+        makeTileTexture("glass-tiles", 256, 4, 8, {0.35f, 0.55f, 0.8f}, {0.85f, 0.83f, 0.8f}));
+    Material floor = makePhongMaterial("checker floor", Color3f{1.0f}, Color3f{0.05f}, 16.0f);
+    floor.diffuseMap.texture = 0;
+    floor.diffuseMap.scale = {10.0f, 10.0f};  // 40 × 40 squares of 0.25 m over the 10 m floor
+    const int floorMat = s.addMaterial(floor);
+    Material tiles = makePhongMaterial("tiled wall", Color3f{1.0f}, Color3f{0.1f}, 32.0f);
+    tiles.diffuseMap.texture = 1;
+    tiles.diffuseMap.scale = {5.0f, 1.5f};  // tiles of 0.5 m over the 10 × 3 m wall
+    const int tileMat = s.addMaterial(tiles);
+    const int sideMat = s.addMaterial(
+        makePhongMaterial("terracotta wall", {0.7f, 0.32f, 0.2f}, Color3f{0.02f}, 4.0f));
+    const int orangeMat =
+        s.addMaterial(makePhongMaterial("orange", {0.9f, 0.45f, 0.08f}, Color3f{0.2f}, 24.0f));
+    Material mirror = makePhongMaterial("mirror", Color3f{0.03f}, Color3f{0.6f}, 400.0f);
+    mirror.reflectivity = 0.9f;
+    const int mirrorMat = s.addMaterial(mirror);
+    Material glass = makePhongMaterial("glass", Color3f{0.0f}, Color3f{0.8f}, 300.0f);
+    glass.opacity = 0.05f;
+    glass.ior = 1.5f;
+    glass.reflectivity = 0.05f;  // about Fresnel's 4 % at normal incidence
+    const int glassMat = s.addMaterial(glass);
+    Material slab = makePhongMaterial("glass slab", {0.02f, 0.04f, 0.03f}, Color3f{0.6f}, 200.0f);
+    slab.opacity = 0.1f;
+    slab.ior = 1.5f;
+    slab.reflectivity = 0.05f;
+    const int slabMat = s.addMaterial(slab);
+
+    s.addObject(s.addMesh(makePlane(10.0f, 20)), floorMat, Mat4f::identity(), "floor");
+    s.addObject(s.addMesh(makeGrid(10.0f, 3.0f, 20, 6)), tileMat,
+                translate({0, 1.5f, -2.5f}) * rotate(90, {1, 0, 0}), "back wall");
+    s.addObject(s.addMesh(makeGrid(3.0f, 8.0f, 6, 16)), sideMat,
+                translate({-3.5f, 1.5f, 1.5f}) * rotate(-90, {0, 0, 1}), "side wall");
+    const int sphere = s.addMesh(makeSphere(0.5f, 96, 48));
+    s.addObject(sphere, mirrorMat, translate({-1.35f, 0.5f, -0.6f}), "mirror sphere");
+    s.addObject(sphere, glassMat, translate({0.0f, 0.5f, 0.0f}), "glass sphere");
+    s.addObject(s.addMesh(makeBox({0.9f, 0.7f, 0.08f})), slabMat,
+                translate({1.45f, 0.35f, 0.35f}) * rotate(-35.0f, {0, 1, 0}), "glass slab");
+    s.addObject(s.addMesh(makeBox({0.4f, 0.4f, 0.4f})), orangeMat,
+                translate({0.15f, 0.2f, -1.3f}) * rotate(20.0f, {0, 1, 0}), "cube");
+
+    Light panel;
+    panel.name = "panel";
+    panel.shape = AreaLight{.shape = AreaLight::Shape::Rectangle,
+                            .position = {0.0f, 2.6f, 0.0f},
+                            .normal = {0, -1, 0},
+                            .uAxis = {1, 0, 0},
+                            .halfWidth = 0.4f,
+                            .halfHeight = 0.25f,
+                            .samples = 64};
+    panel.setColor({1.0f, 0.95f, 0.88f});
+    panel.intensity = 5.0f;
+    panel.attenuation.model = Attenuation::Model::InverseSquare;
+    s.lights.push_back(panel);
+    s.lights.push_back(
+        makePointLight("fill", {2.5f, 2.5f, 4.5f}, {0.8f, 0.85f, 1.0f}, 2.0f, 15.0f));
+
+    s.cameras.push_back(makeCamera({0.35f, 1.3f, 3.7f}, {0.0f, 0.5f, -0.4f}, 40.0f, 0.1f, 15.0f));
+    return s;
+}
+
+// Cornell and glass: soft shadows from their area lights, ray traced (exact); the Cornell box
+// at the published camera's square 512 × 512.
+void cornellSettings(RenderSettings& r) {
+    r.shadows = ShadowTechnique::RayTraced;
+    r.width = 512;
+    r.height = 512;
+}
+
+void glassSettings(RenderSettings& r) {
+    r.shadows = ShadowTechnique::RayTraced;
+}
+
 // The demo's render defaults: its image has shadows. Shadow maps, because they are what a
 // real-time renderer uses for every light type (a cube map for the point light, PCSS for the
 // area light's penumbra) and the frame stays well under a second; `--shadows raytraced` is the
@@ -545,9 +779,14 @@ struct BuiltinEntry {
 };
 
 const BuiltinEntry kBuiltins[] = {
-    {"demo", makeDemo, demoSettings},  {"atrium", makeAtrium},
-    {"triangles-1m", makeTriangles1m}, {"cube", makeCube},
-    {"spheres", makeSpheres},          {"lowpoly", makeLowpoly},
+    {"demo", makeDemo, demoSettings},
+    {"atrium", makeAtrium},
+    {"triangles-1m", makeTriangles1m},
+    {"cube", makeCube},
+    {"spheres", makeSpheres},
+    {"lowpoly", makeLowpoly},
+    {"cornell", makeCornell, cornellSettings},
+    {"glass", makeGlass, glassSettings},
 };
 
 const BuiltinEntry& builtinEntry(const std::string& name) {
