@@ -1,10 +1,10 @@
 // Built-in scenes (builtin_scenes.h), so a fresh machine renders without any asset and the
 // benchmarks have fixed, documented workloads. Conventions: right-handed, y up, units are
 // metres; every camera's near and far planes are sized to its scene and frame it at 16:9
-// (1280×720), but the Cornell box's (the published square camera, 512×512); materials use the Phong
-// parameters with ambient = diffuse; only open geometry that is seen from both sides (the banners)
-// is double-sided. Fog is off except in the demo. Textures are procedural (generated here in linear
-// RGB), so no asset is needed.
+// (1280×720), but the Cornell box's (the published square camera, 512×512); materials use
+// the Phong parameters with ambient = diffuse; only open geometry that is seen from both
+// sides (the banners) is double-sided. Fog is off except in the demo. Textures are
+// procedural (generated here in linear RGB), so no asset is needed.
 //
 //   demo          13,228 triangles: floor (checker texture, UV), sphere, box (tile texture,
 //                 box mapping), torus (emissive), cone, cylinder, a chrome mirror sphere; a
