@@ -678,7 +678,7 @@ Scene makeCornell() {
 // glass sphere (ior 1.5, opacity 0.05) resting on the floor straight under a rectangular area
 // light, so that a path tracer focuses the light through it into a bright caustic in its
 // shadow, and a glass slab (a 0.9 × 0.7 × 0.08 m box, ior 1.5) standing on the right, turned
-// to the view, that shifts the checker lines behind it. A small diffuse orange cube behind the
+// to the view, that shifts the checker lines behind it. A small orange cube behind the
 // glass sphere shows up in it upside down; a weak point light near the camera fills the front.
 // Nothing is emissive: the area light is the one emitter a path tracer can hit.
 Scene makeGlass() {
