@@ -57,6 +57,8 @@ lucerna_test(examples_test SOURCES examples_test.cpp LIBS lucerna_render)
 target_compile_definitions(examples_test PRIVATE
   LUCERNA_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 lucerna_test(legend_test SOURCES legend_test.cpp LIBS lucerna_render)
+# The ray-traced methods (src/global): Whitted, distributed.
+lucerna_test(whitted_test SOURCES whitted_test.cpp LIBS lucerna_render lucerna_global)
 
 # The OpenGL preset against real fixed-function OpenGL: Mesa's off-screen renderer
 # (libosmesa6-dev, installed by tools/install-deps and in CI). Skipped where it is missing.

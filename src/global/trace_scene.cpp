@@ -42,7 +42,10 @@ TraceScene::TraceScene(const Scene& scene, const RenderSettings& settings, const
     const float aspect = float(settings.width) / float(settings.height);
     // Every object's world vertices (no culling: secondary rays see what the camera does not).
     vertexStage_.run(pool, {scene, camera, camera.clipFromWorld(aspect), true, false, false});
-    shadows_.build(scene, settings.shadowOptions, pool);
+    // Whitted and distributed ray tracing let shadow rays through transmissive surfaces (they
+    // do not follow light through glass); the path tracer's glass blocks them, and its
+    // caustics come from the paths that find the light through it.
+    shadows_.build(scene, settings.shadowOptions, pool, settings.method == RenderMethod::Path);
     lights_ = shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples);
     ctx_ = pipelines::shadingContext(scene, settings, camera, lights_, textures);
     ctx_.shadows = &shadows_;

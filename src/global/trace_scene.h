@@ -16,6 +16,9 @@
 //   entering  the ray arrives on the side the unflipped interpolated normal points to — the
 //             side of the medium outside a closed refracting object (so the mesh's normals,
 //             not the winding, decide whether a ray enters or leaves glass).
+// Shadow rays: every object but those with opacity < 1 occludes in Whitted's and distributed
+// ray tracing (their light is not followed through glass: no caustics, and a fully transparent
+// object leaves the image as it is); every object in the path tracer.
 // Texture coordinates come with their screen derivatives from ray differentials (Igehy,
 // "Tracing Ray Differentials", SIGGRAPH 1999): each ray carries ∂origin/∂x, ∂origin/∂y,
 // ∂direction/∂x, ∂direction/∂y; at the hit the offsets are transferred to the triangle's plane

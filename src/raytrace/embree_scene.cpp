@@ -69,6 +69,7 @@ struct EmbreeScene::Impl {
         if (device) rtcReleaseDevice(device);
     }
 
+    static void passThrough(const RTCFilterFunctionNArguments* args);
     static void onError(void* user, RTCError code, const char* message) {
         auto* self = static_cast<Impl*>(user);
         const std::lock_guard lock(self->errorMutex);
@@ -96,6 +97,11 @@ struct EmbreeScene::Impl {
         fail("Embree: {} while {}", firstError, what);
     }
 };
+
+// The occlusion filter of objects shadow rays pass through: every hit rejected.
+void EmbreeScene::Impl::passThrough(const RTCFilterFunctionNArguments* args) {
+    for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
+}
 
 EmbreeScene::EmbreeScene(const Scene& scene, const ThreadPool& pool,
                          const EmbreeSceneOptions& options)
@@ -159,6 +165,10 @@ EmbreeScene::EmbreeScene(const Scene& scene, const ThreadPool& pool,
                                    out.positions.data(), 0, sizeof(Vec3f), mesh.positions.size());
         rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                    out.indices.data(), 0, 3 * sizeof(uint32_t), triangleCount);
+        if (!options.transparentOccludes && object.material >= 0 &&
+            size_t(object.material) < scene.materials.size() &&
+            scene.materials[size_t(object.material)].transparent())
+            rtcSetGeometryOccludedFilterFunction(geometry, &Impl::passThrough);
         rtcCommitGeometry(geometry);
         rtcAttachGeometryByID(s.scene, geometry, unsigned(o));
         rtcReleaseGeometry(geometry);  // the scene keeps its own reference

@@ -82,6 +82,10 @@ struct EmbreeSceneOptions {
     // Upper bound on the bytes Embree may allocate (0: none). Past it the build fails and the
     // constructor throws lucerna::Error (RTC_ERROR_OUT_OF_MEMORY).
     int64_t memoryLimitBytes = 0;
+    // Whether objects whose material lets light through (opacity < 1) block shadow rays.
+    // false (Whitted's and distributed ray tracing's convention): occluded() passes through
+    // them, so glass casts no shadow there; intersect() always sees every object.
+    bool transparentOccludes = true;
 };
 
 class EmbreeScene {

@@ -164,8 +164,10 @@ void Renderer::renderTraced(const Scene& scene, const RenderSettings& settings, 
     stats.threads = r.pool.threadCount();
     stats.pixels = size_t(settings.width) * size_t(settings.height);
     r.updateTextures(scene);
-    r.global.render(scene, settings, frameCamera(scene, settings), r.textures, r.pool,
-                    frame.accumulate, frame.radiance, stats);
+    const Camera& camera = frameCamera(scene, settings);
+    camera.validate(std::string("--method ") + toString(settings.method));
+    r.global.render(scene, settings, camera, r.textures, r.pool, frame.accumulate, frame.radiance,
+                    stats);
     Timer resolveTimer;
     frame.encoding = settings.encoding;
     if (frame.image.width() != settings.width || frame.image.height() != settings.height)

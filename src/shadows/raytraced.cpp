@@ -6,9 +6,11 @@
 namespace lucerna::shadows {
 
 double RayTracedShadows::build(const Scene& scene, const ShadowOptions& options,
-                               const ThreadPool& pool) {
+                               const ThreadPool& pool, bool transparentOccludes) {
     Timer timer;
-    embree_ = std::make_unique<raytrace::EmbreeScene>(scene, pool);
+    raytrace::EmbreeSceneOptions embreeOptions;
+    embreeOptions.transparentOccludes = transparentOccludes;
+    embree_ = std::make_unique<raytrace::EmbreeScene>(scene, pool, embreeOptions);
     rays_.store(0, std::memory_order_relaxed);
     casts_.assign(scene.lights.size(), 0);
     int count = 0;

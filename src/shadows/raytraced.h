@@ -25,8 +25,10 @@ namespace lucerna::shadows {
 class RayTracedShadows final : public ShadowProvider {
 public:
     // Builds the BVH (every object) and marks the lights that cast shadows (at most
-    // options.maxLights). Returns the milliseconds spent.
-    double build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool);
+    // options.maxLights). Returns the milliseconds spent. transparentOccludes = false: shadow
+    // rays pass through objects with opacity < 1 (raytrace::EmbreeSceneOptions).
+    double build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool,
+                 bool transparentOccludes = true);
 
     FloatL visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
                       const MaskL& active, const IntL& pixel) const override;
