@@ -4,8 +4,12 @@
 #include <CLI/CLI.hpp>
 
 #include <array>
+#include <atomic>
+#include <cctype>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <tuple>
@@ -14,6 +18,7 @@
 #include "build_info.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/timer.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
@@ -23,6 +28,7 @@
 #include "render/renderer.h"
 #include "scene_commands.h"
 #include "settings_options.h"
+#include "shading/tonemap.h"
 #include "simd/simd.h"
 #ifdef LUCERNA_HAVE_VIEWER
 #include "viewer.h"
@@ -53,7 +59,33 @@ struct RenderOptions {
     cli::LightOptions lights;
     std::string settingsFile;  // render: a viewer screenshot's JSON (--settings)
     bool sceneGiven = false;   // the positional SCENE was on the command line
+    // render, ray-traced methods: keep adding passes of --spp samples for this many seconds
+    // (< 0: not progressive; 0: until interrupted), rewriting the output after each pass.
+    double progressive = -1;
 };
+
+// Whether `path` is a float image (.exr, .pfm): the ray-traced methods write their radiance.
+bool floatImage(const std::string& path) {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    std::string lower;
+    for (char c : ext) lower += char(std::tolower(static_cast<unsigned char>(c)));
+    return lower == ".exr" || lower == ".pfm";
+}
+
+// The frame's image as written to `path`: a ray-traced method's unclamped radiance times the
+// exposure into a float image; otherwise the resolved image.
+void writeFrame(const std::string& path, const Frame& frame, const RenderSettings& settings) {
+    if (frame.radiance.empty() || !floatImage(path)) {
+        writeImage(path, frame.image, frame.encoding);
+        return;
+    }
+    Image out = frame.radiance;
+    const float scale = shading::exposureScale(settings.exposure);
+    for (Vec4f& p : out.pixels()) p = {p.x * scale, p.y * scale, p.z * scale, 1.0f};
+    writeImage(path, out, Encoding::Linear);
+}
+
+std::atomic<bool> gInterrupted{false};
 
 // The indices into the scene that the options name: a camera and a light that exist. Throws
 // Error naming the flag and the count. `lights`: how many the frame will have (the viewer
@@ -144,7 +176,21 @@ int runRender(const RenderOptions& o, CLI::App& app) {
     Renderer renderer(settings.threads);
     Frame frame = renderer.render(loaded.scene, settings);
     for (const std::string& w : frameWarnings(frame.stats)) fmt::print(stderr, "warning: {}\n", w);
-    writeImage(o.output, frame.image, frame.encoding);
+    writeFrame(o.output, frame, settings);
+    if (o.progressive >= 0 && settings.method != RenderMethod::Raster) {
+        // Passes of --spp samples added to the image, each written out (atomically), until the
+        // time is up or SIGINT/SIGTERM; the file always holds the last finished pass.
+        std::signal(SIGINT, [](int) { gInterrupted = true; });
+        std::signal(SIGTERM, [](int) { gInterrupted = true; });
+        Timer timer;
+        frame.accumulate = true;
+        while (!gInterrupted && (o.progressive == 0 || timer.elapsedMs() < o.progressive * 1e3)) {
+            renderer.render(loaded.scene, settings, frame);
+            writeFrame(o.output, frame, settings);
+            fmt::print(stderr, "{} samples per pixel ({:.1f} s)\n", frame.stats.samplesPerPixel,
+                       timer.elapsedMs() / 1e3);
+        }
+    }
     if (o.stats == "json")
         fmt::print("{}\n", statsJson(frame.stats, settings, loaded.scene.name).dump());
     else
@@ -301,7 +347,14 @@ int main(int argc, char** argv) {
         app.add_subcommand("render", "render a scene to an image (default: builtin:demo)");
     CLI::Option* renderScene =
         render->add_option("scene", ro.scene, "SCENE.toml, .gltf, .glb, .obj or builtin:NAME");
-    render->add_option("-o,--output", ro.output, "output image (.png, .pfm, .exr)");
+    render->add_option("-o,--output", ro.output,
+                       "output image (.png, .pfm, .exr; the ray-traced methods write their "
+                       "unclamped radiance, times the exposure, to .pfm and .exr)");
+    render
+        ->add_option("--progressive", ro.progressive,
+                     "ray-traced methods: keep adding passes of --spp samples for SECONDS (0: "
+                     "until interrupted), rewriting the output after each")
+        ->check(CLI::NonNegativeNumber);
     addRenderOptions(render, ro);
     render->add_option("--stats", ro.stats, "print frame statistics to stdout: json");
 

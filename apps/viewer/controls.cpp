@@ -383,7 +383,18 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
         const RenderSettings& rs = s.settings;
         const DebugViewInfo& view = debugViewInfo(rs.view);
         // The shadow-map and izb-samples views resample the light's data: no camera pass.
-        if (rs.view != DebugView::ShadowMap && rs.view != DebugView::IzbSamples) {
+        if (rs.method != RenderMethod::Raster) {
+            const double traceMs = passMs(st, "trace");
+            const double rays = double(st.primaryRays + st.secondaryRays + st.shadowRays);
+            ImGui::Text("method %s: %lld of %d samples per pixel", toString(rs.method),
+                        static_cast<long long>(st.samplesPerPixel),
+                        rs.trace.samples(rs.method));
+            if (traceMs > 0) {
+                ImGui::Text("rays %.1f M/s", rays / traceMs * 1e-3);
+                if (st.pathVertices > 0)
+                    ImGui::Text("path vertices %.1f M/s", double(st.pathVertices) / traceMs * 1e-3);
+            }
+        } else if (rs.view != DebugView::ShadowMap && rs.view != DebugView::IzbSamples) {
             ImGui::Text("triangles %zu in, %zu drawn", st.trianglesIn, st.trianglesRasterized);
             ImGui::Text("fragments %zu", st.fragments);
         } else {
@@ -403,7 +414,9 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
         // the frame built (shadows::techniqueFor: none for the unlit views).
         const ShadowTechnique built = shadows::techniqueFor(rs);
         const char* shadowName = built == ShadowTechnique::None ? "off" : toString(built);
-        if (view.pipeline) {
+        if (rs.method != RenderMethod::Raster) {
+            ImGui::Text("shading %s, shadows: rays", toString(rs.shading));
+        } else if (view.pipeline) {
             ImGui::Text("view %s, pipeline %s", view.name, toString(rs.pipeline));
             ImGui::Text("shading %s, shadows: %s", toString(rs.shading), shadowName);
         } else {

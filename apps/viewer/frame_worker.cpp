@@ -1,5 +1,6 @@
 #include "frame_worker.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/error.h"
@@ -88,8 +89,33 @@ void FrameWorker::loop() {
                 renderer_ = std::make_unique<Renderer>(settings.threads);
                 threads_ = settings.threads;
             }
+            Frame& frame = frames_[back_];
             const Timer timer;
-            renderer_->render(scene_, settings, frames_[back_]);
+            if (settings.method == RenderMethod::Raster) {
+                accumulatedView_.clear();
+                renderer_->render(scene_, settings, frame);
+            } else {
+                const std::string key = savedViewToJson(v);
+                const int64_t target = settings.trace.samples(settings.method);
+                const bool same = key == accumulatedView_;
+                if (same && accumulated_ >= target) {
+                    // Converged: show the finished image (the other buffer holds it).
+                    frame = frames_[back_ ^ 1];
+                    std::this_thread::sleep_for(std::chrono::milliseconds(15));
+                } else {
+                    int64_t pass = 1;
+                    if (same && msPerSample_ > 0)
+                        pass = std::clamp<int64_t>(int64_t(kPassMs / msPerSample_), 1,
+                                                   std::max<int64_t>(1, accumulated_));
+                    pass = std::min(pass, target - (same ? accumulated_ : 0));
+                    frame.accumulate = same;
+                    frame.passSamples = int(pass);
+                    renderer_->render(scene_, settings, frame);
+                    accumulated_ = frame.stats.samplesPerPixel;
+                    accumulatedView_ = key;
+                    msPerSample_ = passMs(frame.stats, "trace") / double(pass);
+                }
+            }
             ms = timer.elapsedMs();
         } catch (...) {
             error = std::current_exception();

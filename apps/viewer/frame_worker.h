@@ -7,6 +7,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "io/settings_json.h"
@@ -16,6 +17,8 @@ namespace lucerna::viewer {
 
 class FrameWorker {
 public:
+    static constexpr double kPassMs = 150;  // the longest progressive pass aimed at
+
     // Copies `scene` once (meshes, materials, textures); each frame brings only what the viewer
     // changes: lights, camera, fog, ambient, settings.
     explicit FrameWorker(const Scene& scene);
@@ -24,7 +27,10 @@ public:
     FrameWorker& operator=(const FrameWorker&) = delete;
 
     // Starts rendering `view` (its lights, camera, fog and ambient set; settings validated).
-    // The previous frame must have been waited for.
+    // The previous frame must have been waited for. The ray-traced methods render
+    // progressively: a view like the last one adds samples to its image (1, then passes that
+    // double while they stay under kPassMs) up to the settings' samples per pixel, after which
+    // the frame is the finished image again; any change starts over with one sample.
     void submit(const SavedView& view);
     bool busy() const;                // a frame was submitted and not waited for yet
     bool ready() const;               // ... and it is finished: wait() returns at once
@@ -43,6 +49,11 @@ private:
     int back_ = 0;  // the frame being rendered; the other one is shown
     SavedView pending_, shownView_, renderingView_;
     double renderMs_ = 0;
+    // Progressive rendering of the ray-traced methods: the view the accumulated image shows,
+    // its samples per pixel so far, and the last pass's time per sample.
+    std::string accumulatedView_;
+    int64_t accumulated_ = 0;
+    double msPerSample_ = 0;
     std::exception_ptr error_;
     mutable std::mutex mutex_;
     mutable std::condition_variable cv_;

@@ -12,8 +12,8 @@ GlobalRenderer::~GlobalRenderer() = default;
 
 void GlobalRenderer::render(const Scene& scene, const RenderSettings& settings,
                             const Camera& camera, const std::vector<shading::MipTexture>& textures,
-                            const ThreadPool& pool, bool accumulate, Image& radiance,
-                            FrameStats& stats) {
+                            const ThreadPool& pool, bool accumulate, int passSamples,
+                            Image& radiance, FrameStats& stats) {
     const bool resume = accumulate && scene_ && accumulation_.samples > 0 &&
                         accumulation_.width == settings.width &&
                         accumulation_.height == settings.height &&
@@ -29,7 +29,8 @@ void GlobalRenderer::render(const Scene& scene, const RenderSettings& settings,
     TraceCounters counters;
     const int64_t shadowBefore = scene_->shadowRays();
     const uint32_t first = uint32_t(accumulation_.samples);
-    const uint32_t count = uint32_t(settings.trace.samples(settings.method));
+    const uint32_t count =
+        uint32_t(passSamples > 0 ? passSamples : settings.trace.samples(settings.method));
     if (settings.method == RenderMethod::Path)
         tracePaths(*scene_, first, count, accumulation_, pool, counters);
     else

@@ -23,14 +23,14 @@ public:
     GlobalRenderer();
     ~GlobalRenderer();
 
-    // Traces settings.trace.samples(settings.method) samples per pixel of `settings.method` and
-    // writes their mean to `radiance` (width × height, alpha 1). `accumulate`: the scene and the
-    // settings are those of the last call — add the samples to its image (the scene is not
-    // rebuilt); otherwise start over. Stats: passes "build" (BVH, vertices) and "trace", the
+    // Traces `passSamples` (≤ 0: settings.trace.samples(settings.method)) samples per pixel of
+    // `settings.method` and writes the mean of all the image's samples to `radiance`
+    // (width × height, alpha 1). `accumulate`: the scene and the settings are those of the last
+    // call — add the samples to its image (the scene is not rebuilt); otherwise start over. Stats: passes "build" (BVH, vertices) and "trace", the
     // samples per pixel so far and the rays traced by kind.
     void render(const Scene& scene, const RenderSettings& settings, const Camera& camera,
                 const std::vector<shading::MipTexture>& textures, const ThreadPool& pool,
-                bool accumulate, Image& radiance, FrameStats& stats);
+                bool accumulate, int passSamples, Image& radiance, FrameStats& stats);
 
     // Memory held: the BVH and the accumulation buffer.
     size_t memoryBytes() const;

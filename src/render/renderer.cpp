@@ -166,8 +166,8 @@ void Renderer::renderTraced(const Scene& scene, const RenderSettings& settings, 
     r.updateTextures(scene);
     const Camera& camera = frameCamera(scene, settings);
     camera.validate(std::string("--method ") + toString(settings.method));
-    r.global.render(scene, settings, camera, r.textures, r.pool, frame.accumulate, frame.radiance,
-                    stats);
+    r.global.render(scene, settings, camera, r.textures, r.pool, frame.accumulate,
+                    frame.passSamples, frame.radiance, stats);
     Timer resolveTimer;
     frame.encoding = settings.encoding;
     if (frame.image.width() != settings.width || frame.image.height() != settings.height)

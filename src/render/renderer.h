@@ -36,6 +36,10 @@ struct Frame {
     // ray-traced methods add their samples to the image instead of starting over (progressive
     // rendering). Ignored by the raster method.
     bool accumulate = false;
+    // Set by the caller: > 0, the ray-traced methods trace this many samples per pixel this
+    // frame (a progressive pass) instead of the settings' count, which stays the image's target
+    // (Whitted's single centred sample, for one).
+    int passSamples = 0;
 };
 
 class Renderer {
