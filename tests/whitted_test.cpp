@@ -523,3 +523,32 @@ TEST(Distributed, ThinLensKeepsTheFocusPlaneSharpAndBlursToTheCircleOfConfusion)
     // convolved with the ball's image (radius 0.02·8/4 = 0.04): R² = 0.2² + 0.04².
     EXPECT_NEAR(blurRadius(4.0f), std::sqrt(0.2f * 0.2f + 0.04f * 0.04f), 0.01f);
 }
+
+// The per-pixel sequence keeps Sobol's (0, 2) property through the scrambles: the first 2^k
+// points of every dimension pair put exactly one point in each elementary interval of area
+// 2^−k; different pixels and pairs get different points.
+TEST(SampleSequence, EveryPowerOfTwoPrefixIsStratifiedInEachPair) {
+    for (uint32_t pixel : {0u, 1u, 12345u})
+        for (uint32_t pair : {0u, 1u, 5u}) {
+            const global::PixelSequence seq(pixel, 3);
+            for (int k : {2, 4, 6}) {
+                const int n = 1 << k;
+                for (int a = 0; a <= k; ++a) {  // intervals of 2^−a × 2^−(k−a)
+                    std::vector<int> cells(size_t(n), 0);
+                    for (int i = 0; i < n; ++i) {
+                        const Vec2f p = seq.point2(uint32_t(i), pair);
+                        const int cx = int(p.x * float(1 << a)),
+                                  cy = int(p.y * float(1 << (k - a)));
+                        ++cells[size_t(cy * (1 << a) + cx)];
+                    }
+                    for (int c : cells)
+                        ASSERT_EQ(c, 1) << pixel << " " << pair << " " << k << " " << a;
+                }
+            }
+        }
+    const Vec2f a = global::PixelSequence(1, 0).point2(0, 0),
+                b = global::PixelSequence(2, 0).point2(0, 0),
+                c = global::PixelSequence(1, 0).point2(0, 1);
+    EXPECT_NE(a.x, b.x);
+    EXPECT_NE(a.x, c.x);
+}

@@ -41,39 +41,52 @@ Vec3L sampledAreaLight(const TraceScene& scene, std::span<const SampledArea> are
     const pipelines::ShadingContext& ctx = scene.context();
     const raytrace::EmbreeScene& embree = scene.embree();
     const uint32_t seed = uint32_t(scene.settings().trace.seed);
-    const bool shadowed = ctx.shadows != nullptr;
-    float r[L] = {}, g[L] = {}, b[L] = {};
     const uint32_t bits = simd::bitsFromMask(hits.hit);
     const shading::SurfaceT<FloatL>& s = hits.surface;
-    for (int i = 0; i < L; ++i) {
-        if (!((bits >> i) & 1u)) continue;
-        const auto at = [&](const Vec3L& v) {
-            return shading::Vec3T<float>{v.x[i], v.y[i], v.z[i]};
-        };
-        shading::SurfaceT<float> point{at(s.position), at(s.normal),   at(s.view), at(s.ambient),
-                                       at(s.diffuse),  at(s.specular), {0, 0, 0},  s.shininess[i]};
-        const Vec3f p = toVec3f(point.position),
-                    ng{hits.geometric.x[i], hits.geometric.y[i], hits.geometric.z[i]};
-        const PixelSequence sequence(uint32_t(pixel[i]), seed);
-        for (size_t k = 0; k < areas.size(); ++k) {
-            const Light& light = scene.scene().lights[size_t(areas[k].source)];
-            const Vec2f u = sequence.point2(sample[i], pair + uint32_t(k));
+    const FloatL zero(0.0f);
+    Vec3L total{zero, zero, zero};
+    if (!bits) return total;
+    const auto at = [](const Vec3L& v, int i) {
+        return shading::Vec3T<float>{v.x[i], v.y[i], v.z[i]};
+    };
+    for (size_t k = 0; k < areas.size(); ++k) {
+        const Light& light = scene.scene().lights[size_t(areas[k].source)];
+        // Per lane: one point on the light and the light it gives there, unshadowed (the
+        // kernel on the lane's point with that point as its one light).
+        alignas(64) float lx[L] = {}, ly[L] = {}, lz[L] = {}, r[L] = {}, g[L] = {}, b[L] = {};
+        uint32_t lit = 0;
+        for (int i = 0; i < L; ++i) {
+            if (!((bits >> i) & 1u)) continue;
+            const shading::SurfaceT<float> point{
+                at(s.position, i), at(s.normal, i),   at(s.view, i), at(s.ambient, i),
+                at(s.diffuse, i),  at(s.specular, i), {0, 0, 0},     s.shininess[i]};
+            const Vec2f u =
+                PixelSequence(uint32_t(pixel[i]), seed).point2(sample[i], pair + uint32_t(k));
+            const Vec3f y = areas[k].surface.point(u);
             const shading::PreparedLight one =
-                shading::prepareAreaSample(light, areas[k].source, areas[k].surface.point(u), 1.0f);
-            const std::span<const shading::PreparedLight> list(&one, 1);
-            const shading::ShadeTerms<float> t = shading::shade(
-                point, Color3f{0.0f}, list, ctx.specular, true, shading::LightLoop::OneByOne);
-            Vec3f c = toVec3f(ctx.selected(t));
-            if (!(maxComponent(c) > 0)) continue;
-            if (shadowed && ctx.shadows->casts(areas[k].source)) {
-                ++shadowRays;
-                c = c * raytrace::visibility(embree, p, ng, one);
-            }
-            r[i] += c.x, g[i] += c.y, b[i] += c.z;
+                shading::prepareAreaSample(light, areas[k].source, y, 1.0f);
+            const Vec3f c = toVec3f(ctx.selected(shading::shade(
+                point, Color3f{0.0f}, std::span<const shading::PreparedLight>(&one, 1),
+                ctx.specular, true, shading::LightLoop::OneByOne)));
+            lx[i] = y.x, ly[i] = y.y, lz[i] = y.z, r[i] = c.x, g[i] = c.y, b[i] = c.z;
+            if (maxComponent(c) > 0) lit |= 1u << i;
         }
+        if (!lit) continue;
+        FloatL visible(1.0f);
+        if (ctx.shadows && ctx.shadows->casts(areas[k].source)) {
+            // One packet of shadow rays to the lanes' points.
+            const MaskL active = simd::maskFromBits(lit);
+            const Vec3L y{simd::load<FloatL>(lx), simd::load<FloatL>(ly), simd::load<FloatL>(lz)};
+            const raytrace::RayL ray = raytrace::shadowRayToArea(
+                hits.position, hits.geometric, y, areas[k].surface.normal, embree.triangleScale());
+            const MaskL valid = active && (ray.tfar > ray.tnear);
+            visible = simd::select(embree.occluded(ray, valid, false), zero, FloatL(1.0f));
+            shadowRays += simd::popcount(valid);
+        }
+        total = total + Vec3L{simd::load<FloatL>(r), simd::load<FloatL>(g), simd::load<FloatL>(b)} *
+                            visible;
     }
-    return {FloatL([&](auto i) { return r[i]; }), FloatL([&](auto i) { return g[i]; }),
-            FloatL([&](auto i) { return b[i]; })};
+    return total;
 }
 
 }  // namespace lucerna::global

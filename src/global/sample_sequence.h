@@ -65,11 +65,24 @@ inline uint32_t owenScramble(uint32_t x, uint32_t seed) {
 inline uint32_t sobol0(uint32_t index) {
     return reverseBits(index);
 }
+// Dimension 1 is linear over GF(2) in the index's bits (direction numbers v₀ = 2³¹,
+// v_{j+1} = v_j ⊕ v_j/2): the XOR of four table entries, one per byte of the index.
+struct Sobol1Table {
+    uint32_t entry[4][256] = {};
+    constexpr Sobol1Table() {
+        uint32_t v[32] = {};
+        v[0] = 1u << 31u;
+        for (int j = 1; j < 32; ++j) v[j] = v[j - 1] ^ (v[j - 1] >> 1u);
+        for (int k = 0; k < 4; ++k)
+            for (uint32_t b = 0; b < 256; ++b)
+                for (int j = 0; j < 8; ++j)
+                    if (b & (1u << j)) entry[k][b] ^= v[8 * k + j];
+    }
+};
+inline constexpr Sobol1Table kSobol1{};
 inline uint32_t sobol1(uint32_t index) {
-    uint32_t r = 0;
-    for (uint32_t v = 1u << 31u; index; index >>= 1u, v ^= v >> 1u)
-        if (index & 1u) r ^= v;
-    return r;
+    return kSobol1.entry[0][index & 0xFFu] ^ kSobol1.entry[1][(index >> 8u) & 0xFFu] ^
+           kSobol1.entry[2][(index >> 16u) & 0xFFu] ^ kSobol1.entry[3][index >> 24u];
 }
 
 inline float toUnit(uint32_t bits) {  // [0, 1), 24 bits
