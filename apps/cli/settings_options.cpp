@@ -77,13 +77,16 @@ T parseValue(const SettingSpec& spec, const std::string& text) {
     }
 }
 
+// `unset`: what an optional setting that is not set means (SettingSpec::unset).
 template <class T>
-std::string defaultText(const T& v) {
+std::string defaultText(const T& v, const char* unset = nullptr) {
     if constexpr (IsOptional<T>::value) {
-        return v ? defaultText(*v) : "the scene's";
+        return v ? defaultText(*v) : unset ? unset : "the scene's";
     } else if constexpr (std::is_same_v<T, bool>) {
         return v ? "on" : "off";
-    } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, float>) {
+    } else if constexpr (std::is_same_v<T, float>) {
+        return fmt::format("{}", v);  // the shortest text of the float (0.001, not 0.00100000005)
+    } else if constexpr (std::is_same_v<T, int>) {
         return number(double(v));
     } else if constexpr (std::is_same_v<T, Color3f>) {
         return fmt::format("{},{},{}", v.x, v.y, v.z);
@@ -123,7 +126,7 @@ template <class T>
 std::string helpText(const SettingSpec& spec, const T& defaultValue) {
     const std::string accepted = acceptedText<T>(spec, false);
     return fmt::format("{} ({}{}default {})", spec.help, accepted, accepted.empty() ? "" : "; ",
-                       defaultText(defaultValue));
+                       defaultText(defaultValue, spec.unset));
 }
 
 }  // namespace
@@ -141,7 +144,7 @@ void SettingsOptions::add(CLI::App* cmd) {
                 fmt::format("{},!{}", spec.flag, negationOf(spec)),
                 [sum](int64_t count) { *sum = count; },
                 fmt::format("{} ({}: off; default {})", spec.help, negationOf(spec),
-                            defaultText(value)));
+                            defaultText(value, spec.unset)));
         } else {
             e.text = std::make_unique<std::string>();
             e.option = cmd->add_option(spec.flag, *e.text, helpText(spec, value));
@@ -218,7 +221,7 @@ std::string settingsMarkdown() {
         using T = std::decay_t<decltype(value)>;
         const std::string values = acceptedText<T>(spec, true);
         md += fmt::format("| `{}` | `{}` | {} | {} | {} |\n", spec.key, spec.flag, values,
-                          defaultText(value), spec.help);
+                          defaultText(value, spec.unset), spec.help);
     });
     return md;
 }

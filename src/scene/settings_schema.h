@@ -46,6 +46,8 @@ struct SettingSpec {
     UiScale scale = UiScale::Linear;
     bool ui = true;
     const char* negation = nullptr;  // booleans: the flag that sets false ("--no-" + flag)
+    // Optional settings: what leaving it unset means, for help texts (null: "the scene's").
+    const char* unset = nullptr;
     // Viewer: the control is shown only where the setting has an effect.
     bool (*applies)(const RenderSettings&) = nullptr;
 
@@ -117,7 +119,8 @@ void visitSettings(Settings& s, Visit&& visit) {
                       .help = "ray-traced methods: samples per pixel (unset: whitted 1, "
                               "distributed 16, path 64)",
                       .range = {1, 1 << 20},
-                      .ui = false},
+                      .ui = false,
+                      .unset = "the method's"},
           s.trace.spp);
     visit(SettingSpec{.key = "trace.max_depth",
                       .flag = "--max-depth",
