@@ -113,6 +113,10 @@ find_program(SCRIPT_PROGRAM script)
 add_test(NAME bench_progress_cli_test COMMAND ${CMAKE_COMMAND}
   -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench_progress_cli
   -DSCRIPT=${SCRIPT_PROGRAM} -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_progress_cli_test.cmake)
+# `bench raytrace`: its CSV and JSON, the raw Embree rows, skipped scenes, usage errors.
+add_test(NAME bench_raytrace_cli_test COMMAND ${CMAKE_COMMAND}
+  -DLUCERNA=$<TARGET_FILE:lucerna> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench_raytrace_cli
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_raytrace_cli_test.cmake)
 # `bench pipelines --out` interrupted by SIGINT keeps the results measured so far.
 add_test(NAME bench_interrupt_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_interrupt_test.sh
   $<TARGET_FILE:lucerna> ${CMAKE_CURRENT_BINARY_DIR}/bench_interrupt)

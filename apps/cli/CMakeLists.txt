@@ -1,5 +1,5 @@
 add_executable(lucerna main.cpp settings_options.cpp option_checks.cpp bench.cpp timed_frames.cpp
-               bench_pipelines.cpp bench_shadows.cpp chart.cpp progress.cpp scene_commands.cpp)
+               bench_pipelines.cpp bench_shadows.cpp bench_raytrace.cpp chart.cpp progress.cpp scene_commands.cpp)
 target_compile_definitions(lucerna PRIVATE LUCERNA_VERSION="${PROJECT_VERSION}"
                            LUCERNA_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 # The git commit of the sources, refreshed at every build (build_info.cmake).

@@ -25,6 +25,11 @@ struct BenchOptions {
     // shadows mode
     std::vector<std::string> techniques;  // default: map, raytraced
     int lightsToTest = 2;                 // the scene's first lights, one at a time
+    // raytrace mode
+    std::vector<std::string> methods;  // default: whitted, distributed, path
+    int spp = 0;                       // with sppGiven: every method's samples per pixel
+    int maxDepth = 6;
+    bool sppGiven = false;
     // Which of the options above were on the command line (an empty value is then an error).
     bool sizeGiven = false, jsonGiven = false, outGiven = false;
 };
@@ -38,6 +43,11 @@ std::pair<int, int> checkBenchOptions(const BenchOptions& options, const std::st
 int runBench(const BenchOptions& options, int width, int height);
 int benchPipelines(const BenchOptions& options, int width, int height);
 int benchShadows(const BenchOptions& options, int width, int height);
+// `bench raytrace` (bench_raytrace.cpp): the ray-traced methods' time per frame and rays per
+// second by kind, and the renderer's primary + shadow rays against raw Embree's on the same
+// rays. checkRaytraceOptions throws CLI::ValidationError naming the option (exit 2).
+void checkRaytraceOptions(const BenchOptions& options);
+int benchRaytrace(const BenchOptions& options, int width, int height);
 // One scene as loaded, with its settings: options.frames timed frames after one warm-up; prints
 // the median frame and the median of each pass, and writes them to options.json when set.
 int benchFrame(const BenchOptions& options, const lucerna::Scene& scene,

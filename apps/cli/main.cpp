@@ -335,10 +335,11 @@ int main(int argc, char** argv) {
 
     // bench: one subcommand per mode, each with only the options it honours.
     BenchOptions bo;
-    CLI::App* bench = app.add_subcommand("bench", "benchmarks: raster, pipelines, shadows, frame");
+    CLI::App* bench =
+        app.add_subcommand("bench", "benchmarks: raster, pipelines, shadows, raytrace, frame");
     bench->require_subcommand(0, 1);
     std::string unknownMode;  // a word that names no mode
-    bench->add_option("mode", unknownMode, "raster, pipelines, shadows or frame");
+    bench->add_option("mode", unknownMode, "raster, pipelines, shadows, raytrace or frame");
     CLI::App* benchRaster = bench->add_subcommand(
         "raster", "geometry + raster throughput (depth view) on built-in scenes");
     addBenchSceneOptions(benchRaster, bo, "scenes (default builtin:triangles-1m,builtin:atrium)");
@@ -376,6 +377,29 @@ int main(int argc, char** argv) {
     benchShadowsCmd->add_option(
         "--lights-to-test", bo.lightsToTest,
         "how many of the scene's lights to time, one at a time (default 2)");
+
+    CLI::App* benchRaytraceCmd = bench->add_subcommand(
+        "raytrace",
+        "ray-traced methods: time per frame, rays per second by kind, and raw Embree on the "
+        "same primary and shadow rays");
+    benchRaytraceCmd->add_option("--size", bo.size, "WIDTHxHEIGHT (default 1280x720)");
+    benchRaytraceCmd->add_option("--threads", bo.threads, "thread count (default 2; 0: all)");
+    benchRaytraceCmd->add_option("--frames", bo.frames,
+                                 "frames per measurement, the median reported (default 5)");
+    benchRaytraceCmd
+        ->add_option("--scenes,--scene", bo.scenes,
+                     "scenes (default builtin:cornell,builtin:glass,builtin:atrium; one this "
+                     "build lacks is skipped)")
+        ->delimiter(',');
+    benchRaytraceCmd
+        ->add_option("--methods", bo.methods, "whitted, distributed, path (default all three)")
+        ->delimiter(',');
+    benchRaytraceCmd->add_option(
+        "--spp", bo.spp, "samples per pixel for every method (default whitted 1, others 16)");
+    benchRaytraceCmd->add_option("--max-depth", bo.maxDepth,
+                                 "reflected/refracted generations, path bounces (default 6)");
+    benchRaytraceCmd->add_option("--out", bo.out, "write raytrace.csv and raytrace.json here");
+    benchRaytraceCmd->add_option("--json", bo.json, "also write the results as JSON to this file");
 
     RenderOptions fo;
     CLI::App* benchFrameCmd = bench->add_subcommand(
@@ -450,9 +474,10 @@ int main(int argc, char** argv) {
             if (bench->get_subcommands().empty())
                 throw CLI::ValidationError(
                     "bench", unknownMode.empty()
-                                 ? "expected a mode: raster, pipelines, shadows or frame"
+                                 ? "expected a mode: raster, pipelines, shadows, raytrace or frame"
                                  : "unknown mode '" + unknownMode +
-                                       "', expected one of: raster, pipelines, shadows, frame");
+                                       "', expected one of: raster, pipelines, shadows, "
+                                       "raytrace, frame");
             CLI::App* mode = bench->get_subcommands().front();
             auto given = [&](const char* name) {
                 const CLI::Option* option = mode->get_option_no_throw(name);
@@ -475,13 +500,20 @@ int main(int argc, char** argv) {
                 return runBenchFrame(fo, bo, *benchFrameCmd);
             }
             bo.mode = mode->get_name();
+            const bool raytrace = benchRaytraceCmd->parsed();
+            if (raytrace) {
+                bo.sppGiven = given("--spp");
+                if (!given("--frames")) bo.frames = 5;
+            }
             std::pair<int, int> size;
             try {
                 size = checkBenchOptions(bo, bo.mode);
+                if (raytrace) checkRaytraceOptions(bo);
             } catch (const CLI::Error& e) {
                 mode->exit(e);
                 return kUsageError;
             }
+            if (raytrace) return benchRaytrace(bo, size.first, size.second);
             return runBench(bo, size.first, size.second);
         }
         return runRender(ro, *render);  // no subcommand: render the demo
