@@ -7,4 +7,6 @@ target_link_libraries(lucerna_shading_bench PRIVATE lucerna_shading lucerna_core
 
 # Ray-traced shadows: shadow rays per second, hard and soft, on the atrium (src/raytrace).
 add_executable(lucerna_raytrace_bench raytrace_bench.cpp)
-target_link_libraries(lucerna_raytrace_bench PRIVATE lucerna_raytrace benchmark::benchmark)
+# BM_WhittedPrimaryShadow times the renderer's Whitted frame against raw Embree on its rays.
+target_link_libraries(lucerna_raytrace_bench PRIVATE lucerna_raytrace lucerna_render
+                      benchmark::benchmark)
