@@ -37,6 +37,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 
 #include "bench.h"
 #include "core/error.h"
@@ -207,73 +208,95 @@ void forEachBlock(const global::CameraRays& camera, const ThreadPool& pool, F&& 
     });
 }
 
-struct RawTimes {
-    double intersect16 = 0, intersect1 = 0, occluded16 = 0;  // medians, ms
+// The shadow rays the renderer's kernel asks for at a packet of hits (shading/illumination.h,
+// accumulateRuns with LightLoop::Interleaved4): the prepared lights in groups of four, then one
+// by one; a group is skipped when no hit lane is within the range of any of its lights, and
+// otherwise every light of it that casts shadows gets a packet of rays.
+std::vector<uint8_t> lightsTraced(std::span<const shading::PreparedLight> lights,
+                                  const std::vector<uint8_t>& casts, const Vec3L& p,
+                                  const MaskL& surface) {
+    const int count = int(lights.size());
+    std::vector<uint8_t> inRange(lights.size(), 0), traced(lights.size(), 0);
+    for (int k = 0; k < count; ++k) {
+        const shading::PreparedLight& l = lights[size_t(k)];
+        const Vec3L L{FloatL(l.position.x) - p.x * FloatL(l.w),
+                      FloatL(l.position.y) - p.y * FloatL(l.w),
+                      FloatL(l.position.z) - p.z * FloatL(l.w)};
+        inRange[size_t(k)] = simd::any(surface && dot(L, L) < FloatL(l.range2));
+    }
+    int k = 0;
+    for (; k + 4 <= count; k += 4) {
+        const bool any = inRange[size_t(k)] || inRange[size_t(k) + 1] || inRange[size_t(k) + 2] ||
+                         inRange[size_t(k) + 3];
+        for (int j = k; j < k + 4; ++j) traced[size_t(j)] = any;
+    }
+    for (; k < count; ++k) traced[size_t(k)] = inRange[size_t(k)];
+    for (int j = 0; j < count; ++j)
+        traced[size_t(j)] = traced[size_t(j)] && casts[size_t(lights[size_t(j)].source)];
+    return traced;
+}
+
+// One timed pass of each kind over the rays of Whitted's primary pass, in ms.
+struct RawSample {
+    double intersect16 = 0, intersect1 = 0, occluded16 = 0;
     int64_t primary = 0, shadow = 0;
 };
 
-RawTimes rawEmbree(const Scene& scene, const RenderSettings& settings, int frames,
-                   const ThreadPool& pool) {
-    const raytrace::EmbreeScene rt(scene, pool);
-    const int index = settings.camera >= 0 ? settings.camera : scene.activeCamera;
-    if (index < 0 || size_t(index) >= scene.cameras.size()) fail("the scene has no camera");
-    const global::CameraRays camera(scene.cameras[size_t(index)], settings.width, settings.height);
-    // The lights the frame's shadow rays go to: the prepared lights of the first
-    // shadowOptions.maxLights lights that cast shadows (shadows/raytraced.cpp).
-    std::vector<shading::PreparedLight> lights;
-    {
-        std::vector<uint8_t> casts(scene.lights.size(), 0);
+class RawEmbree {
+public:
+    RawEmbree(const Scene& scene, const RenderSettings& settings, const ThreadPool& pool)
+        : rt_(scene, pool),
+          camera_(cameraOf(scene, settings), settings.width, settings.height),
+          pool_(pool),
+          lights_(shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples)) {
+        // The lights that cast: the first shadowOptions.maxLights lights that cast shadows
+        // (shadows/raytraced.cpp).
+        casts_.assign(scene.lights.size(), 0);
         int count = 0;
         for (size_t i = 0; i < scene.lights.size(); ++i)
             if (scene.lights[i].castsShadows && count < settings.shadowOptions.maxLights)
-                casts[i] = 1, ++count;
-        for (const shading::PreparedLight& l :
-             shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples))
-            if (casts[size_t(l.source)]) lights.push_back(l);
+                casts_[i] = 1, ++count;
+        // The hits as surface points (untimed): position and geometric normal on the ray's
+        // side, NaN where the ray missed.
+        const size_t pixels = size_t(settings.width) * size_t(settings.height);
+        point_.assign(pixels * 6, std::numeric_limits<float>::quiet_NaN());
+        forEachBlock(camera_, pool_, [&](int bx, int by) {
+            MaskL active;
+            const RayL ray = blockRays(camera_, bx, by, active);
+            const HitL hits = rt_.intersect(ray, active, true);
+            for (int j = 0; j < simd::kLanes; ++j) {
+                const raytrace::Hit h = hits.lane(j);
+                if (!h.valid()) continue;
+                const size_t p =
+                    size_t(by + (j >> 2)) * size_t(camera_.width) + size_t(bx + (j & 3));
+                const Vec3f x = rt_.hitPoint(h);
+                Vec3f n = rt_.geometricNormal(h);
+                const Vec3f d{ray.direction.x[j], ray.direction.y[j], ray.direction.z[j]};
+                if (dot(n, d) > 0) n = n * -1.0f;
+                float* q = point_.data() + 6 * p;
+                q[0] = x.x, q[1] = x.y, q[2] = x.z, q[3] = n.x, q[4] = n.y, q[5] = n.z;
+            }
+        });
     }
-    // The hits as surface points (untimed): position and geometric normal on the ray's side,
-    // NaN where the ray missed.
-    const size_t pixels = size_t(settings.width) * size_t(settings.height);
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    std::vector<float> point(pixels * 6, nan);
-    forEachBlock(camera, pool, [&](int bx, int by) {
-        MaskL active;
-        const RayL ray = blockRays(camera, bx, by, active);
-        const HitL hits = rt.intersect(ray, active, true);
-        for (int j = 0; j < simd::kLanes; ++j) {
-            const raytrace::Hit h = hits.lane(j);
-            if (!h.valid()) continue;
-            const size_t p = size_t(by + (j >> 2)) * size_t(settings.width) + size_t(bx + (j & 3));
-            const Vec3f x = rt.hitPoint(h);
-            Vec3f n = rt.geometricNormal(h);
-            const Vec3f d{ray.direction.x[j], ray.direction.y[j], ray.direction.z[j]};
-            if (dot(n, d) > 0) n = n * -1.0f;
-            float* q = point.data() + 6 * p;
-            q[0] = x.x, q[1] = x.y, q[2] = x.z, q[3] = n.x, q[4] = n.y, q[5] = n.z;
-        }
-    });
-    const float scale = rt.triangleScale();
 
-    RawTimes r;
-    std::vector<double> i16, i1, o16;
-    std::atomic<int64_t> sink{0};  // keeps the answers alive
-    for (int f = 0; f < frames + 1; ++f) {
+    RawSample run() const {
+        RawSample r;
         std::atomic<int64_t> primary{0}, shadow{0};
         Timer t16;
-        forEachBlock(camera, pool, [&](int bx, int by) {
+        forEachBlock(camera_, pool_, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera, bx, by, active);
-            const HitL hits = rt.intersect(ray, active, true);
-            sink.fetch_add(hits.object[0], std::memory_order_relaxed);
+            const RayL ray = blockRays(camera_, bx, by, active);
+            const HitL hits = rt_.intersect(ray, active, true);
+            sink_.fetch_add(hits.object[0], std::memory_order_relaxed);
             primary.fetch_add(simd::popcount(active), std::memory_order_relaxed);
         });
-        const double ms16 = t16.elapsedMs();
+        r.intersect16 = t16.elapsedMs();
         Timer t1;
-        forEachBlock(camera, pool, [&](int bx, int by) {
+        forEachBlock(camera_, pool_, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera, bx, by, active);
+            const RayL ray = blockRays(camera_, bx, by, active);
             const uint32_t bits = simd::bitsFromMask(active);
-            float sum = 0;
+            int hit = 0;
             for (int j = 0; j < simd::kLanes; ++j) {
                 if (!((bits >> j) & 1u)) continue;
                 raytrace::Ray one;
@@ -281,19 +304,22 @@ RawTimes rawEmbree(const Scene& scene, const RenderSettings& settings, int frame
                 one.direction = {ray.direction.x[j], ray.direction.y[j], ray.direction.z[j]};
                 one.tnear = ray.tnear[j];
                 one.tfar = ray.tfar[j];
-                sum += rt.intersect(one).t;
+                hit += rt_.intersect(one).valid();
             }
-            sink.fetch_add(int64_t(sum > 0), std::memory_order_relaxed);
+            sink_.fetch_add(hit, std::memory_order_relaxed);
         });
-        const double ms1 = t1.elapsedMs();
+        r.intersect1 = t1.elapsedMs();
+        const float scale = rt_.triangleScale();
+        const float nan = std::numeric_limits<float>::quiet_NaN();
         Timer to;
-        forEachBlock(camera, pool, [&](int bx, int by) {
+        forEachBlock(camera_, pool_, [&](int bx, int by) {
             float lanes[6][simd::kLanes];
             for (int j = 0; j < simd::kLanes; ++j) {
                 const int x = bx + (j & 3), y = by + (j >> 2);
-                const bool inside = x < camera.width && y < camera.height;
+                const bool inside = x < camera_.width && y < camera_.height;
                 const float* q =
-                    point.data() + 6 * (size_t(y) * size_t(settings.width) + size_t(x));
+                    inside ? point_.data() + 6 * (size_t(y) * size_t(camera_.width) + size_t(x))
+                           : nullptr;
                 for (int c = 0; c < 6; ++c) lanes[c][j] = inside ? q[c] : nan;
             }
             const Vec3L p{simd::loadUnaligned(lanes[0]), simd::loadUnaligned(lanes[1]),
@@ -302,24 +328,40 @@ RawTimes rawEmbree(const Scene& scene, const RenderSettings& settings, int frame
                            simd::loadUnaligned(lanes[5])};
             const MaskL surface = raytrace::isSurface(p, ng);
             if (simd::none(surface)) return;
-            int64_t n = 0;
-            for (const shading::PreparedLight& light : lights) {
-                const RayL ray = raytrace::shadowRay(p, ng, light, scale);
+            const std::vector<uint8_t> traced = lightsTraced(lights_, casts_, p, surface);
+            int64_t n = 0, blocked = 0;
+            for (size_t k = 0; k < lights_.size(); ++k) {
+                if (!traced[k]) continue;
+                const RayL ray = raytrace::shadowRay(p, ng, lights_[k], scale);
                 const MaskL valid = surface && (ray.tfar > ray.tnear);
-                const MaskL blocked = rt.occluded(ray, valid, true);
+                blocked += simd::popcount(rt_.occluded(ray, valid, true));
                 n += simd::popcount(valid);
-                sink.fetch_add(simd::popcount(blocked), std::memory_order_relaxed);
             }
             shadow.fetch_add(n, std::memory_order_relaxed);
+            sink_.fetch_add(blocked, std::memory_order_relaxed);
         });
-        const double mso = to.elapsedMs();
-        if (f == 0) continue;  // warm-up
-        i16.push_back(ms16), i1.push_back(ms1), o16.push_back(mso);
+        r.occluded16 = to.elapsedMs();
         r.primary = primary.load(), r.shadow = shadow.load();
+        return r;
     }
-    r.intersect16 = median(i16), r.intersect1 = median(i1), r.occluded16 = median(o16);
-    return r;
-}
+
+private:
+    static const Camera& cameraOf(const Scene& scene, const RenderSettings& settings) {
+        const int index = settings.camera >= 0 ? settings.camera : scene.activeCamera;
+        if (index < 0 || size_t(index) >= scene.cameras.size())
+            fail("camera {} does not exist: the scene has {} camera(s)", index,
+                 scene.cameras.size());
+        return scene.cameras[size_t(index)];
+    }
+
+    raytrace::EmbreeScene rt_;
+    global::CameraRays camera_;
+    const ThreadPool& pool_;
+    std::vector<shading::PreparedLight> lights_;
+    std::vector<uint8_t> casts_;
+    std::vector<float> point_;
+    mutable std::atomic<int64_t> sink_{0};  // keeps the answers alive
+};
 
 }  // namespace
 
@@ -369,7 +411,7 @@ int benchRaytrace(const BenchOptions& o, int width, int height) {
     std::fflush(stdout);
 
     std::vector<Row> rows;
-    cli::Progress progress("raytrace", int(scenes.size() * (methods.size() + 2)));
+    cli::Progress progress("raytrace", int(scenes.size() * (methods.size() + 1)));
     for (const std::string& name : scenes) {
         progress.begin(fmt::format("{} (loading)", name));
         std::optional<LoadedScene> loaded;
@@ -378,7 +420,7 @@ int benchRaytrace(const BenchOptions& o, int width, int height) {
         } catch (const Error& e) {
             progress.clear();
             fmt::print(stderr, "skipped {}: {}\n", name, e.what());
-            progress.skip(int(methods.size() + 2));
+            progress.skip(int(methods.size() + 1));
             continue;
         }
         RenderSettings settings = loaded->settings;
@@ -429,21 +471,43 @@ int benchRaytrace(const BenchOptions& o, int width, int height) {
             progress.done();
         }
 
-        // The renderer's primary + shadow rays against raw Embree's on the same rays.
-        progress.begin(fmt::format("{} whitted primary+shadow", name));
+        // The renderer's primary + shadow rays against raw Embree's on the same rays, frame by
+        // frame alternately (a loaded machine slows both alike).
+        progress.begin(fmt::format("{} whitted primary+shadow against raw Embree", name));
         Scene flat = loaded->scene;
         for (Material& m : flat.materials) m.reflectivity = 0.0f, m.opacity = 1.0f;
-        std::optional<Row> mine = timed(flat, RenderMethod::Whitted, "whitted-primary-shadow", 1);
-        progress.done();
-        progress.begin(fmt::format("{} raw Embree", name));
-        RawTimes raw;
+        settings.method = RenderMethod::Whitted;
+        settings.trace.spp = 1;
+        std::optional<Row> mine;
+        std::vector<double> i16, i1, o16, frameMs, traceMs, buildMs;
+        RawSample raw;
         try {
-            raw = rawEmbree(flat, settings, o.frames, pool);
+            const RawEmbree embree(flat, settings, pool);
+            Frame frame;
+            for (int f = 0; f < o.frames + 1; ++f) {
+                renderer.render(flat, settings, frame);
+                const RawSample r = embree.run();
+                if (f == 0) continue;  // warm-up
+                frameMs.push_back(frame.stats.frameMs);
+                traceMs.push_back(passMs(frame.stats, "trace"));
+                buildMs.push_back(passMs(frame.stats, "build"));
+                i16.push_back(r.intersect16), i1.push_back(r.intersect1);
+                o16.push_back(r.occluded16);
+                raw = r;
+            }
+            Row m;
+            m.scene = name;
+            m.method = "whitted-primary-shadow";
+            m.spp = 1;
+            m.frames = o.frames;
+            m.frameMs = median(frameMs), m.traceMs = median(traceMs), m.buildMs = median(buildMs);
+            m.primary = frame.stats.primaryRays, m.shadow = frame.stats.shadowRays;
+            m.secondary = frame.stats.secondaryRays;
+            mine = m;
         } catch (const Error& e) {
             progress.clear();
             fmt::print(stderr, "skipped {} raw Embree: {}\n", name, e.what());
             progress.done();
-            if (mine) emit(*mine);
             continue;
         }
         auto rawRow = [&](const std::string& label, double ms, int64_t primary, int64_t shadow) {
@@ -458,17 +522,16 @@ int benchRaytrace(const BenchOptions& o, int width, int height) {
             r.shadow = shadow;
             return r;
         };
-        const Row both = rawRow("embree-primary-shadow", raw.intersect16 + raw.occluded16,
-                                raw.primary, raw.shadow);
-        if (mine) {
-            mine->ratio = perSecond(mine->primary + mine->shadow, mine->traceMs) /
-                          perSecond(both.primary + both.shadow, both.traceMs);
-            emit(*mine);
-        }
-        emit(rawRow("embree-intersect16", raw.intersect16, raw.primary, 0));
-        emit(rawRow("embree-intersect1", raw.intersect1, raw.primary, 0));
-        emit(rawRow("embree-occluded16", raw.occluded16, 0, raw.shadow));
-        emit(both);
+        std::vector<double> both;
+        for (size_t i = 0; i < i16.size(); ++i) both.push_back(i16[i] + o16[i]);
+        const Row bothRow = rawRow("embree-primary-shadow", median(both), raw.primary, raw.shadow);
+        mine->ratio = perSecond(mine->primary + mine->shadow, mine->traceMs) /
+                      perSecond(bothRow.primary + bothRow.shadow, bothRow.traceMs);
+        emit(*mine);
+        emit(rawRow("embree-intersect16", median(i16), raw.primary, 0));
+        emit(rawRow("embree-intersect1", median(i1), raw.primary, 0));
+        emit(rawRow("embree-occluded16", median(o16), 0, raw.shadow));
+        emit(bothRow);
         progress.done();
     }
     progress.finish();
