@@ -19,18 +19,8 @@ bool mirrors(const Mat4f& m) {
     return dot(cross(x, y), z) < 0;
 }
 
-Vec3L lanes(const Vec3f* v) {
-    return {FloatL([&](auto i) { return v[i].x; }), FloatL([&](auto i) { return v[i].y; }),
-            FloatL([&](auto i) { return v[i].z; })};
-}
-FloatL lanes(const float* v) {
-    return FloatL([&](auto i) { return v[i]; });
-}
 MaskL laneMask(const bool* b) {
     return FloatL([&](auto i) { return b[i] ? 1.0f : 0.0f; }) > FloatL(0.0f);
-}
-Vec3f laneOf(const Vec3L& v, int i) {
-    return {v.x[i], v.y[i], v.z[i]};
 }
 
 }  // namespace
@@ -65,109 +55,160 @@ SurfaceHits TraceScene::surfaceAt(const RayL& rays, const HitL& hits, const Mask
     const Scene& scene = *scene_;
     const ShadingMode mode = settings_.shading;
     SurfaceHits out;
-    alignas(64) Vec3f p[L], n[L], ng[L], dPx[L], dPy[L];
-    alignas(64) float u[L], v[L], dudx[L], dvdx[L], dudy[L], dvdy[L], fog[L], dist[L];
-    alignas(64) Vec3f mA[L], mD[L], mS[L], mE[L], lit[L], litSpec[L];
-    alignas(64) float h[L], refl[L], opac[L], ior[L];
-    bool hit[L], front[L], entering[L];
+
+    // Gather, lane by lane: the triangle's world vertices and normals, the material. Missed
+    // lanes get a unit triangle and the default material (finite values, masked out later).
+    alignas(64) float P[3][3][L], Nv[3][3][L];
+    alignas(64) float mA[3][L], mD[3][L], mS[3][L], mE[3][L], h[L], refl[L], opac[L], ior[L];
     int material[L];
+    const uint32_t* tri[L];
+    const raster::ObjectVertices* ov[L];
     const uint32_t activeBits = simd::bitsFromMask(active);
+    uint32_t hitBits = 0;
     for (int i = 0; i < L; ++i) {
-        hit[i] = ((activeBits >> i) & 1u) && hits.object[i] >= 0;
-        p[i] = n[i] = ng[i] = dPx[i] = dPy[i] = mA[i] = mD[i] = mS[i] = mE[i] = lit[i] =
-            litSpec[i] = Vec3f{0};
-        u[i] = v[i] = dudx[i] = dvdx[i] = dudy[i] = dvdy[i] = dist[i] = 0;
-        fog[i] = 1, h[i] = 0, refl[i] = 0, opac[i] = 1, ior[i] = 1;
-        front[i] = entering[i] = true;
+        const bool hit = ((activeBits >> i) & 1u) && hits.object[i] >= 0;
         material[i] = -1;
-        if (!hit[i]) continue;
-        const int o = hits.object[i], tri = hits.triangle[i];
-        const Object& object = scene.objects[size_t(o)];
+        tri[i] = nullptr;
+        ov[i] = nullptr;
+        if (!hit) {
+            for (int k = 0; k < 3; ++k)
+                for (int c = 0; c < 3; ++c) P[k][c][i] = float(k == c + 1), Nv[k][c][i] = 0;
+            for (int c = 0; c < 3; ++c) mA[c][i] = mD[c][i] = mS[c][i] = mE[c][i] = 0;
+            h[i] = 0, refl[i] = 0, opac[i] = 1, ior[i] = 1;
+            continue;
+        }
+        hitBits |= 1u << i;
+        const Object& object = scene.objects[size_t(hits.object[i])];
         const Mesh& mesh = scene.meshes[size_t(object.mesh)];
-        const raster::ObjectVertices& ov = vertexStage_.vertices[size_t(o)];
+        ov[i] = &vertexStage_.vertices[size_t(hits.object[i])];
+        tri[i] = mesh.indices.data() + 3 * size_t(hits.triangle[i]);
+        for (int k = 0; k < 3; ++k) {
+            const Vec3f& q = ov[i]->positions[tri[i][k]];
+            const Vec3f& n = ov[i]->normals[tri[i][k]];
+            for (int c = 0; c < 3; ++c) P[k][c][i] = q[c], Nv[k][c][i] = n[c];
+        }
         const Material& m = scene.materials[size_t(object.material)];
-        const uint32_t* idx = mesh.indices.data() + 3 * size_t(tri);
-        const float b1 = hits.u[i], b2 = hits.v[i], b0 = 1.0f - b1 - b2;
-        const Vec3f P0 = ov.positions[idx[0]], P1 = ov.positions[idx[1]], P2 = ov.positions[idx[2]];
-        const Vec3f D = laneOf(rays.direction, i);
-        p[i] = P0 * b0 + P1 * b1 + P2 * b2;
-        const Vec3f e1 = P1 - P0, e2 = P2 - P0, N = cross(e1, e2);
-        const float n2 = dot(N, N);
-        const Vec3f face = n2 > 0 ? N * (1.0f / std::sqrt(n2)) : Vec3f{0, 0, 1};
-        front[i] = dot(face, D) < 0;
-        Vec3f vn = ov.normals[idx[0]] * b0 + ov.normals[idx[1]] * b1 + ov.normals[idx[2]] * b2;
-        vn = dot(vn, vn) > 0 ? normalize(vn) : face;
-        entering[i] = dot(vn, D) < 0;
-        ng[i] = front[i] ? face : -face;
-        n[i] = mode == ShadingMode::Flat ? ng[i] : front[i] ? vn : -vn;
-        dist[i] = hits.t[i] * length(D);
         material[i] = object.material;
-        mA[i] = m.ambient, mD[i] = m.diffuse, mS[i] = m.specular, mE[i] = m.emission;
+        for (int c = 0; c < 3; ++c)
+            mA[c][i] = m.ambient[c], mD[c][i] = m.diffuse[c], mS[c][i] = m.specular[c],
+            mE[c][i] = m.emission[c];
         h[i] = m.shininess, refl[i] = m.reflectivity, opac[i] = m.opacity, ior[i] = m.ior;
+    }
+    const auto vec = [](const float(&a)[3][L]) {
+        return Vec3L{simd::load<FloatL>(a[0]), simd::load<FloatL>(a[1]), simd::load<FloatL>(a[2])};
+    };
 
-        // Gouraud and flat: the raster path's lit colours of this side.
+    // The geometry, 16 lanes at once.
+    out.hit = simd::maskFromBits(hitBits);
+    const FloatL zero(0.0f), one(1.0f);
+    const FloatL b1 = simd::select(out.hit, hits.u, zero), b2 = simd::select(out.hit, hits.v, zero);
+    const FloatL b0 = one - b1 - b2;
+    const Vec3L P0 = vec(P[0]), P1 = vec(P[1]), P2 = vec(P[2]);
+    const Vec3L& D = rays.direction;
+    const Vec3L e1 = P1 - P0, e2 = P2 - P0;
+    const Vec3L N{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
+    const FloatL n2 = dot(N, N);
+    const MaskL proper = n2 > zero;
+    const FloatL invN = simd::select(proper, one / simd::sqrt(n2), zero);
+    Vec3L face = N * invN;
+    face.z = simd::select(proper, face.z, one);
+    out.position = P0 * b0 + P1 * b1 + P2 * b2;
+    out.front = dot(face, D) < zero;
+    const Vec3L vsum = vec(Nv[0]) * b0 + vec(Nv[1]) * b1 + vec(Nv[2]) * b2;
+    const MaskL hasNormal = dot(vsum, vsum) > zero;
+    const Vec3L vn = pipelines::select(hasNormal, pipelines::normalizeL(vsum), face);
+    out.entering = dot(vn, D) < zero;
+    const Vec3L backFace{-face.x, -face.y, -face.z}, backVn{-vn.x, -vn.y, -vn.z};
+    out.geometric = pipelines::select(out.front, face, backFace);
+    out.normal =
+        mode == ShadingMode::Flat ? out.geometric : pipelines::select(out.front, vn, backVn);
+    out.t = simd::select(out.hit, hits.t, zero);
+    out.distance = out.t * simd::sqrt(dot(D, D));
+    out.object = simd::select(simd::toIntMask(out.hit), hits.object, IntL(-1));
+
+    // The ray differentials transferred to the triangle's plane, and as barycentric
+    // derivatives (texture coordinates and their derivatives).
+    FloatL db1x = zero, db2x = zero, db1y = zero, db2y = zero;
+    const Vec3L zero3{zero, zero, zero};
+    out.dPdx = out.dPdy = zero3;
+    if (diff) {
+        const FloatL dn = dot(D, N);
+        const FloatL invDn = simd::select(dn != zero, one / dn, zero);
+        const auto transfer = [&](const Vec3L& dO, const Vec3L& dD) {
+            const Vec3L dP = dO + dD * out.t;
+            return dP - D * (dot(dP, N) * invDn);
+        };
+        out.dPdx = transfer(diff->dOdx, diff->dDdx);
+        out.dPdy = transfer(diff->dOdy, diff->dDdy);
+        const FloatL invN2 = simd::select(proper, one / n2, zero);
+        const Vec3L c1{(e2.y * N.z - e2.z * N.y) * invN2, (e2.z * N.x - e2.x * N.z) * invN2,
+                       (e2.x * N.y - e2.y * N.x) * invN2};
+        const Vec3L c2{(N.y * e1.z - N.z * e1.y) * invN2, (N.z * e1.x - N.x * e1.z) * invN2,
+                       (N.x * e1.y - N.y * e1.x) * invN2};
+        db1x = dot(out.dPdx, c1), db2x = dot(out.dPdx, c2);
+        db1y = dot(out.dPdy, c1), db2y = dot(out.dPdy, c2);
+        out.dPdx = pipelines::select(out.hit, out.dPdx, zero3);
+        out.dPdy = pipelines::select(out.hit, out.dPdy, zero3);
+    }
+
+    // Lane by lane again where the material or the shading needs it: texture coordinates, the
+    // lit colours of Gouraud and flat shading, their fog.
+    alignas(64) float u[L] = {}, v[L] = {}, dudx[L] = {}, dvdx[L] = {}, dudy[L] = {}, dvdy[L] = {};
+    alignas(64) float lit[3][L] = {}, litSpec[3][L] = {}, fog[L];
+    const uint32_t frontBits = simd::bitsFromMask(out.front);
+    for (int i = 0; i < L; ++i) {
+        fog[i] = 1.0f;
+        if (!((hitBits >> i) & 1u)) continue;
+        const uint32_t* idx = tri[i];
+        const float c0 = b0[i], c1 = b1[i], c2 = b2[i];
         if (mode != ShadingMode::Phong) {
-            const raster::ObjectVertices::LitSide& side = ov.litSide(front[i]);
+            const raster::ObjectVertices::LitSide& side = ov[i]->litSide((frontBits >> i) & 1u);
             const bool split = !side.specular.empty();
+            Vec3f c, sp{0, 0, 0};
             if (mode == ShadingMode::Gouraud) {
-                lit[i] =
-                    side.colors[idx[0]] * b0 + side.colors[idx[1]] * b1 + side.colors[idx[2]] * b2;
+                c = side.colors[idx[0]] * c0 + side.colors[idx[1]] * c1 + side.colors[idx[2]] * c2;
                 if (split)
-                    litSpec[i] = side.specular[idx[0]] * b0 + side.specular[idx[1]] * b1 +
-                                 side.specular[idx[2]] * b2;
-                if (!ov.vertexFog.empty())
-                    fog[i] = ov.vertexFog[idx[0]] * b0 + ov.vertexFog[idx[1]] * b1 +
-                             ov.vertexFog[idx[2]] * b2;
+                    sp = side.specular[idx[0]] * c0 + side.specular[idx[1]] * c1 +
+                         side.specular[idx[2]] * c2;
+                if (!ov[i]->vertexFog.empty())
+                    fog[i] = ov[i]->vertexFog[idx[0]] * c0 + ov[i]->vertexFog[idx[1]] * c1 +
+                             ov[i]->vertexFog[idx[2]] * c2;
             } else {
-                lit[i] = side.colors[size_t(tri)];
-                if (split) litSpec[i] = side.specular[size_t(tri)];
+                c = side.colors[size_t(hits.triangle[i])];
+                if (split) sp = side.specular[size_t(hits.triangle[i])];
             }
+            for (int k = 0; k < 3; ++k) lit[k][i] = c[k], litSpec[k][i] = sp[k];
         }
-
-        // The ray differentials transferred to the triangle's plane, as barycentric
-        // derivatives (texture coordinates and their derivatives).
-        float db1x = 0, db2x = 0, db1y = 0, db2y = 0;
-        if (diff && n2 > 0) {
-            const float t = hits.t[i];
-            const float dn = dot(D, N);
-            const auto transfer = [&](Vec3f dO, Vec3f dD) {
-                Vec3f dP = dO + dD * t;
-                if (std::abs(dn) > 0) dP = dP - D * (dot(dP, N) / dn);
-                return dP;
-            };
-            dPx[i] = transfer(laneOf(diff->dOdx, i), laneOf(diff->dDdx, i));
-            dPy[i] = transfer(laneOf(diff->dOdy, i), laneOf(diff->dDdy, i));
-            const Vec3f c1 = cross(e2, N) * (1.0f / n2), c2 = cross(N, e1) * (1.0f / n2);
-            db1x = dot(dPx[i], c1), db2x = dot(dPx[i], c2);
-            db1y = dot(dPy[i], c1), db2y = dot(dPy[i], c2);
-        }
+        const Material& m = scene.materials[size_t(material[i])];
         if (!pipelines::hasMaps(m)) continue;
+        const Mesh& mesh = scene.meshes[size_t(scene.objects[size_t(hits.object[i])].mesh)];
+        const float x1 = db1x[i], x2 = db2x[i], y1 = db1y[i], y2 = db2y[i];
         if (m.mapping == TextureMapping::Uv) {
             if (mesh.uvs.size() != mesh.positions.size()) {
                 material[i] = -1;  // no texture space: the maps are ignored (factor 1)
                 continue;
             }
             const Vec2f a = mesh.uvs[idx[0]], b = mesh.uvs[idx[1]], c = mesh.uvs[idx[2]];
-            u[i] = a.x * b0 + b.x * b1 + c.x * b2;
-            v[i] = a.y * b0 + b.y * b1 + c.y * b2;
-            dudx[i] = (b.x - a.x) * db1x + (c.x - a.x) * db2x;
-            dvdx[i] = (b.y - a.y) * db1x + (c.y - a.y) * db2x;
-            dudy[i] = (b.x - a.x) * db1y + (c.x - a.x) * db2y;
-            dvdy[i] = (b.y - a.y) * db1y + (c.y - a.y) * db2y;
+            u[i] = a.x * c0 + b.x * c1 + c.x * c2;
+            v[i] = a.y * c0 + b.y * c1 + c.y * c2;
+            dudx[i] = (b.x - a.x) * x1 + (c.x - a.x) * x2;
+            dvdx[i] = (b.y - a.y) * x1 + (c.y - a.y) * x2;
+            dudy[i] = (b.x - a.x) * y1 + (c.x - a.x) * y2;
+            dvdy[i] = (b.y - a.y) * y1 + (c.y - a.y) * y2;
         } else {
             const Vec3f q0 = mesh.positions[idx[0]], q1 = mesh.positions[idx[1]],
                         q2 = mesh.positions[idx[2]];
             Vec3f on{0, 0, 0};
             if (mesh.normals.size() == mesh.positions.size())
-                on = mesh.normals[idx[0]] * b0 + mesh.normals[idx[1]] * b1 +
-                     mesh.normals[idx[2]] * b2;
-            const auto at = [&](float c1, float c2) {
-                const Vec3f q = q0 * (1.0f - c1 - c2) + q1 * c1 + q2 * c2;
+                on = mesh.normals[idx[0]] * c0 + mesh.normals[idx[1]] * c1 +
+                     mesh.normals[idx[2]] * c2;
+            const auto at = [&](float s1, float s2) {
+                const Vec3f q = q0 * (1.0f - s1 - s2) + q1 * s1 + q2 * s2;
                 return shading::mapUv(m.mapping, shading::broadcast<float>(q),
-                                      shading::broadcast<float>(on), ov.objectBounds);
+                                      shading::broadcast<float>(on), ov[i]->objectBounds);
             };
-            const shading::UvT<float> c = at(b1, b2), x = at(b1 + db1x, b2 + db2x),
-                                      y = at(b1 + db1y, b2 + db2y);
+            const shading::UvT<float> c = at(c1, c2), x = at(c1 + x1, c2 + x2),
+                                      y = at(c1 + y1, c2 + y2);
             u[i] = c.u, v[i] = c.v;
             dudx[i] = x.u - c.u, dvdx[i] = x.v - c.v, dudy[i] = y.u - c.u, dvdy[i] = y.v - c.v;
             if (m.mapping == TextureMapping::Cylindrical ||
@@ -178,34 +219,26 @@ SurfaceHits TraceScene::surfaceAt(const RayL& rays, const HitL& hits, const Mask
         }
     }
 
-    out.hit = laneMask(hit);
-    out.object = IntL([&](auto i) { return hit[i] ? hits.object[i] : -1; });
-    out.position = lanes(p);
-    out.normal = lanes(n);
-    out.geometric = lanes(ng);
-    out.front = laneMask(front);
-    out.entering = laneMask(entering);
-    out.distance = lanes(dist);
-    out.t = simd::select(out.hit, hits.t, FloatL(0.0f));
-    out.dPdx = lanes(dPx);
-    out.dPdy = lanes(dPy);
-    out.surface = {
-        out.position, out.normal, {-rays.direction.x, -rays.direction.y, -rays.direction.z},
-        lanes(mA),    lanes(mD),  lanes(mS),
-        lanes(mE),    lanes(h)};
-    out.surface.view = pipelines::normalizeL(out.surface.view);
-    out.reflectivity = lanes(refl);
-    out.ior = lanes(ior);
-    out.vertexFog = lanes(fog);
-    FloatL opacity = lanes(opac);
+    out.surface = {out.position,
+                   out.normal,
+                   pipelines::normalizeL(Vec3L{-D.x, -D.y, -D.z}),
+                   vec(mA),
+                   vec(mD),
+                   vec(mS),
+                   vec(mE),
+                   simd::load<FloatL>(h)};
+    out.reflectivity = simd::load<FloatL>(refl);
+    out.ior = simd::load<FloatL>(ior);
+    out.vertexFog = simd::load<FloatL>(fog);
+    FloatL opacity = simd::load<FloatL>(opac);
 
     // The maps, one material at a time (a packet's lanes share few materials).
-    const FloatL one(1.0f);
     pipelines::MapFactors maps;
     bool textured = false;
     bool done[L] = {};
-    const FloatL fu = lanes(u), fv = lanes(v), fdudx = lanes(dudx), fdvdx = lanes(dvdx),
-                 fdudy = lanes(dudy), fdvdy = lanes(dvdy);
+    const FloatL fu = simd::load<FloatL>(u), fv = simd::load<FloatL>(v),
+                 fdudx = simd::load<FloatL>(dudx), fdvdx = simd::load<FloatL>(dvdx),
+                 fdudy = simd::load<FloatL>(dudy), fdvdy = simd::load<FloatL>(dvdy);
     for (int i = 0; i < L; ++i) {
         if (done[i] || material[i] < 0) continue;
         const Material& m = scene.materials[size_t(material[i])];
@@ -235,7 +268,7 @@ SurfaceHits TraceScene::surfaceAt(const RayL& rays, const HitL& hits, const Mask
             maps.emission = pipelines::select(mask, Vec3L{t.r, t.g, t.b}, maps.emission);
         }
     }
-    Vec3L colour = lanes(lit);
+    Vec3L colour = vec(lit);
     if (textured) {
         shading::SurfaceT<FloatL>& s = out.surface;
         s.ambient = s.ambient * maps.diffuse;
@@ -246,7 +279,7 @@ SurfaceHits TraceScene::surfaceAt(const RayL& rays, const HitL& hits, const Mask
         if (mode != ShadingMode::Phong) {
             // Textured Gouraud/flat: (A + D)⊗T_d + S⊗T_s + mE⊗T_e (lit_program.h); untextured
             // lanes have S = 0 and T = 1, so the sum is their colour.
-            Vec3L withMaps = colour * maps.diffuse + lanes(litSpec) * maps.specular;
+            Vec3L withMaps = colour * maps.diffuse + vec(litSpec) * maps.specular;
             if (ctx_.terms.emission) withMaps = withMaps + s.emission;
             bool mapped[L];
             for (int i = 0; i < L; ++i)
