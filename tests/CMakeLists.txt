@@ -34,6 +34,7 @@ lucerna_test(fuzz_regression_test SOURCES fuzz_regression_test.cpp LIBS lucerna_
 lucerna_test(raster_test SOURCES raster_test.cpp LIBS lucerna_raster)
 lucerna_test(debug_view_test SOURCES debug_view_test.cpp LIBS lucerna_shadows)
 lucerna_test(render_test SOURCES render_test.cpp LIBS lucerna_render lucerna_shading)
+lucerna_test(path_tracer_test SOURCES path_tracer_test.cpp LIBS lucerna_render lucerna_global)
 lucerna_test(memory_budget_test SOURCES memory_budget_test.cpp LIBS lucerna_render)
 lucerna_test(golden_test SOURCES golden_test.cpp LIBS lucerna_render)
 lucerna_test(teaching_scenes_test SOURCES teaching_scenes_test.cpp LIBS lucerna_render)
