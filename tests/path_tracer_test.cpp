@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "global/path_sampling.h"
 #include "global/path_tracer.h"
 #include "global/sample_sequence.h"
 #include "render/renderer.h"
@@ -274,4 +275,21 @@ TEST(PathTracer, DeterministicAcrossThreadsAndSampleSplits) {
     EXPECT_EQ(a.stats.primaryRays, 40 * 24 * 8);
     // Something is lit.
     EXPECT_GT(maxComponent(meanRadiance(a.radiance)), 0.01f);
+}
+
+// The path tracer's table-driven sample points are PixelSequence's, bit for bit.
+TEST(PathTracer, SamplePointsArePixelSequencesPoints) {
+    for (uint32_t pixel : {0u, 1u, 77u, 921599u})
+        for (uint32_t seed : {0u, 5u}) {
+            const global::PixelSequence seq(pixel, seed);
+            for (uint32_t sample = 0; sample < 300; sample += 7)
+                for (uint32_t pair = 0; pair < 30; ++pair) {
+                    const Vec2f a = seq.point2(sample, pair);
+                    const Vec2f b = global::samplePoint2(seq, sample, pair);
+                    ASSERT_EQ(a.x, b.x);
+                    ASSERT_EQ(a.y, b.y);
+                }
+        }
+    for (uint32_t i : {0u, 1u, 0xFFFFFFFFu, 0x12345678u, 0x80000001u})
+        EXPECT_EQ(global::sobol1Table(i), global::sobol1(i));
 }

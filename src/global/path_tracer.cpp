@@ -80,6 +80,7 @@
 #include <vector>
 
 #include "global/camera_rays.h"
+#include "global/path_sampling.h"
 #include "global/sample_sequence.h"
 #include "global/whitted.h"
 #include "raytrace/shadow_rays.h"
@@ -302,9 +303,35 @@ Vec3L lanesOf(const PathState* r, int n, Vec3f PathState::*m) {
             FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).y : 0.0f; }),
             FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).z : 1.0f; })};
 }
-Vec3f laneOf(const Vec3L& v, int i) {
-    return {v.x[i], v.y[i], v.z[i]};
-}
+
+// A packet's lanes in arrays (one store per pack instead of one extraction per lane).
+struct LaneVec3 {
+    alignas(64) float x[simd::kLanes], y[simd::kLanes], z[simd::kLanes];
+    void set(const Vec3L& v) { simd::store(v.x, x), simd::store(v.y, y), simd::store(v.z, z); }
+    Vec3f operator[](int i) const { return {x[i], y[i], z[i]}; }
+};
+struct LaneFloat {
+    alignas(64) float v[simd::kLanes];
+    void set(const FloatL& f) { simd::store(f, v); }
+    float operator[](int i) const { return v[i]; }
+};
+struct UnpackedHits {
+    LaneVec3 position, normal, geometric, emission, diffuse, specular;
+    LaneFloat distance, shininess, reflectivity, transmission, ior;
+    alignas(64) int object[simd::kLanes], triangle[simd::kLanes];
+    uint32_t hit = 0, front = 0, entering = 0;
+
+    void set(const SurfaceHits& s, const HitL& h) {
+        position.set(s.position), normal.set(s.normal), geometric.set(s.geometric);
+        emission.set(s.surface.emission), diffuse.set(s.surface.diffuse);
+        specular.set(s.surface.specular);
+        distance.set(s.distance), shininess.set(s.surface.shininess);
+        reflectivity.set(s.reflectivity), transmission.set(s.transmission), ior.set(s.ior);
+        simd::store(s.object, object), simd::store(h.triangle, triangle);
+        hit = simd::bitsFromMask(s.hit), front = simd::bitsFromMask(s.front);
+        entering = simd::bitsFromMask(s.entering);
+    }
+};
 
 // The tracer of one thread: its queues live from tile to tile.
 class PathTracer {
@@ -349,9 +376,11 @@ public:
                         r.pdf = 0;
                         r.delta = true;
                         const PixelSequence seq(uint32_t(y * width + x), seed_);
-                        const Vec2f offset = filterOffset(filter_, seq.point2(s, 0));
-                        camera_.ray(float(x) + 0.5f + offset.x, float(y) + 0.5f + offset.y,
-                                    seq.point2(s, 1), r.origin, r.direction);
+                        const Vec2f offset = filterOffset(filter_, samplePoint2(seq, s, 0));
+                        const Vec2f lens =
+                            camera_.lensRadius > 0 ? samplePoint2(seq, s, 1) : Vec2f{0.5f, 0.5f};
+                        camera_.ray(float(x) + 0.5f + offset.x, float(y) + 0.5f + offset.y, lens,
+                                    r.origin, r.direction);
                         current_.push_back(r);
                     }
             counters_.add(counters_.primary, int64_t(current_.size()));
@@ -393,8 +422,9 @@ private:
         ray.tnear = FloatL(primary ? camera_.zNear : 0.0f);
         ray.tfar = FloatL(primary ? camera_.zFar : std::numeric_limits<float>::infinity());
         const HitL hits = scene_.embree().intersect(ray, active, primary);
-        const SurfaceHits s = scene_.surfaceAt(ray, hits, active, primary ? &diff_ : nullptr);
-        const uint32_t hitBits = simd::bitsFromMask(s.hit);
+        UnpackedHits& s = unpacked_;
+        s.set(scene_.surfaceAt(ray, hits, active, primary ? &diff_ : nullptr), hits);
+        const uint32_t hitBits = s.hit;
 
         // Next-event estimation's shadow rays, one per lane at most.
         alignas(64) float ox[L], oy[L], oz[L], dx[L], dy[L], dz[L], tn[L], tf[L];
@@ -427,15 +457,16 @@ private:
             }
             ++vertices;
             const int object = s.object[i];
-            const Vec3f ng = laneOf(s.geometric, i);
+            const Vec3f ng = s.geometric[i];
 
             // Emission of the surface hit.
-            const Color3f mE = laneOf(s.surface.emission, i);
-            if (maxComponent(mE) > 0 && (s.front[i] || lights_.doubleSided[size_t(object)])) {
+            const Color3f mE = s.emission[i];
+            if (maxComponent(mE) > 0 &&
+                (((s.front >> i) & 1u) || lights_.doubleSided[size_t(object)])) {
                 float w = 1.0f;
                 const int base = lights_.objectBase[size_t(object)];
                 if (!path.delta && base >= 0) {
-                    const Emitter& e = lights_.emitters[size_t(base + hits.triangle[i])];
+                    const Emitter& e = lights_.emitters[size_t(base + s.triangle[i])];
                     const float cosL = std::abs(dot(ng, d));
                     w = powerHeuristic(path.pdf, e.probability * tHit * tHit / (e.areaSize * cosL));
                 }
@@ -443,31 +474,40 @@ private:
             }
             if (path.depth >= maxDepth_) continue;
 
-            const Vec3f p = laneOf(s.position, i);
-            Vec3f nrm = laneOf(s.normal, i);
+            const Vec3f p = s.position[i];
+            Vec3f nrm = s.normal[i];
             if (dot(nrm, d) >= 0) nrm = ng;  // an interpolated normal turned away from the ray
             const float offset = raytrace::offsetDistance(p, scale_);
             const Vec3f above = p + ng * offset, below = p - ng * offset;
             const PixelSequence seq(imagePixel(path.pixel), seed_);
             const uint32_t pair = 2 + uint32_t(path.depth) * kPairsPerVertex;
-            const Vec2f uLobe = seq.point2(sample_, pair);
-            const Vec2f uChoice = seq.point2(sample_, pair + 3);
+            // The vertex's points, drawn only where they are used (the image does not change).
+            Vec2f uLobe{1.0f, 0.0f}, uChoice{0.0f, 0.0f};
+            bool haveLobe = false, haveChoice = false;
+            const auto lobe = [&]() {
+                if (!haveLobe) uLobe = samplePoint2(seq, sample_, pair), haveLobe = true;
+                return uLobe;
+            };
+            const auto choice = [&]() {
+                if (!haveChoice) uChoice = samplePoint2(seq, sample_, pair + 3), haveChoice = true;
+                return uChoice;
+            };
 
             PathState child = path;
             child.depth = path.depth + 1;
             const float kr = std::clamp(s.reflectivity[i], 0.0f, 1.0f);
             const float kt = std::clamp(s.transmission[i], 0.0f, 1.0f) * (1.0f - kr);
-            if (uLobe.x < kr + kt) {
+            if (kr + kt > 0 && lobe().x < kr + kt) {
                 // A delta lobe: the mirror, or the dielectric's reflection or refraction.
                 bool reflect = uLobe.x < kr;
                 Vec3f dir = d - nrm * (2.0f * dot(d, nrm));
                 if (!reflect) {
                     const float ior = s.ior[i];
-                    const bool entering = s.entering[i];
+                    const bool entering = ((s.entering >> i) & 1u);
                     const float n1 = entering ? 1.0f : ior, n2 = entering ? ior : 1.0f;
                     const float F = fresnelDielectric(-dot(d, nrm), n1, n2);
                     Vec3f t;
-                    if (uChoice.y < F || !refractDirection(d, nrm, n1 / n2, t))
+                    if (choice().y < F || !refractDirection(d, nrm, n1 / n2, t))
                         reflect = true;
                     else
                         dir = t;
@@ -479,17 +519,16 @@ private:
                 child.pdf = 0;
             } else {
                 // The Phong BRDF: next-event estimation, then a direction from the BRDF.
-                const PhongBrdf brdf =
-                    PhongBrdf::make(laneOf(s.surface.diffuse, i), laneOf(s.surface.specular, i),
-                                    s.surface.shininess[i]);
+                const PhongBrdf brdf = PhongBrdf::make(s.diffuse[i], s.specular[i], s.shininess[i]);
                 if (brdf.black()) continue;
                 const Vec3f wo = -d;
                 if (!lights_.emitters.empty()) {
-                    const Emitter& e = lights_.emitters[size_t(lights_.choose(uChoice.x))];
+                    const Emitter& e = lights_.emitters[size_t(
+                        lights_.emitters.size() > 1 ? lights_.choose(choice().x) : 0)];
                     Color3f c{0.0f};
                     raytrace::Ray sr;
-                    if (sampleLight(e, seq.point2(sample_, pair + 2), p, ng, nrm, wo, brdf, c,
-                                    sr)) {
+                    if (sampleLight(e, samplePoint2(seq, sample_, pair + 2), p, ng, nrm, wo, brdf,
+                                    c, sr)) {
                         c = path.throughput * c;
                         if (maxComponent(c) > 0 && finite(c)) {
                             if (sr.tfar > sr.tnear) {
@@ -507,7 +546,9 @@ private:
                     }
                 }
                 Vec3f wi;
-                if (!brdf.sample(nrm, wo, seq.point2(sample_, pair + 1), uChoice.y, wi)) continue;
+                if (!brdf.sample(nrm, wo, samplePoint2(seq, sample_, pair + 1),
+                                 brdf.pDiffuse < 1 ? choice().y : 0.0f, wi))
+                    continue;
                 if (!(dot(wi, ng) > 0)) continue;
                 const float pdf = brdf.pdf(nrm, wo, wi);
                 if (!(pdf > 0)) continue;
@@ -520,7 +561,7 @@ private:
             // Russian roulette.
             if (child.depth >= kRouletteBounce) {
                 const float q = std::min(0.95f, maxComponent(child.throughput));
-                if (!(uLobe.y < q)) continue;
+                if (!(lobe().y < q)) continue;
                 child.throughput = child.throughput * (1.0f / q);
             }
             if (!(maxComponent(child.throughput) > 0) || !finite(child.throughput)) continue;
@@ -610,6 +651,7 @@ private:
     float scale_ = 0;
     Color3f background_{0.0f};
     float sum_[kTile * kTile * 3] = {};
+    UnpackedHits unpacked_;
     int tileX_ = 0, tileY_ = 0;
 };
 
