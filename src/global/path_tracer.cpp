@@ -63,14 +63,19 @@
 // any tile order and any split of the samples into calls (4 calls of 16 samples add exactly
 // what one call of 64 adds: each sample's radiance goes to the double sum in sample order).
 // Parameters: --spp (default 64), --max-depth (the maximum number of bounces, default 6: a path
-// has at most max-depth + 1 segments, the length Embree's path tracer tutorial calls its depth;
-// 0 shows emitters and the background only, 1 direct light only), --filter, --seed.
+// has at most max-depth + 1 segments, so a renderer that counts segments, as Embree's
+// path-tracer tutorial does with its max_path_length, compares at a length one more; 0 shows
+// emitters and the background only, 1 direct light only), --filter, --seed.
 // Guard: a sample whose radiance is not finite adds 0 (the sample still counts).
-// Cost: per vertex one closest-hit ray, one shadow ray and ~10 µs-scale scalar work split over
-// 16 lanes: paths go as packets of 16 (rtcIntersect16 / rtcOccluded16 on incoherent rays; the
-// camera rays as 4×4 blocks), gathered per 16×16 tile bounce by bounce so that only live paths
-// are traced (compaction); no allocation per ray (each thread keeps its queues). The error
-// falls as 1/√spp.
+// Cost: per vertex one closest-hit ray, at most one shadow ray and the scalar BSDF and light
+// sampling of its lane. Paths go as packets of 16 (rtcIntersect16 / rtcOccluded16, incoherent
+// after the camera rays, which go as 4×4 blocks), gathered per 16×16 tile bounce by bounce so
+// that only live paths are traced (compaction); 16-ray packets measured 13 % faster than one
+// rtcIntersect1 per ray. Scenes without maps decode their hits straight into the lane arrays
+// (decode(), TraceScene::surfaceAt's conventions without its packing); the sample points come
+// from path_sampling.h's tables. No allocation per ray (each thread keeps its queues). Measured
+// (docs/techniques/path-tracing.md): the Cornell box at 1280×720, 16 samples: 20.1 M path
+// vertices, 2.9 M per CPU-second on this 2-core AVX-512 machine. The error falls as 1/√spp.
 #include "global/path_tracer.h"
 
 #include <algorithm>
