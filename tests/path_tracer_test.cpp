@@ -251,30 +251,33 @@ TEST(PathTracer, SquareEmitterMatchesAnalyticIrradiance) {
 // The image is a function of (pixel, sample): the same for 1 and 2 threads, and 4 calls of 2
 // samples add exactly what one call of 8 adds.
 TEST(PathTracer, DeterministicAcrossThreadsAndSampleSplits) {
-    const Scene scene = makeBuiltinScene("spheres");
-    const RenderSettings s = pathSettings(40, 24, 8, 6);
-    Renderer one(1), two(2);
-    const Frame a = one.render(scene, s);
-    const Frame b = two.render(scene, s);
-    ASSERT_TRUE(a.radiance.allFinite());
-    EXPECT_EQ(std::memcmp(a.radiance.pixels().data(), b.radiance.pixels().data(),
-                          a.radiance.pixels().size() * sizeof(Vec4f)),
-              0);
-    Frame split;
-    RenderSettings quarter = s;
-    quarter.trace.spp = 2;
-    for (int k = 0; k < 4; ++k) {
-        split.accumulate = k > 0;
-        two.render(scene, quarter, split);
+    for (const char* name : {"spheres", "demo"}) {  // without and with texture maps
+        SCOPED_TRACE(name);
+        const Scene scene = makeBuiltinScene(name);
+        const RenderSettings s = pathSettings(40, 24, 8, 6);
+        Renderer one(1), two(2);
+        const Frame a = one.render(scene, s);
+        const Frame b = two.render(scene, s);
+        ASSERT_TRUE(a.radiance.allFinite());
+        EXPECT_EQ(std::memcmp(a.radiance.pixels().data(), b.radiance.pixels().data(),
+                              a.radiance.pixels().size() * sizeof(Vec4f)),
+                  0);
+        Frame split;
+        RenderSettings quarter = s;
+        quarter.trace.spp = 2;
+        for (int k = 0; k < 4; ++k) {
+            split.accumulate = k > 0;
+            two.render(scene, quarter, split);
+        }
+        EXPECT_EQ(split.stats.samplesPerPixel, 8);
+        EXPECT_EQ(std::memcmp(a.radiance.pixels().data(), split.radiance.pixels().data(),
+                              a.radiance.pixels().size() * sizeof(Vec4f)),
+                  0);
+        EXPECT_GT(a.stats.pathVertices, 0);
+        EXPECT_EQ(a.stats.primaryRays, 40 * 24 * 8);
+        // Something is lit.
+        EXPECT_GT(maxComponent(meanRadiance(a.radiance)), 0.01f);
     }
-    EXPECT_EQ(split.stats.samplesPerPixel, 8);
-    EXPECT_EQ(std::memcmp(a.radiance.pixels().data(), split.radiance.pixels().data(),
-                          a.radiance.pixels().size() * sizeof(Vec4f)),
-              0);
-    EXPECT_GT(a.stats.pathVertices, 0);
-    EXPECT_EQ(a.stats.primaryRays, 40 * 24 * 8);
-    // Something is lit.
-    EXPECT_GT(maxComponent(meanRadiance(a.radiance)), 0.01f);
 }
 
 // The path tracer's table-driven sample points are PixelSequence's, bit for bit.
