@@ -293,6 +293,22 @@ LightSet buildLights(const TraceScene& ts) {
     return set;
 }
 
+// AreaSurface::intersect, inline (every ray tests every area light).
+inline float intersectArea(const shading::AreaSurface& a, Vec3f origin, Vec3f direction,
+                           float tMax) {
+    const float dn = dot(direction, a.normal);
+    if (!(std::abs(dn) > 1e-12f)) return -1.0f;
+    if (!a.twoSided && dn >= 0) return -1.0f;  // the back of a one-sided emitter
+    const float t = dot(a.centre - origin, a.normal) / dn;
+    if (!(t > 0 && t < tMax)) return -1.0f;
+    const Vec3f q = origin + direction * t - a.centre;
+    const float u = dot(q, a.u), v = dot(q, a.v);
+    const bool inside = a.shape == AreaLight::Shape::Rectangle
+                            ? std::abs(u) <= a.halfWidth && std::abs(v) <= a.halfHeight
+                            : u * u + v * v <= a.radius * a.radius;
+    return inside ? t : -1.0f;
+}
+
 // One path between bounces.
 struct PathState {
     Vec3f origin, direction;  // direction unit after the camera ray
@@ -446,14 +462,14 @@ private:
 
         for (int i = 0; i < n; ++i) {
             const PathState& path = paths[i];
-            const Vec3f d = normalize(path.direction);
+            const Vec3f d = path.depth == 0 ? normalize(path.direction) : path.direction;
             const bool hit = (hitBits >> i) & 1u;
             const float tHit = hit ? s.distance[i] : std::numeric_limits<float>::infinity();
 
             // Area lights crossed before the hit (they are not in the BVH).
             for (int k : lights_.areaLights) {
                 const Emitter& e = lights_.emitters[size_t(k)];
-                const float t = e.area.intersect(path.origin, d, tHit);
+                const float t = intersectArea(e.area, path.origin, d, tHit);
                 if (!(t > 0)) continue;
                 float w = 1.0f;
                 if (!path.delta) {
