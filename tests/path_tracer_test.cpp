@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "global/path_sampling.h"
+#include "global/sample_sequence.h"
 #include "global/path_tracer.h"
 #include "global/sample_sequence.h"
 #include "render/renderer.h"
@@ -281,18 +281,29 @@ TEST(PathTracer, DeterministicAcrossThreadsAndSampleSplits) {
 }
 
 // The path tracer's table-driven sample points are PixelSequence's, bit for bit.
-TEST(PathTracer, SamplePointsArePixelSequencesPoints) {
+// The sequence's shortcuts (byte tables, folded reversals) against the definitions: Sobol's
+// dimension 1 by its direction numbers bit by bit, Owen scrambling of each dimension.
+TEST(PathTracer, SamplePointsAreTheScrambledSobolPoints) {
+    const auto sobol1Loop = [](uint32_t index) {
+        uint32_t r = 0;
+        for (uint32_t v = 1u << 31u; index; index >>= 1u, v ^= v >> 1u)
+            if (index & 1u) r ^= v;
+        return r;
+    };
+    for (uint32_t i : {0u, 1u, 2u, 3u, 0xFFFFFFFFu, 0x12345678u, 0x80000001u, 0xDEADBEEFu})
+        EXPECT_EQ(global::sobol1(i), sobol1Loop(i)) << i;
     for (uint32_t pixel : {0u, 1u, 77u, 921599u})
         for (uint32_t seed : {0u, 5u}) {
             const global::PixelSequence seq(pixel, seed);
             for (uint32_t sample = 0; sample < 300; sample += 7)
                 for (uint32_t pair = 0; pair < 30; ++pair) {
+                    const uint32_t s = global::hashCombine(seq.seed, pair);
+                    const uint32_t i = global::owenScramble(sample, global::hash32(s));
                     const Vec2f a = seq.point2(sample, pair);
-                    const Vec2f b = global::samplePoint2(seq, sample, pair);
-                    ASSERT_EQ(a.x, b.x);
-                    ASSERT_EQ(a.y, b.y);
+                    ASSERT_EQ(a.x, global::toUnit(global::owenScramble(
+                                       global::sobol0(i), global::hash32(s ^ 0xa511e9b3u))));
+                    ASSERT_EQ(a.y, global::toUnit(global::owenScramble(
+                                       sobol1Loop(i), global::hash32(s ^ 0x63d83595u))));
                 }
         }
-    for (uint32_t i : {0u, 1u, 0xFFFFFFFFu, 0x12345678u, 0x80000001u})
-        EXPECT_EQ(global::sobol1Table(i), global::sobol1(i));
 }

@@ -73,7 +73,7 @@
 // that only live paths are traced (compaction); 16-ray packets measured 13 % faster than one
 // rtcIntersect1 per ray. Scenes without maps decode their hits straight into the lane arrays
 // (decode(), TraceScene::surfaceAt's conventions without its packing); the sample points come
-// from path_sampling.h's tables. No allocation per ray (each thread keeps its queues). Measured
+// from sample_sequence.h's byte tables. No allocation per ray (each thread keeps its queues). Measured
 // (docs/techniques/path-tracing.md): the Cornell box at 1280×720, 16 samples: 20.1 M path
 // vertices, 2.9 M per CPU-second on this 2-core AVX-512 machine. The error falls as 1/√spp.
 #include "global/path_tracer.h"
@@ -85,7 +85,6 @@
 #include <vector>
 
 #include "global/camera_rays.h"
-#include "global/path_sampling.h"
 #include "global/sample_sequence.h"
 #include "global/whitted.h"
 #include "raytrace/shadow_rays.h"
@@ -400,9 +399,9 @@ public:
                         r.pdf = 0;
                         r.delta = true;
                         const PixelSequence seq(uint32_t(y * width + x), seed_);
-                        const Vec2f offset = filterOffset(filter_, samplePoint2(seq, s, 0));
+                        const Vec2f offset = filterOffset(filter_, seq.point2(s, 0));
                         const Vec2f lens =
-                            camera_.lensRadius > 0 ? samplePoint2(seq, s, 1) : Vec2f{0.5f, 0.5f};
+                            camera_.lensRadius > 0 ? seq.point2(s, 1) : Vec2f{0.5f, 0.5f};
                         camera_.ray(float(x) + 0.5f + offset.x, float(y) + 0.5f + offset.y, lens,
                                     r.origin, r.direction);
                         current_.push_back(r);
@@ -512,11 +511,11 @@ private:
             Vec2f uLobe{1.0f, 0.0f}, uChoice{0.0f, 0.0f};
             bool haveLobe = false, haveChoice = false;
             const auto lobe = [&]() {
-                if (!haveLobe) uLobe = samplePoint2(seq, sample_, pair), haveLobe = true;
+                if (!haveLobe) uLobe = seq.point2(sample_, pair), haveLobe = true;
                 return uLobe;
             };
             const auto choice = [&]() {
-                if (!haveChoice) uChoice = samplePoint2(seq, sample_, pair + 3), haveChoice = true;
+                if (!haveChoice) uChoice = seq.point2(sample_, pair + 3), haveChoice = true;
                 return uChoice;
             };
 
@@ -554,7 +553,7 @@ private:
                         lights_.emitters.size() > 1 ? lights_.choose(choice().x) : 0)];
                     Color3f c{0.0f};
                     raytrace::Ray sr;
-                    if (sampleLight(e, samplePoint2(seq, sample_, pair + 2), p, ng, nrm, wo, brdf,
+                    if (sampleLight(e, seq.point2(sample_, pair + 2), p, ng, nrm, wo, brdf,
                                     c, sr)) {
                         c = path.throughput * c;
                         if (maxComponent(c) > 0 && finite(c)) {
@@ -573,7 +572,7 @@ private:
                     }
                 }
                 Vec3f wi;
-                if (!brdf.sample(nrm, wo, samplePoint2(seq, sample_, pair + 1),
+                if (!brdf.sample(nrm, wo, seq.point2(sample_, pair + 1),
                                  brdf.pDiffuse < 1 ? choice().y : 0.0f, wi))
                     continue;
                 if (!(dot(wi, ng) > 0)) continue;

@@ -51,14 +51,9 @@ inline uint32_t hashCombine(uint32_t seed, uint32_t v) {
 // Nested uniform scramble of a 32-bit fraction (bit 31 the first binary digit): Burley's
 // Laine–Karras permutation on the reversed bits, so each digit is flipped by a hash of the
 // digits above it.
+inline uint32_t laineKarras(uint32_t x);
 inline uint32_t owenScramble(uint32_t x, uint32_t seed) {
-    x = reverseBits(x);
-    x += seed;
-    x ^= x * 0x6c50b47cu;
-    x ^= x * 0xb82f1e52u;
-    x ^= x * 0xc7afe638u;
-    x ^= x * 0x8d22f6e6u;
-    return reverseBits(x);
+    return reverseBits(laineKarras(reverseBits(x) + seed));
 }
 
 // The first two Sobol dimensions of point `index`, as 32-bit fractions.
@@ -66,23 +61,44 @@ inline uint32_t sobol0(uint32_t index) {
     return reverseBits(index);
 }
 // Dimension 1 is linear over GF(2) in the index's bits (direction numbers v₀ = 2³¹,
-// v_{j+1} = v_j ⊕ v_j/2): the XOR of four table entries, one per byte of the index.
-struct Sobol1Table {
+// v_{j+1} = v_j ⊕ v_j/2), and so is bit reversal: reverseBits(sobol1(i)) is the XOR of four
+// table entries, one per byte of the index (the bit loop's 32 data-dependent branches
+// mispredict half the time on a scrambled index). Stored reversed, for the scramble.
+struct Sobol1Tables {
     uint32_t entry[4][256] = {};
-    constexpr Sobol1Table() {
+    constexpr Sobol1Tables() {
         uint32_t v[32] = {};
         v[0] = 1u << 31u;
         for (int j = 1; j < 32; ++j) v[j] = v[j - 1] ^ (v[j - 1] >> 1u);
         for (int k = 0; k < 4; ++k)
-            for (uint32_t b = 0; b < 256; ++b)
+            for (uint32_t b = 0; b < 256; ++b) {
+                uint32_t r = 0;
                 for (int j = 0; j < 8; ++j)
-                    if (b & (1u << j)) entry[k][b] ^= v[8 * k + j];
+                    if (b & (1u << j)) r ^= v[8 * k + j];
+                uint32_t reversed = 0;
+                for (uint32_t j = 0; j < 32; ++j) reversed |= ((r >> j) & 1u) << (31u - j);
+                entry[k][b] = reversed;
+            }
     }
 };
-inline constexpr Sobol1Table kSobol1{};
+inline constexpr Sobol1Tables kSobol1Reversed{};
+inline uint32_t sobol1Reversed(uint32_t index) {
+    const auto& t = kSobol1Reversed.entry;
+    return t[0][index & 0xFFu] ^ t[1][(index >> 8u) & 0xFFu] ^ t[2][(index >> 16u) & 0xFFu] ^
+           t[3][index >> 24u];
+}
 inline uint32_t sobol1(uint32_t index) {
-    return kSobol1.entry[0][index & 0xFFu] ^ kSobol1.entry[1][(index >> 8u) & 0xFFu] ^
-           kSobol1.entry[2][(index >> 16u) & 0xFFu] ^ kSobol1.entry[3][index >> 24u];
+    return reverseBits(sobol1Reversed(index));
+}
+
+// The Laine–Karras permutation of owenScramble: owenScramble(x, seed) = reverseBits(
+// laineKarras(reverseBits(x) + seed)).
+inline uint32_t laineKarras(uint32_t x) {
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
 }
 
 inline float toUnit(uint32_t bits) {  // [0, 1), 24 bits
@@ -100,8 +116,10 @@ struct PixelSequence {
     Vec2f point2(uint32_t sample, uint32_t pair) const {
         const uint32_t s = hashCombine(seed, pair);
         const uint32_t i = owenScramble(sample, hash32(s));  // the pair's shuffle of the index
-        return {toUnit(owenScramble(sobol0(i), hash32(s ^ 0xa511e9b3u))),
-                toUnit(owenScramble(sobol1(i), hash32(s ^ 0x63d83595u)))};
+        // owenScramble(sobol0(i)) and owenScramble(sobol1(i)), the reversals folded (sobol0
+        // is the reversal of i).
+        return {toUnit(reverseBits(laineKarras(i + hash32(s ^ 0xa511e9b3u)))),
+                toUnit(reverseBits(laineKarras(sobol1Reversed(i) + hash32(s ^ 0x63d83595u))))};
     }
     float point1(uint32_t sample, uint32_t pair) const { return point2(sample, pair).x; }
 };
