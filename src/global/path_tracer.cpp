@@ -71,11 +71,11 @@
 // sampling of its lane. Paths go as packets of 16 (rtcIntersect16 / rtcOccluded16, incoherent
 // after the camera rays, which go as 4×4 blocks), gathered per 16×16 tile bounce by bounce so
 // that only live paths are traced (compaction); 16-ray packets measured 13 % faster than one
-// rtcIntersect1 per ray. Scenes without maps decode their hits straight into the lane arrays
-// (decode(), TraceScene::surfaceAt's conventions without its packing); the sample points come
-// from sample_sequence.h's byte tables. No allocation per ray (each thread keeps its queues). Measured
+// rtcIntersect1 per ray. Hits become surface points through TraceScene::surfaceAt, as in
+// Whitted's tracer. No allocation per ray (each thread keeps its queues). Measured
 // (docs/techniques/path-tracing.md): the Cornell box at 1280×720, 16 samples: 20.1 M path
-// vertices, 2.9 M per CPU-second on this 2-core AVX-512 machine. The error falls as 1/√spp.
+// vertices in 3.3 s on 2 threads (6 M/s), as fast as Embree's own path-tracer tutorial on the
+// same triangles (ratio 0.99, scripts/embree_peers.sh). The error falls as 1/√spp.
 #include "global/path_tracer.h"
 
 #include <algorithm>
@@ -371,9 +371,6 @@ public:
         background_ = scene.scene().background;
         scale_ = scene.embree().triangleScale();
         diff_ = camera_.differentials();
-        lean_ = true;
-        for (const Material& m : scene.scene().materials)
-            if (pipelines::hasMaps(m)) lean_ = false;
     }
 
     // Samples [first, first + count) of the tile at (tx, ty), each added to `acc` as soon as
@@ -446,10 +443,7 @@ private:
         ray.tfar = FloatL(primary ? camera_.zFar : std::numeric_limits<float>::infinity());
         const HitL hits = scene_.embree().intersect(ray, active, primary);
         UnpackedHits& s = unpacked_;
-        if (lean_)
-            decode(paths, n, hits, s);
-        else
-            s.set(scene_.surfaceAt(ray, hits, active, primary ? &diff_ : nullptr), hits);
+        s.set(scene_.surfaceAt(ray, hits, active, primary ? &diff_ : nullptr), hits);
         const uint32_t hitBits = s.hit;
 
         // Next-event estimation's shadow rays, one per lane at most.
@@ -614,53 +608,6 @@ private:
         }
     }
 
-    // The surface points of a packet's hits without maps: TraceScene::surfaceAt's conventions
-    // (position from the barycentrics on the world triangle, the face normal and the
-    // interpolated normal on the ray's side, front and entering), straight into the arrays.
-    void decode(const PathState* paths, int n, const HitL& hits, UnpackedHits& s) const {
-        const Scene& scene = scene_.scene();
-        const bool flat = scene_.settings().shading == ShadingMode::Flat;
-        s.hit = s.front = s.entering = 0;
-        simd::store(hits.triangle, s.triangle);
-        for (int i = 0; i < simd::kLanes; ++i) {
-            s.object[i] = -1;
-            if (i >= n || hits.object[i] < 0) continue;
-            const int o = hits.object[i], tri = hits.triangle[i];
-            const Object& object = scene.objects[size_t(o)];
-            const Mesh& mesh = scene.meshes[size_t(object.mesh)];
-            const raster::ObjectVertices& ov = scene_.vertices()[size_t(o)];
-            const Material& m = scene.materials[size_t(object.material)];
-            const uint32_t* idx = mesh.indices.data() + 3 * size_t(tri);
-            const float b1 = hits.u[i], b2 = hits.v[i], b0 = 1.0f - b1 - b2;
-            const Vec3f P0 = ov.positions[idx[0]], P1 = ov.positions[idx[1]],
-                        P2 = ov.positions[idx[2]];
-            const Vec3f D = paths[i].direction;
-            const Vec3f p = P0 * b0 + P1 * b1 + P2 * b2;
-            const Vec3f N = cross(P1 - P0, P2 - P0);
-            const float n2 = dot(N, N);
-            const Vec3f face = n2 > 0 ? N * (1.0f / std::sqrt(n2)) : Vec3f{0, 0, 1};
-            const bool front = dot(face, D) < 0;
-            Vec3f vn = ov.normals[idx[0]] * b0 + ov.normals[idx[1]] * b1 + ov.normals[idx[2]] * b2;
-            vn = dot(vn, vn) > 0 ? normalize(vn) : face;
-            const Vec3f ng = front ? face : -face;
-            const Vec3f nrm = flat ? ng : front ? vn : -vn;
-            s.hit |= 1u << i;
-            s.front |= uint32_t(front) << i;
-            s.entering |= uint32_t(dot(vn, D) < 0) << i;
-            s.object[i] = o;
-            const auto put = [i](LaneVec3& a, Vec3f v) {
-                a.x[i] = v.x, a.y[i] = v.y, a.z[i] = v.z;
-            };
-            put(s.position, p), put(s.normal, nrm), put(s.geometric, ng);
-            put(s.emission, m.emission), put(s.diffuse, m.diffuse), put(s.specular, m.specular);
-            s.distance.v[i] = hits.t[i] * length(D);
-            s.shininess.v[i] = m.shininess;
-            s.reflectivity.v[i] = m.reflectivity;
-            s.transmission.v[i] = std::clamp(1.0f - m.opacity, 0.0f, 1.0f);
-            s.ior.v[i] = m.ior;
-        }
-    }
-
     // Next-event estimation towards emitter e: the unshadowed contribution f·Le·cos/pdf (with
     // its MIS weight, divided by the choice's probability) into `c`, and the shadow ray.
     bool sampleLight(const Emitter& e, Vec2f u, Vec3f p, Vec3f ng, Vec3f n, Vec3f wo,
@@ -725,7 +672,6 @@ private:
     Color3f background_{0.0f};
     float sum_[kTile * kTile * 3] = {};
     UnpackedHits unpacked_;
-    bool lean_ = true;  // no material has maps: decode() instead of TraceScene::surfaceAt
     int tileX_ = 0, tileY_ = 0;
 };
 
