@@ -341,5 +341,23 @@ TEST(GltfLoader, NonTriangleModesAreSkippedWithAWarning) {
                 HasSubstr("linestrip.gltf: contains no triangles"));
 }
 
+// The thin lens of the ray-traced methods rides in a camera's extras.
+TEST(GltfLoader, CameraExtrasCarryTheThinLens) {
+    TestGltf g = TestGltf::triangle();
+    g.doc["nodes"].push_back({{"camera", 0}, {"translation", {0, 0, 3}}});
+    g.doc["scenes"][0]["nodes"].push_back(1);
+    g.doc["cameras"] = Json::array({{{"type", "perspective"},
+                                     {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}},
+                                     {"extras", {{"aperture", 0.2}, {"focus_distance", 2.5}}}}});
+    Scene scene;
+    loadGltfInto(scene, writeFile("lens.gltf", g.gltf()), Mat4f::identity());
+    ASSERT_EQ(scene.cameras.size(), 1u);
+    EXPECT_FLOAT_EQ(scene.cameras[0].aperture, 0.2f);
+    EXPECT_FLOAT_EQ(scene.cameras[0].focusDistance, 2.5f);
+    g.doc["cameras"][0]["extras"]["aperture"] = -1;
+    EXPECT_THAT(loadError("bad-lens.gltf", g.gltf()),
+                HasSubstr("extras.aperture: expected a number >= 0"));
+}
+
 }  // namespace
 }  // namespace lucerna

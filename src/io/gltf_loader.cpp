@@ -28,7 +28,7 @@
 //   window when `range` is given (0 or absent: infinite);
 // - cameras look down their node's −z with +y up; perspective yfov (radians) → fovYDeg, a
 //   missing zfar → 1000 × the size of the file's geometry (at most 2^24 × znear); orthographic ymag
-//   → orthoHeight = 2·ymag.
+//   → orthoHeight = 2·ymag; the camera's extras "aperture" and "focus_distance" → the thin lens.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -737,6 +737,16 @@ private:
                          fmt::format("{}: unknown camera type '{}', skipped", where, gc.type));
             return;
         }
+        // The ray-traced methods' thin lens, from the camera's extras (glTF has no lens).
+        if (gc.extras.IsObject())
+            for (auto [key, field] : {std::pair{"aperture", &c.aperture},
+                                      std::pair{"focus_distance", &c.focusDistance}}) {
+                if (!gc.extras.Has(key)) continue;
+                const tinygltf::Value& v = gc.extras.Get(key);
+                if (!v.IsNumber() || !(v.GetNumberAsDouble() >= 0))
+                    fail("{}: extras.{}: expected a number >= 0", where, key);
+                *field = finite(v.GetNumberAsDouble(), key);
+            }
         c.validate(where);
         scene_.cameras.push_back(std::move(c));
     }
