@@ -19,8 +19,12 @@ void GlobalRenderer::render(const Scene& scene, const RenderSettings& settings,
                         accumulation_.height == settings.height &&
                         settings_.method == settings.method;
     if (!resume) {
+        const uint64_t key = TraceScene::geometryKey(scene, settings);
+        std::shared_ptr<const raytrace::EmbreeScene> bvh;
+        if (scene_ && key == geometryKey_) bvh = scene_->bvh();
         scene_.reset();
-        scene_ = std::make_unique<TraceScene>(scene, settings, camera, textures, pool);
+        scene_ = std::make_unique<TraceScene>(scene, settings, camera, textures, pool, bvh);
+        geometryKey_ = key;
         stats.passes.emplace_back("build", scene_->buildMs());
         accumulation_.reset(settings.width, settings.height);
         settings_ = settings;

@@ -4,9 +4,11 @@
 // before exposure and tone curve. Kept from frame to frame so that a progressive caller (the
 // viewer while the camera is still, `lucerna render --progressive`) can add samples to the last
 // image instead of starting over: the samples of a pixel are numbered, so n frames of k samples
-// give the image of one frame of n·k.
+// give the image of one frame of n·k. The BVH is kept from frame to frame while the geometry
+// stays the same (TraceScene::geometryKey): a camera or light that moves costs no rebuild.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -26,8 +28,9 @@ public:
     // Traces `passSamples` (≤ 0: settings.trace.samples(settings.method)) samples per pixel of
     // `settings.method` and writes the mean of all the image's samples to `radiance`
     // (width × height, alpha 1). `accumulate`: the scene and the settings are those of the last
-    // call — add the samples to its image (the scene is not rebuilt); otherwise start over. Stats: passes "build" (BVH, vertices) and "trace", the
-    // samples per pixel so far and the rays traced by kind.
+    // call — add the samples to its image (the scene is not rebuilt); otherwise start over. Stats:
+    // passes "build" (BVH, vertices) and "trace", the samples per pixel so far and the rays traced
+    // by kind.
     void render(const Scene& scene, const RenderSettings& settings, const Camera& camera,
                 const std::vector<shading::MipTexture>& textures, const ThreadPool& pool,
                 bool accumulate, int passSamples, Image& radiance, FrameStats& stats);
@@ -37,6 +40,7 @@ public:
 
 private:
     std::unique_ptr<TraceScene> scene_;
+    uint64_t geometryKey_ = 0;  // of scene_'s BVH, kept while the geometry stays the same
     Accumulation accumulation_;
     RenderSettings settings_;  // of the image in accumulation_
 };

@@ -1,6 +1,7 @@
 #include "global/trace_scene.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numeric>
 
@@ -25,8 +26,36 @@ MaskL laneMask(const bool* b) {
 
 }  // namespace
 
+namespace {
+// Shadow rays pass through transmissive surfaces in Whitted's and distributed ray tracing.
+bool transparentOccludes(const RenderSettings& settings) {
+    return settings.method == RenderMethod::Path;
+}
+}  // namespace
+
+uint64_t TraceScene::geometryKey(const Scene& scene, const RenderSettings& settings) {
+    uint64_t h = 1469598103934665603ull;
+    const auto mix = [&](uint64_t v) { h = (h ^ v) * 1099511628211ull; };
+    mix(transparentOccludes(settings));
+    mix(scene.objects.size());
+    std::vector<uint64_t> meshes(scene.meshes.size(), 0);
+    for (const Object& o : scene.objects) {
+        if (o.mesh >= 0 && size_t(o.mesh) < meshes.size()) {
+            uint64_t& f = meshes[size_t(o.mesh)];
+            if (f == 0) f = scene.meshes[size_t(o.mesh)].fingerprint() | 1u;
+            mix(f);
+        }
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) mix(std::bit_cast<uint32_t>(o.worldFromObject(r, c)));
+        mix(o.material >= 0 && size_t(o.material) < scene.materials.size() &&
+            scene.materials[size_t(o.material)].transparent());
+    }
+    return h;
+}
+
 TraceScene::TraceScene(const Scene& scene, const RenderSettings& settings, const Camera& camera,
-                       const std::vector<shading::MipTexture>& textures, const ThreadPool& pool)
+                       const std::vector<shading::MipTexture>& textures, const ThreadPool& pool,
+                       std::shared_ptr<const raytrace::EmbreeScene> bvh)
     : scene_(&scene), settings_(settings), camera_(camera) {
     Timer timer;
     const float aspect = float(settings.width) / float(settings.height);
@@ -35,7 +64,8 @@ TraceScene::TraceScene(const Scene& scene, const RenderSettings& settings, const
     // Whitted and distributed ray tracing let shadow rays through transmissive surfaces (they
     // do not follow light through glass); the path tracer's glass blocks them, and its
     // caustics come from the paths that find the light through it.
-    shadows_.build(scene, settings.shadowOptions, pool, settings.method == RenderMethod::Path);
+    shadows_.build(scene, settings.shadowOptions, pool, transparentOccludes(settings),
+                   std::move(bvh));
     lights_ = shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples);
     ctx_ = pipelines::shadingContext(scene, settings, camera, lights_, textures);
     ctx_.shadows = &shadows_;

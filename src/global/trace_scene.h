@@ -80,9 +80,18 @@ class TraceScene {
 public:
     // Builds everything for `scene` under `settings` (its shading mode, specular model, fog
     // override, texture filter, area samples) from `camera`. textures: the scene's with their
-    // mip chains (the renderer keeps them). Throws lucerna::Error for bad lights or meshes.
+    // mip chains (the renderer keeps them). bvh: one built by an earlier TraceScene over the
+    // same geometry (geometryKey), used instead of building one. Throws lucerna::Error for bad
+    // lights or meshes.
     TraceScene(const Scene& scene, const RenderSettings& settings, const Camera& camera,
-               const std::vector<shading::MipTexture>& textures, const ThreadPool& pool);
+               const std::vector<shading::MipTexture>& textures, const ThreadPool& pool,
+               std::shared_ptr<const raytrace::EmbreeScene> bvh = nullptr);
+
+    // What the BVH depends on, hashed: every object's mesh (its fingerprint), transform and
+    // whether its material lets shadow rays through under `settings`' method. O(the scene's
+    // size): about a millisecond per 10⁵ triangles.
+    static uint64_t geometryKey(const Scene& scene, const RenderSettings& settings);
+    const std::shared_ptr<const raytrace::EmbreeScene>& bvh() const { return shadows_.shared(); }
 
     const Scene& scene() const { return *scene_; }
     const RenderSettings& settings() const { return settings_; }

@@ -6,11 +6,16 @@
 namespace lucerna::shadows {
 
 double RayTracedShadows::build(const Scene& scene, const ShadowOptions& options,
-                               const ThreadPool& pool, bool transparentOccludes) {
+                               const ThreadPool& pool, bool transparentOccludes,
+                               std::shared_ptr<const raytrace::EmbreeScene> bvh) {
     Timer timer;
-    raytrace::EmbreeSceneOptions embreeOptions;
-    embreeOptions.transparentOccludes = transparentOccludes;
-    embree_ = std::make_unique<raytrace::EmbreeScene>(scene, pool, embreeOptions);
+    if (bvh) {
+        embree_ = std::move(bvh);
+    } else {
+        raytrace::EmbreeSceneOptions embreeOptions;
+        embreeOptions.transparentOccludes = transparentOccludes;
+        embree_ = std::make_shared<const raytrace::EmbreeScene>(scene, pool, embreeOptions);
+    }
     rays_.store(0, std::memory_order_relaxed);
     casts_.assign(scene.lights.size(), 0);
     int count = 0;

@@ -27,20 +27,24 @@ public:
     // Builds the BVH (every object) and marks the lights that cast shadows (at most
     // options.maxLights). Returns the milliseconds spent. transparentOccludes = false: shadow
     // rays pass through objects with opacity < 1 (raytrace::EmbreeSceneOptions).
+    // bvh: a BVH already built over this scene's geometry with the same transparentOccludes
+    // (the ray-traced methods keep theirs while the geometry does not change): used as it is.
     double build(const Scene& scene, const ShadowOptions& options, const ThreadPool& pool,
-                 bool transparentOccludes = true);
+                 bool transparentOccludes = true,
+                 std::shared_ptr<const raytrace::EmbreeScene> bvh = nullptr);
 
     FloatL visibility(const Vec3L& p, const Vec3L& ng, const shading::PreparedLight& light,
                       const MaskL& active, const IntL& pixel) const override;
     bool perSource() const override { return false; }
 
     const raytrace::EmbreeScene* scene() const { return embree_.get(); }
+    const std::shared_ptr<const raytrace::EmbreeScene>& shared() const { return embree_; }
     // Shadow rays traced since build (the ray-traced methods' statistics).
     int64_t raysTraced() const { return rays_.load(std::memory_order_relaxed); }
     size_t memoryBytes() const;
 
 private:
-    std::unique_ptr<raytrace::EmbreeScene> embree_;
+    std::shared_ptr<const raytrace::EmbreeScene> embree_;
     mutable std::atomic<int64_t> rays_{0};
 };
 
