@@ -153,7 +153,6 @@ void BM_Primary(benchmark::State& state) {
 using simd::FloatL;
 using simd::MaskL;
 using Vec3L = shading::Vec3T<FloatL>;
-constexpr int kTile = 16;
 
 // The atrium whose materials neither reflect nor transmit: a Whitted frame of it traces the
 // camera rays and the shadow rays of their hits, nothing else.
@@ -163,42 +162,6 @@ Scene flatAtrium() {
     return s;
 }
 
-RayL blockRays(const global::CameraRays& camera, int bx, int by, MaskL& active) {
-    float o[3][simd::kLanes], d[3][simd::kLanes];
-    uint32_t bits = 0;
-    for (int j = 0; j < simd::kLanes; ++j) {
-        const int x = bx + (j & 3), y = by + (j >> 2);
-        Vec3f origin{0, 0, 0}, direction{0, 0, 1};
-        if (x < camera.width && y < camera.height) {
-            camera.ray(float(x) + 0.5f, float(y) + 0.5f, {0.5f, 0.5f}, origin, direction);
-            bits |= 1u << j;
-        }
-        o[0][j] = origin.x, o[1][j] = origin.y, o[2][j] = origin.z;
-        d[0][j] = direction.x, d[1][j] = direction.y, d[2][j] = direction.z;
-    }
-    RayL ray;
-    ray.origin = {simd::loadUnaligned(o[0]), simd::loadUnaligned(o[1]), simd::loadUnaligned(o[2])};
-    ray.direction = {simd::loadUnaligned(d[0]), simd::loadUnaligned(d[1]),
-                     simd::loadUnaligned(d[2])};
-    ray.tnear = FloatL(camera.zNear);
-    ray.tfar = FloatL(camera.zFar);
-    active = simd::maskFromBits(bits);
-    return ray;
-}
-
-template <class F>
-void forEachBlock(const global::CameraRays& camera, const ThreadPool& pool, F&& f) {
-    const int tilesX = (camera.width + kTile - 1) / kTile;
-    const int tilesY = (camera.height + kTile - 1) / kTile;
-    pool.parallelFor(int64_t(tilesX) * tilesY, 1, [&](int64_t begin, int64_t end) {
-        simd::FlushDenormals ftz;
-        for (int64_t t = begin; t < end; ++t) {
-            const int x0 = int(t % tilesX) * kTile, y0 = int(t / tilesX) * kTile;
-            for (int by = y0; by < std::min(y0 + kTile, camera.height); by += 4)
-                for (int bx = x0; bx < std::min(x0 + kTile, camera.width); bx += 4) f(bx, by);
-        }
-    });
-}
 
 // The camera, the shadowed lights and the hits of the camera rays (position, geometric normal
 // on the ray's side; NaN for a miss), built once.
@@ -221,9 +184,9 @@ struct WhittedRays {
         lights = shading::prepareLights(scene.lights, settings.shadowOptions.areaSamples);
         const EmbreeScene& rt = atrium().rt;
         points.assign(size_t(kWidth) * kHeight * 6, std::numeric_limits<float>::quiet_NaN());
-        forEachBlock(camera, atrium().buildPool, [&](int bx, int by) {
+        global::forEachBlock(camera, atrium().buildPool, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera, bx, by, active);
+            const RayL ray = camera.blockRays(bx, by, active);
             const HitL hits = rt.intersect(ray, active, true);
             for (int j = 0; j < simd::kLanes; ++j) {
                 const Hit h = hits.lane(j);
@@ -270,7 +233,7 @@ struct WhittedRays {
         const EmbreeScene& rt = atrium().rt;
         const float scale = rt.triangleScale();
         std::atomic<int64_t> rays{0};
-        forEachBlock(camera, pool, [&](int bx, int by) {
+        global::forEachBlock(camera, pool, [&](int bx, int by) {
             float lanes[6][simd::kLanes];
             for (int j = 0; j < simd::kLanes; ++j) {
                 const int x = bx + (j & 3), y = by + (j >> 2);
@@ -300,17 +263,17 @@ struct WhittedRays {
     }
 
     void primary16(const ThreadPool& pool) const {
-        forEachBlock(camera, pool, [&](int bx, int by) {
+        global::forEachBlock(camera, pool, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera, bx, by, active);
+            const RayL ray = camera.blockRays(bx, by, active);
             benchmark::DoNotOptimize(atrium().rt.intersect(ray, active, true));
         });
     }
 
     void primary1(const ThreadPool& pool) const {
-        forEachBlock(camera, pool, [&](int bx, int by) {
+        global::forEachBlock(camera, pool, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera, bx, by, active);
+            const RayL ray = camera.blockRays(bx, by, active);
             const uint32_t bits = simd::bitsFromMask(active);
             for (int j = 0; j < simd::kLanes; ++j) {
                 if (!((bits >> j) & 1u)) continue;

@@ -66,7 +66,6 @@ using simd::FloatL;
 using simd::MaskL;
 using Vec3L = shading::Vec3T<FloatL>;
 
-constexpr int kTile = 16;  // whitted.cpp's tile: 16 packets of 4×4 pixels
 
 std::vector<std::string> methodList(const BenchOptions& o) {
     return o.methods.empty() ? std::vector<std::string>{"whitted", "distributed", "path"}
@@ -169,44 +168,6 @@ void printRow(const Row& r) {
 // ---------------------------------------------------------------------------------------------
 // Raw Embree on the rays of Whitted's primary pass.
 
-// The camera rays of block (bx, by) as whitted.cpp builds them at 1 spp: lane j is pixel
-// (bx + j % 4, by + j / 4); lanes outside the image are inactive.
-RayL blockRays(const global::CameraRays& camera, int bx, int by, MaskL& active) {
-    float ox[simd::kLanes], oy[simd::kLanes], oz[simd::kLanes];
-    float dx[simd::kLanes], dy[simd::kLanes], dz[simd::kLanes];
-    uint32_t bits = 0;
-    for (int j = 0; j < simd::kLanes; ++j) {
-        const int x = bx + (j & 3), y = by + (j >> 2);
-        Vec3f o{0, 0, 0}, d{0, 0, 1};
-        if (x < camera.width && y < camera.height) {
-            camera.ray(float(x) + 0.5f, float(y) + 0.5f, {0.5f, 0.5f}, o, d);
-            bits |= 1u << j;
-        }
-        ox[j] = o.x, oy[j] = o.y, oz[j] = o.z, dx[j] = d.x, dy[j] = d.y, dz[j] = d.z;
-    }
-    RayL ray;
-    ray.origin = {simd::loadUnaligned(ox), simd::loadUnaligned(oy), simd::loadUnaligned(oz)};
-    ray.direction = {simd::loadUnaligned(dx), simd::loadUnaligned(dy), simd::loadUnaligned(dz)};
-    ray.tnear = FloatL(camera.zNear);
-    ray.tfar = FloatL(camera.zFar);
-    active = simd::maskFromBits(bits);
-    return ray;
-}
-
-// Every 4×4 block of the image, tile by tile in parallel (the renderer's order and grain).
-template <class F>
-void forEachBlock(const global::CameraRays& camera, const ThreadPool& pool, F&& f) {
-    const int tilesX = (camera.width + kTile - 1) / kTile;
-    const int tilesY = (camera.height + kTile - 1) / kTile;
-    pool.parallelFor(int64_t(tilesX) * tilesY, 1, [&](int64_t begin, int64_t end) {
-        simd::FlushDenormals ftz;
-        for (int64_t t = begin; t < end; ++t) {
-            const int x0 = int(t % tilesX) * kTile, y0 = int(t / tilesX) * kTile;
-            for (int by = y0; by < std::min(y0 + kTile, camera.height); by += 4)
-                for (int bx = x0; bx < std::min(x0 + kTile, camera.width); bx += 4) f(bx, by);
-        }
-    });
-}
 
 // The shadow rays the renderer's kernel asks for at a packet of hits (shading/illumination.h,
 // accumulateRuns with LightLoop::Interleaved4): the prepared lights in groups of four, then one
@@ -260,9 +221,9 @@ public:
         // side, NaN where the ray missed.
         const size_t pixels = size_t(settings.width) * size_t(settings.height);
         point_.assign(pixels * 6, std::numeric_limits<float>::quiet_NaN());
-        forEachBlock(camera_, pool_, [&](int bx, int by) {
+        global::forEachBlock(camera_, pool_, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera_, bx, by, active);
+            const RayL ray = camera_.blockRays(bx, by, active);
             const HitL hits = rt_.intersect(ray, active, true);
             for (int j = 0; j < simd::kLanes; ++j) {
                 const raytrace::Hit h = hits.lane(j);
@@ -283,18 +244,18 @@ public:
         RawSample r;
         std::atomic<int64_t> primary{0}, shadow{0};
         Timer t16;
-        forEachBlock(camera_, pool_, [&](int bx, int by) {
+        global::forEachBlock(camera_, pool_, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera_, bx, by, active);
+            const RayL ray = camera_.blockRays(bx, by, active);
             const HitL hits = rt_.intersect(ray, active, true);
             sink_.fetch_add(hits.object[0], std::memory_order_relaxed);
             primary.fetch_add(simd::popcount(active), std::memory_order_relaxed);
         });
         r.intersect16 = t16.elapsedMs();
         Timer t1;
-        forEachBlock(camera_, pool_, [&](int bx, int by) {
+        global::forEachBlock(camera_, pool_, [&](int bx, int by) {
             MaskL active;
-            const RayL ray = blockRays(camera_, bx, by, active);
+            const RayL ray = camera_.blockRays(bx, by, active);
             const uint32_t bits = simd::bitsFromMask(active);
             int hit = 0;
             for (int j = 0; j < simd::kLanes; ++j) {
@@ -312,7 +273,7 @@ public:
         const float scale = rt_.triangleScale();
         const float nan = std::numeric_limits<float>::quiet_NaN();
         Timer to;
-        forEachBlock(camera_, pool_, [&](int bx, int by) {
+        global::forEachBlock(camera_, pool_, [&](int bx, int by) {
             float lanes[6][simd::kLanes];
             for (int j = 0; j < simd::kLanes; ++j) {
                 const int x = bx + (j & 3), y = by + (j >> 2);

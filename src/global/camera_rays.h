@@ -16,8 +16,11 @@
 // orthographic ones; the lens does not change them (the footprint of the pixel, not the blur).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
+#include "core/parallel.h"
 #include "global/trace_scene.h"
 #include "math/sampling.h"
 #include "scene/camera.h"
@@ -68,6 +71,30 @@ struct CameraRays {
         }
     }
 
+    // The pixel-centre rays of the 4×4 block at (bx, by), as the tracers build them at one
+    // sample per pixel: lane j is pixel (bx + j % 4, by + j / 4); lanes outside the image are
+    // inactive (`active`).
+    RayL blockRays(int bx, int by, MaskL& active) const {
+        alignas(64) float o[3][simd::kLanes], d[3][simd::kLanes];
+        uint32_t bits = 0;
+        for (int j = 0; j < simd::kLanes; ++j) {
+            const int x = bx + (j & 3), y = by + (j >> 2);
+            Vec3f origin{0, 0, 0}, direction{0, 0, 1};
+            if (x < width && y < height) {
+                ray(float(x) + 0.5f, float(y) + 0.5f, {0.5f, 0.5f}, origin, direction);
+                bits |= 1u << j;
+            }
+            for (int c = 0; c < 3; ++c) o[c][j] = origin[c], d[c][j] = direction[c];
+        }
+        RayL r;
+        r.origin = {simd::load(o[0]), simd::load(o[1]), simd::load(o[2])};
+        r.direction = {simd::load(d[0]), simd::load(d[1]), simd::load(d[2])};
+        r.tnear = FloatL(zNear);
+        r.tfar = FloatL(zFar);
+        active = simd::maskFromBits(bits);
+        return r;
+    }
+
     // The differentials of every ray (the same for all pixels of a pinhole or orthographic
     // camera).
     RayDifferentialsL differentials() const {
@@ -79,5 +106,22 @@ struct CameraRays {
         return {zero, zero, shading::broadcast<FloatL>(dx), shading::broadcast<FloatL>(dy)};
     }
 };
+
+// The tracers' order: tiles of kTracerTile² pixels in parallel (grain 1), in each tile the 4×4
+// blocks row by row; f(bx, by) for every block, under FlushDenormals.
+inline constexpr int kTracerTile = 16;
+template <class F>
+void forEachBlock(const CameraRays& camera, const ThreadPool& pool, F&& f) {
+    const int tilesX = (camera.width + kTracerTile - 1) / kTracerTile;
+    const int tilesY = (camera.height + kTracerTile - 1) / kTracerTile;
+    pool.parallelFor(int64_t(tilesX) * tilesY, 1, [&](int64_t begin, int64_t end) {
+        simd::FlushDenormals ftz;
+        for (int64_t t = begin; t < end; ++t) {
+            const int x0 = int(t % tilesX) * kTracerTile, y0 = int(t / tilesX) * kTracerTile;
+            for (int by = y0; by < std::min(y0 + kTracerTile, camera.height); by += 4)
+                for (int bx = x0; bx < std::min(x0 + kTracerTile, camera.width); bx += 4) f(bx, by);
+        }
+    });
+}
 
 }  // namespace lucerna::global

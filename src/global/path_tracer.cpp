@@ -185,7 +185,7 @@ float fresnelDielectric(float cosIncident, float n1, float n2) {
 
 namespace {
 
-constexpr int kTile = 16;  // pixels per tile side: 16 camera packets of 4×4
+constexpr int kTile = kTracerTile;  // 16 camera packets of 4×4 pixels
 constexpr uint32_t kPairsPerVertex = 4;
 constexpr int kRouletteBounce = 3;  // Russian roulette from this bounce on
 
@@ -318,11 +318,6 @@ struct PathState {
     bool delta;  // drawn by the camera or a delta lobe: emission counts fully
 };
 
-Vec3L lanesOf(const PathState* r, int n, Vec3f PathState::*m) {
-    return {FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).x : 0.0f; }),
-            FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).y : 0.0f; }),
-            FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).z : 1.0f; })};
-}
 
 // A packet's lanes in arrays (one store per pack instead of one extraction per lane).
 struct LaneVec3 {
@@ -434,13 +429,10 @@ private:
 
     void tracePacket(const PathState* paths, int n, bool primary) {
         constexpr int L = simd::kLanes;
-        const FloatL laneIndex([](auto i) { return float(i); });
-        const MaskL active = laneIndex < FloatL(float(n));
-        RayL ray;
-        ray.origin = lanesOf(paths, n, &PathState::origin);
-        ray.direction = lanesOf(paths, n, &PathState::direction);
-        ray.tnear = FloatL(primary ? camera_.zNear : 0.0f);
-        ray.tfar = FloatL(primary ? camera_.zFar : std::numeric_limits<float>::infinity());
+        MaskL active;
+        const RayL ray =
+            queuedRays(paths, n, primary ? camera_.zNear : 0.0f,
+                       primary ? camera_.zFar : std::numeric_limits<float>::infinity(), active);
         const HitL hits = scene_.embree().intersect(ray, active, primary);
         UnpackedHits& s = unpacked_;
         s.set(scene_.surfaceAt(ray, hits, active, primary ? &diff_ : nullptr), hits);

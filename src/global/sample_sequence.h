@@ -21,19 +21,12 @@
 #include <cmath>
 #include <cstdint>
 
+#include "math/sampling.h"
 #include "math/vec.h"
 #include "scene/render_settings.h"
 
 namespace lucerna::global {
 
-inline uint32_t reverseBits(uint32_t x) {
-    x = (x << 16u) | (x >> 16u);
-    x = ((x & 0x00FF00FFu) << 8u) | ((x & 0xFF00FF00u) >> 8u);
-    x = ((x & 0x0F0F0F0Fu) << 4u) | ((x & 0xF0F0F0F0u) >> 4u);
-    x = ((x & 0x33333333u) << 2u) | ((x & 0xCCCCCCCCu) >> 2u);
-    x = ((x & 0x55555555u) << 1u) | ((x & 0xAAAAAAAAu) >> 1u);
-    return x;
-}
 
 // A 32-bit integer hash (Wellons' "lowbias32").
 inline uint32_t hash32(uint32_t x) {

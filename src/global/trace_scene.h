@@ -76,6 +76,27 @@ struct SurfaceHits {
     FloatL vertexFog{1.0f};  // Gouraud with per-vertex fog: the interpolated factor
 };
 
+// The tracers' queues hold one record per ray; a packet is 16 of them. Lane i holds record i's
+// Vec3f `member` (lanes from n on: (0, 0, 1), finite and never active).
+template <class Record>
+Vec3L gatherLanes(const Record* records, int n, Vec3f Record::*member) {
+    return {FloatL([&](auto i) { return int(i) < n ? (records[int(i)].*member).x : 0.0f; }),
+            FloatL([&](auto i) { return int(i) < n ? (records[int(i)].*member).y : 0.0f; }),
+            FloatL([&](auto i) { return int(i) < n ? (records[int(i)].*member).z : 1.0f; })};
+}
+// The rays of n ≤ 16 records with `origin` and `direction` members, for t in [tnear, tfar];
+// `active`: the lanes below n.
+template <class Record>
+RayL queuedRays(const Record* records, int n, float tnear, float tfar, MaskL& active) {
+    active = FloatL([](auto i) { return float(i); }) < FloatL(float(n));
+    RayL ray;
+    ray.origin = gatherLanes(records, n, &Record::origin);
+    ray.direction = gatherLanes(records, n, &Record::direction);
+    ray.tnear = FloatL(tnear);
+    ray.tfar = FloatL(tfar);
+    return ray;
+}
+
 class TraceScene {
 public:
     // Builds everything for `scene` under `settings` (its shading mode, specular model, fog

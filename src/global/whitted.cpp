@@ -36,7 +36,7 @@ bool refractDirection(Vec3f d, Vec3f n, float eta, Vec3f& out) {
 
 namespace {
 
-constexpr int kTile = 16;  // pixels per tile side: 16 primary packets of 4×4
+constexpr int kTile = kTracerTile;  // 16 primary packets of 4×4 pixels
 
 // A ray waiting in a tile's queue: what it carries to the pixel.
 struct PendingRay {
@@ -48,11 +48,6 @@ struct PendingRay {
     Vec3f dOdx, dOdy, dDdx, dDdy;
 };
 
-Vec3L lanesOf(const PendingRay* r, int n, Vec3f PendingRay::*m) {
-    return {FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).x : 0.0f; }),
-            FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).y : 0.0f; }),
-            FloatL([&](auto i) { return int(i) < n ? (r[int(i)].*m).z : 1.0f; })};
-}
 Vec3f laneOf(const Vec3L& v, int i) {
     return {v.x[i], v.y[i], v.z[i]};
 }
@@ -144,16 +139,13 @@ private:
     }
 
     void tracePacket(const PendingRay* rays, int n, bool primary) {
-        const FloatL laneIndex([](auto i) { return float(i); });
-        const MaskL active = laneIndex < FloatL(float(n));
-        RayL ray;
-        ray.origin = lanesOf(rays, n, &PendingRay::origin);
-        ray.direction = lanesOf(rays, n, &PendingRay::direction);
-        ray.tnear = FloatL(primary ? camera_.zNear : 0.0f);
-        ray.tfar = FloatL(primary ? camera_.zFar : std::numeric_limits<float>::infinity());
+        MaskL active;
+        const RayL ray =
+            queuedRays(rays, n, primary ? camera_.zNear : 0.0f,
+                       primary ? camera_.zFar : std::numeric_limits<float>::infinity(), active);
         const RayDifferentialsL diff{
-            lanesOf(rays, n, &PendingRay::dOdx), lanesOf(rays, n, &PendingRay::dOdy),
-            lanesOf(rays, n, &PendingRay::dDdx), lanesOf(rays, n, &PendingRay::dDdy)};
+            gatherLanes(rays, n, &PendingRay::dOdx), gatherLanes(rays, n, &PendingRay::dOdy),
+            gatherLanes(rays, n, &PendingRay::dDdx), gatherLanes(rays, n, &PendingRay::dDdy)};
         const HitL hits = scene_.embree().intersect(ray, active, primary);
         counters_.add(primary ? counters_.primary : counters_.secondary, n);
         const SurfaceHits s = scene_.surfaceAt(ray, hits, active, &diff);

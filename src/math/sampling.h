@@ -10,15 +10,20 @@
 
 namespace lucerna {
 
+// The 32 bits of x in reverse order.
+inline uint32_t reverseBits(uint32_t x) {
+    x = (x << 16u) | (x >> 16u);
+    x = ((x & 0x00FF00FFu) << 8u) | ((x & 0xFF00FF00u) >> 8u);
+    x = ((x & 0x0F0F0F0Fu) << 4u) | ((x & 0xF0F0F0F0u) >> 4u);
+    x = ((x & 0x33333333u) << 2u) | ((x & 0xCCCCCCCCu) >> 2u);
+    x = ((x & 0x55555555u) << 1u) | ((x & 0xAAAAAAAAu) >> 1u);
+    return x;
+}
+
 // Van der Corput radical inverse in base 2, in [0, 1) with 24 bits: the second coordinate of
 // the Hammersley point set (k + 0.5)/n, radicalInverse2(k).
 inline float radicalInverse2(uint32_t i) {
-    i = (i << 16u) | (i >> 16u);
-    i = ((i & 0x55555555u) << 1u) | ((i & 0xAAAAAAAAu) >> 1u);
-    i = ((i & 0x33333333u) << 2u) | ((i & 0xCCCCCCCCu) >> 2u);
-    i = ((i & 0x0F0F0F0Fu) << 4u) | ((i & 0xF0F0F0F0u) >> 4u);
-    i = ((i & 0x00FF00FFu) << 8u) | ((i & 0xFF00FF00u) >> 8u);
-    return float(i >> 8) * (1.0f / 16777216.0f);
+    return float(reverseBits(i) >> 8) * (1.0f / 16777216.0f);
 }
 
 // Shirley & Chiu 1997, "A Low Distortion Map Between Disk and Square": [0,1)² → the unit disk,

@@ -98,6 +98,22 @@ struct EmbreeScene::Impl {
     }
 };
 
+namespace {
+// 16 rays into Embree's packet layout, and the valid lanes as rtcIntersect16/rtcOccluded16
+// want them (−1 valid, 0 not).
+void packRays(const RayL& r, const simd::MaskL& valid, RTCRay16& ray, int (&validLanes)[16]) {
+    const auto put = [](const simd::FloatL& v, float* out) { simd::storeUnaligned(v, out); };
+    put(r.origin.x, ray.org_x), put(r.origin.y, ray.org_y), put(r.origin.z, ray.org_z);
+    put(r.direction.x, ray.dir_x), put(r.direction.y, ray.dir_y), put(r.direction.z, ray.dir_z);
+    put(r.tnear, ray.tnear), put(r.tfar, ray.tfar), put(simd::FloatL(0.0f), ray.time);
+    const uint32_t bits = simd::bitsFromMask(valid);
+    for (int i = 0; i < 16; ++i) {
+        validLanes[i] = (bits >> i) & 1u ? -1 : 0;
+        ray.mask[i] = ~0u, ray.id[i] = unsigned(i), ray.flags[i] = 0;
+    }
+}
+}  // namespace
+
 // The occlusion filter of objects shadow rays pass through: every hit rejected.
 void EmbreeScene::Impl::passThrough(const RTCFilterFunctionNArguments* args) {
     for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
@@ -211,16 +227,8 @@ simd::MaskL EmbreeScene::occluded(const RayL& r, const simd::MaskL& active, bool
     context.flags =
         coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     RTCRay16 ray;  // 64-byte aligned by its declaration
-    const auto put = [](const FloatL& v, float* out) { simd::storeUnaligned(v, out); };
-    put(r.origin.x, ray.org_x), put(r.origin.y, ray.org_y), put(r.origin.z, ray.org_z);
-    put(r.direction.x, ray.dir_x), put(r.direction.y, ray.dir_y), put(r.direction.z, ray.dir_z);
-    put(r.tnear, ray.tnear), put(r.tfar, ray.tfar), put(FloatL(0.0f), ray.time);
     alignas(64) int validLanes[16];
-    const uint32_t bits = simd::bitsFromMask(valid);
-    for (int i = 0; i < 16; ++i) {
-        validLanes[i] = (bits >> i) & 1u ? -1 : 0;
-        ray.mask[i] = ~0u, ray.id[i] = unsigned(i), ray.flags[i] = 0;
-    }
+    packRays(r, valid, ray, validLanes);
     rtcOccluded16(validLanes, impl_->scene, &context, &ray);
     impl_->check("tracing a packet of shadow rays");
     const FloatL tfar = simd::loadUnaligned(ray.tfar);
@@ -261,16 +269,9 @@ HitL EmbreeScene::intersect(const RayL& r, const simd::MaskL& active, bool coher
     context.flags =
         coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     RTCRayHit16 rh;  // 64-byte aligned by its declaration
-    const auto put = [](const FloatL& v, float* o) { simd::storeUnaligned(v, o); };
-    put(r.origin.x, rh.ray.org_x), put(r.origin.y, rh.ray.org_y), put(r.origin.z, rh.ray.org_z);
-    put(r.direction.x, rh.ray.dir_x), put(r.direction.y, rh.ray.dir_y);
-    put(r.direction.z, rh.ray.dir_z);
-    put(r.tnear, rh.ray.tnear), put(r.tfar, rh.ray.tfar), put(FloatL(0.0f), rh.ray.time);
     alignas(64) int validLanes[16];
-    const uint32_t bits = simd::bitsFromMask(valid);
+    packRays(r, valid, rh.ray, validLanes);
     for (int i = 0; i < 16; ++i) {
-        validLanes[i] = (bits >> i) & 1u ? -1 : 0;
-        rh.ray.mask[i] = ~0u, rh.ray.id[i] = unsigned(i), rh.ray.flags[i] = 0;
         rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
