@@ -298,3 +298,18 @@ file(GLOB leftovers ${OUT}/*.tmp* ${OUT}/*/*.tmp*)
 if(leftovers)
   message(FATAL_ERROR "temporary files left behind: ${leftovers}")
 endif()
+
+# The ray-traced methods: a float output holds the unclamped radiance, --progressive rewrites the
+# output after each pass, bad parameters exit 2 naming the setting.
+run(0 "\"samples_per_pixel\":4" render builtin:cornell --method path --spp 4 --size 32x32 -o ${OUT}/cornell.exr --stats json)
+if(NOT EXISTS ${OUT}/cornell.exr)
+  message(FATAL_ERROR "render --method path did not write cornell.exr")
+endif()
+run(0 "samples per pixel" render builtin:spheres --method distributed --spp 2 --size 32x18 --progressive 1 -o ${OUT}/live.png)
+if(NOT EXISTS ${OUT}/live.png)
+  message(FATAL_ERROR "render --progressive did not write live.png")
+endif()
+run(2 "--spp: expected an integer in \\[1, 1048576\\]" render builtin:cube --method whitted --spp 0 -o ${OUT}/x.png)
+run(2 "--max-depth: expected an integer in \\[0, 64\\]" render builtin:cube --method path --max-depth -1 -o ${OUT}/x.png)
+run(2 "unknown render method 'rays'" render builtin:cube --method rays -o ${OUT}/x.png)
+run(2 "--method raster" render builtin:cube --method whitted --view depth -o ${OUT}/x.png)
