@@ -31,7 +31,6 @@ void GlobalRenderer::render(const Scene& scene, const RenderSettings& settings,
     }
     Timer timer;
     TraceCounters counters;
-    const int64_t shadowBefore = scene_->shadowRays();
     const uint32_t first = uint32_t(accumulation_.samples);
     const uint32_t count =
         uint32_t(passSamples > 0 ? passSamples : settings.trace.samples(settings.method));
@@ -57,7 +56,7 @@ void GlobalRenderer::render(const Scene& scene, const RenderSettings& settings,
     stats.samplesPerPixel = accumulation_.samples;
     stats.primaryRays = counters.primary.load();
     stats.secondaryRays = counters.secondary.load();
-    stats.shadowRays = counters.shadow.load() + (scene_->shadowRays() - shadowBefore);
+    stats.shadowRays = counters.shadow.load();
     stats.pathVertices = counters.pathVertices.load();
     stats.memory.emplace_back("bvh", scene_->memoryBytes());
     stats.memory.emplace_back("accumulation", accumulation_.sum.size() * sizeof(double));

@@ -318,7 +318,6 @@ struct PathState {
     bool delta;  // drawn by the camera or a delta lobe: emission counts fully
 };
 
-
 // A packet's lanes in arrays (one store per pack instead of one extraction per lane).
 struct LaneVec3 {
     alignas(64) float x[simd::kLanes], y[simd::kLanes], z[simd::kLanes];
@@ -398,7 +397,7 @@ public:
                                     r.origin, r.direction);
                         current_.push_back(r);
                     }
-            counters_.add(counters_.primary, int64_t(current_.size()));
+            primaryRays_ += int64_t(current_.size());
             bool primary = true;
             while (!current_.empty()) {
                 next_.clear();
@@ -416,6 +415,11 @@ public:
                     dst[0] += double(c[0]), dst[1] += double(c[1]), dst[2] += double(c[2]);
                 }
         }
+        // The tile's counts, once (an atomic per packet costs more than it counts).
+        counters_.add(counters_.primary, primaryRays_);
+        counters_.add(counters_.pathVertices, pathVertices_);
+        counters_.add(counters_.shadow, shadowRays_);
+        primaryRays_ = pathVertices_ = shadowRays_ = 0;
     }
 
 private:
@@ -539,8 +543,8 @@ private:
                         lights_.emitters.size() > 1 ? lights_.choose(choice().x) : 0)];
                     Color3f c{0.0f};
                     raytrace::Ray sr;
-                    if (sampleLight(e, seq.point2(sample_, pair + 2), p, ng, nrm, wo, brdf,
-                                    c, sr)) {
+                    if (sampleLight(e, seq.point2(sample_, pair + 2), p, ng, nrm, wo, brdf, c,
+                                    sr)) {
                         c = path.throughput * c;
                         if (maxComponent(c) > 0 && finite(c)) {
                             if (sr.tfar > sr.tnear) {
@@ -579,7 +583,7 @@ private:
             if (!(maxComponent(child.throughput) > 0) || !finite(child.throughput)) continue;
             next_.push_back(child);
         }
-        counters_.add(counters_.pathVertices, vertices);
+        pathVertices_ += vertices;
 
         if (shadowBits) {
             const auto lanes = [&](const float* a, float fill) {
@@ -593,7 +597,7 @@ private:
             const MaskL want = simd::maskFromBits(shadowBits);
             const uint32_t blocked =
                 simd::bitsFromMask(scene_.embree().occluded(sray, want, false));
-            counters_.add(counters_.shadow, std::popcount(shadowBits));
+            shadowRays_ += std::popcount(shadowBits);
             for (int i = 0; i < n; ++i)
                 if (((shadowBits >> i) & 1u) && !((blocked >> i) & 1u))
                     add(pendingPixel[i], pending[i]);
@@ -665,6 +669,7 @@ private:
     float sum_[kTile * kTile * 3] = {};
     UnpackedHits unpacked_;
     int tileX_ = 0, tileY_ = 0;
+    int64_t primaryRays_ = 0, pathVertices_ = 0, shadowRays_ = 0;  // this tile's, so far
 };
 
 }  // namespace

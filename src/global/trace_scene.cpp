@@ -323,12 +323,26 @@ SurfaceHits TraceScene::surfaceAt(const RayL& rays, const HitL& hits, const Mask
     return out;
 }
 
-Vec3L TraceScene::localColour(const SurfaceHits& s,
-                              std::span<const shading::PreparedLight> lights) const {
+namespace {
+// PackShadow that counts the rays it has traced (one per active lane of each shadowed light).
+struct CountedShadow {
+    const shadows::PackShadow& shadow;
+    int64_t* rays;
+    FloatL operator()(int k) const {
+        if (shadow.provider->casts(shadow.lights[size_t(k)].source))
+            *rays += simd::popcount(shadow.active);
+        return shadow(k);
+    }
+};
+}  // namespace
+
+Vec3L TraceScene::localColour(const SurfaceHits& s, std::span<const shading::PreparedLight> lights,
+                              int64_t& shadowRays) const {
     if (settings_.shading != ShadingMode::Phong) return s.vertexColour;
     const shadows::PackShadow shadow{&shadows_, lights, &s.position, &s.geometric, s.hit};
     return ctx_.selected(shading::shade(s.surface, ctx_.sceneAmbient, lights, ctx_.specular, s.hit,
-                                        shading::LightLoop::Interleaved4, shadow));
+                                        shading::LightLoop::Interleaved4,
+                                        CountedShadow{shadow, &shadowRays}));
 }
 
 FloatL TraceScene::fogFactor(const SurfaceHits& s, bool fromCamera) const {

@@ -123,7 +123,6 @@ public:
     const std::vector<raster::ObjectVertices>& vertices() const { return vertexStage_.vertices; }
     double buildMs() const { return buildMs_; }
     size_t memoryBytes() const { return shadows_.memoryBytes(); }
-    int64_t shadowRays() const { return shadows_.raysTraced(); }  // by the shadow provider
 
     // The surface points of the hits of `rays` (lanes outside `active` or missed: hit false).
     // `diff` null: no differentials (textures at the finest level the filter allows).
@@ -134,8 +133,12 @@ public:
     // shadows for every prepared light that casts them (area lights by their fixed samples),
     // at the settings' shading frequency. `lights` defaults to the frame's prepared lights
     // (distributed ray tracing passes those without the area lights' samples).
-    Vec3L localColour(const SurfaceHits& s, std::span<const shading::PreparedLight> lights) const;
-    Vec3L localColour(const SurfaceHits& s) const { return localColour(s, lights_); }
+    // Adds the shadow rays it traces to `shadowRays`.
+    Vec3L localColour(const SurfaceHits& s, std::span<const shading::PreparedLight> lights,
+                      int64_t& shadowRays) const;
+    Vec3L localColour(const SurfaceHits& s, int64_t& shadowRays) const {
+        return localColour(s, lights_, shadowRays);
+    }
 
     // Whether fog applies (the shaded view of a scene with fog).
     bool fogged() const { return ctx_.fogged(); }

@@ -119,6 +119,11 @@ public:
                                 int(std::min<size_t>(simd::kLanes, current_.size() - i)), false);
             }
         }
+        // The tile's counts, once (an atomic per packet and light cost more than the rays).
+        counters_.add(counters_.primary, primaryRays_);
+        counters_.add(counters_.secondary, secondaryRays_);
+        counters_.add(counters_.shadow, shadowRays_);
+        primaryRays_ = secondaryRays_ = shadowRays_ = 0;
     }
 
 private:
@@ -147,7 +152,7 @@ private:
             gatherLanes(rays, n, &PendingRay::dOdx), gatherLanes(rays, n, &PendingRay::dOdy),
             gatherLanes(rays, n, &PendingRay::dDdx), gatherLanes(rays, n, &PendingRay::dDdy)};
         const HitL hits = scene_.embree().intersect(ray, active, primary);
-        counters_.add(primary ? counters_.primary : counters_.secondary, n);
+        (primary ? primaryRays_ : secondaryRays_) += n;
         const SurfaceHits s = scene_.surfaceAt(ray, hits, active, &diff);
 
         // The local model at the hits (distributed: the area lights sampled per lane).
@@ -155,20 +160,18 @@ private:
         FloatL fog(1.0f);
         if (simd::any(s.hit)) {
             if (distributed_) {
-                local = scene_.localColour(s, pointLights_);
+                local = scene_.localColour(s, pointLights_, shadowRays_);
                 if (!areas_.empty() && scene_.settings().shading == ShadingMode::Phong) {
                     int pixel[simd::kLanes];
                     uint32_t sample[simd::kLanes];
                     for (int i = 0; i < simd::kLanes; ++i)
                         pixel[i] = i < n ? rays[i].pixel : 0,
                         sample[i] = i < n ? rays[i].sample : 0;
-                    int64_t shadowRays = 0;
                     local = local + sampledAreaLight(scene_, areas_, s, pixel, sample,
-                                                     pairBase(rays[0].depth), shadowRays);
-                    counters_.add(counters_.shadow, shadowRays);
+                                                     pairBase(rays[0].depth), shadowRays_);
                 }
             } else {
-                local = scene_.localColour(s);
+                local = scene_.localColour(s, shadowRays_);
             }
             if (scene_.fogged()) {
                 fog = scene_.fogFactor(s, primary);
@@ -271,6 +274,7 @@ private:
     std::vector<SampledArea> areas_;
     std::vector<PendingRay> current_, next_;
     std::vector<float>* sum_ = nullptr;
+    int64_t primaryRays_ = 0, secondaryRays_ = 0, shadowRays_ = 0;  // this tile's, so far
     int tileX_ = 0, tileY_ = 0;
 };
 

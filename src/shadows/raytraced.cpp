@@ -16,7 +16,6 @@ double RayTracedShadows::build(const Scene& scene, const ShadowOptions& options,
         embreeOptions.transparentOccludes = transparentOccludes;
         embree_ = std::make_shared<const raytrace::EmbreeScene>(scene, pool, embreeOptions);
     }
-    rays_.store(0, std::memory_order_relaxed);
     casts_.assign(scene.lights.size(), 0);
     int count = 0;
     for (size_t i = 0; i < scene.lights.size(); ++i)
@@ -28,7 +27,6 @@ FloatL RayTracedShadows::visibility(const Vec3L& p, const Vec3L& ng,
                                     const shading::PreparedLight& light, const MaskL& active,
                                     const IntL& /*pixel*/) const {
     if (!embree_) return FloatL(1.0f);
-    rays_.fetch_add(simd::popcount(active), std::memory_order_relaxed);
     return raytrace::visibility(*embree_, p, ng, light, active);
 }
 

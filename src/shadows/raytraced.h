@@ -10,8 +10,6 @@
 // 25 M rays per CPU-second on the atrium (docs/techniques/raytraced-shadows.md).
 #pragma once
 
-#include <atomic>
-#include <cstdint>
 #include <memory>
 
 #include "core/parallel.h"
@@ -39,13 +37,11 @@ public:
 
     const raytrace::EmbreeScene* scene() const { return embree_.get(); }
     const std::shared_ptr<const raytrace::EmbreeScene>& shared() const { return embree_; }
-    // Shadow rays traced since build (the ray-traced methods' statistics).
-    int64_t raysTraced() const { return rays_.load(std::memory_order_relaxed); }
+
     size_t memoryBytes() const;
 
 private:
     std::shared_ptr<const raytrace::EmbreeScene> embree_;
-    mutable std::atomic<int64_t> rays_{0};
 };
 
 }  // namespace lucerna::shadows
