@@ -27,11 +27,11 @@
 //                            shadow rays (the hit points computed once, outside the timing)
 //   BM_RawPrimary16          rtcIntersect16 over the camera rays alone
 //   BM_RawPrimary1           the same rays, one rtcIntersect1 call each
-// Measured (2-core Zen 5, AVX-512, shared and loaded machine; medians of three repetitions;
-// primary + shadow rays per second, wall clock):
-//   1 thread:  WhittedPrimaryShadow 16.4 M (281 ms)  RawPrimaryShadow16 37.5 M (123 ms): 44 %
-//   2 threads: WhittedPrimaryShadow 25.7 M (180 ms)  RawPrimaryShadow16 38.8 M (119 ms): 66 %
-//   camera rays alone, 1 thread: RawPrimary16 32.0 M/s, RawPrimary1 4.7 M/s (6.8× for packets)
+// Measured (2-core Zen 5, AVX-512; medians of three repetitions; primary + shadow rays per
+// second, wall clock):
+//   1 thread:  WhittedPrimaryShadow 29.8 M (155 ms)  RawPrimaryShadow16 40.2 M (115 ms): 74 %
+//   2 threads: WhittedPrimaryShadow 54.3 M (85 ms)   RawPrimaryShadow16 65.7 M (70 ms): 83 %
+//   camera rays alone, 1 thread: RawPrimary16 34.5 M/s, RawPrimary1 7.1 M/s (4.8× for packets)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
