@@ -14,6 +14,7 @@
 
 #include "camera_control.h"
 #include "core/error.h"
+#include "frame_worker.h"
 #include "io/image_io.h"
 #include "io/scene_loader.h"
 #include "io/settings_json.h"
@@ -512,6 +513,46 @@ TEST(ViewerHeadless, HeatmapCountsTheTrianglesOfTheLitView) {
         EXPECT_EQ(heat["triangles_in"], lit["triangles_in"]) << pipeline;
         EXPECT_EQ(heat["triangles_rasterized"], lit["triangles_rasterized"]) << pipeline;
     }
+}
+
+// The ray-traced methods render progressively: the same view again adds samples (1, then
+// passes that grow) up to the settings' count, and the finished image is, bit for bit, the
+// one-shot render of that many samples; a change starts over at one sample.
+TEST(FrameWorker, RayTracedMethodsConvergeToTheOneShotImage) {
+    const Scene scene = loadScene("builtin:spheres").scene;
+    SavedView view;
+    view.scene = "builtin:spheres";
+    view.settings.width = 64;
+    view.settings.height = 36;
+    view.settings.threads = 2;
+    view.settings.method = RenderMethod::Distributed;
+    view.settings.trace.spp = 8;
+    view.camera = scene.cameras[0];
+    FrameWorker worker(scene);
+    std::vector<int64_t> samples;
+    Image last;
+    for (int i = 0; i < 8; ++i) {
+        worker.submit(view);
+        double ms = 0;
+        const Frame& f = worker.wait(ms);
+        samples.push_back(f.stats.samplesPerPixel);
+        last = f.image;
+    }
+    EXPECT_EQ(samples.front(), 1);
+    for (size_t i = 1; i < samples.size(); ++i) EXPECT_GE(samples[i], samples[i - 1]);
+    EXPECT_EQ(samples.back(), 8);
+    Renderer renderer(2);
+    Scene copy = scene;
+    RenderSettings oneShot = view.settings;
+    const Image expected = renderer.render(copy, oneShot).image;
+    ASSERT_EQ(expected.pixels().size(), last.pixels().size());
+    for (size_t i = 0; i < expected.pixels().size(); ++i)
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(expected.pixels()[i][c], last.pixels()[i][c]) << i;
+    // A moved camera: one sample again.
+    view.camera->eye = view.camera->eye + Vec3f{0.1f, 0, 0};
+    worker.submit(view);
+    double ms = 0;
+    EXPECT_EQ(worker.wait(ms).stats.samplesPerPixel, 1);
 }
 
 // Interactive, where no one can see the window (SDL's offscreen or dummy driver, xvfb-run's X

@@ -55,11 +55,14 @@ Vec3f laneOf(const Vec3L& v, int i) {
 // The tracer of one thread: its queues live from tile to tile.
 class Tracer {
 public:
-    Tracer(const TraceScene& scene, bool distributed, TraceCounters& counters)
+    Tracer(const TraceScene& scene, bool distributed, TraceCounters& counters,
+           std::vector<PendingRay>& current, std::vector<PendingRay>& next)
         : scene_(scene),
           distributed_(distributed),
           counters_(counters),
-          camera_(scene.camera(), scene.settings().width, scene.settings().height) {
+          camera_(scene.camera(), scene.settings().width, scene.settings().height),
+          current_(current),
+          next_(next) {
         const RenderSettings& s = scene.settings();
         maxDepth_ = s.trace.maxDepth;
         cutoff_ = s.trace.cutoff;
@@ -75,16 +78,15 @@ public:
         fogColour_ = scene.context().fog.color;
     }
 
-    // Samples [first, first + count) of the tile at (tx, ty) into `tileSum` (RGB per pixel of
-    // the tile, row-major in the tile).
-    void traceTile(int tx, int ty, uint32_t first, uint32_t count, std::vector<float>& tileSum) {
+    // Samples [first, first + count) of the tile at (tx, ty), each added to `acc` once it is
+    // complete (in sample order, so a split of the samples into calls adds the same sums).
+    void traceTile(int tx, int ty, uint32_t first, uint32_t count, Accumulation& acc) {
         const int width = camera_.width, height = camera_.height;
         const int x0 = tx * kTile, y0 = ty * kTile;
         tileX_ = x0, tileY_ = y0;
-        sum_ = &tileSum;
-        tileSum.assign(kTile * kTile * 3, 0.0f);
         const RayDifferentialsL diff = camera_.differentials();
         for (uint32_t s = first; s < first + count; ++s) {
+            std::fill(std::begin(sum_), std::end(sum_), 0.0f);
             for (int by = y0; by < std::min(y0 + kTile, height); by += 4)
                 for (int bx = x0; bx < std::min(x0 + kTile, width); bx += 4) {
                     PendingRay rays[simd::kLanes];
@@ -118,6 +120,12 @@ public:
                     tracePacket(current_.data() + i,
                                 int(std::min<size_t>(simd::kLanes, current_.size() - i)), false);
             }
+            for (int y = y0; y < std::min(height, y0 + kTile); ++y)
+                for (int x = x0; x < std::min(width, x0 + kTile); ++x) {
+                    const float* src = sum_ + 3 * size_t((y - y0) * kTile + (x - x0));
+                    double* dst = acc.sum.data() + 3 * (size_t(y) * size_t(width) + size_t(x));
+                    dst[0] += src[0], dst[1] += src[1], dst[2] += src[2];
+                }
         }
         // The tile's counts, once (an atomic per packet and light cost more than the rays).
         counters_.add(counters_.primary, primaryRays_);
@@ -129,7 +137,7 @@ public:
 private:
     void add(int pixel, Vec3f c) {
         const int x = pixel % camera_.width - tileX_, y = pixel / camera_.width - tileY_;
-        float* p = sum_->data() + 3 * size_t(y * kTile + x);
+        float* p = sum_ + 3 * size_t(y * kTile + x);
         p[0] += c.x, p[1] += c.y, p[2] += c.z;
     }
 
@@ -272,8 +280,9 @@ private:
     Color3f background_{0.0f}, fogColour_{0.0f};
     std::vector<shading::PreparedLight> pointLights_;
     std::vector<SampledArea> areas_;
-    std::vector<PendingRay> current_, next_;
-    std::vector<float>* sum_ = nullptr;
+    std::vector<PendingRay>& current_;  // the thread's queues, kept between frames
+    std::vector<PendingRay>& next_;
+    float sum_[kTile * kTile * 3] = {};  // the sample's radiance per pixel of the tile
     int64_t primaryRays_ = 0, secondaryRays_ = 0, shadowRays_ = 0;  // this tile's, so far
     int tileX_ = 0, tileY_ = 0;
 };
@@ -286,19 +295,10 @@ void traceRecursive(const TraceScene& scene, bool distributed, uint32_t first, u
     const int tilesX = (width + kTile - 1) / kTile, tilesY = (height + kTile - 1) / kTile;
     pool.parallelFor(int64_t(tilesX) * tilesY, 1, [&](int64_t begin, int64_t end) {
         simd::FlushDenormals ftz;
-        thread_local std::vector<float> tileSum;
-        Tracer tracer(scene, distributed, counters);
-        for (int64_t t = begin; t < end; ++t) {
-            const int tx = int(t % tilesX), ty = int(t / tilesX);
-            tracer.traceTile(tx, ty, first, count, tileSum);
-            for (int y = ty * kTile; y < std::min(height, (ty + 1) * kTile); ++y)
-                for (int x = tx * kTile; x < std::min(width, (tx + 1) * kTile); ++x) {
-                    const float* src =
-                        tileSum.data() + 3 * size_t((y - ty * kTile) * kTile + (x - tx * kTile));
-                    double* dst = acc.sum.data() + 3 * (size_t(y) * size_t(width) + size_t(x));
-                    dst[0] += src[0], dst[1] += src[1], dst[2] += src[2];
-                }
-        }
+        thread_local std::vector<PendingRay> current, next;
+        Tracer tracer(scene, distributed, counters, current, next);
+        for (int64_t t = begin; t < end; ++t)
+            tracer.traceTile(int(t % tilesX), int(t / tilesX), first, count, acc);
     });
     acc.samples += count;
 }
