@@ -87,10 +87,14 @@ float AreaSurface::area() const {
 }
 
 Vec3f AreaSurface::point(Vec2f s) const {
-    if (shape == AreaLight::Shape::Rectangle)
-        return centre + u * ((2 * s.x - 1) * halfWidth) + v * ((2 * s.y - 1) * halfHeight);
-    const Vec2f disk = concentricDisk(s.x, s.y);
-    return centre + u * (disk.x * radius) + v * (disk.y * radius);
+    Vec3f offset;
+    if (shape == AreaLight::Shape::Rectangle) {
+        offset = u * ((2 * s.x - 1) * halfWidth) + v * ((2 * s.y - 1) * halfHeight);
+    } else {
+        const Vec2f disk = concentricDisk(s.x, s.y);
+        offset = u * (disk.x * radius) + v * (disk.y * radius);
+    }
+    return centre + offset;
 }
 
 float AreaSurface::intersect(Vec3f origin, Vec3f direction, float tMax) const {
