@@ -162,7 +162,6 @@ Scene flatAtrium() {
     return s;
 }
 
-
 // The camera, the shadowed lights and the hits of the camera rays (position, geometric normal
 // on the ray's side; NaN for a miss), built once.
 struct WhittedRays {

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "global/sample_sequence.h"
 #include "global/path_tracer.h"
 #include "global/sample_sequence.h"
 #include "render/renderer.h"

@@ -66,7 +66,6 @@ using simd::FloatL;
 using simd::MaskL;
 using Vec3L = shading::Vec3T<FloatL>;
 
-
 std::vector<std::string> methodList(const BenchOptions& o) {
     return o.methods.empty() ? std::vector<std::string>{"whitted", "distributed", "path"}
                              : o.methods;
@@ -167,7 +166,6 @@ void printRow(const Row& r) {
 
 // ---------------------------------------------------------------------------------------------
 // Raw Embree on the rays of Whitted's primary pass.
-
 
 // The shadow rays the renderer's kernel asks for at a packet of hits (shading/illumination.h,
 // accumulateRuns with LightLoop::Interleaved4): the prepared lights in groups of four, then one

@@ -6,8 +6,8 @@
 #include <array>
 #include <atomic>
 #include <cctype>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <functional>

@@ -387,8 +387,7 @@ void drawStats(const ViewerState& s, const OverlayInfo& info) {
             const double traceMs = passMs(st, "trace");
             const double rays = double(st.primaryRays + st.secondaryRays + st.shadowRays);
             ImGui::Text("method %s: %lld of %d samples per pixel", toString(rs.method),
-                        static_cast<long long>(st.samplesPerPixel),
-                        rs.trace.samples(rs.method));
+                        static_cast<long long>(st.samplesPerPixel), rs.trace.samples(rs.method));
             if (traceMs > 0) {
                 ImGui::Text("rays %.1f M/s", rays / traceMs * 1e-3);
                 if (st.pathVertices > 0)

@@ -27,7 +27,6 @@
 
 namespace lucerna::global {
 
-
 // A 32-bit integer hash (Wellons' "lowbias32").
 inline uint32_t hash32(uint32_t x) {
     x ^= x >> 16u;
