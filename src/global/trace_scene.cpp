@@ -14,12 +14,6 @@ namespace lucerna::global {
 
 namespace {
 
-bool mirrors(const Mat4f& m) {
-    const Vec3f x{m(0, 0), m(1, 0), m(2, 0)}, y{m(0, 1), m(1, 1), m(2, 1)},
-        z{m(0, 2), m(1, 2), m(2, 2)};
-    return dot(cross(x, y), z) < 0;
-}
-
 MaskL laneMask(const bool* b) {
     return FloatL([&](auto i) { return b[i] ? 1.0f : 0.0f; }) > FloatL(0.0f);
 }
@@ -73,9 +67,6 @@ TraceScene::TraceScene(const Scene& scene, const RenderSettings& settings, const
     std::vector<size_t> all(scene.objects.size());
     std::iota(all.begin(), all.end(), size_t(0));
     pipelines::lightVertices(pool, scene, settings, ctx_, all, vertexStage_.vertices);
-    mirrored_.resize(scene.objects.size());
-    for (size_t i = 0; i < scene.objects.size(); ++i)
-        mirrored_[i] = mirrors(scene.objects[i].worldFromObject);
     buildMs_ = timer.elapsedMs();
 }
 

@@ -155,7 +155,6 @@ private:
     shadows::RayTracedShadows shadows_;
     std::vector<shading::PreparedLight> lights_;
     pipelines::ShadingContext ctx_;
-    std::vector<uint8_t> mirrored_;  // per object: its transform mirrors
     double buildMs_ = 0;
 };
 

@@ -227,7 +227,7 @@ private:
         // Refraction: η by the side (the vertex normals point outside).
         float reflected = kr, transmitted = kt;
         Vec3f t{0, 0, 0};
-        float eta = 1.0f, mu = 0.0f;
+        float eta = 1.0f;
         if (kt > 0) {
             const float ior = s.ior[i];
             const bool entering = s.entering[i];
@@ -241,7 +241,6 @@ private:
                 reflected += transmitted * F;
                 transmitted *= 1.0f - F;
             }
-            mu = eta * dot(d, n) - dot(t, n);  // t = η d − μ n
         }
         if (reflected > 0) {
             Vec3f dir = d - n * (2.0f * dot(d, n));
@@ -257,11 +256,12 @@ private:
             Vec3f dir = t;
             if (distributed_) dir = sampleLobe(dir, shininess, seq.point2(r.sample, pair + 1));
             if (dot(dir, ng) < 0) {
+                // Igehy's refracted differentials, t = η d − μ n with
+                // ∂μ = (η − η²(d·n)/(t·n))·∂(d·n), the normal's derivative taken as 0.
                 const float tn = dot(t, n);
                 const float dmuScale = eta - (tn != 0 ? eta * eta * dot(d, n) / tn : 0.0f);
                 const Vec3f dD[2] = {dd[0] * eta - n * (dmuScale * dot(dd[0], n)),
                                      dd[1] * eta - n * (dmuScale * dot(dd[1], n))};
-                (void)mu;
                 push(r, below, dir, w * transmitted, dP, dD);
             }
         }
